@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.18)
+project(shellspace VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SHELLSPACE_BUILD_TESTS "Build the test suite" ON)
+option(SHELLSPACE_BUILD_APPS "Build the command-line tool" ON)
+
+find_package(Ceres 2.1 REQUIRED)           # brings Eigen3 and glog
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)                 # mesh I/O (OBJ, PLY ascii/binary), header-only here
+
+add_library(shellspace
+  src/mesh_io.cc
+  src/topology.cc
+  src/shape.cc
+  src/elastic_energy.cc
+  src/reference.cc
+  src/procedural.cc
+)
+add_library(shellspace::shellspace ALIAS shellspace)
+target_include_directories(shellspace PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen PRIVATE CGAL::CGAL)
+target_compile_options(shellspace PRIVATE -Wall -Wextra)
+
+if(SHELLSPACE_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  add_executable(shellspace_cli apps/shellspace.cc)
+  set_target_properties(shellspace_cli PROPERTIES OUTPUT_NAME shellspace)
+  target_link_libraries(shellspace_cli PRIVATE shellspace CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_options(shellspace_cli PRIVATE -Wall -Wextra)
+endif()
+
+if(SHELLSPACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,46 @@
+// shellspace/procedural.h
+//
+// Procedural meshes the project generates and ships under data/, and deformations
+// of them that keep the connectivity. All faces are oriented counter-clockwise seen
+// from the side the normal points to (+z for flat meshes, outwards for closed ones).
+#ifndef SHELLSPACE_PROCEDURAL_H_
+#define SHELLSPACE_PROCEDURAL_H_
+
+#include <array>
+
+#include "shellspace/types.h"
+
+namespace shellspace {
+
+// Flat rectangular plate in the z = 0 plane, [0, width] x [0, height], with
+// (nx + 1) x (ny + 1) vertices on a grid; each cell is split by alternating
+// diagonals so the mesh has no preferred direction.
+TriangleMesh MakePlate(int nx, int ny, double width = 1.0, double height = 1.0);
+
+// Flat regular hexagon of circumradius `radius` in z = 0, centred at the origin,
+// made of 6 * rings^2 equilateral triangles.
+TriangleMesh MakeHexagon(int rings, double radius = 1.0);
+
+// Open cylinder (a tube with two boundary loops) around the z axis, `n_around`
+// vertices per ring, `n_along` + 1 rings from z = 0 to z = height.
+TriangleMesh MakeCylinder(int n_around, int n_along, double radius = 0.5, double height = 1.0);
+
+// Closed icosphere of radius `radius`: the icosahedron subdivided `subdivisions` times.
+TriangleMesh MakeSphere(int subdivisions, double radius = 1.0);
+
+// Deformations (same connectivity, new positions).
+//
+// Rolls a plate from MakePlate about an axis parallel to y so that the x-extent
+// wraps by `angle` radians around a cylinder (angle = 2 pi closes it).
+Positions RollPlate(const Positions& plate, double angle);
+// Bends a plate isometrically along x into a circular arc of `angle` radians and
+// adds a small bend along y of `angle_y` radians (0 keeps the y direction straight).
+Positions BendPlate(const Positions& plate, double angle, double angle_y = 0.0);
+// Twists a cylinder about the z axis by `angle` radians over its height.
+Positions TwistCylinder(const Positions& cylinder, double angle);
+// Adds a smooth bump of height `height` and radius `width` in z at the origin.
+Positions AddBump(const Positions& flat, double height, double width);
+
+}  // namespace shellspace
+
+#endif  // SHELLSPACE_PROCEDURAL_H_

@@ -1,0 +1,96 @@
+#include "shellspace/elastic_energy.h"
+
+#include <limits>
+#include <string>
+
+#include "shellspace/bending_cost.h"
+#include "shellspace/membrane_cost.h"
+
+namespace shellspace {
+namespace {
+
+void CheckSizes(const Topology& topology, Eigen::Index undeformed_rows, Eigen::Index deformed_rows) {
+  if (undeformed_rows != topology.num_vertices || deformed_rows != topology.num_vertices) {
+    throw Error("elastic energy: shapes have " + std::to_string(undeformed_rows) + " and " +
+                std::to_string(deformed_rows) + " vertices, the topology " +
+                std::to_string(topology.num_vertices));
+  }
+}
+
+}  // namespace
+
+ElasticEnergyBlocks AddElasticEnergy(ceres::Problem* problem, const Topology& topology,
+                                     double* undeformed, double* deformed,
+                                     const Material& material,
+                                     const ElasticEnergyOptions& options) {
+  material.Validate();
+  if (!(options.weight > 0.0)) throw Error("elastic energy: weight must be > 0");
+  auto x = [undeformed](int v) { return undeformed + 3 * v; };
+  auto y = [deformed](int v) { return deformed + 3 * v; };
+  ElasticEnergyBlocks blocks;
+  if (options.membrane) {
+    blocks.membrane.reserve(topology.num_faces());
+    for (int f = 0; f < topology.num_faces(); ++f) {
+      const int a = topology.faces(f, 0), b = topology.faces(f, 1), c = topology.faces(f, 2);
+      if (options.undeformed_constant) {
+        blocks.membrane.push_back(problem->AddResidualBlock(
+            MembraneCostRest::Create(x(a), x(b), x(c), material.mu, material.lambda, options.weight),
+            nullptr, y(a), y(b), y(c)));
+      } else {
+        blocks.membrane.push_back(problem->AddResidualBlock(
+            MembraneCost::Create(material.mu, material.lambda, options.weight), nullptr, x(a), x(b),
+            x(c), y(a), y(b), y(c)));
+      }
+    }
+  }
+  const double bending_weight = material.bending_weight * options.weight;
+  if (options.bending && bending_weight > 0.0) {
+    blocks.bending.reserve(topology.hinges.size());
+    for (const Hinge& h : topology.hinges) {
+      if (options.undeformed_constant) {
+        blocks.bending.push_back(problem->AddResidualBlock(
+            HingeBendingCostRest::Create(x(h.i), x(h.j), x(h.k), x(h.l), bending_weight), nullptr,
+            y(h.i), y(h.j), y(h.k), y(h.l)));
+      } else {
+        blocks.bending.push_back(problem->AddResidualBlock(
+            HingeBendingCost::Create(bending_weight), nullptr, x(h.i), x(h.j), x(h.k), x(h.l),
+            y(h.i), y(h.j), y(h.k), y(h.l)));
+      }
+    }
+  }
+  return blocks;
+}
+
+EnergySplit ElasticEnergy(const Topology& topology, const Positions& undeformed,
+                          const Positions& deformed, const Material& material) {
+  material.Validate();
+  CheckSizes(topology, undeformed.rows(), deformed.rows());
+  const double inf = std::numeric_limits<double>::infinity();
+  auto x = [&](int v) { return undeformed.data() + 3 * v; };
+  auto y = [&](int v) { return deformed.data() + 3 * v; };
+  // Residuals are scaled so that 1/2 |r|^2 is the energy (weight 1).
+  EnergySplit split;
+  for (int f = 0; f < topology.num_faces(); ++f) {
+    const int a = topology.faces(f, 0), b = topology.faces(f, 1), c = topology.faces(f, 2);
+    double r[4];
+    const MembraneRest<double> rest = ComputeMembraneRest(x(a), x(b), x(c));
+    if (!MembraneResiduals(rest, y(a), y(b), y(c), material.mu, material.lambda, 1.0, r)) {
+      split.membrane = inf;
+      break;
+    }
+    split.membrane += 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+  }
+  if (material.bending_weight > 0.0) {
+    for (const Hinge& h : topology.hinges) {
+      double r;
+      HingeBendingResidual(DihedralAngle(x(h.i), x(h.j), x(h.k), x(h.l)),
+                           HingeStiffness(x(h.i), x(h.j), x(h.k), x(h.l)), y(h.i), y(h.j), y(h.k),
+                           y(h.l), material.bending_weight, &r);
+      split.bending += 0.5 * r * r;
+    }
+  }
+  split.total = split.membrane + split.bending;
+  return split;
+}
+
+}  // namespace shellspace

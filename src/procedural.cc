@@ -1,0 +1,194 @@
+#include "shellspace/procedural.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace shellspace {
+namespace {
+
+void Require(bool condition, const std::string& message) {
+  if (!condition) throw Error(message);
+}
+
+// Adds the two triangles of the quad (a, b, c, d) (counter-clockwise), split along
+// a-c or b-d.
+void AddQuad(std::vector<std::array<int, 3>>* faces, int a, int b, int c, int d, bool split_ac) {
+  if (split_ac) {
+    faces->push_back({a, b, c});
+    faces->push_back({a, c, d});
+  } else {
+    faces->push_back({a, b, d});
+    faces->push_back({b, c, d});
+  }
+}
+
+Faces ToFaces(const std::vector<std::array<int, 3>>& faces) {
+  Faces out(faces.size(), 3);
+  for (size_t f = 0; f < faces.size(); ++f) out.row(f) << faces[f][0], faces[f][1], faces[f][2];
+  return out;
+}
+
+// Bends coordinate `u` (centred at u_mid, arc length preserved) into an arc of
+// `angle` radians in the (u, z) plane: returns the new (u, dz).
+std::pair<double, double> Arc(double u, double u_mid, double length, double angle) {
+  if (angle == 0.0) return {u, 0.0};
+  const double radius = length / angle;
+  const double phi = (u - u_mid) / radius;
+  return {u_mid + radius * std::sin(phi), radius * (1.0 - std::cos(phi))};
+}
+
+}  // namespace
+
+TriangleMesh MakePlate(int nx, int ny, double width, double height) {
+  Require(nx >= 1 && ny >= 1, "plate: need at least one cell in each direction");
+  TriangleMesh mesh;
+  mesh.vertices.resize((nx + 1) * (ny + 1), 3);
+  auto index = [nx](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) mesh.vertices.row(index(i, j)) << width * i / nx, height * j / ny, 0.0;
+  std::vector<std::array<int, 3>> faces;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      AddQuad(&faces, index(i, j), index(i + 1, j), index(i + 1, j + 1), index(i, j + 1), (i + j) % 2 == 0);
+  mesh.faces = ToFaces(faces);
+  return mesh;
+}
+
+TriangleMesh MakeHexagon(int rings, double radius) {
+  Require(rings >= 1, "hexagon: need at least one ring");
+  // Triangular lattice a u + b v, u = (1, 0), v = (1/2, sqrt(3)/2), inside the
+  // hexagon |a|, |b|, |a + b| <= rings.
+  auto inside = [rings](int a, int b) { return std::abs(a) <= rings && std::abs(b) <= rings && std::abs(a + b) <= rings; };
+  std::map<std::pair<int, int>, int> index;
+  std::vector<std::array<double, 3>> points;
+  const double h = radius / rings;
+  for (int b = -rings; b <= rings; ++b)
+    for (int a = -rings; a <= rings; ++a)
+      if (inside(a, b)) {
+        index[{a, b}] = static_cast<int>(points.size());
+        points.push_back({h * (a + 0.5 * b), h * (std::sqrt(3.0) / 2.0) * b, 0.0});
+      }
+  std::vector<std::array<int, 3>> faces;
+  for (int b = -rings; b <= rings; ++b)
+    for (int a = -rings; a <= rings; ++a) {
+      if (inside(a, b) && inside(a + 1, b) && inside(a, b + 1))
+        faces.push_back({index[{a, b}], index[{a + 1, b}], index[{a, b + 1}]});
+      if (inside(a + 1, b) && inside(a + 1, b + 1) && inside(a, b + 1))
+        faces.push_back({index[{a + 1, b}], index[{a + 1, b + 1}], index[{a, b + 1}]});
+    }
+  TriangleMesh mesh;
+  mesh.vertices.resize(points.size(), 3);
+  for (size_t i = 0; i < points.size(); ++i) mesh.vertices.row(i) << points[i][0], points[i][1], points[i][2];
+  mesh.faces = ToFaces(faces);
+  return mesh;
+}
+
+TriangleMesh MakeCylinder(int n_around, int n_along, double radius, double height) {
+  Require(n_around >= 3 && n_along >= 1, "cylinder: need n_around >= 3 and n_along >= 1");
+  TriangleMesh mesh;
+  mesh.vertices.resize(n_around * (n_along + 1), 3);
+  auto index = [n_around](int i, int j) { return j * n_around + (i % n_around); };
+  for (int j = 0; j <= n_along; ++j)
+    for (int i = 0; i < n_around; ++i) {
+      const double phi = 2.0 * M_PI * i / n_around;
+      mesh.vertices.row(index(i, j)) << radius * std::cos(phi), radius * std::sin(phi), height * j / n_along;
+    }
+  // Around (increasing phi) x up (+z) is the outward normal: quads are CCW outside.
+  std::vector<std::array<int, 3>> faces;
+  for (int j = 0; j < n_along; ++j)
+    for (int i = 0; i < n_around; ++i)
+      AddQuad(&faces, index(i, j), index(i + 1, j), index(i + 1, j + 1), index(i, j + 1), (i + j) % 2 == 0);
+  mesh.faces = ToFaces(faces);
+  return mesh;
+}
+
+TriangleMesh MakeSphere(int subdivisions, double radius) {
+  Require(subdivisions >= 0 && subdivisions <= 8, "sphere: subdivisions must be in [0, 8]");
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> points = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                                         {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                                         {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<std::array<int, 3>> faces = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                           {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                           {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                           {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (auto& p : points) p.normalize();
+  for (int level = 0; level < subdivisions; ++level) {
+    std::map<std::pair<int, int>, int> midpoint;
+    auto mid = [&](int a, int b) {
+      const std::pair<int, int> key(std::min(a, b), std::max(a, b));
+      auto it = midpoint.find(key);
+      if (it != midpoint.end()) return it->second;
+      points.push_back((points[a] + points[b]).normalized());
+      return midpoint[key] = static_cast<int>(points.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> refined;
+    for (const auto& f : faces) {
+      const int ab = mid(f[0], f[1]), bc = mid(f[1], f[2]), ca = mid(f[2], f[0]);
+      refined.push_back({f[0], ab, ca});
+      refined.push_back({f[1], bc, ab});
+      refined.push_back({f[2], ca, bc});
+      refined.push_back({ab, bc, ca});
+    }
+    faces.swap(refined);
+  }
+  TriangleMesh mesh;
+  mesh.vertices.resize(points.size(), 3);
+  for (size_t i = 0; i < points.size(); ++i) mesh.vertices.row(i) = radius * points[i].transpose();
+  mesh.faces = ToFaces(faces);
+  return mesh;
+}
+
+Positions RollPlate(const Positions& plate, double angle) {
+  Require(angle > 0.0, "roll: angle must be > 0");
+  const double x0 = plate.col(0).minCoeff(), width = plate.col(0).maxCoeff() - x0;
+  const double radius = width / angle;
+  Positions out = plate;
+  for (Eigen::Index v = 0; v < plate.rows(); ++v) {
+    const double phi = (plate(v, 0) - x0) / radius;
+    out(v, 0) = x0 + radius * std::sin(phi);
+    out(v, 2) = plate(v, 2) + radius * (1.0 - std::cos(phi));
+  }
+  return out;
+}
+
+Positions BendPlate(const Positions& plate, double angle, double angle_y) {
+  const double x0 = plate.col(0).minCoeff(), x1 = plate.col(0).maxCoeff();
+  const double y0 = plate.col(1).minCoeff(), y1 = plate.col(1).maxCoeff();
+  Positions out = plate;
+  for (Eigen::Index v = 0; v < plate.rows(); ++v) {
+    const auto [x, dz_x] = Arc(plate(v, 0), 0.5 * (x0 + x1), x1 - x0, angle);
+    const auto [y, dz_y] = Arc(plate(v, 1), 0.5 * (y0 + y1), y1 - y0, angle_y);
+    out.row(v) << x, y, plate(v, 2) + dz_x + dz_y;
+  }
+  return out;
+}
+
+Positions TwistCylinder(const Positions& cylinder, double angle) {
+  const double z0 = cylinder.col(2).minCoeff(), height = cylinder.col(2).maxCoeff() - z0;
+  Require(height > 0.0, "twist: the cylinder has no height");
+  Positions out = cylinder;
+  for (Eigen::Index v = 0; v < cylinder.rows(); ++v) {
+    const double phi = angle * (cylinder(v, 2) - z0) / height;
+    const double c = std::cos(phi), s = std::sin(phi);
+    out(v, 0) = c * cylinder(v, 0) - s * cylinder(v, 1);
+    out(v, 1) = s * cylinder(v, 0) + c * cylinder(v, 1);
+  }
+  return out;
+}
+
+Positions AddBump(const Positions& flat, double height, double width) {
+  Require(width > 0.0, "bump: width must be > 0");
+  Positions out = flat;
+  for (Eigen::Index v = 0; v < flat.rows(); ++v) {
+    const double r2 = (flat(v, 0) * flat(v, 0) + flat(v, 1) * flat(v, 1)) / (width * width);
+    out(v, 2) += height * std::exp(-r2);
+  }
+  return out;
+}
+
+}  // namespace shellspace

@@ -1,0 +1,43 @@
+#include "test_util.h"
+
+#include <cstdlib>
+#include <filesystem>
+
+#include <Eigen/Geometry>
+
+namespace shellspace {
+namespace testing {
+
+std::string DataPath(const std::string& name) { return std::string(SHELLSPACE_DATA_DIR) + "/" + name; }
+
+std::string SharedDataPath(const std::string& name) {
+  const std::string path = std::string(SHELLSPACE_SHARED_DATA_DIR) + "/" + name;
+  return std::filesystem::exists(path) ? path : std::string();
+}
+
+Positions Perturb(const Positions& positions, double amplitude, std::mt19937* rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Positions out = positions;
+  for (Eigen::Index i = 0; i < out.size(); ++i) out.data()[i] += amplitude * u(*rng);
+  return out;
+}
+
+Positions RandomRigidMotion(const Positions& positions, std::mt19937* rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Quaterniond q(n(*rng), n(*rng), n(*rng), n(*rng));
+  q.normalize();
+  const Eigen::Matrix3d R = q.toRotationMatrix();
+  const Eigen::RowVector3d t(n(*rng), n(*rng), n(*rng));
+  Positions out(positions.rows(), 3);
+  for (Eigen::Index i = 0; i < positions.rows(); ++i) out.row(i) = positions.row(i) * R.transpose() + t;
+  return out;
+}
+
+std::string TempDir() {
+  std::string pattern = (std::filesystem::temp_directory_path() / "shellspace_test_XXXXXX").string();
+  if (!mkdtemp(pattern.data())) std::abort();
+  return pattern;
+}
+
+}  // namespace testing
+}  // namespace shellspace

@@ -1,0 +1,31 @@
+// Helpers shared by the tests.
+#ifndef SHELLSPACE_TESTS_TEST_UTIL_H_
+#define SHELLSPACE_TESTS_TEST_UTIL_H_
+
+#include <random>
+#include <string>
+
+#include "shellspace/types.h"
+
+namespace shellspace {
+namespace testing {
+
+// Path of a shipped mesh under data/.
+std::string DataPath(const std::string& name);
+// Path of a third-party mesh under ../shared/data/, or "" if it is absent (tests
+// then GTEST_SKIP with a message saying so).
+std::string SharedDataPath(const std::string& name);
+
+// positions + amplitude * uniform noise in [-1, 1]^3 per coordinate.
+Positions Perturb(const Positions& positions, double amplitude, std::mt19937* rng);
+
+// A random proper rigid motion (rotation and translation) applied to positions.
+Positions RandomRigidMotion(const Positions& positions, std::mt19937* rng);
+
+// A fresh empty temporary directory (removed by the OS, not by the test).
+std::string TempDir();
+
+}  // namespace testing
+}  // namespace shellspace
+
+#endif  // SHELLSPACE_TESTS_TEST_UTIL_H_
