@@ -29,11 +29,14 @@ struct Topology {
   Faces faces;
   // Unique undirected edges, (v0, v1) with v0 < v1, sorted lexicographically.
   std::vector<std::array<int, 2>> edges;
-  // Interior edges (exactly two incident faces).
+  // Interior edges (exactly two incident faces), in the order of `edges`; i < j,
+  // i.e. face0 is the face that traverses the edge from its smaller vertex.
   std::vector<Hinge> hinges;
   // Boundary edges (one incident face), oriented as in their face.
   std::vector<std::array<int, 2>> boundary_edges;
-  // Boundary loops, each a closed cycle of vertex indices in face orientation order.
+  // Boundary loops, each a closed cycle of vertex indices in face orientation order
+  // (consecutive entries, and last to first, are boundary edges), first vertex not
+  // repeated at the end.
   std::vector<std::vector<int>> boundary_loops;
   // Connected component (through faces) of each vertex, 0 .. num_components - 1.
   std::vector<int> vertex_component;
