@@ -31,7 +31,11 @@
 namespace shellspace {
 namespace reference {
 
-// What to evaluate.
+// What to evaluate. `membrane` / `bending` choose the terms (an unselected term
+// contributes 0 to every output); `gradients` / `hessians` choose the outputs.
+// Outputs not asked for are left empty (size 0); the energies are always computed.
+// The sparsity pattern of the Hessians depends only on the topology and on the
+// selected terms, never on the values (explicit zeros are kept, e.g. for eta = 0).
 struct Selection {
   bool membrane = true;
   bool bending = true;
@@ -51,8 +55,9 @@ struct Derivatives {
 };
 
 // W[s, s~] and its derivatives, as selected. Throws shellspace::Error on size
-// mismatch. Non-finite values (a degenerate deformed triangle) are returned as they
-// are (+inf energy), not thrown.
+// mismatch, on a vertex index out of range and on an invalid material
+// (Material::Validate). Non-finite values (a degenerate deformed triangle) are
+// returned as they are (+inf energy), not thrown.
 Derivatives ElasticEnergyDerivatives(const Topology& topology, const Positions& undeformed,
                                      const Positions& deformed, const Material& material,
                                      const Selection& selection = Selection());
