@@ -11,6 +11,7 @@ endif()
 
 option(SHELLSPACE_BUILD_TESTS "Build the test suite" ON)
 option(SHELLSPACE_BUILD_APPS "Build the command-line tool" ON)
+option(SHELLSPACE_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
 
 find_package(Ceres 2.1 REQUIRED)           # brings Eigen3 and glog
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -34,10 +35,22 @@ target_compile_options(shellspace PRIVATE -Wall -Wextra)
 if(SHELLSPACE_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3.10 REQUIRED)
-  add_executable(shellspace_cli apps/shellspace.cc)
+  add_executable(shellspace_cli
+    apps/shellspace.cc
+    apps/commands/options.cc
+    apps/commands/energy.cc)
+  target_include_directories(shellspace_cli PRIVATE apps)
   set_target_properties(shellspace_cli PROPERTIES OUTPUT_NAME shellspace)
   target_link_libraries(shellspace_cli PRIVATE shellspace CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_options(shellspace_cli PRIVATE -Wall -Wextra)
+
+  # Writes the procedural meshes shipped under data/.
+  add_executable(shellspace_make_data apps/make_data.cc)
+  target_link_libraries(shellspace_make_data PRIVATE shellspace CLI11::CLI11)
+endif()
+
+if(SHELLSPACE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
 endif()
 
 if(SHELLSPACE_BUILD_TESTS)

@@ -18,3 +18,12 @@ shellspace_test(test_topology)
 shellspace_test(test_reference)
 shellspace_test(test_functors)
 shellspace_test(test_energy)
+
+if(SHELLSPACE_BUILD_APPS)
+  shellspace_test(test_cli)
+  target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli PRIVATE
+    SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>"
+    SHELLSPACE_MAKE_DATA="$<TARGET_FILE:shellspace_make_data>")
+  add_dependencies(test_cli shellspace_cli shellspace_make_data)
+endif()

@@ -14,6 +14,8 @@
 
 #include <vector>
 
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <ceres/problem.h>
 
 #include "shellspace/material.h"
@@ -61,6 +63,24 @@ ElasticEnergyBlocks AddElasticEnergy(ceres::Problem* problem, const Topology& to
 // degenerate deformed triangle gives +infinity.
 EnergySplit ElasticEnergy(const Topology& topology, const Positions& undeformed,
                           const Positions& deformed, const Material& material);
+
+// W[s, s~] with its gradients and Hessian blocks, computed from the same functors by
+// nested Jets (shellspace/element_derivatives.h): exact, no hand-written derivative.
+// Ordering and conventions as in shellspace/reference.h (vertex-major 3m unknowns;
+// hess_mixed(a, b) = d2W / (ds_a ds~_b)). Meant for checking and for small meshes:
+// nested Jets over the 24 unknowns of a hinge are much slower than first derivatives.
+struct ElasticEnergyDerivatives {
+  EnergySplit energy;
+  Eigen::VectorXd grad_undeformed;
+  Eigen::VectorXd grad_deformed;
+  Eigen::SparseMatrix<double> hess_undeformed;
+  Eigen::SparseMatrix<double> hess_deformed;
+  Eigen::SparseMatrix<double> hess_mixed;
+};
+ElasticEnergyDerivatives AutodiffElasticEnergyDerivatives(const Topology& topology,
+                                                          const Positions& undeformed,
+                                                          const Positions& deformed,
+                                                          const Material& material);
 
 }  // namespace shellspace
 

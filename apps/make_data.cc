@@ -1,0 +1,43 @@
+// Writes the procedural meshes that shellspace ships under data/ (and that tests and
+// demos use): flat plate and hexagon, cylinder and sphere, and deformed versions with
+// the same connectivity. Deterministic: running it again reproduces the files.
+//
+//   shellspace_make_data [--out DIR]     (default: data)
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "shellspace/mesh_io.h"
+#include "shellspace/procedural.h"
+
+int main(int argc, char** argv) {
+  using namespace shellspace;
+  CLI::App app{"Write the procedural meshes shipped under data/"};
+  std::string out = "data";
+  app.add_option("--out", out, "output folder (must exist)")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    auto write = [&](const std::string& name, const Positions& v, const Faces& f) {
+      WriteMesh(out + "/" + name, v, f);
+      std::cout << out << "/" << name << ": " << v.rows() << " vertices, " << f.rows() << " faces\n";
+    };
+    const TriangleMesh plate = MakePlate(20, 20);
+    write("plate.obj", plate.vertices, plate.faces);
+    write("plate_rolled.obj", RollPlate(plate.vertices, 1.5 * M_PI), plate.faces);
+    write("plate_bent.obj", BendPlate(plate.vertices, M_PI / 2, M_PI / 6), plate.faces);
+    const TriangleMesh hexagon = MakeHexagon(10);
+    write("hexagon.obj", hexagon.vertices, hexagon.faces);
+    write("hexagon_bump.obj", AddBump(hexagon.vertices, 0.3, 0.4), hexagon.faces);
+    const TriangleMesh cylinder = MakeCylinder(32, 16);
+    write("cylinder.obj", cylinder.vertices, cylinder.faces);
+    write("cylinder_twisted.obj", TwistCylinder(cylinder.vertices, M_PI / 2), cylinder.faces);
+    const TriangleMesh sphere = MakeSphere(3);
+    write("sphere.obj", sphere.vertices, sphere.faces);
+  } catch (const Error& e) {
+    std::cerr << "shellspace_make_data: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

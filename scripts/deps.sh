@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs the Debian packages shellspace needs, if any is missing. Sourced by
+# setup.sh and test.sh; safe to run again (does nothing when all are present).
+set -euo pipefail
+SHELLSPACE_PACKAGES=(
+  build-essential cmake
+  libceres-dev libeigen3-dev libsuitesparse-dev libgoogle-glog-dev
+  libgtest-dev libbenchmark-dev
+  libcgal-dev libcli11-dev nlohmann-json3-dev
+)
+missing=()
+for p in "${SHELLSPACE_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "shellspace: installing missing packages: ${missing[*]}"
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# From a fresh clone to results: installs what is missing, builds in Release and runs
+# the main job on a mesh the project ships.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/deps.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"
+echo "== shellspace energy data/plate.obj data/plate_rolled.obj"
+build/shellspace energy data/plate.obj data/plate_rolled.obj

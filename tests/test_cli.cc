@@ -1,0 +1,98 @@
+// The command-line tool end to end: output, JSON keys and values, exit codes and
+// one-line error messages.
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <iterator>
+#include <sys/wait.h>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "shellspace/elastic_energy.h"
+#include "shellspace/shape.h"
+#include "test_util.h"
+
+namespace shellspace {
+namespace {
+
+struct ToolRun {
+  int exit_code;
+  std::string out, err;
+};
+
+// Runs the tool with `args` (a shell-quoted string), capturing stdout and stderr.
+ToolRun RunTool(const std::string& args) {
+  const std::string dir = testing::TempDir();
+  const std::string command = std::string(SHELLSPACE_TOOL) + " " + args + " > " + dir + "/out 2> " + dir + "/err";
+  const int status = std::system(command.c_str());
+  auto slurp = [](const std::string& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  return {WEXITSTATUS(status), slurp(dir + "/out"), slurp(dir + "/err")};
+}
+
+int CountLines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+TEST(Cli, EnergyJsonMatchesLibrary) {
+  const std::string a = testing::DataPath("plate.obj"), b = testing::DataPath("plate_rolled.obj");
+  const ToolRun run = RunTool("energy " + a + " " + b + " --bending-weight 0.01 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  const Shape shape = LoadShape(a);
+  const EnergySplit expected =
+      ElasticEnergy(shape.topology, shape.positions, LoadCompatiblePositions(b, shape.topology), Material{1, 1, 0.01});
+  // JSON carries full double precision.
+  EXPECT_EQ(j.at("membrane").get<double>(), expected.membrane);
+  EXPECT_EQ(j.at("bending").get<double>(), expected.bending);
+  EXPECT_EQ(j.at("total").get<double>(), expected.total);
+  EXPECT_EQ(j.at("vertices").get<int>(), 441);
+  EXPECT_EQ(j.at("faces").get<int>(), 800);
+  EXPECT_NEAR(j.at("membrane").get<double>() + j.at("bending").get<double>(), j.at("total").get<double>(), 1e-12 * expected.total);
+}
+
+TEST(Cli, ThicknessIsBendingWeightSquared) {
+  const std::string ab = testing::DataPath("hexagon.obj") + " " + testing::DataPath("hexagon_bump.obj");
+  const ToolRun by_thickness = RunTool("energy " + ab + " --thickness 0.1 --json");
+  const ToolRun by_weight = RunTool("energy " + ab + " --bending-weight 0.01 --json");
+  ASSERT_EQ(by_thickness.exit_code, 0) << by_thickness.err;
+  EXPECT_NEAR(nlohmann::json::parse(by_thickness.out).at("total").get<double>(),
+              nlohmann::json::parse(by_weight.out).at("total").get<double>(), 1e-14);
+}
+
+TEST(Cli, ErrorsAreOneLineWithNonZeroExit) {
+  const std::string plate = testing::DataPath("plate.obj");
+  const std::array<std::pair<std::string, std::string>, 6> cases = {{
+      {"energy " + plate + " /nonexistent/x.obj", "/nonexistent/x.obj"},
+      {"energy " + plate + " " + testing::DataPath("hexagon.obj"), "hexagon.obj"},  // other connectivity
+      {"energy " + plate + " " + plate + " --mu -1", "mu"},
+      {"energy " + plate + " " + plate + " --thickness 0.1 --bending-weight 0.1", "excludes"},
+      {"energy " + plate, "DEFORMED"},
+      {"nosuchcommand", "nosuchcommand"},
+  }};
+  for (const auto& [args, needle] : cases) {
+    const ToolRun run = RunTool(args);
+    EXPECT_NE(run.exit_code, 0) << args;
+    EXPECT_EQ(CountLines(run.err), 1) << args << ": " << run.err;
+    EXPECT_NE(run.err.find(needle), std::string::npos) << args << ": " << run.err;
+    EXPECT_TRUE(run.out.empty()) << args;
+  }
+}
+
+TEST(Cli, ShippedDataIsWhatTheGeneratorWrites) {
+  const std::string dir = testing::TempDir();
+  ASSERT_EQ(std::system((std::string(SHELLSPACE_MAKE_DATA) + " --out " + dir + " > /dev/null").c_str()), 0);
+  for (const char* name : {"plate.obj", "plate_rolled.obj", "plate_bent.obj", "hexagon.obj", "hexagon_bump.obj",
+                           "cylinder.obj", "cylinder_twisted.obj", "sphere.obj"}) {
+    std::ifstream a(dir + "/" + name), b(testing::DataPath(name));
+    ASSERT_TRUE(a && b) << name;
+    EXPECT_TRUE(std::equal(std::istreambuf_iterator<char>(a), {}, std::istreambuf_iterator<char>(b))) << name;
+  }
+}
+
+}  // namespace
+}  // namespace shellspace
