@@ -24,6 +24,12 @@ add_library(shellspace
   src/elastic_energy.cc
   src/reference.cc
   src/procedural.cc
+  src/gauge.cc
+  src/vertex_selection.cc
+  src/path_io.cc
+  src/path_energy.cc
+  src/interpolation.cc
+  src/extrapolation.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC
@@ -38,7 +44,9 @@ if(SHELLSPACE_BUILD_APPS)
   add_executable(shellspace_cli
     apps/shellspace.cc
     apps/commands/options.cc
-    apps/commands/energy.cc)
+    apps/commands/energy.cc
+    apps/commands/interpolate.cc
+    apps/commands/extrapolate.cc)
   target_include_directories(shellspace_cli PRIVATE apps)
   set_target_properties(shellspace_cli PROPERTIES OUTPUT_NAME shellspace)
   target_link_libraries(shellspace_cli PRIVATE shellspace CLI11::CLI11 nlohmann_json::nlohmann_json)

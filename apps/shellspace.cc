@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   CLI::App app{"shellspace: geodesic calculus in the space of thin shells"};
   app.require_subcommand(1);
   shellspace::cli::RegisterEnergyCommand(&app);
+  shellspace::cli::RegisterInterpolateCommand(&app);
+  shellspace::cli::RegisterExtrapolateCommand(&app);
   try {
     std::string names;
     bool known = false;

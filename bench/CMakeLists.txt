@@ -2,3 +2,7 @@ find_package(benchmark REQUIRED)
 add_executable(bench_energy bench_energy.cc)
 target_link_libraries(bench_energy PRIVATE shellspace benchmark::benchmark)
 target_compile_definitions(bench_energy PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_extrapolation bench_extrapolation.cc)
+target_link_libraries(bench_extrapolation PRIVATE shellspace benchmark::benchmark)
+target_compile_definitions(bench_extrapolation PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

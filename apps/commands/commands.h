@@ -24,6 +24,8 @@ struct MaterialOptions {
 };
 
 void RegisterEnergyCommand(CLI::App* app);
+void RegisterInterpolateCommand(CLI::App* app);
+void RegisterExtrapolateCommand(CLI::App* app);
 
 }  // namespace cli
 }  // namespace shellspace

@@ -1,0 +1,9 @@
+#include "commands/commands.h"
+
+namespace shellspace {
+namespace cli {
+
+void RegisterExtrapolateCommand(CLI::App*) {}
+
+}  // namespace cli
+}  // namespace shellspace

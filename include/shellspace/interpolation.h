@@ -1,0 +1,81 @@
+// shellspace/interpolation.h
+//
+// Discrete geodesic interpolation: the path s_0 = A, s_1, ..., s_K = B that minimizes
+// the path energy E = K sum_k W[s_{k-1}, s_k] over the inner shapes s_1..s_{K-1}
+// (paper section 4; conventions ../shared/notes/energies.md).
+//
+// Two solvers minimize the same energy:
+//  - kNewton (default): shellspace's exact Newton method. The true Hessian of E
+//    (membrane stress terms included, unlike Gauss-Newton) is factorized with CHOLMOD
+//    (supernodal Cholesky); where it is not positive definite, a multiple of its
+//    diagonal is added, and an Armijo line search on E keeps every step a descent
+//    that respects the membrane barrier.
+//  - kCeresTrustRegion: ceres::Solve on the path-energy problem of path_energy.h
+//    (Levenberg-Marquardt or dogleg over Gauss-Newton, SPARSE_NORMAL_CHOLESKY on
+//    SuiteSparse).
+// The rigid-motion gauge of every inner shape is removed exactly (gauge.h) in both.
+//
+// Convergence is judged by the Euler-Lagrange residual: the max-norm of the gradient
+// of E with respect to the free coordinates of the inner shapes, computed with the
+// hand-derived reference (reference.h). A solve stops when it is at most
+//     max(relative_tolerance * (its value at the initial path), absolute_tolerance).
+#ifndef SHELLSPACE_INTERPOLATION_H_
+#define SHELLSPACE_INTERPOLATION_H_
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "shellspace/elastic_energy.h"
+#include "shellspace/material.h"
+#include "shellspace/topology.h"
+#include "shellspace/types.h"
+
+namespace shellspace {
+
+// A discrete path: K + 1 shapes of one topology.
+using Path = std::vector<Positions>;
+
+enum class InterpolationSolver { kNewton, kCeresTrustRegion };
+enum class InitialPath {
+  kLinear,       // s_k = (1 - k/K) A + k/K B
+  kPaperScheme,  // A, ..., A, B, then Gauss-Seidel sweeps over odd and even shapes
+};
+
+struct InterpolationOptions {
+  InterpolationSolver solver = InterpolationSolver::kNewton;
+  InitialPath initial_path = InitialPath::kLinear;
+  // fixed[v]: vertex v is held in every inner shape at its linear blend of A and B.
+  // Empty: no vertex fixed.
+  std::vector<bool> fixed;
+  double relative_tolerance = 1e-10;
+  double absolute_tolerance = 1e-12;
+  int max_iterations = 200;
+  // Linear solver threads (and Jacobian threads for the Ceres solver).
+  int num_threads = 2;
+  // Called once per iteration with a one-line progress message (nullptr: silent).
+  std::function<void(const std::string&)> progress;
+};
+
+struct InterpolationReport {
+  bool converged = false;
+  std::string message;       // why the solve stopped
+  int iterations = 0;
+  double initial_el_residual = 0.0;
+  double el_residual = 0.0;  // max-norm of dE at the returned path (free coordinates)
+  double path_energy = 0.0;  // K sum_k W[s_{k-1}, s_k]
+  double length = 0.0;       // sum_k sqrt(W[s_{k-1}, s_k])
+  std::vector<EnergySplit> steps;  // W[s_{k-1}, s_k] per step, k = 1..K
+  double seconds = 0.0;
+};
+
+// The discrete geodesic from `a` to `b` with K >= 1 steps (K + 1 shapes, a and b
+// included unchanged). Throws shellspace::Error for bad input; a solve that does not
+// converge returns its last path with report->converged false.
+Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
+                 const Material& material, const InterpolationOptions& options = InterpolationOptions(),
+                 InterpolationReport* report = nullptr);
+
+}  // namespace shellspace
+
+#endif  // SHELLSPACE_INTERPOLATION_H_

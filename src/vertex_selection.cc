@@ -1,0 +1,70 @@
+#include "shellspace/vertex_selection.h"
+
+#include <algorithm>
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "shellspace/mesh_io.h"
+#include "shellspace/path_io.h"
+
+namespace shellspace {
+
+std::vector<int> ReadVertexIndexFile(const std::string& path, int num_vertices) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "cannot open vertex index file");
+  std::vector<int> indices;
+  std::string line;
+  for (int line_number = 1; std::getline(in, line); ++line_number) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream tokens(line);
+    std::string token;
+    while (tokens >> token) {
+      long long value = -1;
+      const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+      if (error != std::errc() || end != token.data() + token.size() || value < 0) {
+        throw FileError(path, "line " + std::to_string(line_number) + ": '" + token +
+                                  "' is not a non-negative vertex index");
+      }
+      if (value >= num_vertices) {
+        throw FileError(path, "line " + std::to_string(line_number) + ": vertex index " + token +
+                                  " out of range [0, " + std::to_string(num_vertices) + ")");
+      }
+      indices.push_back(static_cast<int>(value));
+    }
+  }
+  if (in.bad()) throw FileError(path, "read error");
+  return indices;
+}
+
+void WriteVertexIndexFile(const std::string& path, const std::vector<int>& indices, const std::string& comment) {
+  std::ostringstream out;
+  out << "# " << comment << "\n";
+  for (int v : indices) out << v << "\n";
+  WriteTextFileAtomically(path, out.str());
+}
+
+std::vector<bool> VertexMask(const std::vector<int>& indices, int num_vertices) {
+  std::vector<bool> mask(num_vertices, false);
+  for (int v : indices) {
+    if (v < 0 || v >= num_vertices) throw Error("vertex index " + std::to_string(v) + " out of range");
+    mask[v] = true;
+  }
+  return mask;
+}
+
+std::vector<int> BoundaryVertices(const Topology& topology, int on_loop_with) {
+  std::vector<int> vertices;
+  bool found = on_loop_with < 0;
+  for (const std::vector<int>& loop : topology.boundary_loops) {
+    if (on_loop_with >= 0 && std::find(loop.begin(), loop.end(), on_loop_with) == loop.end()) continue;
+    found = true;
+    vertices.insert(vertices.end(), loop.begin(), loop.end());
+  }
+  if (!found) throw Error("vertex " + std::to_string(on_loop_with) + " is on no boundary loop");
+  std::sort(vertices.begin(), vertices.end());
+  return vertices;
+}
+
+}  // namespace shellspace
