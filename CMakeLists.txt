@@ -17,6 +17,15 @@ find_package(Ceres 2.1 REQUIRED)           # brings Eigen3 and glog
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)                 # mesh I/O (OBJ, PLY ascii/binary), header-only here
 
+# SuiteSparse (CHOLMOD for the Newton solvers' sparse Cholesky, UMFPACK/KLU for
+# sparse LU), used through Eigen's CholmodSupport/UmfPackSupport/KLUSupport modules.
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+set(SHELLSPACE_SUITESPARSE_LIBRARIES)
+foreach(lib cholmod umfpack klu btf amd colamd camd ccolamd suitesparseconfig)
+  find_library(SUITESPARSE_${lib}_LIBRARY ${lib} REQUIRED)
+  list(APPEND SHELLSPACE_SUITESPARSE_LIBRARIES ${SUITESPARSE_${lib}_LIBRARY})
+endforeach()
+
 add_library(shellspace
   src/mesh_io.cc
   src/topology.cc
@@ -28,6 +37,7 @@ add_library(shellspace
   src/vertex_selection.cc
   src/path_io.cc
   src/path_energy.cc
+  src/path_newton.cc
   src/interpolation.cc
   src/extrapolation.cc
 )
@@ -35,7 +45,9 @@ add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen PRIVATE CGAL::CGAL)
+target_include_directories(shellspace PUBLIC ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen ${SHELLSPACE_SUITESPARSE_LIBRARIES}
+                      PRIVATE CGAL::CGAL)
 target_compile_options(shellspace PRIVATE -Wall -Wextra)
 
 if(SHELLSPACE_BUILD_APPS)

@@ -4,7 +4,7 @@
 set -euo pipefail
 SHELLSPACE_PACKAGES=(
   build-essential cmake
-  libceres-dev libeigen3-dev libsuitesparse-dev libgoogle-glog-dev
+  libceres-dev libeigen3-dev libsuitesparse-dev libgoogle-glog-dev libopenblas-dev
   libgtest-dev libbenchmark-dev
   libcgal-dev libcli11-dev nlohmann-json3-dev
 )

@@ -1,1 +1,263 @@
-// placeholder
+#include "shellspace/interpolation.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <ceres/ceres.h>
+
+#include "path_newton.h"
+
+namespace shellspace {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Coarse to fine: the K/2-step geodesic and the inserted midpoints only seed the
+// K-step solve, which converges quadratically from them; solving them more tightly
+// costs more than the one extra K-step iteration it might save (measured on the
+// faces, K = 4: 1e-6 and 1e-3 were fastest).
+constexpr double kCoarseRelativeTolerance = 1e-6;
+constexpr double kMidpointRelativeTolerance = 1e-3;
+
+void CheckInput(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
+                const InterpolationOptions& options) {
+  if (num_steps < 1) throw Error("interpolation: the number of steps K must be >= 1, got " + std::to_string(num_steps));
+  if (a.rows() != topology.num_vertices || b.rows() != topology.num_vertices)
+    throw Error("interpolation: end shapes have " + std::to_string(a.rows()) + " and " + std::to_string(b.rows()) +
+                " vertices, the topology " + std::to_string(topology.num_vertices));
+  if (!a.allFinite() || !b.allFinite()) throw Error("interpolation: an end shape has non-finite coordinates");
+  if (!options.fixed.empty() && static_cast<int>(options.fixed.size()) != topology.num_vertices)
+    throw Error("interpolation: the fixed-vertex mask has " + std::to_string(options.fixed.size()) + " entries for " +
+                std::to_string(topology.num_vertices) + " vertices");
+  if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
+    throw Error("interpolation: tolerances must be >= 0");
+  if (options.max_iterations < 0) throw Error("interpolation: max_iterations must be >= 0");
+}
+
+
+// Fixed vertices of inner shape k sit at their linear blend of the end shapes.
+void PlaceFixedVertices(const std::vector<bool>& fixed, Path* path) {
+  const int num_steps = static_cast<int>(path->size()) - 1;
+  for (int k = 1; k < num_steps; ++k)
+    for (int v = 0; v < static_cast<int>(fixed.size()); ++v)
+      if (fixed[v]) (*path)[k].row(v) = Blend(path->front().row(v), path->back().row(v), double(k) / num_steps);
+}
+
+struct SolveResult {
+  bool converged = false;
+  std::string message;
+  int iterations = 0;
+  double initial_el = 0.0, el = 0.0;
+  double tolerance = 0.0;
+};
+
+// Minimizes E over the inner shapes of `path` (initial guess, end shapes and fixed
+// vertices in place) with the chosen solver.
+SolveResult SolvePathNewton(const Topology& topology, const Material& material, const InterpolationOptions& options,
+                            double tolerance, Path* path) {
+  const int num_steps = static_cast<int>(path->size()) - 1;
+  std::vector<VertexDofs> dofs;
+  for (int k = 1; k < num_steps; ++k) dofs.push_back(ChooseVertexDofs(topology, (*path)[k], options.fixed));
+  const internal::PathNewtonProblem problem(
+      topology, material, num_steps, std::move(dofs), options.fixed,
+      options.hessian == HessianSource::kAutodiff ? internal::HessianSource::kAutodiff
+                                                  : internal::HessianSource::kHandDerived,
+      options.num_threads);
+  internal::NewtonOptions newton;
+  newton.tolerance = tolerance;
+  newton.linear_solver = options.linear_solver == NewtonLinearSolver::kCholesky
+                             ? internal::NewtonLinearSolver::kCholesky
+                             : internal::NewtonLinearSolver::kBlockPcg;
+  newton.ordering = static_cast<int>(options.ordering);
+  newton.max_iterations = options.max_iterations;
+  newton.num_threads = options.num_threads;
+  newton.progress = options.progress;
+  const internal::NewtonReport r = internal::MinimizePathEnergyNewton(problem, path, newton);
+  return {r.converged, r.message, r.iterations, r.initial_el_residual, r.el_residual, r.tolerance};
+}
+
+// Stops Ceres when the Euler-Lagrange residual (hand-derived gradient) is small enough.
+class ElStoppingCallback : public ceres::IterationCallback {
+ public:
+  ElStoppingCallback(const Topology& topology, const Material& material, const InterpolationOptions& options,
+                     double tolerance, const Path* path)
+      : topology_(topology),
+        material_(material),
+        options_(options),
+        path_(path),
+        start_(Clock::now()),
+        tolerance_(tolerance) {}
+
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.iteration > 0 && !summary.step_is_successful) return ceres::SOLVER_CONTINUE;
+    el_ = PathEulerLagrangeResidual(topology_, *path_, material_, options_.fixed);
+    if (summary.iteration == 0) initial_el_ = el_;
+    iterations_ = summary.iteration;
+    if (options_.progress && summary.iteration > 0) {
+      char buffer[200];
+      std::snprintf(buffer, sizeof(buffer), "ceres  %3d  E %.12g  EL %.3e  radius %.2g  (%.2f s)", summary.iteration,
+                    2.0 * summary.cost, el_, summary.trust_region_radius,
+                    std::chrono::duration<double>(Clock::now() - start_).count());
+      options_.progress(buffer);
+    }
+    return el_ <= tolerance_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+  double el() const { return el_; }
+  double initial_el() const { return initial_el_; }
+  double tolerance() const { return tolerance_; }
+  int iterations() const { return iterations_; }
+
+ private:
+  const Topology& topology_;
+  const Material& material_;
+  const InterpolationOptions& options_;
+  const Path* path_;
+  Clock::time_point start_;
+  double tolerance_;
+  double el_ = 0.0, initial_el_ = 0.0;
+  int iterations_ = 0;
+};
+
+SolveResult SolvePathCeres(const Topology& topology, const Material& material, const InterpolationOptions& options,
+                           double tolerance, Path* path) {
+  ceres::Problem problem;
+  PathEnergyOptions energy_options;
+  energy_options.fixed = options.fixed;
+  AddPathEnergy(&problem, topology, path, material, energy_options);
+  ceres::Solver::Options solver;
+  solver.minimizer_type = ceres::TRUST_REGION;
+  solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  // Ceres' default initial radius (1e4) costs about twice the iterations here.
+  solver.initial_trust_region_radius = 1e10;
+  solver.max_num_iterations = options.max_iterations;
+  solver.num_threads = options.num_threads;
+  // The Euler-Lagrange criterion decides; Ceres' own tests only stop true stagnation.
+  solver.function_tolerance = 1e-16;
+  solver.gradient_tolerance = 0.0;
+  solver.parameter_tolerance = 1e-16;
+  solver.logging_type = ceres::SILENT;
+  solver.update_state_every_iteration = true;
+  ElStoppingCallback callback(topology, material, options, tolerance, path);
+  solver.callbacks.push_back(&callback);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  SolveResult result;
+  result.el = PathEulerLagrangeResidual(topology, *path, material, options.fixed);
+  result.initial_el = callback.initial_el();
+  result.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  result.converged = result.el <= tolerance;
+  result.tolerance = tolerance;
+  char buffer[300];
+  std::snprintf(buffer, sizeof(buffer), "%s: EL residual %.3g (tolerance %.3g); ceres: %s",
+                result.converged ? "converged" : "not converged", result.el, tolerance,
+                summary.message.c_str());
+  result.message = buffer;
+  return result;
+}
+
+// The tolerance on the Euler-Lagrange residual: relative to its value at the linear
+// blend of the end shapes (a scale of the problem that does not depend on how good
+// the initial path is), with an absolute floor.
+double Tolerance(const Topology& topology, const Material& material, const InterpolationOptions& options,
+                 const Path& path) {
+  const int num_steps = static_cast<int>(path.size()) - 1;
+  Path linear(num_steps + 1);
+  for (int k = 0; k <= num_steps; ++k) linear[k] = Blend(path.front(), path.back(), double(k) / num_steps);
+  PlaceFixedVertices(options.fixed, &linear);
+  const double el = PathEulerLagrangeResidual(topology, linear, material, options.fixed);
+  return std::max(options.relative_tolerance * el, options.absolute_tolerance);
+}
+
+SolveResult SolvePath(const Topology& topology, const Material& material, const InterpolationOptions& options,
+                      Path* path) {
+  if (path->size() < 3) return {true, "no inner shape (K = 1)", 0, 0.0, 0.0, 0.0};
+  const double tolerance = Tolerance(topology, material, options, *path);
+  return options.solver == InterpolationSolver::kNewton ? SolvePathNewton(topology, material, options, tolerance, path)
+                                                        : SolvePathCeres(topology, material, options, tolerance, path);
+}
+
+// The paper's initial path: A, ..., A, B, then Gauss-Seidel sweeps that replace each
+// inner shape by the geodesic midpoint of its neighbours, odd shapes first.
+void PaperScheme(const Topology& topology, const Material& material, const InterpolationOptions& options, int sweeps,
+                 Path* path) {
+  const int num_steps = static_cast<int>(path->size()) - 1;
+  for (int k = 1; k < num_steps; ++k) (*path)[k] = path->front();
+  PlaceFixedVertices(options.fixed, path);
+  InterpolationOptions local = options;
+  local.progress = nullptr;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    for (int parity : {1, 0}) {
+      for (int k = 1; k < num_steps; ++k) {
+        if (k % 2 != parity) continue;
+        Path triple = {(*path)[k - 1], (*path)[k], (*path)[k + 1]};
+        SolvePath(topology, material, local, &triple);
+        (*path)[k] = triple[1];
+      }
+    }
+  }
+}
+
+// The initial path of a K-step solve from the K/2-step geodesic: its shapes at the even
+// indices and, between them, the geodesic midpoints of each pair of neighbours.
+Path RefineByMidpoints(const Topology& topology, const Material& material, const InterpolationOptions& options,
+                       const Path& coarse) {
+  const int coarse_steps = static_cast<int>(coarse.size()) - 1;
+  Path path(2 * coarse_steps + 1);
+  InterpolationOptions local = options;
+  local.progress = nullptr;
+  local.coarse_to_fine = false;
+  // An initial guess only: the K-step solve corrects it at a fraction of the cost.
+  local.relative_tolerance = std::max(options.relative_tolerance, kMidpointRelativeTolerance);
+  for (int j = 0; j <= coarse_steps; ++j) path[2 * j] = coarse[j];
+  for (int j = 0; j < coarse_steps; ++j) {
+    Path triple = {coarse[j], Blend(coarse[j], coarse[j + 1], 0.5), coarse[j + 1]};
+    SolvePath(topology, material, local, &triple);
+    path[2 * j + 1] = triple[1];
+  }
+  return path;
+}
+
+}  // namespace
+
+Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
+                 const Material& material, const InterpolationOptions& options, InterpolationReport* report) {
+  const Clock::time_point start = Clock::now();
+  material.Validate();
+  CheckInput(topology, a, b, num_steps, options);
+  Path path(num_steps + 1);
+  if (options.coarse_to_fine && num_steps >= 4 && num_steps % 2 == 0) {
+    if (options.progress) options.progress("coarse to fine: solving with K = " + std::to_string(num_steps / 2));
+    InterpolationOptions coarse_options = options;
+    coarse_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
+    const Path coarse = Interpolate(topology, a, b, num_steps / 2, material, coarse_options);
+    path = RefineByMidpoints(topology, material, options, coarse);
+    if (options.progress) options.progress("coarse to fine: midpoints inserted, solving with K = " + std::to_string(num_steps));
+  } else {
+    for (int k = 0; k <= num_steps; ++k) path[k] = Blend(a, b, double(k) / num_steps);
+    if (options.initial_path == InitialPath::kPaperScheme) PaperScheme(topology, material, options, 2, &path);
+  }
+  PlaceFixedVertices(options.fixed, &path);
+  const SolveResult result = SolvePath(topology, material, options, &path);
+  if (report) {
+    const PathEnergySummary summary = EvaluatePathEnergy(topology, path, material);
+    report->converged = result.converged;
+    report->message = result.message;
+    report->iterations = result.iterations;
+    report->initial_el_residual = result.initial_el;
+    // The defined quantity (the solvers' own assembly agrees to rounding).
+    report->el_residual = PathEulerLagrangeResidual(topology, path, material, options.fixed);
+    report->path_energy = summary.energy;
+    report->length = summary.length;
+    report->steps = summary.steps;
+    report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  }
+  return path;
+}
+
+}  // namespace shellspace

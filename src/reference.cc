@@ -516,15 +516,15 @@ Vector3d Row(const Positions& s, int v) { return s.row(v).transpose(); }
 }  // namespace
 
 MembraneElement MembraneTriangle(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], double mu,
-                                 double lambda) {
+                                 double lambda, ElementOrder order) {
   MembraneElement element;
-  EvaluateMembrane(x, y, mu, lambda, Order::kHessian, &element);
+  EvaluateMembrane(x, y, mu, lambda, static_cast<Order>(order), &element);
   return element;
 }
 
-HingeElement HingeBending(const Eigen::Vector3d x[4], const Eigen::Vector3d y[4]) {
+HingeElement HingeBending(const Eigen::Vector3d x[4], const Eigen::Vector3d y[4], ElementOrder order) {
   HingeElement element;
-  EvaluateHinge(x, y, Order::kHessian, &element);
+  EvaluateHinge(x, y, static_cast<Order>(order), &element);
   return element;
 }
 

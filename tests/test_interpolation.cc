@@ -1,1 +1,220 @@
-// placeholder
+// Discrete geodesic interpolation: Euler-Lagrange equations, optimality, symmetries,
+// equidistribution, consistency in K, fixed vertices, and agreement of the solvers.
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <Eigen/Dense>
+
+#include "shellspace/interpolation.h"
+#include "shellspace/path_energy.h"
+#include "shellspace/procedural.h"
+#include "shellspace/reference.h"
+#include "shellspace/vertex_selection.h"
+#include "test_util.h"
+
+namespace shellspace {
+namespace {
+
+struct Scene {
+  Topology topology;
+  Positions a, b;
+  Material material;
+  double size;  // bounding-box diagonal
+};
+
+// A 9 x 9-vertex plate rolled by 3 pi / 4: large bending, little stretching.
+Scene RolledPlate() {
+  const TriangleMesh plate = MakePlate(8, 8);
+  Scene s{Topology::FromFaces(plate.faces, plate.vertices.rows()), plate.vertices,
+          RollPlate(plate.vertices, 0.75 * M_PI), Material{1.0, 1.0, 1e-2}, std::sqrt(2.0)};
+  return s;
+}
+
+// A 61-vertex hexagon and a bump on it: stretching and bending.
+Scene BumpedHexagon() {
+  const TriangleMesh hexagon = MakeHexagon(4);
+  Scene s{Topology::FromFaces(hexagon.faces, hexagon.vertices.rows()), hexagon.vertices,
+          AddBump(hexagon.vertices, 0.4, 0.5), Material{1.0, 1.0, 1e-2}, 2.0};
+  return s;
+}
+
+InterpolationOptions Quiet() { return InterpolationOptions(); }
+
+double MaxVertexDistance(const Positions& p, const Positions& q) { return (p - q).rowwise().norm().maxCoeff(); }
+
+// The distance between two shapes after the best rigid alignment (Kabsch).
+double CongruenceError(const Positions& p, const Positions& q) {
+  const Eigen::RowVector3d cp = p.colwise().mean(), cq = q.colwise().mean();
+  const Eigen::MatrixXd P = p.rowwise() - cp, Q = q.rowwise() - cq;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(P.transpose() * Q, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() > 0 ? 1 : -1;
+  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
+  return ((P * r.transpose()) - Q).rowwise().norm().maxCoeff();
+}
+
+TEST(Interpolation, MidpointSatisfiesEulerLagrangeAndIsAMinimum) {
+  for (const Scene& s : {RolledPlate(), BumpedHexagon()}) {
+    InterpolationReport report;
+    const Path path = Interpolate(s.topology, s.a, s.b, 2, s.material, Quiet(), &report);
+    ASSERT_TRUE(report.converged) << report.message;
+    // The hand-derived gradient of E at the returned midpoint, all coordinates
+    // (gauge-pinned ones included), relative to the initial residual of the blend.
+    const double el = PathEulerLagrangeResidual(s.topology, path, s.material);
+    Path linear = {s.a, Blend(s.a, s.b, 0.5), s.b};
+    const double el_linear = PathEulerLagrangeResidual(s.topology, linear, s.material);
+    EXPECT_LT(el, 1e-9 * el_linear);
+    EXPECT_EQ(el, report.el_residual);
+    // Lower energy than the linear blend and than random perturbations of itself.
+    const double e = EvaluatePathEnergy(s.topology, path, s.material).energy;
+    EXPECT_NEAR(e, report.path_energy, 1e-12 * e);
+    EXPECT_LT(e, EvaluatePathEnergy(s.topology, linear, s.material).energy);
+    std::mt19937 rng(1);
+    for (int trial = 0; trial < 10; ++trial) {
+      Path perturbed = path;
+      perturbed[1] = testing::Perturb(path[1], 1e-4 * s.size, &rng);
+      EXPECT_GT(EvaluatePathEnergy(s.topology, perturbed, s.material).energy, e);
+    }
+  }
+}
+
+TEST(Interpolation, RigidlyMovedCopyGivesZeroEnergyAndCongruentShapes) {
+  const Scene s = BumpedHexagon();
+  std::mt19937 rng(4);
+  const Positions moved = testing::RandomRigidMotion(s.b, &rng);
+  InterpolationReport report;
+  const Path path = Interpolate(s.topology, s.b, moved, 4, s.material, Quiet(), &report);
+  ASSERT_TRUE(report.converged) << report.message;
+  // Linear blending of a rotation shrinks the shape; the geodesic undoes that.
+  EXPECT_LT(report.path_energy, 1e-16);
+  for (const Positions& shape : path) EXPECT_LT(CongruenceError(shape, s.b), 1e-7 * s.size);
+}
+
+TEST(Interpolation, ReversingTheEndsReversesThePath) {
+  const Scene s = BumpedHexagon();
+  const int K = 4;
+  InterpolationReport forward_report, backward_report;
+  const Path forward = Interpolate(s.topology, s.a, s.b, K, s.material, Quiet(), &forward_report);
+  const Path backward = Interpolate(s.topology, s.b, s.a, K, s.material, Quiet(), &backward_report);
+  ASSERT_TRUE(forward_report.converged && backward_report.converged);
+  // The energy is not symmetric (W[s, s~] != W[s~, s]), so the reversed path is not
+  // the same minimizer exactly; the two agree to the time discretization's asymmetry,
+  // which is far below the distance the shapes move.
+  for (int k = 0; k <= K; ++k) {
+    EXPECT_LT(CongruenceError(forward[k], backward[K - k]), 2e-2 * MaxVertexDistance(s.a, s.b)) << k;
+  }
+  EXPECT_NEAR(forward_report.path_energy, backward_report.path_energy, 2e-2 * forward_report.path_energy);
+}
+
+TEST(Interpolation, DissipationIsEquidistributed) {
+  const Scene s = RolledPlate();
+  const int K = 8;
+  InterpolationReport report;
+  Interpolate(s.topology, s.a, s.b, K, s.material, Quiet(), &report);
+  ASSERT_TRUE(report.converged) << report.message;
+  double lowest = 1e300, highest = 0;
+  for (const EnergySplit& step : report.steps) lowest = std::min(lowest, step.total), highest = std::max(highest, step.total);
+  // The per-step dissipation K^2 W_k of a discrete geodesic is constant up to
+  // O(1/K) terms; on this smooth roll the spread is measured at 0.6 %.
+  EXPECT_LT((highest - lowest) / highest, 0.01);
+  // E >= L^2 with equality iff equidistributed.
+  EXPECT_GE(report.path_energy, report.length * report.length * (1 - 1e-14));
+  EXPECT_LT(report.path_energy - report.length * report.length, 1e-4 * report.path_energy);
+}
+
+TEST(Interpolation, ConsistentInK) {
+  // Path energy and midpoint converge as K doubles: successive differences shrink.
+  const Scene s = BumpedHexagon();
+  std::vector<double> energies;
+  std::vector<Positions> midpoints;
+  for (int K : {2, 4, 8, 16}) {
+    InterpolationReport report;
+    const Path path = Interpolate(s.topology, s.a, s.b, K, s.material, Quiet(), &report);
+    ASSERT_TRUE(report.converged) << K << ": " << report.message;
+    energies.push_back(report.path_energy);
+    midpoints.push_back(path[K / 2]);
+  }
+  for (int i = 1; i < static_cast<int>(energies.size()); ++i)
+    std::printf("K %d: E %.12g  dE %.3e  d(midpoint) %.3e\n", 2 << i, energies[i], energies[i] - energies[i - 1],
+                CongruenceError(midpoints[i], midpoints[i - 1]));
+  // Measured: the energy differences shrink by 0.27 and 0.30 per doubling (second
+  // order), the midpoint differences by 0.43 and 0.68 (slower, nearer first order).
+  for (int i = 1; i + 1 < static_cast<int>(energies.size()); ++i) {
+    EXPECT_LT(std::abs(energies[i + 1] - energies[i]), 0.4 * std::abs(energies[i] - energies[i - 1])) << i;
+    EXPECT_LT(CongruenceError(midpoints[i + 1], midpoints[i]), 0.8 * CongruenceError(midpoints[i], midpoints[i - 1])) << i;
+  }
+}
+
+TEST(Interpolation, FixedVerticesAreHonoredExactly) {
+  const Scene s = BumpedHexagon();
+  const std::vector<int> boundary = BoundaryVertices(s.topology);
+  InterpolationOptions options;
+  options.fixed = VertexMask(boundary, s.topology.num_vertices);
+  const int K = 4;
+  InterpolationReport report;
+  const Path path = Interpolate(s.topology, s.a, s.b, K, s.material, options, &report);
+  ASSERT_TRUE(report.converged) << report.message;
+  for (int k = 0; k <= K; ++k)
+    for (int v : boundary) {
+      const Eigen::RowVector3d expected = Blend(s.a, s.b, double(k) / K).row(v);
+      EXPECT_EQ(path[k].row(v), expected) << "shape " << k << " vertex " << v;
+    }
+  // The free vertices satisfy the Euler-Lagrange equations.
+  EXPECT_LT(PathEulerLagrangeResidual(s.topology, path, s.material, options.fixed), 1e-9);
+}
+
+TEST(Interpolation, SolversAndHessianSourcesAgree) {
+  // Newton (hand-derived or autodiff Hessian, Cholesky or block PCG), Ceres' trust
+  // region and the paper's initialization all reach the same geodesic.
+  const Scene s = RolledPlate();
+  const int K = 4;
+  InterpolationReport base_report;
+  const Path base = Interpolate(s.topology, s.a, s.b, K, s.material, Quiet(), &base_report);
+  ASSERT_TRUE(base_report.converged);
+  std::vector<std::pair<std::string, InterpolationOptions>> variants;
+  InterpolationOptions o;
+  o.hessian = HessianSource::kAutodiff;
+  variants.push_back({"autodiff Hessian", o});
+  o = InterpolationOptions();
+  o.linear_solver = NewtonLinearSolver::kCholesky;
+  o.coarse_to_fine = false;
+  variants.push_back({"cholesky, no coarse to fine", o});
+  o = InterpolationOptions();
+  o.initial_path = InitialPath::kPaperScheme;
+  o.coarse_to_fine = false;
+  variants.push_back({"paper scheme", o});
+  o = InterpolationOptions();
+  o.solver = InterpolationSolver::kCeresTrustRegion;
+  o.relative_tolerance = 1e-8;
+  variants.push_back({"ceres trust region", o});
+  for (const auto& [name, options] : variants) {
+    InterpolationReport report;
+    const Path path = Interpolate(s.topology, s.a, s.b, K, s.material, options, &report);
+    EXPECT_TRUE(report.converged) << name << ": " << report.message;
+    EXPECT_NEAR(report.path_energy, base_report.path_energy, 1e-10 * base_report.path_energy) << name;
+    for (int k = 1; k < K; ++k) EXPECT_LT(CongruenceError(path[k], base[k]), 1e-6 * s.size) << name << " shape " << k;
+  }
+}
+
+TEST(Interpolation, OneStepAndBadInput) {
+  const Scene s = BumpedHexagon();
+  InterpolationReport report;
+  const Path path = Interpolate(s.topology, s.a, s.b, 1, s.material, Quiet(), &report);
+  ASSERT_EQ(path.size(), 2u);
+  EXPECT_NEAR(report.path_energy, ElasticEnergy(s.topology, s.a, s.b, s.material).total, 1e-14);
+  EXPECT_THROW(Interpolate(s.topology, s.a, s.b, 0, s.material), Error);
+  EXPECT_THROW(Interpolate(s.topology, s.a, s.b.topRows(10), 2, s.material), Error);
+  Positions nan = s.b;
+  nan(3, 1) = std::nan("");
+  EXPECT_THROW(Interpolate(s.topology, s.a, nan, 2, s.material), Error);
+  InterpolationOptions wrong_mask;
+  wrong_mask.fixed.assign(5, true);
+  EXPECT_THROW(Interpolate(s.topology, s.a, s.b, 2, s.material, wrong_mask), Error);
+}
+
+}  // namespace
+}  // namespace shellspace

@@ -16,9 +16,13 @@
 // The rigid-motion gauge of every inner shape is removed exactly (gauge.h) in both.
 //
 // Convergence is judged by the Euler-Lagrange residual: the max-norm of the gradient
-// of E with respect to the free coordinates of the inner shapes, computed with the
-// hand-derived reference (reference.h). A solve stops when it is at most
-//     max(relative_tolerance * (its value at the initial path), absolute_tolerance).
+// of E with respect to the coordinates of the non-fixed vertices of the inner shapes,
+// computed with the hand-derived reference (PathEulerLagrangeResidual). A solve stops
+// when it is at most
+//     max(relative_tolerance * EL(linear blend of A and B), absolute_tolerance)
+// (the linear blend gives a scale of the problem that does not depend on how good the
+// initial path is); Newton also stops at the rounding floor of the gradient, 1e3 eps
+// times the largest sum of absolute element contributions to one gradient entry.
 #ifndef SHELLSPACE_INTERPOLATION_H_
 #define SHELLSPACE_INTERPOLATION_H_
 
@@ -28,15 +32,35 @@
 
 #include "shellspace/elastic_energy.h"
 #include "shellspace/material.h"
+#include "shellspace/path_energy.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
 
 namespace shellspace {
 
-// A discrete path: K + 1 shapes of one topology.
-using Path = std::vector<Positions>;
-
 enum class InterpolationSolver { kNewton, kCeresTrustRegion };
+
+// Newton: the source of the exact Hessian. Both are exact and agree to rounding (see
+// the tests); the hand-derived one is about 20x faster than nested Jets.
+enum class HessianSource { kHandDerived, kAutodiff };
+
+// Newton: how H d = -g is solved. kCholesky factorizes the whole Hessian (CHOLMOD
+// supernodal). kBlockPcg runs conjugate gradients preconditioned by the Cholesky
+// factors of the Hessian's diagonal blocks, one per inner shape, to a relative
+// residual that shrinks with the gradient (inexact Newton), truncated at negative
+// curvature. For K >= 3 the joint factorization couples the 3 coordinates of every
+// vertex in K - 1 shapes and fills in ~20x more than the blocks' (faces, K = 4:
+// 2.2e10 flops against 3 x 1.2e9), so kBlockPcg is the default; for K = 2 both are
+// the same.
+enum class NewtonLinearSolver { kCholesky, kBlockPcg };
+
+// The fill-reducing ordering of the sparse Cholesky factorizations (CHOLMOD).
+enum class FillOrdering {
+  kAutomatic = -1,          // CHOLMOD's choice (AMD, and METIS where AMD fills too much)
+  kAmd = 2,                 // approximate minimum degree
+  kMetis = 3,               // METIS nested dissection
+  kNestedDissection = 4,    // CHOLMOD's nested dissection (METIS-based, constrained)
+};
 enum class InitialPath {
   kLinear,       // s_k = (1 - k/K) A + k/K B
   kPaperScheme,  // A, ..., A, B, then Gauss-Seidel sweeps over odd and even shapes
@@ -44,7 +68,15 @@ enum class InitialPath {
 
 struct InterpolationOptions {
   InterpolationSolver solver = InterpolationSolver::kNewton;
+  HessianSource hessian = HessianSource::kHandDerived;
+  NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
+  FillOrdering ordering = FillOrdering::kAutomatic;
   InitialPath initial_path = InitialPath::kLinear;
+  // Coarse to fine in K: for even K >= 4, first solve with K / 2 steps (recursively),
+  // insert each midpoint as the geodesic midpoint (K = 2 solve) of its neighbours,
+  // then solve with K. The K-step Hessian couples all inner shapes, so its
+  // factorization costs far more per iteration than the coarser and the local solves.
+  bool coarse_to_fine = true;
   // fixed[v]: vertex v is held in every inner shape at its linear blend of A and B.
   // Empty: no vertex fixed.
   std::vector<bool> fixed;

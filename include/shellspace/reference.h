@@ -69,8 +69,13 @@ struct MembraneElement {
   Eigen::Matrix<double, 18, 1> gradient;
   Eigen::Matrix<double, 18, 18> hessian;
 };
+// How much of an element to evaluate: the value, also the gradient, or also the
+// Hessian (what is not evaluated is left unset).
+enum class ElementOrder { kValue = 0, kGradient = 1, kHessian = 2 };
+
 MembraneElement MembraneTriangle(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3],
-                                 double mu, double lambda);
+                                 double mu, double lambda,
+                                 ElementOrder order = ElementOrder::kHessian);
 
 // One hinge, unweighted (no eta): 3 |e|^2 / (A_0 + A_1) * (theta - theta~)^2 with the
 // difference wrapped into (-pi, pi]. Unknown order x_i, x_j, x_k, x_l (undeformed),
@@ -80,7 +85,8 @@ struct HingeElement {
   Eigen::Matrix<double, 24, 1> gradient;
   Eigen::Matrix<double, 24, 24> hessian;
 };
-HingeElement HingeBending(const Eigen::Vector3d x[4], const Eigen::Vector3d y[4]);
+HingeElement HingeBending(const Eigen::Vector3d x[4], const Eigen::Vector3d y[4],
+                          ElementOrder order = ElementOrder::kHessian);
 
 // The dihedral angle of the hinge (x_i, x_j, x_k, x_l) in the convention above.
 double DihedralAngle(const Eigen::Vector3d& xi, const Eigen::Vector3d& xj,

@@ -1,0 +1,541 @@
+#include "path_newton.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <thread>
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
+
+#include "shellspace/bending_cost.h"
+#include "shellspace/elastic_energy.h"
+#include "shellspace/element_derivatives.h"
+#include "shellspace/membrane_cost.h"
+#include "shellspace/reference.h"
+
+namespace shellspace {
+namespace internal {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// One element's energy, gradient and Hessian in local order (undeformed vertices,
+// then deformed), from either source.
+template <int kNumVertices>
+struct Element {
+  static constexpr int kSize = 6 * kNumVertices;
+  double energy = 0.0;
+  Eigen::Matrix<double, kSize, 1> gradient;
+  Eigen::Matrix<double, kSize, kSize> hessian;
+};
+
+bool EvaluateMembraneElement(HessianSource source, const Material& m, const double* const x[3],
+                             const double* const y[3], bool derivatives, Element<3>* out) {
+  if (source == HessianSource::kHandDerived) {
+    Eigen::Vector3d xv[3], yv[3];
+    for (int i = 0; i < 3; ++i) xv[i] = Eigen::Map<const Eigen::Vector3d>(x[i]), yv[i] = Eigen::Map<const Eigen::Vector3d>(y[i]);
+    const reference::MembraneElement e = reference::MembraneTriangle(
+        xv, yv, m.mu, m.lambda, derivatives ? reference::ElementOrder::kHessian : reference::ElementOrder::kValue);
+    out->energy = e.energy;
+    if (derivatives) out->gradient = e.gradient, out->hessian = e.hessian;
+    return std::isfinite(e.energy);
+  }
+  const MembraneCost functor(m.mu, m.lambda);
+  if (!derivatives) {
+    double r[4];
+    if (!functor(x[0], x[1], x[2], y[0], y[1], y[2], r)) return false;
+    out->energy = 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+    return true;
+  }
+  const auto d = ComputeElementDerivatives<4, 6>(functor, {x[0], x[1], x[2], y[0], y[1], y[2]});
+  out->energy = d.cost;
+  out->gradient = d.gradient;
+  out->hessian = d.hessian;
+  return d.ok;
+}
+
+bool EvaluateHingeElement(HessianSource source, const double* const x[4], const double* const y[4], bool derivatives,
+                          Element<4>* out) {
+  if (source == HessianSource::kHandDerived) {
+    Eigen::Vector3d xv[4], yv[4];
+    for (int i = 0; i < 4; ++i) xv[i] = Eigen::Map<const Eigen::Vector3d>(x[i]), yv[i] = Eigen::Map<const Eigen::Vector3d>(y[i]);
+    const reference::HingeElement e =
+        reference::HingeBending(xv, yv, derivatives ? reference::ElementOrder::kHessian : reference::ElementOrder::kValue);
+    out->energy = e.energy;
+    if (derivatives) out->gradient = e.gradient, out->hessian = e.hessian;
+    return std::isfinite(e.energy);
+  }
+  const HingeBendingCost functor(1.0);  // unweighted: 1/2 r^2 = W_e
+  if (!derivatives) {
+    double r;
+    if (!functor(x[0], x[1], x[2], x[3], y[0], y[1], y[2], y[3], &r)) return false;
+    out->energy = 0.5 * r * r;
+    return true;
+  }
+  const auto d = ComputeElementDerivatives<1, 8>(functor, {x[0], x[1], x[2], x[3], y[0], y[1], y[2], y[3]});
+  out->energy = d.cost;
+  out->gradient = d.gradient;
+  out->hessian = d.hessian;
+  return d.ok;
+}
+
+int SlotOf(const std::vector<int>& sorted, int value) {
+  return static_cast<int>(std::lower_bound(sorted.begin(), sorted.end(), value) - sorted.begin());
+}
+
+}  // namespace
+
+PathNewtonProblem::PathNewtonProblem(const Topology& topology, const Material& material, int num_steps,
+                                     std::vector<VertexDofs> dofs, std::vector<bool> fixed, HessianSource source,
+                                     int num_threads)
+    : topology_(topology),
+      material_(material),
+      num_steps_(num_steps),
+      dofs_(std::move(dofs)),
+      fixed_(std::move(fixed)),
+      source_(source),
+      num_threads_(std::max(1, num_threads)) {
+  if (num_steps_ < 2 || static_cast<int>(dofs_.size()) != num_steps_ - 1)
+    throw Error("path Newton: need K >= 2 and DOFs for each of the K - 1 inner shapes");
+  shape_offset_.assign(num_steps_ + 1, 0);
+  for (int k = 1; k < num_steps_; ++k) {
+    shape_offset_[k] = num_unknowns_;
+    num_unknowns_ += dofs_[k - 1].num_dofs;
+  }
+  BuildPattern();
+}
+
+void PathNewtonProblem::BuildPattern() {
+  const int m = topology_.num_vertices;
+  neighbours_.assign(m, {});
+  auto connect = [this](const int* v, int n) {
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) neighbours_[v[a]].push_back(v[b]);
+  };
+  for (int f = 0; f < topology_.num_faces(); ++f) connect(topology_.faces.row(f).data(), 3);
+  for (const Hinge& h : topology_.hinges) {
+    const int v[4] = {h.i, h.j, h.k, h.l};
+    connect(v, 4);
+  }
+  for (auto& list : neighbours_) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
+  face_slots_.resize(topology_.num_faces());
+  for (int f = 0; f < topology_.num_faces(); ++f)
+    for (int p = 0; p < 3; ++p)
+      for (int q = 0; q < 3; ++q) face_slots_[f][3 * p + q] = SlotOf(neighbours_[topology_.faces(f, p)], topology_.faces(f, q));
+  hinge_slots_.resize(topology_.hinges.size());
+  for (size_t e = 0; e < topology_.hinges.size(); ++e) {
+    const Hinge& h = topology_.hinges[e];
+    const int v[4] = {h.i, h.j, h.k, h.l};
+    for (int p = 0; p < 4; ++p)
+      for (int q = 0; q < 4; ++q) hinge_slots_[e][4 * p + q] = SlotOf(neighbours_[v[p]], v[q]);
+  }
+
+  // Columns in reduced order: inner shape k, vertex v, DOF j. Rows of a column: the
+  // neighbours' DOFs in the previous shape, then in the same shape up to the diagonal.
+  std::vector<int> outer(num_unknowns_ + 1, 0);
+  std::vector<int> inner;
+  position_.assign(num_steps_, {});
+  for (int k = 1; k < num_steps_; ++k) {
+    const VertexDofs& d = dofs_[k - 1];
+    position_[k].assign(m, {});
+    for (int v = 0; v < m; ++v) {
+      const int slots = static_cast<int>(neighbours_[v].size());
+      position_[k][v].assign(2 * slots, {-1, -1, -1});
+      for (int j = 0; j < d.dims[v]; ++j) {
+        const int column = shape_offset_[k] + d.offset[v] + j;
+        if (k > 1) {
+          const VertexDofs& p = dofs_[k - 2];
+          for (int s = 0; s < slots; ++s) {
+            const int u = neighbours_[v][s];
+            if (p.dims[u] == 0) continue;
+            position_[k][v][2 * s + 1][j] = static_cast<int>(inner.size());
+            for (int i = 0; i < p.dims[u]; ++i) inner.push_back(shape_offset_[k - 1] + p.offset[u] + i);
+          }
+        }
+        for (int s = 0; s < slots; ++s) {
+          const int u = neighbours_[v][s];
+          if (u > v || d.dims[u] == 0) continue;
+          position_[k][v][2 * s][j] = static_cast<int>(inner.size());
+          const int rows = u == v ? j + 1 : d.dims[u];
+          for (int i = 0; i < rows; ++i) inner.push_back(shape_offset_[k] + d.offset[u] + i);
+        }
+        outer[column + 1] = static_cast<int>(inner.size());
+      }
+    }
+  }
+  pattern_.resize(num_unknowns_, num_unknowns_);
+  pattern_.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+  std::copy(outer.begin(), outer.end(), pattern_.outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), pattern_.innerIndexPtr());
+  std::fill(pattern_.valuePtr(), pattern_.valuePtr() + inner.size(), 0.0);
+}
+
+template <int n>
+void PathNewtonProblem::Scatter(int step, const std::array<int, n>& vertices, const std::array<int, n * n>& slots,
+                                const double* gradient, const double* hessian, int ld, Eigen::VectorXd* full_gradient,
+                                Eigen::VectorXd* gradient_magnitude, double* values) const {
+  const int m = topology_.num_vertices;
+  // Local node a: shape step - 1 (a < n) or step (a >= n), vertex vertices[a % n].
+  auto shape_of = [step](int a) { return a < n ? step - 1 : step; };
+  auto inner = [this](int shape) { return shape >= 1 && shape < num_steps_; };
+  for (int a = 0; a < 2 * n; ++a) {
+    const int sa = shape_of(a), va = vertices[a % n];
+    if (!inner(sa)) continue;
+    const Eigen::Index index = 3 * (static_cast<Eigen::Index>(sa - 1) * m + va);
+    double* g = full_gradient->data() + index;
+    double* magnitude = gradient_magnitude->data() + index;
+    for (int c = 0; c < 3; ++c) g[c] += gradient[3 * a + c], magnitude[c] += std::abs(gradient[3 * a + c]);
+    if (!values) continue;
+    const VertexDofs& da = dofs_[sa - 1];
+    if (da.dims[va] == 0) continue;
+    for (int b = 0; b < 2 * n; ++b) {
+      const int sb = shape_of(b), vb = vertices[b % n];
+      const int rel = sb - sa;
+      if (!inner(sb) || rel < 0) continue;  // the lower triangle comes from (b, a)
+      const std::array<int, 3>& pos = position_[sb][vb][2 * slots[(b % n) * n + (a % n)] + rel];
+      if (pos[0] < 0) continue;
+      const VertexDofs& db = dofs_[sb - 1];
+      // The 3 x 3 block, column-major in the element Hessian with leading dimension ld.
+      Eigen::Matrix3d block;
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) block(r, c) = hessian[(3 * b + c) * ld + 3 * a + r];
+      const int rows = da.dims[va], cols = db.dims[vb];
+      if (rows < 3 || cols < 3) block = da.basis[va].transpose() * block * db.basis[vb];
+      const bool diagonal = rel == 0 && va == vb;
+      for (int j = 0; j < cols; ++j) {
+        const int limit = diagonal ? j + 1 : rows;
+        for (int i = 0; i < limit; ++i) values[pos[j] + i] += block(i, j);
+      }
+    }
+  }
+}
+
+double PathNewtonProblem::Energy(const Path& path) const {
+  double energy = 0.0;
+  for (int k = 1; k <= num_steps_; ++k) {
+    if (source_ == HessianSource::kAutodiff) {
+      energy += ElasticEnergy(topology_, path[k - 1], path[k], material_).total;
+    } else {
+      reference::Selection value_only{true, true, false, false};
+      energy += reference::ElasticEnergyDerivatives(topology_, path[k - 1], path[k], material_, value_only).total;
+    }
+  }
+  energy *= num_steps_;
+  return std::isfinite(energy) ? energy : std::numeric_limits<double>::infinity();
+}
+
+double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, double* el_residual,
+                                   Eigen::SparseMatrix<double>* hessian, double* gradient_scale) const {
+  const int m = topology_.num_vertices;
+  const double K = num_steps_;
+  const bool want_hessian = hessian != nullptr;
+  if (want_hessian && hessian->nonZeros() != pattern_.nonZeros()) *hessian = pattern_;
+  const Eigen::Index nnz = pattern_.nonZeros();
+  const int threads = num_threads_;
+  struct Buffer {
+    Eigen::VectorXd full_gradient, magnitude;
+    std::vector<double> values;
+    double energy = 0.0;
+    bool finite = true;
+  };
+  std::vector<Buffer> buffers(threads);
+  auto work = [&](int t) {
+    Buffer& buf = buffers[t];
+    buf.full_gradient = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(m) * (num_steps_ - 1));
+    buf.magnitude = Eigen::VectorXd::Zero(buf.full_gradient.size());
+    if (want_hessian) buf.values.assign(nnz, 0.0);
+    double* values = want_hessian ? buf.values.data() : nullptr;
+    Element<3> face;
+    Element<4> hinge;
+    const int num_faces = topology_.num_faces(), num_hinges = static_cast<int>(topology_.hinges.size());
+    for (int k = 1; k <= num_steps_; ++k) {
+      const double* x = path[k - 1].data();
+      const double* y = path[k].data();
+      for (int f = num_faces * t / threads; f < num_faces * (t + 1) / threads; ++f) {
+        const std::array<int, 3> v = {topology_.faces(f, 0), topology_.faces(f, 1), topology_.faces(f, 2)};
+        const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
+        const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
+        if (!EvaluateMembraneElement(source_, material_, xs, ys, true, &face)) buf.finite = false;
+        buf.energy += K * face.energy;
+        face.gradient *= K;
+        face.hessian *= K;
+        Scatter<3>(k, v, face_slots_[f], face.gradient.data(), face.hessian.data(), 18, &buf.full_gradient,
+                  &buf.magnitude, values);
+      }
+      if (material_.bending_weight <= 0.0) continue;
+      const double w = K * material_.bending_weight;
+      for (int e = num_hinges * t / threads; e < num_hinges * (t + 1) / threads; ++e) {
+        const Hinge& h = topology_.hinges[e];
+        const std::array<int, 4> v = {h.i, h.j, h.k, h.l};
+        const double* xs[4] = {x + 3 * h.i, x + 3 * h.j, x + 3 * h.k, x + 3 * h.l};
+        const double* ys[4] = {y + 3 * h.i, y + 3 * h.j, y + 3 * h.k, y + 3 * h.l};
+        if (!EvaluateHingeElement(source_, xs, ys, true, &hinge)) buf.finite = false;
+        buf.energy += w * hinge.energy;
+        hinge.gradient *= w;
+        hinge.hessian *= w;
+        Scatter<4>(k, v, hinge_slots_[e], hinge.gradient.data(), hinge.hessian.data(), 24, &buf.full_gradient,
+                  &buf.magnitude, values);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (auto& thread : pool) thread.join();
+  for (int t = 1; t < threads; ++t) {
+    buffers[0].full_gradient += buffers[t].full_gradient;
+    buffers[0].magnitude += buffers[t].magnitude;
+    buffers[0].energy += buffers[t].energy;
+    buffers[0].finite = buffers[0].finite && buffers[t].finite;
+    if (want_hessian)
+      for (Eigen::Index i = 0; i < nnz; ++i) buffers[0].values[i] += buffers[t].values[i];
+  }
+  if (want_hessian) std::copy(buffers[0].values.begin(), buffers[0].values.end(), hessian->valuePtr());
+  // Reduce the gradient and take the Euler-Lagrange residual over non-fixed vertices.
+  gradient->setZero(num_unknowns_);
+  double el = 0.0, scale = 0.0;
+  const Eigen::VectorXd& g = buffers[0].full_gradient;
+  for (int k = 1; k < num_steps_; ++k) {
+    const VertexDofs& d = dofs_[k - 1];
+    for (int v = 0; v < m; ++v) {
+      const Eigen::Vector3d gv = g.segment<3>(3 * (static_cast<Eigen::Index>(k - 1) * m + v));
+      if (fixed_.empty() || !fixed_[v]) {
+        el = std::max(el, gv.cwiseAbs().maxCoeff());
+        scale = std::max(scale, buffers[0].magnitude.segment<3>(3 * (static_cast<Eigen::Index>(k - 1) * m + v)).maxCoeff());
+      }
+      if (d.dims[v] > 0)
+        gradient->segment(shape_offset_[k] + d.offset[v], d.dims[v]) = d.basis[v].leftCols(d.dims[v]).transpose() * gv;
+    }
+  }
+  *el_residual = el;
+  if (gradient_scale) *gradient_scale = scale;
+  return buffers[0].finite ? buffers[0].energy : std::numeric_limits<double>::infinity();
+}
+
+void PathNewtonProblem::Step(const Eigen::VectorXd& step, double alpha, Path* path) const {
+  for (int k = 1; k < num_steps_; ++k) {
+    const VertexDofs& d = dofs_[k - 1];
+    for (int v = 0; v < topology_.num_vertices; ++v) {
+      if (d.dims[v] == 0) continue;
+      const Eigen::Vector3d delta =
+          d.basis[v].leftCols(d.dims[v]) * step.segment(shape_offset_[k] + d.offset[v], d.dims[v]);
+      (*path)[k].row(v) += alpha * delta.transpose();
+    }
+  }
+}
+
+namespace {
+
+using Cholesky = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Upper>;
+
+// A Cholesky factorization of A + shift I, the shift (0 if possible) chosen for A to
+// be positive definite: it starts from a tenth of the previous call's and grows
+// tenfold from 1e-7 of the largest diagonal entry until the factorization succeeds.
+class ShiftedCholesky {
+ public:
+  void Analyze(const Eigen::SparseMatrix<double>& a, int ordering) {
+    llt_.cholmod().print = 0;  // indefinite matrices are expected and handled here
+    if (ordering >= 0) {
+      llt_.cholmod().nmethods = 1;
+      llt_.cholmod().method[0].ordering = ordering;
+    }
+    llt_.analyzePattern(a);
+  }
+  double Factorize(const Eigen::SparseMatrix<double>& a) {
+    double max_diagonal = 0.0;
+    for (int i = 0; i < a.outerSize(); ++i) max_diagonal = std::max(max_diagonal, std::abs(a.coeff(i, i)));
+    const double min_shift = 1e-7 * max_diagonal;
+    shift_ = shift_ >= 10 * min_shift ? shift_ / 10 : 0.0;
+    for (int attempt = 0;; ++attempt) {
+      llt_.setShift(shift_);
+      llt_.factorize(a);
+      if (llt_.info() == Eigen::Success) return shift_;
+      if (attempt > 40) throw Error("Newton: cannot factorize the Hessian even with a large shift");
+      shift_ = std::max(10 * shift_, min_shift);
+    }
+  }
+  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const { return llt_.solve(b); }
+
+ private:
+  Cholesky llt_;
+  double shift_ = 0.0;
+};
+
+// Solves H d = -g for a Newton direction, H given by its upper triangle.
+class NewtonSystem {
+ public:
+  NewtonSystem(const PathNewtonProblem& problem, NewtonLinearSolver solver, int ordering)
+      : problem_(problem), solver_(solver), ordering_(ordering) {
+    if (problem.num_steps() <= 2) solver_ = NewtonLinearSolver::kCholesky;  // one block: the same thing
+  }
+
+  // Returns the largest shift used.
+  double Factorize(const Eigen::SparseMatrix<double>& hessian) {
+    if (solver_ == NewtonLinearSolver::kCholesky) {
+      if (!analyzed_) full_.Analyze(hessian, ordering_);
+      analyzed_ = true;
+      return full_.Factorize(hessian);
+    }
+    const int num_blocks = problem_.num_steps() - 1;
+    while (static_cast<int>(blocks_.size()) < num_blocks) blocks_.push_back(std::make_unique<ShiftedCholesky>());
+    double shift = 0.0;
+    for (int b = 0; b < num_blocks; ++b) {
+      const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
+      const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
+      if (!analyzed_) blocks_[b]->Analyze(block, ordering_);
+      shift = std::max(shift, blocks_[b]->Factorize(block));
+    }
+    analyzed_ = true;
+    return shift;
+  }
+
+  // With kBlockPcg: CG to a relative residual `forcing`, truncated at negative
+  // curvature. `cg_iterations` counts the CG iterations.
+  Eigen::VectorXd Solve(const Eigen::SparseMatrix<double>& hessian, const Eigen::VectorXd& gradient, double forcing,
+                        int* cg_iterations) const {
+    if (solver_ == NewtonLinearSolver::kCholesky) return full_.Solve(-gradient);
+    const auto h = hessian.selfadjointView<Eigen::Upper>();
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(gradient.size());
+    Eigen::VectorXd r = -gradient;
+    Eigen::VectorXd z = Precondition(r);
+    Eigen::VectorXd p = z;
+    double rz = r.dot(z);
+    const double target = forcing * gradient.norm();
+    for (int i = 0; i < 10 * static_cast<int>(gradient.size()); ++i) {
+      const Eigen::VectorXd hp = h * p;
+      const double curvature = p.dot(hp);
+      ++*cg_iterations;
+      if (curvature <= 0.0) {
+        if (i == 0) x = z;  // preconditioned steepest descent, a descent direction
+        break;
+      }
+      const double alpha = rz / curvature;
+      x += alpha * p;
+      r -= alpha * hp;
+      if (r.norm() <= target) break;
+      z = Precondition(r);
+      const double rz_next = r.dot(z);
+      p = z + (rz_next / rz) * p;
+      rz = rz_next;
+    }
+    return x;
+  }
+
+ private:
+  Eigen::VectorXd Precondition(const Eigen::VectorXd& r) const {
+    Eigen::VectorXd z(r.size());
+    for (size_t b = 0; b < blocks_.size(); ++b) {
+      const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
+      z.segment(begin, size) = blocks_[b]->Solve(r.segment(begin, size));
+    }
+    return z;
+  }
+
+  const PathNewtonProblem& problem_;
+  NewtonLinearSolver solver_;
+  int ordering_;
+  bool analyzed_ = false;
+  ShiftedCholesky full_;
+  std::vector<std::unique_ptr<ShiftedCholesky>> blocks_;
+};
+
+}  // namespace
+
+NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options) {
+  const Clock::time_point start = Clock::now();
+  NewtonReport report;
+  auto say = [&](const std::string& line) {
+    if (options.progress) options.progress(line);
+  };
+  Eigen::VectorXd gradient, step;
+  Eigen::SparseMatrix<double> hessian = problem.pattern();
+  double el = 0.0, scale = 0.0;
+  Clock::time_point t = Clock::now();
+  double energy = problem.Evaluate(*path, &gradient, &el, &hessian, &scale);
+  report.seconds_derivatives += SecondsSince(t);
+  if (!std::isfinite(energy)) {
+    report.message = "the initial path has a degenerate triangle (infinite energy)";
+    report.energy = energy;
+    report.seconds_total = SecondsSince(start);
+    return report;
+  }
+  report.initial_el_residual = el;
+  const double tolerance = std::max(options.tolerance, 1e3 * std::numeric_limits<double>::epsilon() * scale);
+  report.tolerance = tolerance;
+  const double initial_gradient_norm = gradient.norm();
+  NewtonSystem system(problem, options.linear_solver, options.ordering);
+  for (;;) {
+    report.el_history.push_back(el);
+    if (el <= tolerance) {
+      report.converged = true;
+      char buffer[160];
+      std::snprintf(buffer, sizeof(buffer), "converged: EL residual %.3g <= %.3g", el, tolerance);
+      report.message = buffer;
+      break;
+    }
+    if (report.iterations >= options.max_iterations) {
+      report.message = "reached the iteration limit (" + std::to_string(options.max_iterations) + ")";
+      break;
+    }
+    t = Clock::now();
+    const double shift = system.Factorize(hessian);
+    // Inexact Newton forcing term: |r| <= eta |g| with eta -> 0 as |g| does.
+    const double forcing = std::clamp(gradient.norm() / std::max(initial_gradient_norm, 1e-300), 1e-12, 0.1);
+    step = system.Solve(hessian, gradient, forcing, &report.cg_iterations);
+    report.seconds_factorization += SecondsSince(t);
+    if (shift > 0) ++report.shifted_iterations;
+    // Armijo backtracking on E; infinite energy (the membrane barrier) halves too. The
+    // slack of 64 ulps of E accepts steps whose decrease is below E's rounding.
+    t = Clock::now();
+    const double slope = gradient.dot(step);
+    const double slack = 64 * std::numeric_limits<double>::epsilon() * std::abs(energy);
+    double alpha = 1.0;
+    Path trial;
+    for (;;) {
+      trial = *path;
+      problem.Step(step, alpha, &trial);
+      const double trial_energy = problem.Energy(trial);
+      if (std::isfinite(trial_energy) && trial_energy <= energy + 1e-4 * alpha * slope + slack) break;
+      alpha *= 0.5;
+      if (alpha < 1e-12) break;
+    }
+    report.seconds_line_search += SecondsSince(t);
+    if (alpha < 1e-12) {
+      report.message = "line search failed: no decrease along the Newton direction";
+      break;
+    }
+    *path = std::move(trial);
+    ++report.iterations;
+    t = Clock::now();
+    energy = problem.Evaluate(*path, &gradient, &el, &hessian);
+    report.seconds_derivatives += SecondsSince(t);
+    char buffer[200];
+    std::snprintf(buffer, sizeof(buffer), "newton %3d  E %.12g  EL %.3e  step %.3g  shift %.2g  cg %d  (%.2f s)",
+                  report.iterations, energy, el, alpha, shift, report.cg_iterations, SecondsSince(start));
+    say(buffer);
+  }
+  report.el_residual = el;
+  report.energy = energy;
+  report.seconds_total = SecondsSince(start);
+  char buffer[200];
+  std::snprintf(buffer, sizeof(buffer),
+                "newton: %d iterations, %.2f s (derivatives %.2f, linear solves %.2f, line search %.2f)",
+                report.iterations, report.seconds_total, report.seconds_derivatives, report.seconds_factorization,
+                report.seconds_line_search);
+  say(buffer);
+  return report;
+}
+
+}  // namespace internal
+}  // namespace shellspace

@@ -1,0 +1,141 @@
+// Internal: the exact Newton method for the path energy E = K sum_k W[s_{k-1}, s_k]
+// over the inner shapes of a path, in the reduced unknowns of their VertexDofs
+// (fixed vertices and the rigid-motion gauge removed, gauge.h).
+//
+// The Hessian is assembled into a sparsity pattern built once from the topology (a
+// block-tridiagonal matrix over the inner shapes, each block with the vertex
+// adjacency of the elements), upper triangle only, and factorized by CHOLMOD's
+// supernodal Cholesky with the symbolic analysis done once.
+#ifndef SHELLSPACE_SRC_PATH_NEWTON_H_
+#define SHELLSPACE_SRC_PATH_NEWTON_H_
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "shellspace/gauge.h"
+#include "shellspace/material.h"
+#include "shellspace/path_energy.h"
+#include "shellspace/topology.h"
+
+namespace shellspace {
+namespace internal {
+
+// Where element second derivatives come from: the hand-derived reference
+// (reference.h) or nested Jets of the Ceres functors (element_derivatives.h). Both
+// are exact and agree to rounding (tests); the reference is about 20x faster.
+enum class HessianSource { kHandDerived, kAutodiff };
+
+// How the Newton system H d = -g is solved: a sparse Cholesky of the whole H, or
+// (for paths with several inner shapes, whose joint factorization fills in far more
+// than the shapes' separate ones) conjugate gradients preconditioned by the Cholesky
+// factors of the diagonal blocks of H, one per inner shape, to a relative residual
+// that shrinks with the gradient (inexact Newton, still quadratic in the limit).
+// CG stops at negative curvature (truncated CG), which keeps its direction a descent.
+enum class NewtonLinearSolver { kCholesky, kBlockPcg };
+
+struct NewtonOptions {
+  NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
+  // Stop when the Euler-Lagrange residual is <= max(tolerance, the rounding floor),
+  // the floor being 1e3 eps times the largest sum of absolute element contributions
+  // to one gradient entry (below it the residual is noise).
+  double tolerance = 1e-12;
+  int ordering = -1;  // CHOLMOD ordering (CHOLMOD_AMD, ...), -1: CHOLMOD's default
+  int max_iterations = 200;
+  int num_threads = 2;
+  std::function<void(const std::string&)> progress;
+};
+
+struct NewtonReport {
+  bool converged = false;
+  std::string message;
+  int iterations = 0;
+  int shifted_iterations = 0;  // iterations whose Hessian needed a diagonal shift
+  int cg_iterations = 0;       // in total, with kBlockPcg
+  double initial_el_residual = 0.0;
+  double el_residual = 0.0;
+  double tolerance = 0.0;  // the tolerance applied (with the rounding floor)
+  double energy = 0.0;
+  std::vector<double> el_history;  // EL residual at the start of each iteration
+  // Wall time spent in each part.
+  double seconds_derivatives = 0.0;
+  double seconds_factorization = 0.0;
+  double seconds_line_search = 0.0;
+  double seconds_total = 0.0;
+};
+
+// The path energy with its reduced gradient and Hessian over the inner shapes.
+class PathNewtonProblem {
+ public:
+  // `dofs[k - 1]` are the DOFs of inner shape k = 1 .. K - 1; `fixed` (may be empty)
+  // the fixed-vertex mask, excluded from the Euler-Lagrange residual.
+  PathNewtonProblem(const Topology& topology, const Material& material, int num_steps,
+                    std::vector<VertexDofs> dofs, std::vector<bool> fixed, HessianSource source,
+                    int num_threads);
+
+  int num_unknowns() const { return num_unknowns_; }
+
+  // E at `path` (+infinity where a deformed triangle degenerates).
+  double Energy(const Path& path) const;
+
+  // E, the reduced gradient, the Euler-Lagrange residual (max-norm of dE over every
+  // coordinate of the non-fixed vertices of the inner shapes) and, if `hessian` is
+  // not null, the reduced Hessian's upper triangle in the fixed pattern.
+  // `gradient_scale` (optional): the largest sum of absolute element contributions to
+  // one entry of dE, the scale of the rounding error in dE.
+  double Evaluate(const Path& path, Eigen::VectorXd* gradient, double* el_residual,
+                  Eigen::SparseMatrix<double>* hessian, double* gradient_scale = nullptr) const;
+
+  // The pattern (values zero) the Hessian is assembled into.
+  const Eigen::SparseMatrix<double>& pattern() const { return pattern_; }
+
+  // The reduced unknowns of inner shape k: [shape_offset(k), shape_offset(k + 1)).
+  int shape_offset(int k) const { return k < num_steps_ ? shape_offset_[k] : num_unknowns_; }
+  int num_steps() const { return num_steps_; }
+
+  // path[k] += alpha * (the step's reduced unknowns mapped through the DOF bases).
+  void Step(const Eigen::VectorXd& step, double alpha, Path* path) const;
+
+ private:
+  struct Node {
+    int shape;   // inner shape index 1 .. K - 1
+    int vertex;
+  };
+  void BuildPattern();
+  template <int kNumVertices>
+  void Scatter(int step, const std::array<int, kNumVertices>& vertices, const std::array<int, kNumVertices * kNumVertices>& slots,
+               const double* gradient, const double* hessian, int ld, Eigen::VectorXd* full_gradient,
+               Eigen::VectorXd* gradient_magnitude, double* values) const;
+
+  const Topology& topology_;
+  Material material_;
+  int num_steps_;
+  std::vector<VertexDofs> dofs_;
+  std::vector<bool> fixed_;
+  HessianSource source_;
+  int num_threads_;
+  int num_unknowns_ = 0;
+  std::vector<int> shape_offset_;  // reduced offset of inner shape k at [k]
+  // Vertex adjacency through elements (each vertex's neighbours, itself included,
+  // sorted), and per element the slot of vertex b in the neighbour list of vertex a.
+  std::vector<std::vector<int>> neighbours_;
+  std::vector<std::array<int, 9>> face_slots_;
+  std::vector<std::array<int, 16>> hinge_slots_;
+  // position_[k][v][2 * slot + rel][j]: position in the CSC values of the first row of
+  // node (k - rel, neighbours_[v][slot]) in column j of node (k, v), or -1 if that
+  // block is not stored (lower triangle or no DOFs). rel 0: same shape, 1: previous.
+  std::vector<std::vector<std::vector<std::array<int, 3>>>> position_;
+  Eigen::SparseMatrix<double> pattern_;
+};
+
+// Minimizes the path energy by Newton's method from `path` (modified in place).
+NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options);
+
+}  // namespace internal
+}  // namespace shellspace
+
+#endif  // SHELLSPACE_SRC_PATH_NEWTON_H_
