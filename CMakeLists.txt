@@ -56,10 +56,13 @@ if(SHELLSPACE_BUILD_APPS)
   add_executable(shellspace_cli
     apps/shellspace.cc
     apps/commands/options.cc
+    apps/commands/common.cc
     apps/commands/energy.cc
     apps/commands/interpolate.cc
     apps/commands/extrapolate.cc)
   target_include_directories(shellspace_cli PRIVATE apps)
+  # The shipped meshes the commands' built-in examples read.
+  target_compile_definitions(shellspace_cli PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   set_target_properties(shellspace_cli PROPERTIES OUTPUT_NAME shellspace)
   target_link_libraries(shellspace_cli PRIVATE shellspace CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_options(shellspace_cli PRIVATE -Wall -Wextra)

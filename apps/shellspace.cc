@@ -2,7 +2,8 @@
 // apps/commands/ and registers itself here; this file only parses and reports errors.
 //
 // Exit codes: 0 success, 1 a shellspace error (bad input, failed computation),
-// 2 a command-line usage error. Errors are one line on stderr.
+// 2 a command-line usage error, 3 a solve that did not converge (its outputs and
+// summary are still written). Errors are one line on stderr.
 #include <exception>
 #include <iostream>
 #include <string>
@@ -37,6 +38,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::cerr << "shellspace: error: " << e.what() << " (see --help)\n";
     return 2;
+  } catch (const shellspace::cli::CommandFailed& e) {
+    return e.exit_code;
   } catch (const shellspace::Error& e) {
     std::cerr << "shellspace: error: " << e.what() << "\n";
     return 1;

@@ -52,6 +52,7 @@ struct SolveResult {
   int iterations = 0;
   double initial_el = 0.0, el = 0.0;
   double tolerance = 0.0;
+  double seconds_derivatives = 0.0, seconds_linear_solves = 0.0, seconds_line_search = 0.0;
 };
 
 // Minimizes E over the inner shapes of `path` (initial guess, end shapes and fixed
@@ -76,7 +77,9 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   newton.num_threads = options.num_threads;
   newton.progress = options.progress;
   const internal::NewtonReport r = internal::MinimizePathEnergyNewton(problem, path, newton);
-  return {r.converged, r.message, r.iterations, r.initial_el_residual, r.el_residual, r.tolerance};
+  return {r.converged,          r.message,           r.iterations,
+          r.initial_el_residual, r.el_residual,       r.tolerance,
+          r.seconds_derivatives, r.seconds_factorization, r.seconds_line_search};
 }
 
 // Stops Ceres when the Euler-Lagrange residual (hand-derived gradient) is small enough.
@@ -206,7 +209,7 @@ void PaperScheme(const Topology& topology, const Material& material, const Inter
 // The initial path of a K-step solve from the K/2-step geodesic: its shapes at the even
 // indices and, between them, the geodesic midpoints of each pair of neighbours.
 Path RefineByMidpoints(const Topology& topology, const Material& material, const InterpolationOptions& options,
-                       const Path& coarse) {
+                       const Path& coarse, InterpolationReport* work) {
   const int coarse_steps = static_cast<int>(coarse.size()) - 1;
   Path path(2 * coarse_steps + 1);
   InterpolationOptions local = options;
@@ -217,7 +220,11 @@ Path RefineByMidpoints(const Topology& topology, const Material& material, const
   for (int j = 0; j <= coarse_steps; ++j) path[2 * j] = coarse[j];
   for (int j = 0; j < coarse_steps; ++j) {
     Path triple = {coarse[j], Blend(coarse[j], coarse[j + 1], 0.5), coarse[j + 1]};
-    SolvePath(topology, material, local, &triple);
+    const SolveResult r = SolvePath(topology, material, local, &triple);
+    work->coarse_iterations += r.iterations;
+    work->seconds_derivatives += r.seconds_derivatives;
+    work->seconds_linear_solves += r.seconds_linear_solves;
+    work->seconds_line_search += r.seconds_line_search;
     path[2 * j + 1] = triple[1];
   }
   return path;
@@ -231,12 +238,14 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
   material.Validate();
   CheckInput(topology, a, b, num_steps, options);
   Path path(num_steps + 1);
+  InterpolationReport work;  // the coarse levels' and midpoints' share
   if (options.coarse_to_fine && num_steps >= 4 && num_steps % 2 == 0) {
     if (options.progress) options.progress("coarse to fine: solving with K = " + std::to_string(num_steps / 2));
     InterpolationOptions coarse_options = options;
     coarse_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
-    const Path coarse = Interpolate(topology, a, b, num_steps / 2, material, coarse_options);
-    path = RefineByMidpoints(topology, material, options, coarse);
+    const Path coarse = Interpolate(topology, a, b, num_steps / 2, material, coarse_options, &work);
+    work.coarse_iterations += work.iterations;
+    path = RefineByMidpoints(topology, material, options, coarse, &work);
     if (options.progress) options.progress("coarse to fine: midpoints inserted, solving with K = " + std::to_string(num_steps));
   } else {
     for (int k = 0; k <= num_steps; ++k) path[k] = Blend(a, b, double(k) / num_steps);
@@ -256,6 +265,10 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     report->length = summary.length;
     report->steps = summary.steps;
     report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    report->seconds_derivatives = work.seconds_derivatives + result.seconds_derivatives;
+    report->seconds_linear_solves = work.seconds_linear_solves + result.seconds_linear_solves;
+    report->seconds_line_search = work.seconds_line_search + result.seconds_line_search;
+    report->coarse_iterations = work.coarse_iterations;
   }
   return path;
 }

@@ -8,11 +8,14 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "shellspace/elastic_energy.h"
+#include "shellspace/types.h"
 #include "shellspace/shape.h"
 #include "test_util.h"
 
@@ -80,6 +83,63 @@ TEST(Cli, ErrorsAreOneLineWithNonZeroExit) {
     EXPECT_EQ(CountLines(run.err), 1) << args << ": " << run.err;
     EXPECT_NE(run.err.find(needle), std::string::npos) << args << ": " << run.err;
     EXPECT_TRUE(run.out.empty()) << args;
+  }
+}
+
+TEST(Cli, InterpolateExampleWritesPathAndSummary) {
+  const std::string dir = testing::TempDir() + "/out";
+  const ToolRun run = RunTool("interpolate --steps 2 --json --out " + dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  for (const char* key : {"path_energy", "length", "steps", "iterations", "el_residual", "seconds"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j.at("converged").get<bool>());
+  ASSERT_EQ(j.at("steps").size(), 2u);
+  EXPECT_TRUE(j.at("steps")[0].contains("membrane") && j.at("steps")[0].contains("bending"));
+  // E = K sum W_k = (1/K) sum_k (K^2 W_k): the dissipations add up to K E.
+  double sum = 0;
+  for (const auto& step : j.at("steps")) sum += step.at("membrane").get<double>() + step.at("bending").get<double>();
+  EXPECT_NEAR(sum / 2, j.at("path_energy").get<double>(), 1e-12 * sum);
+  // The files: shape_00 .. shape_02 and summary.json, which equals the printed one.
+  for (const char* name : {"shape_00.obj", "shape_01.obj", "shape_02.obj", "summary.json"})
+    EXPECT_TRUE(std::ifstream(dir + "/" + name).good()) << name;
+  std::ifstream summary(dir + "/summary.json");
+  EXPECT_EQ(nlohmann::json::parse(summary).at("path_energy"), j.at("path_energy"));
+  // The end shapes are written unchanged.
+  const Shape a = LoadShape(testing::DataPath("plate.obj"));
+  EXPECT_EQ(LoadCompatiblePositions(dir + "/shape_00.obj", a.topology), a.positions);
+}
+
+TEST(Cli, InterpolateHonorsFixedFileAndRejectsBadInput) {
+  const std::string dir = testing::TempDir();
+  {
+    std::ofstream fixed(dir + "/fixed.txt");
+    fixed << "# corners of the plate\n0 20\n420 440\n";
+  }
+  const std::string ab = testing::DataPath("plate.obj") + " " + testing::DataPath("plate_bent.obj");
+  const ToolRun run = RunTool("interpolate " + ab + " --steps 2 --json --fixed " + dir + "/fixed.txt --out " + dir + "/o");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(nlohmann::json::parse(run.out).at("fixed_vertices").get<int>(), 4);
+  const Shape a = LoadShape(testing::DataPath("plate.obj"));
+  const Positions b = LoadCompatiblePositions(testing::DataPath("plate_bent.obj"), a.topology);
+  const Positions mid = LoadCompatiblePositions(dir + "/o/shape_01.obj", a.topology);
+  for (int v : {0, 20, 420, 440}) {
+    const Eigen::RowVector3d expected = 0.5 * (a.positions.row(v) + b.row(v));
+    EXPECT_EQ(mid.row(v), expected) << v;
+  }
+  {
+    std::ofstream bad(dir + "/bad.txt");
+    bad << "0 1 x\n";
+  }
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"interpolate " + ab + " --steps 0", "steps"},
+           {"interpolate " + ab + " --fixed " + dir + "/bad.txt", "bad.txt"},
+           {"interpolate " + ab + " --solver magic", "solver"},
+           {"interpolate " + testing::DataPath("plate.obj"), "neither"}}) {
+    const ToolRun r = RunTool(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(CountLines(r.err), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
   }
 }
 

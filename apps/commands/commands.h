@@ -2,11 +2,18 @@
 #ifndef SHELLSPACE_APPS_COMMANDS_COMMANDS_H_
 #define SHELLSPACE_APPS_COMMANDS_COMMANDS_H_
 
+#include <functional>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
+#include "shellspace/elastic_energy.h"
 #include "shellspace/material.h"
+#include "shellspace/topology.h"
+#include "shellspace/types.h"
 
 namespace shellspace {
 namespace cli {
@@ -22,6 +29,32 @@ struct MaterialOptions {
   // The validated material (defaults: see shellspace/material.h).
   Material ToMaterial() const;
 };
+
+// Thrown by a subcommand that has reported its failure itself (message printed,
+// outputs written) and only needs main to exit with `exit_code`.
+struct CommandFailed {
+  int exit_code;
+};
+
+// Input shapes that share one connectivity, read from files (notes printed to stderr).
+struct InputShapes {
+  Topology topology;
+  std::vector<Positions> shapes;
+  std::string extension;  // of the first file: outputs are written in that format
+};
+InputShapes LoadInputShapes(const std::vector<std::string>& paths);
+
+// The fixed-vertex mask from --fixed FILE (empty path: no fixed vertex).
+std::vector<bool> LoadFixedMask(const std::string& path, int num_vertices);
+
+// {"membrane", "bending", "total"} of an energy split.
+nlohmann::json EnergyJson(const EnergySplit& energy);
+
+// Writes DIR/summary.json (pretty, full precision) atomically.
+void WriteSummary(const std::string& folder, const nlohmann::json& summary);
+
+// One-line progress messages to stderr, or nothing when quiet.
+std::function<void(const std::string&)> ProgressPrinter(bool quiet);
 
 void RegisterEnergyCommand(CLI::App* app);
 void RegisterInterpolateCommand(CLI::App* app);

@@ -99,6 +99,12 @@ struct InterpolationReport {
   double length = 0.0;       // sum_k sqrt(W[s_{k-1}, s_k])
   std::vector<EnergySplit> steps;  // W[s_{k-1}, s_k] per step, k = 1..K
   double seconds = 0.0;
+  // Where Newton's time went, over all its solves (coarse levels and midpoints too):
+  // element derivatives and assembly, factorizations and linear solves, line search.
+  double seconds_derivatives = 0.0;
+  double seconds_linear_solves = 0.0;
+  double seconds_line_search = 0.0;
+  int coarse_iterations = 0;  // Newton iterations spent on coarse levels and midpoints
 };
 
 // The discrete geodesic from `a` to `b` with K >= 1 steps (K + 1 shapes, a and b

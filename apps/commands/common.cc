@@ -1,0 +1,43 @@
+// What the subcommands share: loading inputs, the fixed-vertex mask, JSON output.
+#include <iostream>
+
+#include "commands/commands.h"
+#include "shellspace/mesh_io.h"
+#include "shellspace/path_io.h"
+#include "shellspace/shape.h"
+#include "shellspace/vertex_selection.h"
+
+namespace shellspace {
+namespace cli {
+
+InputShapes LoadInputShapes(const std::vector<std::string>& paths) {
+  InputShapes inputs;
+  Shape first = LoadShape(paths.at(0));
+  for (const std::string& note : first.notes) std::cerr << "shellspace: note: " << paths[0] << ": " << note << "\n";
+  inputs.topology = std::move(first.topology);
+  inputs.shapes.push_back(std::move(first.positions));
+  for (size_t i = 1; i < paths.size(); ++i) inputs.shapes.push_back(LoadCompatiblePositions(paths[i], inputs.topology));
+  inputs.extension = MeshExtension(paths[0]);
+  return inputs;
+}
+
+std::vector<bool> LoadFixedMask(const std::string& path, int num_vertices) {
+  if (path.empty()) return {};
+  return VertexMask(ReadVertexIndexFile(path, num_vertices), num_vertices);
+}
+
+nlohmann::json EnergyJson(const EnergySplit& energy) {
+  return {{"membrane", energy.membrane}, {"bending", energy.bending}, {"total", energy.total}};
+}
+
+void WriteSummary(const std::string& folder, const nlohmann::json& summary) {
+  WriteTextFileAtomically(folder + "/summary.json", summary.dump(2) + "\n");
+}
+
+std::function<void(const std::string&)> ProgressPrinter(bool quiet) {
+  if (quiet) return nullptr;
+  return [](const std::string& line) { std::cerr << line << "\n"; };
+}
+
+}  // namespace cli
+}  // namespace shellspace
