@@ -6,3 +6,7 @@ target_compile_definitions(bench_energy PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PR
 add_executable(bench_extrapolation bench_extrapolation.cc)
 target_link_libraries(bench_extrapolation PRIVATE shellspace benchmark::benchmark)
 target_compile_definitions(bench_extrapolation PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_interpolation bench_interpolation.cc)
+target_link_libraries(bench_interpolation PRIVATE shellspace)
+target_compile_definitions(bench_interpolation PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -1,6 +1,7 @@
 #include "shellspace/interpolation.h"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -238,13 +239,28 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
   material.Validate();
   CheckInput(topology, a, b, num_steps, options);
   Path path(num_steps + 1);
-  InterpolationReport work;  // the coarse levels' and midpoints' share
-  if (options.coarse_to_fine && num_steps >= 4 && num_steps % 2 == 0) {
+  InterpolationReport work;  // the share of continuation, coarse levels and midpoints
+  auto add_work = [&work]() { work.coarse_iterations += work.iterations; };
+  if (options.continuation_levels > 0 && material.bending_weight > 0.0) {
+    // The geodesic for a stiffer shell (itself by continuation) seeds this one.
+    Material stiffer = material;
+    stiffer.bending_weight *= options.continuation_factor;
+    InterpolationOptions stiffer_options = options;
+    stiffer_options.continuation_levels = options.continuation_levels - 1;
+    stiffer_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
+    if (options.progress) {
+      char line[120];
+      std::snprintf(line, sizeof(line), "continuation: solving with bending weight %.3g", stiffer.bending_weight);
+      options.progress(line);
+    }
+    path = Interpolate(topology, a, b, num_steps, stiffer, stiffer_options, &work);
+    add_work();
+  } else if (options.coarse_to_fine && num_steps >= 4 && num_steps % 2 == 0) {
     if (options.progress) options.progress("coarse to fine: solving with K = " + std::to_string(num_steps / 2));
     InterpolationOptions coarse_options = options;
     coarse_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
     const Path coarse = Interpolate(topology, a, b, num_steps / 2, material, coarse_options, &work);
-    work.coarse_iterations += work.iterations;
+    add_work();
     path = RefineByMidpoints(topology, material, options, coarse, &work);
     if (options.progress) options.progress("coarse to fine: midpoints inserted, solving with K = " + std::to_string(num_steps));
   } else {

@@ -77,6 +77,12 @@ struct InterpolationOptions {
   // then solve with K. The K-step Hessian couples all inner shapes, so its
   // factorization costs far more per iteration than the coarser and the local solves.
   bool coarse_to_fine = true;
+  // Continuation in the bending weight: solve first with eta * factor^n, ...,
+  // eta * factor, each solve starting from the previous geodesic (0 levels: off).
+  // Helps where a small eta leaves the membrane Hessian indefinite (compression with
+  // little bending stiffness), which makes early Newton steps short.
+  int continuation_levels = 0;
+  double continuation_factor = 10.0;
   // fixed[v]: vertex v is held in every inner shape at its linear blend of A and B.
   // Empty: no vertex fixed.
   std::vector<bool> fixed;
