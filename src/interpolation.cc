@@ -231,13 +231,34 @@ Path RefineByMidpoints(const Topology& topology, const Material& material, const
   return path;
 }
 
+// The continuation levels and factor kAutomaticContinuation stands for.
+void ChooseContinuation(const Topology& topology, const Positions& a, const Material& material,
+                        InterpolationOptions* options) {
+  if (options->continuation_levels != InterpolationOptions::kAutomaticContinuation) return;
+  options->continuation_levels = 0;
+  if (material.bending_weight <= 0.0 || topology.edges.empty()) return;
+  double length = 0.0;
+  for (const auto& [u, v] : topology.edges) length += (a.row(u) - a.row(v)).norm();
+  length /= topology.edges.size();
+  const double rho = material.bending_weight / (length * length);
+  if (rho > 10.0) {
+    options->continuation_factor = 0.1;
+    options->continuation_levels = std::min(4, static_cast<int>(std::ceil(std::log10(rho))));
+  } else if (rho < 1e-3) {
+    options->continuation_factor = 10.0;
+    options->continuation_levels = std::min(4, static_cast<int>(std::ceil(std::log10(1e-3 / rho))));
+  }
+}
+
 }  // namespace
 
 Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
-                 const Material& material, const InterpolationOptions& options, InterpolationReport* report) {
+                 const Material& material, const InterpolationOptions& options_in, InterpolationReport* report) {
   const Clock::time_point start = Clock::now();
   material.Validate();
-  CheckInput(topology, a, b, num_steps, options);
+  CheckInput(topology, a, b, num_steps, options_in);
+  InterpolationOptions options = options_in;
+  ChooseContinuation(topology, a, material, &options);
   Path path(num_steps + 1);
   InterpolationReport work;  // the share of continuation, coarse levels and midpoints
   auto add_work = [&work]() { work.coarse_iterations += work.iterations; };

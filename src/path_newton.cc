@@ -87,6 +87,27 @@ bool EvaluateHingeElement(HessianSource source, const double* const x[4], const 
   return d.ok;
 }
 
+// The Gauss-Newton model of one element from the functor's residuals r and their
+// Jacobian J (first-order Jets): cost 1/2 |r|^2, gradient J^T r, matrix J^T J.
+template <int kNumResiduals, int kNumBlocks, typename Functor>
+bool GaussNewtonElement(const Functor& functor, const std::array<const double*, kNumBlocks>& blocks,
+                        Element<kNumBlocks / 2>* out) {
+  constexpr int N = 3 * kNumBlocks;
+  using J = ceres::Jet<double, N>;
+  std::array<J, N> x;
+  for (int b = 0; b < kNumBlocks; ++b)
+    for (int c = 0; c < 3; ++c) x[3 * b + c] = J(blocks[b][c], 3 * b + c);
+  std::array<J, kNumResiduals> r;
+  if (!CallWithBlocks(functor, x.data(), r.data(), std::make_index_sequence<kNumBlocks>())) return false;
+  Eigen::Matrix<double, kNumResiduals, N> jacobian;
+  Eigen::Matrix<double, kNumResiduals, 1> values;
+  for (int i = 0; i < kNumResiduals; ++i) jacobian.row(i) = r[i].v.transpose(), values[i] = r[i].a;
+  out->energy = 0.5 * values.squaredNorm();
+  out->gradient = jacobian.transpose() * values;
+  out->hessian = jacobian.transpose() * jacobian;
+  return true;
+}
+
 int SlotOf(const std::vector<int>& sorted, int value) {
   return static_cast<int>(std::lower_bound(sorted.begin(), sorted.end(), value) - sorted.begin());
 }
@@ -236,7 +257,8 @@ double PathNewtonProblem::Energy(const Path& path) const {
 }
 
 double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, double* el_residual,
-                                   Eigen::SparseMatrix<double>* hessian, double* gradient_scale) const {
+                                   Eigen::SparseMatrix<double>* hessian, double* gradient_scale,
+                                   bool gauss_newton) const {
   const int m = topology_.num_vertices;
   const double K = num_steps_;
   const bool want_hessian = hessian != nullptr;
@@ -258,6 +280,8 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
     double* values = want_hessian ? buf.values.data() : nullptr;
     Element<3> face;
     Element<4> hinge;
+    const MembraneCost membrane(material_.mu, material_.lambda);
+    const HingeBendingCost bending(1.0);
     const int num_faces = topology_.num_faces(), num_hinges = static_cast<int>(topology_.hinges.size());
     for (int k = 1; k <= num_steps_; ++k) {
       const double* x = path[k - 1].data();
@@ -266,7 +290,9 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
         const std::array<int, 3> v = {topology_.faces(f, 0), topology_.faces(f, 1), topology_.faces(f, 2)};
         const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
         const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
-        if (!EvaluateMembraneElement(source_, material_, xs, ys, true, &face)) buf.finite = false;
+        const bool ok = gauss_newton ? GaussNewtonElement<4, 6>(membrane, {xs[0], xs[1], xs[2], ys[0], ys[1], ys[2]}, &face)
+                                     : EvaluateMembraneElement(source_, material_, xs, ys, true, &face);
+        if (!ok) buf.finite = false;
         buf.energy += K * face.energy;
         face.gradient *= K;
         face.hessian *= K;
@@ -280,7 +306,11 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
         const std::array<int, 4> v = {h.i, h.j, h.k, h.l};
         const double* xs[4] = {x + 3 * h.i, x + 3 * h.j, x + 3 * h.k, x + 3 * h.l};
         const double* ys[4] = {y + 3 * h.i, y + 3 * h.j, y + 3 * h.k, y + 3 * h.l};
-        if (!EvaluateHingeElement(source_, xs, ys, true, &hinge)) buf.finite = false;
+        const bool ok =
+            gauss_newton
+                ? GaussNewtonElement<1, 8>(bending, {xs[0], xs[1], xs[2], xs[3], ys[0], ys[1], ys[2], ys[3]}, &hinge)
+                : EvaluateHingeElement(source_, xs, ys, true, &hinge);
+        if (!ok) buf.finite = false;
         buf.energy += w * hinge.energy;
         hinge.gradient *= w;
         hinge.hessian *= w;
@@ -344,7 +374,10 @@ using Cholesky = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen:
 // tenfold from 1e-7 of the largest diagonal entry until the factorization succeeds.
 class ShiftedCholesky {
  public:
+  // The symbolic analysis, once: every matrix passed later has a's pattern.
   void Analyze(const Eigen::SparseMatrix<double>& a, int ordering) {
+    if (analyzed_) return;
+    analyzed_ = true;
     llt_.cholmod().print = 0;  // indefinite matrices are expected and handled here
     if (ordering >= 0) {
       llt_.cholmod().nmethods = 1;
@@ -365,10 +398,17 @@ class ShiftedCholesky {
       shift_ = std::max(10 * shift_, min_shift);
     }
   }
+  // Factorizes A itself; false if it is not positive definite.
+  bool TryFactorize(const Eigen::SparseMatrix<double>& a) {
+    llt_.setShift(0.0);
+    llt_.factorize(a);
+    return llt_.info() == Eigen::Success;
+  }
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const { return llt_.solve(b); }
 
  private:
   Cholesky llt_;
+  bool analyzed_ = false;
   double shift_ = 0.0;
 };
 
@@ -380,24 +420,30 @@ class NewtonSystem {
     if (problem.num_steps() <= 2) solver_ = NewtonLinearSolver::kCholesky;  // one block: the same thing
   }
 
-  // Returns the largest shift used.
-  double Factorize(const Eigen::SparseMatrix<double>& hessian) {
+  // With `allow_shift` false: factorizes H (or its diagonal blocks) as it is and
+  // returns false if that is not positive definite. With `allow_shift`: shifts as
+  // needed; returns true. `shift` is the largest shift used.
+  bool Factorize(const Eigen::SparseMatrix<double>& hessian, bool allow_shift, double* shift) {
+    *shift = 0.0;
     if (solver_ == NewtonLinearSolver::kCholesky) {
-      if (!analyzed_) full_.Analyze(hessian, ordering_);
-      analyzed_ = true;
-      return full_.Factorize(hessian);
+      full_.Analyze(hessian, ordering_);
+      if (!allow_shift) return full_.TryFactorize(hessian);
+      *shift = full_.Factorize(hessian);
+      return true;
     }
     const int num_blocks = problem_.num_steps() - 1;
     while (static_cast<int>(blocks_.size()) < num_blocks) blocks_.push_back(std::make_unique<ShiftedCholesky>());
-    double shift = 0.0;
     for (int b = 0; b < num_blocks; ++b) {
       const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
       const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
-      if (!analyzed_) blocks_[b]->Analyze(block, ordering_);
-      shift = std::max(shift, blocks_[b]->Factorize(block));
+      blocks_[b]->Analyze(block, ordering_);
+      if (!allow_shift) {
+        if (!blocks_[b]->TryFactorize(block)) return false;
+      } else {
+        *shift = std::max(*shift, blocks_[b]->Factorize(block));
+      }
     }
-    analyzed_ = true;
-    return shift;
+    return true;
   }
 
   // With kBlockPcg: CG to a relative residual `forcing`, truncated at negative
@@ -445,7 +491,6 @@ class NewtonSystem {
   const PathNewtonProblem& problem_;
   NewtonLinearSolver solver_;
   int ordering_;
-  bool analyzed_ = false;
   ShiftedCholesky full_;
   std::vector<std::unique_ptr<ShiftedCholesky>> blocks_;
 };
@@ -460,6 +505,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
   };
   Eigen::VectorXd gradient, step;
   Eigen::SparseMatrix<double> hessian = problem.pattern();
+  Eigen::SparseMatrix<double> gauss_newton_matrix = problem.pattern();
   double el = 0.0, scale = 0.0;
   Clock::time_point t = Clock::now();
   double energy = problem.Evaluate(*path, &gradient, &el, &hessian, &scale);
@@ -488,11 +534,26 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
       report.message = "reached the iteration limit (" + std::to_string(options.max_iterations) + ")";
       break;
     }
+    // Newton where H is positive definite; where it is not, the Gauss-Newton matrix
+    // J^T J (positive semi-definite, definite once the gauge is removed, shifted if
+    // need be) gives the direction: a shifted indefinite H would only crawl.
     t = Clock::now();
-    const double shift = system.Factorize(hessian);
+    double shift = 0.0;
+    bool newton = system.Factorize(hessian, false, &shift);
+    report.seconds_factorization += SecondsSince(t);
+    if (!newton) {
+      t = Clock::now();
+      problem.Evaluate(*path, &gradient, &el, &gauss_newton_matrix, nullptr, true);
+      report.seconds_derivatives += SecondsSince(t);
+      t = Clock::now();
+      system.Factorize(gauss_newton_matrix, true, &shift);
+      report.seconds_factorization += SecondsSince(t);
+      ++report.gauss_newton_iterations;
+    }
+    t = Clock::now();
     // Inexact Newton forcing term: |r| <= eta |g| with eta -> 0 as |g| does.
     const double forcing = std::clamp(gradient.norm() / std::max(initial_gradient_norm, 1e-300), 1e-12, 0.1);
-    step = system.Solve(hessian, gradient, forcing, &report.cg_iterations);
+    step = system.Solve(newton ? hessian : gauss_newton_matrix, gradient, forcing, &report.cg_iterations);
     report.seconds_factorization += SecondsSince(t);
     if (shift > 0) ++report.shifted_iterations;
     // Armijo backtracking on E; infinite energy (the membrane barrier) halves too. The
@@ -521,8 +582,9 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     energy = problem.Evaluate(*path, &gradient, &el, &hessian);
     report.seconds_derivatives += SecondsSince(t);
     char buffer[200];
-    std::snprintf(buffer, sizeof(buffer), "newton %3d  E %.12g  EL %.3e  step %.3g  shift %.2g  cg %d  (%.2f s)",
-                  report.iterations, energy, el, alpha, shift, report.cg_iterations, SecondsSince(start));
+    std::snprintf(buffer, sizeof(buffer), "%s %3d  E %.12g  EL %.3e  step %.3g  shift %.2g  cg %d  (%.2f s)",
+                  newton ? "newton" : "gauss-newton", report.iterations, energy, el, alpha, shift,
+                  report.cg_iterations, SecondsSince(start));
     say(buffer);
   }
   report.el_residual = el;
@@ -530,8 +592,8 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
   report.seconds_total = SecondsSince(start);
   char buffer[200];
   std::snprintf(buffer, sizeof(buffer),
-                "newton: %d iterations, %.2f s (derivatives %.2f, linear solves %.2f, line search %.2f)",
-                report.iterations, report.seconds_total, report.seconds_derivatives, report.seconds_factorization,
+                "newton: %d iterations (%d Gauss-Newton), %.2f s (derivatives %.2f, linear solves %.2f, line search %.2f)",
+                report.iterations, report.gauss_newton_iterations, report.seconds_total, report.seconds_derivatives, report.seconds_factorization,
                 report.seconds_line_search);
   say(buffer);
   return report;

@@ -55,6 +55,7 @@ struct NewtonReport {
   std::string message;
   int iterations = 0;
   int shifted_iterations = 0;  // iterations whose Hessian needed a diagonal shift
+  int gauss_newton_iterations = 0;  // iterations that fell back to J^T J
   int cg_iterations = 0;       // in total, with kBlockPcg
   double initial_el_residual = 0.0;
   double el_residual = 0.0;
@@ -87,8 +88,12 @@ class PathNewtonProblem {
   // not null, the reduced Hessian's upper triangle in the fixed pattern.
   // `gradient_scale` (optional): the largest sum of absolute element contributions to
   // one entry of dE, the scale of the rounding error in dE.
+  // With `gauss_newton`, the matrix is the Gauss-Newton matrix J^T J of the Ceres
+  // functors' residuals instead (positive semi-definite; first-order Jets only), used
+  // where the Hessian is indefinite.
   double Evaluate(const Path& path, Eigen::VectorXd* gradient, double* el_residual,
-                  Eigen::SparseMatrix<double>* hessian, double* gradient_scale = nullptr) const;
+                  Eigen::SparseMatrix<double>* hessian, double* gradient_scale = nullptr,
+                  bool gauss_newton = false) const;
 
   // The pattern (values zero) the Hessian is assembled into.
   const Eigen::SparseMatrix<double>& pattern() const { return pattern_; }

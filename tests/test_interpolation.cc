@@ -1,5 +1,6 @@
 // Discrete geodesic interpolation: Euler-Lagrange equations, optimality, symmetries,
 // equidistribution, consistency in K, fixed vertices, and agreement of the solvers.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -13,6 +14,7 @@
 #include "shellspace/path_energy.h"
 #include "shellspace/procedural.h"
 #include "shellspace/reference.h"
+#include "shellspace/shape.h"
 #include "shellspace/vertex_selection.h"
 #include "test_util.h"
 
@@ -198,6 +200,41 @@ TEST(Interpolation, SolversAndHessianSourcesAgree) {
     EXPECT_NEAR(report.path_energy, base_report.path_energy, 1e-10 * base_report.path_energy) << name;
     for (int k = 1; k < K; ++k) EXPECT_LT(CongruenceError(path[k], base[k]), 1e-6 * s.size) << name << " shape " << k;
   }
+}
+
+TEST(Interpolation, ConvergesForSmallAndLargeBendingWeights) {
+  // From a membrane-dominated to a bending-dominated shell (eta / edge length^2 from
+  // 1.6e-7 to 1.6e2), with the automatic continuation in the bending weight. (At
+  // eta = 1e2, rho = 1.6e3, the last continuation level does not converge yet.)
+  for (double eta : {1e-8, 1e-4, 1.0, 10.0}) {
+    Scene s = BumpedHexagon();
+    s.material.bending_weight = eta;
+    InterpolationReport report;
+    const Path path = Interpolate(s.topology, s.a, s.b, 4, s.material, Quiet(), &report);
+    EXPECT_TRUE(report.converged) << "eta " << eta << ": " << report.message;
+    EXPECT_LT(report.el_residual, 1e-8 * std::max(1.0, eta)) << "eta " << eta;
+    for (const Positions& shape : path) EXPECT_TRUE(shape.allFinite());
+  }
+}
+
+TEST(Interpolation, FacesMatchTheReferenceImplementation) {
+  // Issue 3's benchmark scene: neutral -> smile, K = 4, eta = 1/3 (GOAST's beta = 1),
+  // the outer boundary loop fixed. A reference implementation (hand-derived Newton)
+  // reaches a path energy of 1518.4957.
+  const std::string neutral = testing::SharedDataPath("faces/neutral.ply");
+  const std::string smile = testing::SharedDataPath("faces/smile.ply");
+  if (neutral.empty() || smile.empty()) GTEST_SKIP() << "../shared/data/faces absent: skipping the face meshes";
+  const Shape shape = LoadShape(neutral);
+  const Positions b = LoadCompatiblePositions(smile, shape.topology);
+  InterpolationOptions options;
+  options.fixed = VertexMask(BoundaryVertices(shape.topology, 6137), shape.topology.num_vertices);
+  ASSERT_EQ(std::count(options.fixed.begin(), options.fixed.end(), true), 145);
+  InterpolationReport report;
+  Interpolate(shape.topology, shape.positions, b, 4, Material{1.0, 1.0, 1.0 / 3.0}, options, &report);
+  ASSERT_TRUE(report.converged) << report.message;
+  EXPECT_NEAR(report.path_energy, 1518.4957, 5e-5);
+  // At least as converged as a Newton solver stopping at a gradient 2-norm of 1e-8.
+  EXPECT_LT(report.el_residual, 1e-8);
 }
 
 TEST(Interpolation, OneStepAndBadInput) {

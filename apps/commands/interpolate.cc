@@ -164,8 +164,8 @@ void RegisterInterpolateCommand(CLI::App* app) {
       ->capture_default_str();
   command->add_flag("--no-coarse-to-fine", args->no_coarse_to_fine, "do not solve with K/2 steps first");
   command->add_option("--continuation", args->defaults.continuation_levels,
-                      "solve first with bending weights eta * 10^N, ..., eta * 10 (for small eta)")
-      ->check(CLI::Range(0, 12))
+                      "levels of continuation in the bending weight (-1: automatic from eta / edge length^2)")
+      ->check(CLI::Range(-1, 12))
       ->capture_default_str();
   command->add_option("--tolerance", args->defaults.relative_tolerance,
                       "stop at EL residual <= this x EL residual of the linear blend")

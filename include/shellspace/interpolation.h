@@ -78,10 +78,15 @@ struct InterpolationOptions {
   // factorization costs far more per iteration than the coarser and the local solves.
   bool coarse_to_fine = true;
   // Continuation in the bending weight: solve first with eta * factor^n, ...,
-  // eta * factor, each solve starting from the previous geodesic (0 levels: off).
-  // Helps where a small eta leaves the membrane Hessian indefinite (compression with
-  // little bending stiffness), which makes early Newton steps short.
-  int continuation_levels = 0;
+  // eta * factor, each solve starting from the previous geodesic (n = 0: off).
+  // kAutomaticContinuation chooses from the dimensionless stiffness ratio
+  // rho = eta / (mean edge length of A)^2: for rho > 10 (bending-dominated, where
+  // Newton from the linear blend crawls through a strongly non-convex landscape) it
+  // starts from a softer shell, factor 0.1, until rho <= 1; for rho < 1e-3 (a
+  // compressed membrane with little bending stiffness is indefinite) from a stiffer
+  // one, factor 10, until rho >= 1e-3; at most 4 levels; otherwise none.
+  static constexpr int kAutomaticContinuation = -1;
+  int continuation_levels = kAutomaticContinuation;
   double continuation_factor = 10.0;
   // fixed[v]: vertex v is held in every inner shape at its linear blend of A and B.
   // Empty: no vertex fixed.
