@@ -8,3 +8,5 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
 echo "== shellspace energy data/plate.obj data/plate_rolled.obj"
 build/shellspace energy data/plate.obj data/plate_rolled.obj
+echo "== shellspace interpolate data/plate.obj data/plate_bent.obj --steps 4 --out build/out/plate_geodesic"
+build/shellspace interpolate data/plate.obj data/plate_bent.obj --steps 4 --out build/out/plate_geodesic --quiet
