@@ -1,5 +1,6 @@
 #include "shellspace/gauge.h"
 
+#include <limits>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -16,12 +17,13 @@ double DistanceToLine(const Vector3d& p, const Vector3d& a, const Vector3d& dire
   return (d - d.dot(direction) * direction).norm();
 }
 
-// The vertex of `candidates` maximizing `score`, or -1 if there is none.
-template <typename Score>
-int ArgMax(const std::vector<int>& candidates, Score score) {
+// The vertex of `candidates` maximizing `score` among those `eligible`, or -1.
+template <typename Eligible, typename Score>
+int ArgMax(const std::vector<int>& candidates, Eligible eligible, Score score) {
   int best = -1;
-  double best_score = -1.0;
+  double best_score = -std::numeric_limits<double>::infinity();
   for (int v : candidates) {
+    if (!eligible(v)) continue;
     const double s = score(v);
     if (s > best_score) best = v, best_score = s;
   }
@@ -73,18 +75,18 @@ std::array<int, 3> PinComponent(const Component& c, const Positions& shape, int 
   std::array<int, 3> abc = {-1, -1, -1};
   int a = -1, b = -1;
   if (c.fixed.empty()) {
-    a = ArgMax(c.free, [&](int v) { return -(Point(shape, v) - c.centroid).norm(); });
+    a = ArgMax(c.free, [](int) { return true; }, [&](int v) { return -(Point(shape, v) - c.centroid).norm(); });
     dofs->dims[a] = 0;
     abc[0] = a;
   } else {
     a = c.fixed.front();
-    b = ArgMax(c.fixed, [&](int v) { return (Point(shape, v) - Point(shape, a)).norm(); });
+    b = ArgMax(c.fixed, [](int) { return true; }, [&](int v) { return (Point(shape, v) - Point(shape, a)).norm(); });
     if ((Point(shape, b) - Point(shape, a)).norm() <= tolerance) b = -1;
   }
   const Vector3d pa = Point(shape, a);
   if (b < 0) {
     // Only A is pinned: B slides along the line AB.
-    b = ArgMax(c.free, [&](int v) { return v == a ? -1.0 : (Point(shape, v) - pa).norm(); });
+    b = ArgMax(c.free, [a](int v) { return v != a; }, [&](int v) { return (Point(shape, v) - pa).norm(); });
     if (b < 0 || (Point(shape, b) - pa).norm() <= tolerance) fail();
     dofs->dims[b] = 1;
     dofs->basis[b] = Frame(Point(shape, b) - pa, Vector3d::Zero());
@@ -92,15 +94,15 @@ std::array<int, 3> PinComponent(const Component& c, const Positions& shape, int 
   } else {
     // The fixed vertices span a plane already: no rotation is left.
     const Vector3d direction = (Point(shape, b) - pa).normalized();
-    const int off_line = ArgMax(c.fixed, [&](int v) { return DistanceToLine(Point(shape, v), pa, direction); });
+    const int off_line = ArgMax(c.fixed, [](int) { return true; },
+                                [&](int v) { return DistanceToLine(Point(shape, v), pa, direction); });
     if (DistanceToLine(Point(shape, off_line), pa, direction) > tolerance) return abc;
   }
   // C moves in the plane of A, B and C: the rotation about AB is gone.
   const Vector3d direction = (Point(shape, b) - pa).normalized();
-  const int cv = ArgMax(c.free, [&](int v) {
-    return dofs->dims[v] < 3 ? -1.0 : DistanceToLine(Point(shape, v), pa, direction);
-  });
-  if (cv < 0 || dofs->dims[cv] < 3 || DistanceToLine(Point(shape, cv), pa, direction) <= tolerance) fail();
+  const int cv = ArgMax(c.free, [dofs](int v) { return dofs->dims[v] == 3; },
+                        [&](int v) { return DistanceToLine(Point(shape, v), pa, direction); });
+  if (cv < 0 || DistanceToLine(Point(shape, cv), pa, direction) <= tolerance) fail();
   dofs->dims[cv] = 2;
   dofs->basis[cv] = Frame(direction, Point(shape, cv) - pa);
   abc[2] = cv;
@@ -112,6 +114,7 @@ std::array<int, 3> PinComponent(const Component& c, const Positions& shape, int 
 VertexDofs ChooseVertexDofs(const Topology& topology, const Positions& shape, const std::vector<bool>& fixed,
                             bool remove_gauge) {
   if (shape.rows() != topology.num_vertices) throw Error("gauge: shape and topology differ in vertex count");
+  if (!shape.allFinite()) throw Error("gauge: the shape has non-finite coordinates");
   if (!fixed.empty() && static_cast<int>(fixed.size()) != topology.num_vertices)
     throw Error("gauge: the fixed-vertex mask has " + std::to_string(fixed.size()) + " entries for " +
                 std::to_string(topology.num_vertices) + " vertices");

@@ -64,6 +64,20 @@ TEST(Gauge, PinsSixCoordinatesPerFreeComponent) {
   EXPECT_LT(ReducedMetricConditioning(topology, shape, all), 1e-13);
 }
 
+TEST(Gauge, IndependentOfTheScaleAndPlaceOfTheShape) {
+  // The faces are in units of 1e2 to 1e3: the choice of A, B and C must not depend on
+  // the coordinates' magnitude (a regression: A's score was compared with -1).
+  const TriangleMesh plate = MakePlate(5, 4);
+  const Topology topology = Topology::FromFaces(plate.faces, plate.vertices.rows());
+  const VertexDofs unit = ChooseVertexDofs(topology, BendPlate(plate.vertices, 1.0, 0.5), {});
+  for (double scale : {1e-4, 1e4}) {
+    const Positions shape = (scale * BendPlate(plate.vertices, 1.0, 0.5)).rowwise() + Eigen::RowVector3d(300, -200, 100);
+    const VertexDofs d = ChooseVertexDofs(topology, shape, {});
+    EXPECT_EQ(d.num_dofs, 3 * topology.num_vertices - 6) << scale;
+    EXPECT_EQ(d.gauge_vertices[0], unit.gauge_vertices[0]) << scale;
+  }
+}
+
 TEST(Gauge, FixedVerticesTakeThePlaceOfThePins) {
   const TriangleMesh hexagon = MakeHexagon(3);
   const Topology topology = Topology::FromFaces(hexagon.faces, hexagon.vertices.rows());
