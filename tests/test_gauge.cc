@@ -69,9 +69,11 @@ TEST(Gauge, IndependentOfTheScaleAndPlaceOfTheShape) {
   // the coordinates' magnitude (a regression: A's score was compared with -1).
   const TriangleMesh plate = MakePlate(5, 4);
   const Topology topology = Topology::FromFaces(plate.faces, plate.vertices.rows());
-  const VertexDofs unit = ChooseVertexDofs(topology, BendPlate(plate.vertices, 1.0, 0.5), {});
+  std::mt19937 rng(8);
+  const Positions bent = testing::Perturb(BendPlate(plate.vertices, 1.0, 0.5), 0.05, &rng);  // no ties
+  const VertexDofs unit = ChooseVertexDofs(topology, bent, {});
   for (double scale : {1e-4, 1e4}) {
-    const Positions shape = (scale * BendPlate(plate.vertices, 1.0, 0.5)).rowwise() + Eigen::RowVector3d(300, -200, 100);
+    const Positions shape = (scale * bent).rowwise() + Eigen::RowVector3d(300, -200, 100);
     const VertexDofs d = ChooseVertexDofs(topology, shape, {});
     EXPECT_EQ(d.num_dofs, 3 * topology.num_vertices - 6) << scale;
     EXPECT_EQ(d.gauge_vertices[0], unit.gauge_vertices[0]) << scale;
