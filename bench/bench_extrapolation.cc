@@ -1,1 +1,135 @@
-int main() { return 0; }
+// One geodesic extrapolation step on the faces of ../shared/data/faces (7118
+// vertices): s_0 = neutral, s_1 = s_0 + (smile - neutral) / 10, eta = 1e-3 / 3,
+// mu = lambda = 1. Both solvers (Newton with UMFPACK's LU of the reduced mixed
+// Hessian, and the Ceres least-squares formulation), without and with the boundary
+// loop through vertex 6137 (the outer boundary, 145 vertices) fixed; then s_1 keeps
+// s_0's boundary (fixed vertices never move). Newton also keeping its LU factorization
+// (ExtrapolationOptions::reuse_factorization). Counters: Newton iterations, final residual, and the
+// time split of the step (element evaluation vs linear algebra). Skips with a message
+// when the faces are absent.
+//
+//   build/bench/bench_extrapolation [--benchmark_filter=...]
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "shellspace/extrapolation.h"
+#include "shellspace/shape.h"
+#include "shellspace/vertex_selection.h"
+
+namespace shellspace {
+namespace {
+
+struct Scene {
+  bool present = false;
+  Topology topology;
+  Positions s0, s1;
+  std::vector<bool> boundary;
+  Material material{1.0, 1.0, 1e-3 / 3.0};
+};
+
+const Scene& GetScene() {
+  static const Scene scene = [] {
+    Scene s;
+    const std::string dir = std::string(SHELLSPACE_SHARED_DATA_DIR) + "/faces/";
+    if (!std::filesystem::exists(dir + "neutral.ply") || !std::filesystem::exists(dir + "smile.ply")) return s;
+    const Shape neutral = LoadShape(dir + "neutral.ply");
+    const Positions smile = LoadCompatiblePositions(dir + "smile.ply", neutral.topology);
+    s.present = true;
+    s.topology = neutral.topology;
+    s.s0 = neutral.positions;
+    s.s1 = s.s0 + (smile - s.s0) / 10.0;
+    s.boundary = VertexMask(BoundaryVertices(s.topology, 6137), s.topology.num_vertices);
+    std::cerr << "bench_extrapolation: faces, " << s.topology.num_vertices << " vertices, "
+              << s.topology.num_faces() << " faces, " << s.topology.hinges.size() << " hinges\n";
+    return s;
+  }();
+  return scene;
+}
+
+struct Case {
+  ExtrapolationSolver solver = ExtrapolationSolver::kNewtonLU;
+  bool reuse_factorization = false;
+  bool fix_boundary = false;
+  double fraction = 0.1;  // s_1 = s_0 + fraction (smile - neutral)
+};
+
+void ExtrapolationStep(benchmark::State& state, const Case& c) {
+  const Scene& s = GetScene();
+  if (!s.present) {
+    state.SkipWithError("../shared/data/faces absent (neutral.ply, smile.ply): nothing to measure");
+    return;
+  }
+  ExtrapolationOptions options;
+  options.solver = c.solver;
+  options.reuse_factorization = c.reuse_factorization;
+  Positions s1 = s.s0 + c.fraction * (s.s1 - s.s0) / 0.1;
+  if (c.fix_boundary) {
+    options.fixed = s.boundary;
+    for (int v = 0; v < s.topology.num_vertices; ++v)
+      if (s.boundary[v]) s1.row(v) = s.s0.row(v);
+  }
+  ExtrapolationReport report;
+  double seconds = 0, evaluation = 0, linear = 0;
+  for (auto _ : state) {
+    const Positions s2 = ExtrapolateStep(s.topology, s.s0, s1, s.material, options, &report);
+    benchmark::DoNotOptimize(s2.data());
+    seconds += report.seconds;
+    evaluation += report.evaluation_seconds;
+    linear += report.linear_solver_seconds;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["iterations"] = report.iterations;
+  state.counters["factorizations"] = report.factorizations;
+  state.counters["converged"] = report.converged;
+  state.counters["residual"] = report.residual;
+  state.counters["rel_residual"] = report.residual / report.initial_residual;
+  state.counters["eval_s"] = evaluation / n;
+  state.counters["linear_s"] = linear / n;
+  state.counters["other_s"] = (seconds - evaluation - linear) / n;
+  char history[4096] = "|F|:";
+  for (double r : report.residual_history)
+    std::snprintf(history + std::strlen(history), sizeof(history) - std::strlen(history), " %.2e", r);
+  state.SetLabel(history);
+}
+
+// Free (no vertex fixed): Newton, Newton keeping its LU, Ceres.
+void BM_StepNewtonLU(benchmark::State& state) { ExtrapolationStep(state, {}); }
+void BM_StepNewtonLUReuse(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, true});
+}
+void BM_StepCeres(benchmark::State& state) { ExtrapolationStep(state, {ExtrapolationSolver::kCeresLeastSquares}); }
+// The outer boundary fixed, s_1 = s_0 + (smile - neutral) / 10 away from it: the step
+// is too large for the mask (the boundary stops while its neighbours move by up to
+// ~0.5 along slivers; W[s_0, s_1] = 33 against 0.3 free) and Newton stalls; so also a
+// third of that step.
+void BM_StepNewtonLUFixedBoundary(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, false, true});
+}
+void BM_StepNewtonLUFixedBoundaryThirdStep(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, false, true, 0.1 / 3});
+}
+void BM_StepNewtonLUReuseFixedBoundaryThirdStep(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, true, true, 0.1 / 3});
+}
+void BM_StepCeresFixedBoundaryThirdStep(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kCeresLeastSquares, false, true, 0.1 / 3});
+}
+
+BENCHMARK(BM_StepNewtonLU)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_StepNewtonLUReuse)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_StepCeres)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_StepNewtonLUFixedBoundary)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_StepNewtonLUFixedBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_StepNewtonLUReuseFixedBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_StepCeresFixedBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+}  // namespace shellspace
+
+BENCHMARK_MAIN();

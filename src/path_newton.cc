@@ -521,12 +521,24 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
   report.tolerance = tolerance;
   const double initial_gradient_norm = gradient.norm();
   NewtonSystem system(problem, options.linear_solver, options.ordering);
+  // Full Newton steps near the tolerance that no longer halve the residual mean it
+  // has reached its rounding level; three in a row end the solve.
+  double best_el = el;
+  int stalled = 0;
   for (;;) {
     report.el_history.push_back(el);
     if (el <= tolerance) {
       report.converged = true;
       char buffer[160];
       std::snprintf(buffer, sizeof(buffer), "converged: EL residual %.3g <= %.3g", el, tolerance);
+      report.message = buffer;
+      break;
+    }
+    if (stalled >= 3) {
+      report.converged = el <= 10 * tolerance;
+      char buffer[200];
+      std::snprintf(buffer, sizeof(buffer), "%s: EL residual %.3g stalled at its rounding level (tolerance %.3g)",
+                    report.converged ? "converged" : "not converged", el, tolerance);
       report.message = buffer;
       break;
     }
@@ -581,6 +593,9 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     t = Clock::now();
     energy = problem.Evaluate(*path, &gradient, &el, &hessian);
     report.seconds_derivatives += SecondsSince(t);
+    const bool near_tolerance = el <= 1e3 * tolerance;
+    stalled = newton && alpha == 1.0 && near_tolerance && el > 0.5 * best_el ? stalled + 1 : 0;
+    best_el = std::min(best_el, el);
     char buffer[200];
     std::snprintf(buffer, sizeof(buffer), "%s %3d  E %.12g  EL %.3e  step %.3g  shift %.2g  cg %d  (%.2f s)",
                   newton ? "newton" : "gauss-newton", report.iterations, energy, el, alpha, shift,

@@ -143,6 +143,28 @@ TEST(Cli, InterpolateHonorsFixedFileAndRejectsBadInput) {
   }
 }
 
+TEST(Cli, ExtrapolateExampleAndExitCodes) {
+  const std::string dir = testing::TempDir() + "/out";
+  const ToolRun run = RunTool("extrapolate --steps 3 --json --out " + dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  ASSERT_EQ(j.at("steps").size(), 3u);
+  for (const auto& step : j.at("steps"))
+    for (const char* key : {"membrane", "bending", "iterations", "residual", "seconds"}) EXPECT_TRUE(step.contains(key)) << key;
+  for (const char* name : {"shape_00.obj", "shape_04.obj", "summary.json"})
+    EXPECT_TRUE(std::ifstream(dir + "/" + name).good()) << name;
+  // A step that cannot converge in one iteration: exit 3, one line, outputs written.
+  const std::string s01 = testing::DataPath("hexagon.obj") + " " + testing::DataPath("hexagon_bump.obj");
+  const ToolRun failed = RunTool("extrapolate " + s01 + " --steps 1 --max-iterations 1 --quiet --out " + dir + "2");
+  EXPECT_EQ(failed.exit_code, 3) << failed.err;
+  EXPECT_EQ(CountLines(failed.err), 1) << failed.err;
+  EXPECT_TRUE(std::ifstream(dir + "2/summary.json").good());
+  const ToolRun only_one = RunTool("extrapolate " + testing::DataPath("hexagon.obj"));
+  EXPECT_NE(only_one.exit_code, 0);
+  EXPECT_NE(only_one.err.find("neither"), std::string::npos) << only_one.err;
+  EXPECT_EQ(RunTool("extrapolate " + s01 + " --steps 0").exit_code, 1);
+}
+
 TEST(Cli, ShippedDataIsWhatTheGeneratorWrites) {
   const std::string dir = testing::TempDir();
   ASSERT_EQ(std::system((std::string(SHELLSPACE_MAKE_DATA) + " --out " + dir + " > /dev/null").c_str()), 0);

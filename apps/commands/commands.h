@@ -53,6 +53,9 @@ nlohmann::json EnergyJson(const EnergySplit& energy);
 // Writes DIR/summary.json (pretty, full precision) atomically.
 void WriteSummary(const std::string& folder, const nlohmann::json& summary);
 
+// The process's peak resident memory so far, in MB.
+double PeakMemoryMegabytes();
+
 // One-line progress messages to stderr, or nothing when quiet.
 std::function<void(const std::string&)> ProgressPrinter(bool quiet);
 

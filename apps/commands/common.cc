@@ -1,4 +1,6 @@
 // What the subcommands share: loading inputs, the fixed-vertex mask, JSON output.
+#include <sys/resource.h>
+
 #include <iostream>
 
 #include "commands/commands.h"
@@ -32,6 +34,12 @@ nlohmann::json EnergyJson(const EnergySplit& energy) {
 
 void WriteSummary(const std::string& folder, const nlohmann::json& summary) {
   WriteTextFileAtomically(folder + "/summary.json", summary.dump(2) + "\n");
+}
+
+double PeakMemoryMegabytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // kilobytes on Linux
 }
 
 std::function<void(const std::string&)> ProgressPrinter(bool quiet) {

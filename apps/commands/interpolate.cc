@@ -1,6 +1,4 @@
 // shellspace interpolate A B --steps K: the discrete geodesic from A to B.
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -30,12 +28,6 @@ struct InterpolateArgs {
   std::string solver = "newton", hessian = "hand", linear_solver = "pcg", ordering = "auto", init = "linear";
   InterpolationOptions defaults;
 };
-
-double PeakMemoryMegabytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;  // kilobytes on Linux
-}
 
 template <typename T>
 T Choice(const std::map<std::string, T>& choices, const std::string& value) {
