@@ -103,7 +103,7 @@ class ElStoppingCallback : public ceres::IterationCallback {
     if (options_.progress && summary.iteration > 0) {
       char buffer[200];
       std::snprintf(buffer, sizeof(buffer), "ceres  %3d  E %.12g  EL %.3e  radius %.2g  (%.2f s)", summary.iteration,
-                    2.0 * summary.cost, el_, summary.trust_region_radius,
+                    summary.cost, el_, summary.trust_region_radius,
                     std::chrono::duration<double>(Clock::now() - start_).count());
       options_.progress(buffer);
     }
