@@ -18,33 +18,14 @@
 #include "shellspace/bending_cost.h"
 #include "shellspace/gauge.h"
 #include "shellspace/membrane_cost.h"
+#include "parallel.h"
 
 namespace shellspace {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// Runs fn(thread, begin, end) over [0, n) split into contiguous chunks, one per thread
-// (the calling thread takes the first).
-template <typename Fn>
-void ParallelFor(int num_threads, int n, const Fn& fn) {
-  constexpr int kMinPerThread = 128;
-  const int threads = std::max(1, std::min(num_threads, n / kMinPerThread));
-  if (threads == 1) {
-    fn(0, 0, n);
-    return;
-  }
-  auto begin = [n, threads](int t) { return static_cast<int>(static_cast<long long>(n) * t / threads); };
-  std::vector<std::thread> pool;
-  pool.reserve(threads - 1);
-  for (int t = 1; t < threads; ++t) pool.emplace_back([&fn, &begin, t] { fn(t, begin(t), begin(t + 1)); });
-  fn(0, 0, begin(1));
-  for (std::thread& thread : pool) thread.join();
-}
+using internal::Clock;
+using internal::ParallelFor;
+using internal::SecondsSince;
 
 // ---------------------------------------------------------------------------------
 // Element kernels. Each element of W[s_k, s_{k+1}] is evaluated from the Ceres

@@ -1,4 +1,5 @@
 #include "path_newton.h"
+#include "parallel.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,7 +7,6 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
-#include <thread>
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
@@ -20,12 +20,6 @@
 namespace shellspace {
 namespace internal {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // One element's energy, gradient and Hessian in local order (undeformed vertices,
 // then deformed), from either source.
@@ -319,10 +313,7 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
       }
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& thread : pool) thread.join();
+  RunOnThreads(threads, work);
   for (int t = 1; t < threads; ++t) {
     buffers[0].full_gradient += buffers[t].full_gradient;
     buffers[0].magnitude += buffers[t].magnitude;

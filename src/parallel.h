@@ -1,0 +1,46 @@
+// Internal: wall-clock timing and a static parallel loop, shared by the solvers.
+#ifndef SHELLSPACE_SRC_PARALLEL_H_
+#define SHELLSPACE_SRC_PARALLEL_H_
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+namespace shellspace {
+namespace internal {
+
+using Clock = std::chrono::steady_clock;
+
+inline double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Runs fn(t) for t = 0 .. threads - 1, each on its own thread (t = 0 on the caller's).
+template <typename Fn>
+void RunOnThreads(int threads, const Fn& fn) {
+  std::vector<std::thread> pool;
+  pool.reserve(std::max(0, threads - 1));
+  for (int t = 1; t < threads; ++t) pool.emplace_back([&fn, t] { fn(t); });
+  fn(0);
+  for (std::thread& thread : pool) thread.join();
+}
+
+// Runs fn(thread, begin, end) over [0, n) split into contiguous chunks, one per thread
+// (the calling thread takes the first); fewer threads where chunks would be tiny.
+template <typename Fn>
+void ParallelFor(int num_threads, int n, const Fn& fn) {
+  constexpr int kMinPerThread = 128;
+  const int threads = std::max(1, std::min(num_threads, n / kMinPerThread));
+  if (threads == 1) {
+    fn(0, 0, n);
+    return;
+  }
+  auto begin = [n, threads](int t) { return static_cast<int>(static_cast<long long>(n) * t / threads); };
+  RunOnThreads(threads, [&](int t) { fn(t, begin(t), begin(t + 1)); });
+}
+
+}  // namespace internal
+}  // namespace shellspace
+
+#endif  // SHELLSPACE_SRC_PARALLEL_H_
