@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include <ceres/problem.h>
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
@@ -57,6 +58,43 @@ double CongruenceError(const Positions& p, const Positions& q) {
   d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() > 0 ? 1 : -1;
   const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
   return ((P * r.transpose()) - Q).rowwise().norm().maxCoeff();
+}
+
+TEST(PathEnergy, CeresProblemCostIsThePathEnergy) {
+  // The problem built by AddPathEnergy: cost = E without a mask; with the boundary
+  // fixed, the blocks whose vertices are all fixed are left out, and the cost differs
+  // from E by exactly their (constant) energy.
+  const Scene s = BumpedHexagon();
+  const int K = 3;
+  std::mt19937 rng(9);
+  Path path = {s.a, testing::Perturb(Blend(s.a, s.b, 1.0 / 3), 0.01, &rng),
+               testing::Perturb(Blend(s.a, s.b, 2.0 / 3), 0.01, &rng), s.b};
+  const double energy = EvaluatePathEnergy(s.topology, path, s.material).energy;
+  {
+    Path memory = path;
+    ceres::Problem problem;
+    const PathEnergyBlocks blocks = AddPathEnergy(&problem, s.topology, &memory, s.material);
+    double cost = 0;
+    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+    EXPECT_NEAR(cost, energy, 1e-12 * energy);
+    EXPECT_EQ(blocks.num_free_coordinates, 2 * (3 * s.topology.num_vertices - 6));
+    EXPECT_EQ(problem.NumResidualBlocks(), K * (s.topology.num_faces() + static_cast<int>(s.topology.hinges.size())));
+  }
+  PathEnergyOptions options;
+  options.fixed = VertexMask(BoundaryVertices(s.topology), s.topology.num_vertices);
+  Path memory = path;
+  ceres::Problem problem;
+  AddPathEnergy(&problem, s.topology, &memory, s.material, options);
+  double cost = 0;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  int skipped_faces = 0, skipped_hinges = 0;
+  auto fixed = [&](int v) { return options.fixed[v]; };
+  for (int f = 0; f < s.topology.num_faces(); ++f)
+    skipped_faces += fixed(s.topology.faces(f, 0)) && fixed(s.topology.faces(f, 1)) && fixed(s.topology.faces(f, 2));
+  for (const Hinge& h : s.topology.hinges) skipped_hinges += fixed(h.i) && fixed(h.j) && fixed(h.k) && fixed(h.l);
+  EXPECT_EQ(problem.NumResidualBlocks(),
+            K * (s.topology.num_faces() - skipped_faces + static_cast<int>(s.topology.hinges.size()) - skipped_hinges));
+  EXPECT_LT(cost, energy);  // the left-out blocks carry energy of their own
 }
 
 TEST(Interpolation, MidpointSatisfiesEulerLagrangeAndIsAMinimum) {
