@@ -63,16 +63,11 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   const int num_steps = static_cast<int>(path->size()) - 1;
   std::vector<VertexDofs> dofs;
   for (int k = 1; k < num_steps; ++k) dofs.push_back(ChooseVertexDofs(topology, (*path)[k], options.fixed));
-  const internal::PathNewtonProblem problem(
-      topology, material, num_steps, std::move(dofs), options.fixed,
-      options.hessian == HessianSource::kAutodiff ? internal::HessianSource::kAutodiff
-                                                  : internal::HessianSource::kHandDerived,
-      options.num_threads);
+  const internal::PathNewtonProblem problem(topology, material, num_steps, std::move(dofs), options.fixed,
+                                            options.hessian, options.num_threads);
   internal::NewtonOptions newton;
   newton.tolerance = tolerance;
-  newton.linear_solver = options.linear_solver == NewtonLinearSolver::kCholesky
-                             ? internal::NewtonLinearSolver::kCholesky
-                             : internal::NewtonLinearSolver::kBlockPcg;
+  newton.linear_solver = options.linear_solver;
   newton.ordering = static_cast<int>(options.ordering);
   newton.max_iterations = options.max_iterations;
   newton.num_threads = options.num_threads;

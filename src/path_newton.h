@@ -18,6 +18,7 @@
 #include <Eigen/SparseCore>
 
 #include "shellspace/gauge.h"
+#include "shellspace/interpolation.h"
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/topology.h"
@@ -25,19 +26,7 @@
 namespace shellspace {
 namespace internal {
 
-// Where element second derivatives come from: the hand-derived reference
-// (reference.h) or nested Jets of the Ceres functors (element_derivatives.h). Both
-// are exact and agree to rounding (tests); the reference is about 20x faster.
-enum class HessianSource { kHandDerived, kAutodiff };
-
-// How the Newton system H d = -g is solved: a sparse Cholesky of the whole H, or
-// (for paths with several inner shapes, whose joint factorization fills in far more
-// than the shapes' separate ones) conjugate gradients preconditioned by the Cholesky
-// factors of the diagonal blocks of H, one per inner shape, to a relative residual
-// that shrinks with the gradient (inexact Newton, still quadratic in the limit).
-// CG stops at negative curvature (truncated CG), which keeps its direction a descent.
-enum class NewtonLinearSolver { kCholesky, kBlockPcg };
-
+// The Hessian sources and linear solvers are those of interpolation.h.
 struct NewtonOptions {
   NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
   // Stop when the Euler-Lagrange residual is <= max(tolerance, the rounding floor),
