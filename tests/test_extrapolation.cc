@@ -39,18 +39,6 @@ double MaxRelativeError(const MatrixXd& a, const MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), 1e-300);
 }
 
-// Max vertex distance between a and b after the best rigid alignment of b onto a
-// (Kabsch): zero iff the shapes are congruent.
-double AlignedDistance(const Positions& a, const Positions& b) {
-  const Eigen::RowVector3d ca = a.colwise().mean(), cb = b.colwise().mean();
-  const MatrixXd a0 = a.rowwise() - ca, b0 = b.rowwise() - cb;
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(b0.transpose() * a0, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  const Eigen::Matrix3d rotation = svd.matrixV() * d * svd.matrixU().transpose();  // a ~ R b
-  return (b0 * rotation.transpose() - a0).rowwise().norm().maxCoeff();
-}
-
 // The 6 rigid-motion fields at `shape` (translations, rotations about the origin),
 // as columns of a 3m x 6 matrix.
 MatrixXd RigidFields(const Positions& shape) {
@@ -260,7 +248,7 @@ TEST(Extrapolation, ScaledAndMovedMeshGivesTheSameShape) {
   ASSERT_TRUE(report.converged) << report.message;
   ASSERT_TRUE(scaled_report.converged) << scaled_report.message;
   EXPECT_EQ(scaled_report.iterations, report.iterations);
-  EXPECT_LT(AlignedDistance(transform(s2), scaled), 1e-11 * Diagonal(scaled));
+  EXPECT_LT(testing::AlignedDistance(transform(s2), scaled), 1e-11 * Diagonal(scaled));
 }
 
 // A mesh of two components: each gets its own gauge; both solvers agree.
@@ -308,7 +296,7 @@ TEST(Extrapolation, RigidVariationGivesRigidMotions) {
   EXPECT_LT(report.initial_energy.total, 1e-20 * deformation);
   for (const ShootingStep& step : report.steps) {
     EXPECT_LT(std::abs(step.energy.total), 1e-20 * deformation) << "s_" << step.shape;
-    EXPECT_LT(AlignedDistance(hex.s0(), path[step.shape]), 1e-12 * Diagonal(hex.s0())) << "s_" << step.shape;
+    EXPECT_LT(testing::AlignedDistance(hex.s0(), path[step.shape]), 1e-12 * Diagonal(hex.s0())) << "s_" << step.shape;
   }
   // The motion goes on: the last shape is not where s_1 is.
   EXPECT_GT(MaxDistance(path.back(), s1), 0.05);
@@ -420,7 +408,7 @@ TEST(Extrapolation, ShootingReproducesInterpolatedGeodesic) {
                           &shoot_report);
   ASSERT_TRUE(shoot_report.converged) << shoot_report.message;
   for (int k = 2; k <= num_steps; ++k) {
-    const double aligned = AlignedDistance(geodesic[k], shot[k]) / diagonal;
+    const double aligned = testing::AlignedDistance(geodesic[k], shot[k]) / diagonal;
     std::printf("[ geodesic ] s_%d: shot vs interpolated %.3g (raw %.3g), EL residual %.3g\n", k, aligned,
                 MaxDistance(geodesic[k], shot[k]) / diagonal, interpolation_report.el_residual);
     EXPECT_LT(aligned, 1e-12) << "s_" << k;
@@ -434,7 +422,7 @@ TEST(Extrapolation, ShootingReproducesInterpolatedGeodesic) {
 
   const Path exp = Exponential(hex.topology(), hex.s0(), velocity, num_steps, Material());
   ASSERT_EQ(static_cast<int>(exp.size()), num_steps + 1);
-  const double end = AlignedDistance(hex.bump, exp.back()) / diagonal;
+  const double end = testing::AlignedDistance(hex.bump, exp.back()) / diagonal;
   std::printf("[ geodesic ] Exp(Log(s_B)) vs s_B: %.3g\n", end);
   EXPECT_LT(end, 1e-12);
 }

@@ -49,17 +49,6 @@ InterpolationOptions Quiet() { return InterpolationOptions(); }
 
 double MaxVertexDistance(const Positions& p, const Positions& q) { return (p - q).rowwise().norm().maxCoeff(); }
 
-// The distance between two shapes after the best rigid alignment (Kabsch).
-double CongruenceError(const Positions& p, const Positions& q) {
-  const Eigen::RowVector3d cp = p.colwise().mean(), cq = q.colwise().mean();
-  const Eigen::MatrixXd P = p.rowwise() - cp, Q = q.rowwise() - cq;
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(P.transpose() * Q, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() > 0 ? 1 : -1;
-  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
-  return ((P * r.transpose()) - Q).rowwise().norm().maxCoeff();
-}
-
 TEST(PathEnergy, CeresProblemCostIsThePathEnergy) {
   // The problem built by AddPathEnergy: cost = E without a mask; with the boundary
   // fixed, the blocks whose vertices are all fixed are left out, and the cost differs
@@ -131,7 +120,7 @@ TEST(Interpolation, RigidlyMovedCopyGivesZeroEnergyAndCongruentShapes) {
   ASSERT_TRUE(report.converged) << report.message;
   // Linear blending of a rotation shrinks the shape; the geodesic undoes that.
   EXPECT_LT(report.path_energy, 1e-16);
-  for (const Positions& shape : path) EXPECT_LT(CongruenceError(shape, s.b), 1e-7 * s.size);
+  for (const Positions& shape : path) EXPECT_LT(testing::AlignedDistance(shape, s.b), 1e-7 * s.size);
 }
 
 TEST(Interpolation, ReversingTheEndsReversesThePath) {
@@ -142,12 +131,12 @@ TEST(Interpolation, ReversingTheEndsReversesThePath) {
   const Path backward = Interpolate(s.topology, s.b, s.a, K, s.material, Quiet(), &backward_report);
   ASSERT_TRUE(forward_report.converged && backward_report.converged);
   // The energy is not symmetric (W[s, s~] != W[s~, s]), so the reversed path is not
-  // the same minimizer exactly; the two agree to the time discretization's asymmetry,
-  // which is far below the distance the shapes move.
+  // the same minimizer exactly. Measured: shapes agree to 1.1e-3 of the largest vertex
+  // displacement, energies to 1.05e-3; the bounds leave a factor ~3.
   for (int k = 0; k <= K; ++k) {
-    EXPECT_LT(CongruenceError(forward[k], backward[K - k]), 2e-2 * MaxVertexDistance(s.a, s.b)) << k;
+    EXPECT_LT(testing::AlignedDistance(forward[k], backward[K - k]), 3e-3 * MaxVertexDistance(s.a, s.b)) << k;
   }
-  EXPECT_NEAR(forward_report.path_energy, backward_report.path_energy, 2e-2 * forward_report.path_energy);
+  EXPECT_NEAR(forward_report.path_energy, backward_report.path_energy, 3e-3 * forward_report.path_energy);
 }
 
 TEST(Interpolation, DissipationIsEquidistributed) {
@@ -159,11 +148,12 @@ TEST(Interpolation, DissipationIsEquidistributed) {
   double lowest = 1e300, highest = 0;
   for (const EnergySplit& step : report.steps) lowest = std::min(lowest, step.total), highest = std::max(highest, step.total);
   // The per-step dissipation K^2 W_k of a discrete geodesic is constant up to
-  // O(1/K) terms; on this smooth roll the spread is measured at 0.6 %.
+  // O(1/K) terms; on this smooth roll the spread is measured at 0.84 %, and
+  // E - L^2 at 1.9e-6 E.
   EXPECT_LT((highest - lowest) / highest, 0.01);
   // E >= L^2 with equality iff equidistributed.
   EXPECT_GE(report.path_energy, report.length * report.length * (1 - 1e-14));
-  EXPECT_LT(report.path_energy - report.length * report.length, 1e-4 * report.path_energy);
+  EXPECT_LT(report.path_energy - report.length * report.length, 1e-5 * report.path_energy);
 }
 
 TEST(Interpolation, ConsistentInK) {
@@ -180,12 +170,12 @@ TEST(Interpolation, ConsistentInK) {
   }
   for (int i = 1; i < static_cast<int>(energies.size()); ++i)
     std::printf("K %d: E %.12g  dE %.3e  d(midpoint) %.3e\n", 2 << i, energies[i], energies[i] - energies[i - 1],
-                CongruenceError(midpoints[i], midpoints[i - 1]));
+                testing::AlignedDistance(midpoints[i], midpoints[i - 1]));
   // Measured: the energy differences shrink by 0.27 and 0.30 per doubling (second
   // order), the midpoint differences by 0.43 and 0.68 (slower, nearer first order).
   for (int i = 1; i + 1 < static_cast<int>(energies.size()); ++i) {
     EXPECT_LT(std::abs(energies[i + 1] - energies[i]), 0.4 * std::abs(energies[i] - energies[i - 1])) << i;
-    EXPECT_LT(CongruenceError(midpoints[i + 1], midpoints[i]), 0.8 * CongruenceError(midpoints[i], midpoints[i - 1])) << i;
+    EXPECT_LT(testing::AlignedDistance(midpoints[i + 1], midpoints[i]), 0.8 * testing::AlignedDistance(midpoints[i], midpoints[i - 1])) << i;
   }
 }
 
@@ -236,7 +226,7 @@ TEST(Interpolation, SolversAndHessianSourcesAgree) {
     const Path path = Interpolate(s.topology, s.a, s.b, K, s.material, options, &report);
     EXPECT_TRUE(report.converged) << name << ": " << report.message;
     EXPECT_NEAR(report.path_energy, base_report.path_energy, 1e-10 * base_report.path_energy) << name;
-    for (int k = 1; k < K; ++k) EXPECT_LT(CongruenceError(path[k], base[k]), 1e-6 * s.size) << name << " shape " << k;
+    for (int k = 1; k < K; ++k) EXPECT_LT(testing::AlignedDistance(path[k], base[k]), 1e-6 * s.size) << name << " shape " << k;
   }
 }
 

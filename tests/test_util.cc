@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 namespace shellspace {
 namespace testing {
@@ -31,6 +32,16 @@ Positions RandomRigidMotion(const Positions& positions, std::mt19937* rng) {
   Positions out(positions.rows(), 3);
   for (Eigen::Index i = 0; i < positions.rows(); ++i) out.row(i) = positions.row(i) * R.transpose() + t;
   return out;
+}
+
+double AlignedDistance(const Positions& a, const Positions& b) {
+  const Eigen::RowVector3d ca = a.colwise().mean(), cb = b.colwise().mean();
+  const Eigen::MatrixXd a0 = a.rowwise() - ca, b0 = b.rowwise() - cb;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(b0.transpose() * a0, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d rotation = svd.matrixV() * d * svd.matrixU().transpose();  // a ~ R b
+  return (b0 * rotation.transpose() - a0).rowwise().norm().maxCoeff();
 }
 
 std::string TempDir() {

@@ -22,6 +22,10 @@ Positions Perturb(const Positions& positions, double amplitude, std::mt19937* rn
 // A random proper rigid motion (rotation and translation) applied to positions.
 Positions RandomRigidMotion(const Positions& positions, std::mt19937* rng);
 
+// Max vertex distance between a and b after the best rigid alignment of b onto a
+// (Kabsch): zero iff the shapes are congruent.
+double AlignedDistance(const Positions& a, const Positions& b);
+
 // A fresh empty temporary directory (removed by the OS, not by the test).
 std::string TempDir();
 
