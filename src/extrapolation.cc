@@ -961,8 +961,9 @@ Positions Step(const Topology& topology, const SystemStructure& structure, const
   SystemEvaluator evaluator(&structure, material, options.num_threads);
   evaluator.SetStep(previous, current);
 
-  // Predictor s_k + beta (s_k - s_{k-1}), fixed vertices at s_k; beta halved while
-  // F is not finite there (a degenerate triangle).
+  // Predictor s_k + beta (s_k - s_{k-1}), fixed vertices where fixed_motion puts them
+  // (s_k or 2 s_k - s_{k-1}, whatever beta); beta halved while F is not finite there
+  // (a degenerate triangle).
   constexpr int kMaxPredictorHalvings = 20;
   Positions y;
   double beta = 1.0;
@@ -970,7 +971,10 @@ Positions Step(const Topology& topology, const SystemStructure& structure, const
     if (halving > kMaxPredictorHalvings) beta = 0.0;
     y = current + beta * (current - previous);
     for (int v = 0; v < topology.num_vertices; ++v)
-      if (IsFixed(options.fixed, v)) y.row(v) = current.row(v);
+      if (IsFixed(options.fixed, v)) {
+        y.row(v) = current.row(v);
+        if (options.fixed_motion == FixedMotion::kLinear) y.row(v) += current.row(v) - previous.row(v);
+      }
     if (evaluator.Evaluate(y.data(), false)) break;
     if (beta == 0.0) throw Error("extrapolation: F is not finite at s_k");
   }

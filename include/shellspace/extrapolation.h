@@ -95,12 +95,22 @@ namespace shellspace {
 
 enum class ExtrapolationSolver { kNewtonLU, kCeresLeastSquares };
 
+// Where the fixed vertices of s_{k+1} are.
+//  - kHold: at their positions in s_k (they stop where the given pair left them).
+//  - kLinear: at 2 s_k - s_{k-1}, continuing the motion of the given pair; this is
+//    how InterpolationOptions::fixed moves them (linearly from A to B), so shooting
+//    from the first two shapes of a masked discrete geodesic reproduces it, and
+//    Schild's ladder extrapolates consistently with its geodesics.
+enum class FixedMotion { kHold, kLinear };
+
 struct ExtrapolationOptions {
   ExtrapolationSolver solver = ExtrapolationSolver::kNewtonLU;
-  // fixed[v]: vertex v of s_{k+1} keeps its position in s_k (so in shooting it stays
-  // where s_1 has it). Empty: no vertex fixed. Note the difference from
+  // fixed[v]: vertex v of s_{k+1} has no equation and is placed by fixed_motion
+  // (default kHold: it keeps its position in s_k, so in shooting it stays where s_1
+  // has it). Empty: no vertex fixed. Note the difference from
   // InterpolationOptions::fixed, which moves fixed vertices linearly from A to B.
   std::vector<bool> fixed;
+  FixedMotion fixed_motion = FixedMotion::kHold;
   double relative_tolerance = 1e-12;
   double absolute_tolerance = 0.0;
   // Newton (or Ceres) iterations per step, each one linear solve.
