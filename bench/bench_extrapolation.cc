@@ -52,10 +52,18 @@ const Scene& GetScene() {
   return scene;
 }
 
+// How the outer boundary is treated.
+enum class Boundary {
+  kFree,
+  kHeld,    // fixed, s_1 keeps s_0's boundary, s_2 keeps s_1's (FixedMotion::kHold)
+  kLinear,  // fixed, s_1 = s_0 + fraction (smile - neutral) there too, s_2 continues
+            // linearly (FixedMotion::kLinear, as interpolation moves fixed vertices)
+};
+
 struct Case {
-  ExtrapolationSolver solver = ExtrapolationSolver::kNewtonLU;
+  ExtrapolationSolver solver = ExtrapolationSolver::kQuasiNewton;
   bool reuse_factorization = false;
-  bool fix_boundary = false;
+  Boundary boundary = Boundary::kFree;
   double fraction = 0.1;  // s_1 = s_0 + fraction (smile - neutral)
 };
 
@@ -69,11 +77,11 @@ void ExtrapolationStep(benchmark::State& state, const Case& c) {
   options.solver = c.solver;
   options.reuse_factorization = c.reuse_factorization;
   Positions s1 = s.s0 + c.fraction * (s.s1 - s.s0) / 0.1;
-  if (c.fix_boundary) {
-    options.fixed = s.boundary;
+  if (c.boundary != Boundary::kFree) options.fixed = s.boundary;
+  if (c.boundary == Boundary::kLinear) options.fixed_motion = FixedMotion::kLinear;
+  if (c.boundary == Boundary::kHeld)
     for (int v = 0; v < s.topology.num_vertices; ++v)
       if (s.boundary[v]) s1.row(v) = s.s0.row(v);
-  }
   ExtrapolationReport report;
   double seconds = 0, evaluation = 0, linear = 0;
   for (auto _ : state) {
@@ -98,36 +106,52 @@ void ExtrapolationStep(benchmark::State& state, const Case& c) {
   state.SetLabel(history);
 }
 
-// Free (no vertex fixed): Newton, Newton keeping its LU, Ceres.
-void BM_StepNewtonLU(benchmark::State& state) { ExtrapolationStep(state, {}); }
+// Free (no vertex fixed): the default quasi-Newton, Newton, Newton keeping its LU,
+// Ceres.
+void BM_StepQuasiNewton(benchmark::State& state) { ExtrapolationStep(state, {}); }
+void BM_StepNewtonLU(benchmark::State& state) { ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU}); }
 void BM_StepNewtonLUReuse(benchmark::State& state) {
   ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, true});
 }
 void BM_StepCeres(benchmark::State& state) { ExtrapolationStep(state, {ExtrapolationSolver::kCeresLeastSquares}); }
-// The outer boundary fixed, s_1 = s_0 + (smile - neutral) / 10 away from it: the step
+// The outer boundary fixed and moving with the smile, continued linearly.
+void BM_StepQuasiNewtonLinearBoundary(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kQuasiNewton, false, Boundary::kLinear});
+}
+void BM_StepNewtonLULinearBoundary(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, false, Boundary::kLinear});
+}
+// The outer boundary held, s_1 = s_0 + (smile - neutral) / 10 away from it: the step
 // is too large for the mask (the boundary stops while its neighbours move by up to
 // ~0.5 along slivers; W[s_0, s_1] = 33 against 0.3 free) and Newton stalls; so also a
 // third of that step.
-void BM_StepNewtonLUFixedBoundary(benchmark::State& state) {
-  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, false, true});
+void BM_StepNewtonLUHeldBoundary(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, false, Boundary::kHeld});
 }
-void BM_StepNewtonLUFixedBoundaryThirdStep(benchmark::State& state) {
-  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, false, true, 0.1 / 3});
+void BM_StepQuasiNewtonHeldBoundaryThirdStep(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kQuasiNewton, false, Boundary::kHeld, 0.1 / 3});
 }
-void BM_StepNewtonLUReuseFixedBoundaryThirdStep(benchmark::State& state) {
-  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, true, true, 0.1 / 3});
+void BM_StepNewtonLUHeldBoundaryThirdStep(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, false, Boundary::kHeld, 0.1 / 3});
 }
-void BM_StepCeresFixedBoundaryThirdStep(benchmark::State& state) {
-  ExtrapolationStep(state, {ExtrapolationSolver::kCeresLeastSquares, false, true, 0.1 / 3});
+void BM_StepNewtonLUReuseHeldBoundaryThirdStep(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kNewtonLU, true, Boundary::kHeld, 0.1 / 3});
+}
+void BM_StepCeresHeldBoundaryThirdStep(benchmark::State& state) {
+  ExtrapolationStep(state, {ExtrapolationSolver::kCeresLeastSquares, false, Boundary::kHeld, 0.1 / 3});
 }
 
+BENCHMARK(BM_StepQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_StepNewtonLU)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_StepNewtonLUReuse)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_StepCeres)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_StepNewtonLUFixedBoundary)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_StepNewtonLUFixedBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(5);
-BENCHMARK(BM_StepNewtonLUReuseFixedBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(5);
-BENCHMARK(BM_StepCeresFixedBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_StepQuasiNewtonLinearBoundary)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_StepNewtonLULinearBoundary)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_StepNewtonLUHeldBoundary)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_StepQuasiNewtonHeldBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_StepNewtonLUHeldBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_StepNewtonLUReuseHeldBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_StepCeresHeldBoundaryThirdStep)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 }  // namespace shellspace

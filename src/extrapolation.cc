@@ -5,12 +5,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <limits>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <Eigen/CholmodSupport>
 #include <Eigen/Geometry>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <ceres/ceres.h>
 #include <umfpack.h>
@@ -91,6 +94,43 @@ bool ExpandGradient(const Vector& reduced, double* f) {
   return finite;
 }
 
+// Fills the rows and columns of vertex 0 of an element matrix (row-major (3 kV)^2)
+// whose other entries are set: each row and each column sums to zero over the
+// vertices (translation invariance in both arguments).
+template <int kVertices>
+void CompleteTranslationInvariance(double* m) {
+  constexpr int n = 3 * kVertices;
+  for (int r = 3; r < n; ++r)
+    for (int c = 0; c < 3; ++c) {
+      double sum = 0.0;
+      for (int j = 1; j < kVertices; ++j) sum += m[r * n + 3 * j + c];
+      m[r * n + c] = -sum;
+    }
+  for (int c = 0; c < 3; ++c)
+    for (int col = 0; col < n; ++col) {
+      double sum = 0.0;
+      for (int i = 1; i < kVertices; ++i) sum += m[(3 * i + c) * n + col];
+      m[c * n + col] = -sum;
+    }
+}
+
+// m = -J^T J (row-major (3 kV)^2) for residual Jets r[0..count) over vertices 1..
+// of the element; false if not finite.
+template <int kVertices, typename J>
+bool NegativeGaussNewton(const J* r, int count, double* m) {
+  constexpr int n = 3 * kVertices;
+  bool finite = true;
+  for (int a = 3; a < n; ++a)
+    for (int b = 3; b < n; ++b) {
+      double sum = 0.0;
+      for (int i = 0; i < count; ++i) sum += r[i].v[a - 3] * r[i].v[b - 3];
+      m[a * n + b] = -sum;
+      finite = finite && std::isfinite(sum);
+    }
+  CompleteTranslationInvariance<kVertices>(m);
+  return finite;
+}
+
 // Gradient (undeformed) and mixed Hessian m(r, col) = d2 c / (dx_r dy_col), row-major
 // (3 kV)^2, from the nested-Jet cost c.
 template <int kVertices, typename Outer>
@@ -104,18 +144,7 @@ bool ExtractMixed(const Outer& cost, double* f, double* m) {
       finite = finite && std::isfinite(d[r - 3]);
     }
   }
-  for (int r = 3; r < n; ++r)
-    for (int c = 0; c < 3; ++c) {
-      double sum = 0.0;
-      for (int j = 1; j < kVertices; ++j) sum += m[r * n + 3 * j + c];
-      m[r * n + c] = -sum;
-    }
-  for (int c = 0; c < 3; ++c)
-    for (int col = 0; col < n; ++col) {
-      double sum = 0.0;
-      for (int i = 1; i < kVertices; ++i) sum += m[(3 * i + c) * n + col];
-      m[c * n + col] = -sum;
-    }
+  CompleteTranslationInvariance<kVertices>(m);
   return finite;
 }
 
@@ -194,6 +223,29 @@ __attribute__((flatten)) bool HingeDeformedGradient(const std::array<const doubl
     return false;
   const HingeInner cost = internal::Constant<HingeInner>(0.5) * (r * r);
   return ExpandGradient<4>(cost.v, f);
+}
+
+// M at s_{k+1} = s_k for one element: -J^T J, J the Jacobian of the element's
+// residuals (MembraneResiduals, HingeBendingResidual) with respect to the deformed
+// vertices at the rest state y = x. There every residual vanishes, so J^T J is the
+// element's Hessian of W[x, .] at x exactly (the metric, ../shared/notes/energies.md),
+// and d1 d2 W = -d2 d2 W on the diagonal: first-order Jets give M there.
+__attribute__((flatten)) bool TriangleMetric(const std::array<const double*, 3>& x, double mu, double lambda,
+                                             double* m) {
+  const MembraneRest<double> rest = ComputeMembraneRest(x[0], x[1], x[2]);
+  MemInner yj[3][3], r[4];
+  SeedVariables<MemInner, 3>(x, yj);
+  if (!MembraneResiduals(rest, yj[0], yj[1], yj[2], mu, lambda, 1.0, r)) return false;
+  return NegativeGaussNewton<3>(r, 4, m);
+}
+
+__attribute__((flatten)) bool HingeMetric(const std::array<const double*, 4>& x, double eta, double* m) {
+  HingeInner yj[4][3], r;
+  SeedVariables<HingeInner, 4>(x, yj);
+  if (!HingeBendingResidual(DihedralAngle(x[0], x[1], x[2], x[3]), HingeStiffness(x[0], x[1], x[2], x[3]), yj[0],
+                            yj[1], yj[2], yj[3], eta, &r))
+    return false;
+  return NegativeGaussNewton<4>(&r, 1, m);
 }
 
 // ---------------------------------------------------------------------------------
@@ -420,6 +472,40 @@ class SystemEvaluator {
     return good;
   }
 
+  // The Jacobian blocks at s_{k+1} = `shape` = s_k (the shape of SetStep's
+  // `current`): M(s_k) = -G_k, from the metric kernels (first-order Jets). Leaves the
+  // residual unchanged. False if not finite.
+  bool EvaluateJacobianAtRest(const Positions& shape) {
+    const auto start = Clock::now();
+    if (element_m_.size() != structure_->element_m_size()) {
+      element_m_.resize(structure_->element_m_size());
+      blocks_.resize(9 * static_cast<std::size_t>(structure_->num_blocks()));
+    }
+    const auto& triangles = structure_->triangles();
+    const auto& hinges = structure_->hinges();
+    auto p = [&shape](int v) { return shape.data() + 3 * v; };
+    std::vector<int> ok(num_threads_, 1);
+    ParallelFor(num_threads_, static_cast<int>(triangles.size()), [&](int thread, int begin, int end) {
+      for (int e = begin; e < end; ++e) {
+        const auto& t = triangles[e];
+        ok[thread] &= TriangleMetric({p(t[0]), p(t[1]), p(t[2])}, material_.mu, material_.lambda,
+                                     element_m_.data() + kTriangleM * static_cast<std::size_t>(e));
+      }
+    });
+    ParallelFor(num_threads_, static_cast<int>(hinges.size()), [&](int thread, int begin, int end) {
+      for (int e = begin; e < end; ++e) {
+        const auto& h = hinges[e];
+        ok[thread] &= HingeMetric({p(h[0]), p(h[1]), p(h[2]), p(h[3])}, material_.bending_weight,
+                                  element_m_.data() + structure_->hinge_m_base() +
+                                      kHingeM * static_cast<std::size_t>(e));
+      }
+    });
+    const bool good = std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; });
+    if (good) structure_->GatherBlocks(num_threads_, element_m_, &blocks_);
+    seconds_ += SecondsSince(start);
+    return good;
+  }
+
   const SystemStructure& structure() const { return *structure_; }
   const Eigen::VectorXd& residual() const { return residual_; }
   // Block b of M, 3 x 3 row-major: dF_a / dy_b for (a, b) = block b's row and column.
@@ -458,6 +544,7 @@ void CheckOptions(const Topology& topology, const ExtrapolationOptions& options)
       !std::isfinite(options.relative_tolerance) || !std::isfinite(options.absolute_tolerance))
     throw Error("extrapolation: tolerances must be finite and >= 0");
   if (options.max_iterations < 1) throw Error("extrapolation: max_iterations must be >= 1");
+  if (options.max_quasi_newton_iterations < 0) throw Error("extrapolation: max_quasi_newton_iterations must be >= 0");
 }
 
 bool IsFixed(const std::vector<bool>& fixed, int v) { return !fixed.empty() && fixed[v]; }
@@ -736,6 +823,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
     throw Error("extrapolation: internal error: gauge of s_k and of the predictor differ in size");
   ReducedJacobian jacobian(evaluator->structure(), equations, dofs);
   UmfpackLu lu;
+  const int first_iteration = report->iterations;  // after a quasi-Newton attempt
   constexpr double kArmijo = 1e-4;
   constexpr int kMaxHalvings = 20;  // alpha >= 2^-20 ~ 1e-6
   double merit = Merit(evaluator->residual(), fixed);
@@ -769,7 +857,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
                                 jacobian.NegativeReducedResidual(evaluator->residual()), &dz) &&
              dz.allFinite();
     report->linear_solver_seconds += SecondsSince(linear_start);
-    report->iterations = iteration;
+    report->iterations = first_iteration + iteration;
     if (!solved) {
       report->message = "the reduced Jacobian is singular (UMFPACK rcond " + Format("%.3g", lu.rcond()) + ")";
       return;
@@ -813,6 +901,145 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
               RefreshFactorization(previous_residual, report->residual, report->tolerance, alpha);
   }
   report->message = "reached max_iterations";
+}
+
+// ---------------------------------------------------------------------------------
+// Quasi-Newton: Anderson-accelerated iteration on the metric at s_k.
+
+// At s_{k+1} = s_k the mixed Hessian is minus the Hessian of W[s_k, .] there (d1 W and
+// d2 W vanish on the diagonal s~ = s, so d1 d2 W = -d2 d2 W): M(s_k) = -G_k with G_k
+// the metric at s_k, symmetric positive definite once the gauge is removed. The
+// iteration z <- z + g(z), g = (P^T G_k P)^{-1} P^T F (the chord step of the linear
+// model M ~ -G_k), is accelerated by Anderson mixing over the last kAndersonDepth
+// steps (type II: z <- z + g - (dZ + dG) gamma, gamma minimizing |g - dG gamma|).
+// One Jacobian (at s_k, not at the unknown), one sparse Cholesky (CHOLMOD
+// supernodal, half an LU's flops and far faster), then one values-only evaluation and
+// one pair of triangular solves per iteration. Measured on the faces (7118 vertices):
+// 15 iterations to the rounding floor, against 4 Newton iterations with 4 LU
+// factorizations, or 18 chord iterations on the LU of M at the predictor.
+constexpr int kAndersonDepth = 5;
+// Give up (and let Newton finish from the best iterate) after this many iterations
+// without improving the best residual by kAndersonProgress, or on divergence.
+constexpr int kAndersonPatience = 4;
+constexpr double kAndersonProgress = 0.9;
+constexpr double kAndersonDivergence = 1e3;
+
+using MetricCholesky = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
+
+// Returns true if it converged; otherwise y is its best iterate and Newton takes over.
+bool SolveMetricAnderson(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
+                         const VertexDofs& dofs, const ExtrapolationOptions& options, SystemEvaluator* evaluator,
+                         Positions* y, ExtrapolationReport* report) {
+  // P^T G_k P is symmetric only with the same DOFs as equations and unknowns.
+  if (GaugeEquivalence(topology, current, fixed, dofs) <= 1e-6) {
+    report->message = "gauge of the predictor rotated against s_k's";
+    return false;
+  }
+  if (!evaluator->EvaluateJacobianAtRest(current)) {
+    report->message = "the metric at s_k is not finite";
+    return false;
+  }
+  report->rounding_floor = RoundingFloor(*evaluator, y->data(), fixed);
+  report->tolerance = std::max(report->tolerance, report->rounding_floor);
+  const auto factor_start = Clock::now();
+  ReducedJacobian jacobian(evaluator->structure(), dofs, dofs);
+  jacobian.Assemble(*evaluator);
+  const int n = jacobian.size();
+  Eigen::SparseMatrix<double> metric = -Eigen::Map<const Eigen::SparseMatrix<double>>(
+      n, n, static_cast<Eigen::Index>(jacobian.ax().size()), jacobian.ap().data(), jacobian.ai().data(),
+      jacobian.ax().data());
+  MetricCholesky cholesky;
+  cholesky.cholmod().print = 0;  // not positive definite: reported below, Newton takes over
+  cholesky.compute(metric);
+  ++report->factorizations;
+  report->linear_solver_seconds += SecondsSince(factor_start);
+  if (cholesky.info() != Eigen::Success) {
+    report->message = "the metric at s_k is not positive definite";
+    return false;
+  }
+  if (!evaluator->Evaluate(y->data(), false)) {
+    report->message = "evaluation failed at the predictor";
+    return false;
+  }
+  std::deque<Eigen::VectorXd> step_history, g_history;
+  Eigen::VectorXd previous_g;
+  Positions best = *y, trial;
+  double best_residual = report->residual;
+  int stalled = 0;
+  for (int iteration = 1; iteration <= options.max_quasi_newton_iterations; ++iteration) {
+    const auto linear_start = Clock::now();
+    // g = -(P^T G_k P)^{-1} (-P^T F) ... the chord step of M ~ -G_k: B dz = -P^T F.
+    const Eigen::VectorXd g = -cholesky.solve(jacobian.NegativeReducedResidual(evaluator->residual()));
+    Eigen::VectorXd dz = g;
+    if (previous_g.size() > 0) {
+      g_history.push_back(g - previous_g);
+      while (static_cast<int>(g_history.size()) > kAndersonDepth) {
+        g_history.pop_front();
+        step_history.pop_front();
+      }
+      Eigen::MatrixXd dg(n, g_history.size()), dzs(n, g_history.size());
+      for (std::size_t i = 0; i < g_history.size(); ++i) {
+        dg.col(i) = g_history[i];
+        dzs.col(i) = step_history[i];
+      }
+      const Eigen::VectorXd gamma = dg.colPivHouseholderQr().solve(g);
+      if (gamma.allFinite()) dz = g - (dzs + dg) * gamma;
+    }
+    report->linear_solver_seconds += SecondsSince(linear_start);
+    report->iterations = iteration;
+    if (!dz.allFinite()) {
+      report->message = "non-finite quasi-Newton step";
+      break;
+    }
+    // A step onto a degenerate triangle (the membrane barrier) is halved; the history
+    // restarts from the shortened step.
+    constexpr int kMaxHalvings = 10;
+    double alpha = 1.0;
+    bool finite = false;
+    for (int halving = 0;; ++halving) {
+      trial = *y;
+      ApplyStep(dofs, dz, alpha, &trial);
+      finite = evaluator->Evaluate(trial.data(), false);
+      if (finite || halving == kMaxHalvings) break;
+      ++report->line_search_backtracks;
+      alpha *= 0.5;
+    }
+    if (!finite) {
+      report->message = "every shortened quasi-Newton step is degenerate";
+      break;
+    }
+    if (alpha < 1.0) {
+      g_history.clear();
+      step_history.clear();
+      previous_g.resize(0);
+    } else {
+      previous_g = g;
+      step_history.push_back(dz);
+    }
+    y->swap(trial);
+    report->residual = ResidualNorm(evaluator->residual(), fixed);
+    report->residual_history.push_back(report->residual);
+    if (report->residual <= report->tolerance) {
+      report->converged = true;
+      report->message = "converged";
+      return true;
+    }
+    if (report->residual < kAndersonProgress * best_residual) {
+      best = *y;
+      best_residual = report->residual;
+      stalled = 0;
+    } else if (++stalled >= kAndersonPatience || report->residual > kAndersonDivergence * best_residual) {
+      report->message = "quasi-Newton stalled at residual " + Format("%.3g", best_residual);
+      break;
+    }
+  }
+  if (report->residual > best_residual) {
+    *y = best;
+    report->residual = best_residual;
+    evaluator->Evaluate(y->data(), false);
+  }
+  if (report->message.empty()) report->message = "quasi-Newton reached its iteration limit";
+  return false;
 }
 
 // ---------------------------------------------------------------------------------
@@ -986,6 +1213,12 @@ Positions Step(const Topology& topology, const SystemStructure& structure, const
   if (report->residual <= report->tolerance) {
     report->converged = true;
     report->message = "converged (at the predictor)";
+  } else if (options.solver == ExtrapolationSolver::kQuasiNewton) {
+    if (!SolveMetricAnderson(topology, current, options.fixed, dofs, options, &evaluator, &y, report)) {
+      report->fallback = report->message;
+      report->message.clear();
+      SolveNewtonLu(topology, current, options.fixed, dofs, options, &evaluator, &y, report);
+    }
   } else if (options.solver == ExtrapolationSolver::kNewtonLU) {
     SolveNewtonLu(topology, current, options.fixed, dofs, options, &evaluator, &y, report);
   } else {
@@ -1083,6 +1316,35 @@ Positions Logarithm(const Topology& topology, const Positions& a, const Position
   return velocity;
 }
 
+namespace {
+
+Eigen::SparseMatrix<double> BlocksToSparse(const SystemStructure& structure, const SystemEvaluator& evaluator,
+                                           double scale) {
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(evaluator.blocks().size());
+  for (int a = 0; a < structure.num_vertices(); ++a)
+    for (int k = structure.row_start(a); k < structure.row_start(a + 1); ++k) {
+      const int b = structure.block_col(k);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) triplets.emplace_back(3 * a + r, 3 * b + c, scale * evaluator.block(k)[3 * r + c]);
+    }
+  Eigen::SparseMatrix<double> out(3 * structure.num_vertices(), 3 * structure.num_vertices());
+  out.setFromTriplets(triplets.begin(), triplets.end());
+  return out;
+}
+
+}  // namespace
+
+Eigen::SparseMatrix<double> ShellMetric(const Topology& topology, const Positions& shape, const Material& material,
+                                        int num_threads) {
+  material.Validate();
+  CheckShape(topology, shape, "the shape");
+  const SystemStructure structure(topology, material.bending_weight > 0.0);
+  SystemEvaluator evaluator(&structure, material, num_threads);
+  if (!evaluator.EvaluateJacobianAtRest(shape)) throw Error("metric: not finite (degenerate triangle)");
+  return BlocksToSparse(structure, evaluator, -1.0);
+}
+
 ExtrapolationSystem EvaluateExtrapolationSystem(const Topology& topology, const Positions& previous,
                                                 const Positions& current, const Positions& next,
                                                 const Material& material, bool jacobian) {
@@ -1097,18 +1359,7 @@ ExtrapolationSystem EvaluateExtrapolationSystem(const Topology& topology, const 
     throw Error("extrapolation: F is not finite at s_{k+1} (degenerate triangle)");
   ExtrapolationSystem out;
   out.residual = evaluator.residual();
-  if (jacobian) {
-    std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(evaluator.blocks().size());
-    for (int a = 0; a < structure.num_vertices(); ++a)
-      for (int k = structure.row_start(a); k < structure.row_start(a + 1); ++k) {
-        const int b = structure.block_col(k);
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) triplets.emplace_back(3 * a + r, 3 * b + c, evaluator.block(k)[3 * r + c]);
-      }
-    out.jacobian.resize(3 * topology.num_vertices, 3 * topology.num_vertices);
-    out.jacobian.setFromTriplets(triplets.begin(), triplets.end());
-  }
+  if (jacobian) out.jacobian = BlocksToSparse(structure, evaluator, 1.0);
   return out;
 }
 

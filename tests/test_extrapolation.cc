@@ -196,33 +196,63 @@ TEST(Extrapolation, ConvergesQuadratically) {
   }
 }
 
-// Both solvers reach the same root (same gauge), with and without fixed vertices, and
-// so does Newton keeping its factorization (chord steps), with fewer factorizations.
-// Observed differences ~1e-15 of the diagonal (all at the rounding floor).
-TEST(Extrapolation, CeresAndLuAgree) {
+// All solvers reach the same root (same gauge), with and without fixed vertices:
+// Newton (one LU per iteration), Newton keeping its factorization (chord steps, fewer
+// factorizations), the default quasi-Newton (one Cholesky of the metric at s_k) and
+// Ceres. Observed differences ~1e-15 of the diagonal (all at the rounding floor).
+TEST(Extrapolation, SolversAgree) {
   const Hexagon hex;
   for (const bool fix_boundary : {false, true}) {
     SCOPED_TRACE(fix_boundary ? "boundary fixed" : "free");
     ExtrapolationOptions options;
     options.relative_tolerance = 1e-14;
     if (fix_boundary) options.fixed = VertexMask(BoundaryVertices(hex.topology()), hex.topology().num_vertices);
-    ExtrapolationReport lu_report, reuse_report, ceres_report;
-    const Positions lu = ExtrapolateStep(hex.topology(), hex.s0(), hex.Toward(0.15), Material(), options, &lu_report);
-    options.reuse_factorization = true;
-    const Positions reuse =
-        ExtrapolateStep(hex.topology(), hex.s0(), hex.Toward(0.15), Material(), options, &reuse_report);
-    options.reuse_factorization = false;
-    options.solver = ExtrapolationSolver::kCeresLeastSquares;
-    const Positions ceres =
-        ExtrapolateStep(hex.topology(), hex.s0(), hex.Toward(0.15), Material(), options, &ceres_report);
-    ASSERT_TRUE(lu_report.converged) << lu_report.message;
-    ASSERT_TRUE(reuse_report.converged) << reuse_report.message;
-    ASSERT_TRUE(ceres_report.converged) << ceres_report.message;
+    auto solve = [&](ExtrapolationSolver solver, bool reuse, ExtrapolationReport* report) {
+      options.solver = solver;
+      options.reuse_factorization = reuse;
+      const Positions s2 = ExtrapolateStep(hex.topology(), hex.s0(), hex.Toward(0.15), Material(), options, report);
+      EXPECT_TRUE(report->converged) << report->message;
+      return s2;
+    };
+    ExtrapolationReport lu_report, reuse_report, quasi_report, ceres_report;
+    const Positions lu = solve(ExtrapolationSolver::kNewtonLU, false, &lu_report);
+    const Positions reuse = solve(ExtrapolationSolver::kNewtonLU, true, &reuse_report);
+    const Positions quasi = solve(ExtrapolationSolver::kQuasiNewton, false, &quasi_report);
+    const Positions ceres = solve(ExtrapolationSolver::kCeresLeastSquares, false, &ceres_report);
     EXPECT_LT(MaxDistance(lu, ceres), 1e-12 * Diagonal(lu));
     EXPECT_LT(MaxDistance(lu, reuse), 1e-12 * Diagonal(lu));
+    EXPECT_LT(MaxDistance(lu, quasi), 1e-12 * Diagonal(lu));
     EXPECT_EQ(lu_report.factorizations, lu_report.iterations);
     EXPECT_LT(reuse_report.factorizations, lu_report.factorizations);
+    // The quasi-Newton solve needs its one Cholesky and no Newton fallback.
+    EXPECT_EQ(quasi_report.factorizations, 1);
+    EXPECT_TRUE(quasi_report.fallback.empty()) << quasi_report.fallback;
+    EXPECT_LE(quasi_report.iterations, 15);
   }
+}
+
+// The metric G = Hess_2 W[s, .] at s from the functors' residual Jacobians (J^T J)
+// equals minus the extrapolation Jacobian at s_{k+1} = s_k from nested Jets, and the
+// hand-derived Hessian of the deformed argument at the rest state; it is symmetric,
+// positive semi-definite, and annihilates the rigid motions. Observed agreement
+// ~1e-15 relative.
+TEST(Extrapolation, MetricIsTheRestHessian) {
+  const Hexagon hex;
+  const Positions s = hex.Toward(0.4);
+  const Material material{1.0, 1.0, 1e-2};
+  const MatrixXd metric = MatrixXd(ShellMetric(hex.topology(), s, material));
+  const MatrixXd mixed =
+      MatrixXd(EvaluateExtrapolationSystem(hex.topology(), hex.s0(), s, s, material).jacobian);
+  EXPECT_LT(MaxRelativeError(metric, -mixed), 1e-12);
+  const reference::Derivatives ref = reference::ElasticEnergyDerivatives(hex.topology(), s, s, material);
+  EXPECT_LT(MaxRelativeError(metric, MatrixXd(ref.hess_deformed)), 1e-12);
+  EXPECT_LT(MaxRelativeError(metric, metric.transpose()), 1e-14);
+  const MatrixXd rigid = RigidFields(s);
+  EXPECT_LT((metric * rigid).cwiseAbs().maxCoeff(), 1e-11 * metric.cwiseAbs().maxCoeff() * Diagonal(s));
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> eigen(0.5 * (metric + metric.transpose()));
+  EXPECT_GT(eigen.eigenvalues()[0], -1e-12 * eigen.eigenvalues().maxCoeff());
+  // Exactly six (near-)zero eigenvalues: the rigid motions.
+  EXPECT_GT(eigen.eigenvalues()[6], 1e-8 * eigen.eigenvalues().maxCoeff());
 }
 
 // The solution does not depend on the mesh's placement or scale: the bump flattening,
@@ -240,15 +270,21 @@ TEST(Extrapolation, ScaledAndMovedMeshGivesTheSameShape) {
   };
   const Material material;
   const Material scaled_material{material.mu, material.lambda, material.bending_weight * scale * scale};
-  ExtrapolationReport report, scaled_report;
-  const Positions s0 = hex.bump, s1 = hex.Toward(0.9);
-  const Positions s2 = ExtrapolateStep(hex.topology(), s0, s1, material, {}, &report);
-  const Positions scaled =
-      ExtrapolateStep(hex.topology(), transform(s0), transform(s1), scaled_material, {}, &scaled_report);
-  ASSERT_TRUE(report.converged) << report.message;
-  ASSERT_TRUE(scaled_report.converged) << scaled_report.message;
-  EXPECT_EQ(scaled_report.iterations, report.iterations);
-  EXPECT_LT(testing::AlignedDistance(transform(s2), scaled), 1e-11 * Diagonal(scaled));
+  for (const ExtrapolationSolver solver : {ExtrapolationSolver::kQuasiNewton, ExtrapolationSolver::kNewtonLU}) {
+    ExtrapolationOptions options;
+    options.solver = solver;
+    ExtrapolationReport report, scaled_report;
+    const Positions s0 = hex.bump, s1 = hex.Toward(0.9);
+    const Positions s2 = ExtrapolateStep(hex.topology(), s0, s1, material, options, &report);
+    const Positions scaled =
+        ExtrapolateStep(hex.topology(), transform(s0), transform(s1), scaled_material, options, &scaled_report);
+    ASSERT_TRUE(report.converged) << report.message;
+    ASSERT_TRUE(scaled_report.converged) << scaled_report.message;
+    // Newton's iterates scale exactly; the quasi-Newton's stop may differ by one
+    // iteration (its final contraction straddles the scaled rounding floor).
+    EXPECT_NEAR(scaled_report.iterations, report.iterations, solver == ExtrapolationSolver::kNewtonLU ? 0 : 1);
+    EXPECT_LT(testing::AlignedDistance(transform(s2), scaled), 1e-11 * Diagonal(scaled));
+  }
 }
 
 // A mesh of two components: each gets its own gauge; both solvers agree.
@@ -322,7 +358,10 @@ TEST(Extrapolation, DissipationIsNearlyConstant) {
     const double linear = ElasticEnergy(hex.topology(), hex.Toward(0.1 * (step.shape - 1)),
                                         hex.Toward(0.1 * step.shape), Material()).total;
     linear_drift = std::max(linear_drift, std::abs(linear / first - 1.0));
-    EXPECT_LE(step.solve.iterations, 4);
+    // A handful of iterations: the default quasi-Newton's cheap ones (observed 9),
+    // no Newton fallback.
+    EXPECT_LE(step.solve.iterations, 12);
+    EXPECT_TRUE(step.solve.fallback.empty()) << step.solve.fallback;
   }
   EXPECT_GT(linear_drift, 3.0 * geodesic_drift) << "geodesic " << geodesic_drift << ", linear " << linear_drift;
 }
@@ -332,7 +371,8 @@ TEST(Extrapolation, DissipationIsNearlyConstant) {
 TEST(Extrapolation, FixedVerticesKeepTheirPositions) {
   const Hexagon hex;
   const std::vector<int> boundary = BoundaryVertices(hex.topology());
-  for (const ExtrapolationSolver solver : {ExtrapolationSolver::kNewtonLU, ExtrapolationSolver::kCeresLeastSquares}) {
+  for (const ExtrapolationSolver solver : {ExtrapolationSolver::kQuasiNewton, ExtrapolationSolver::kNewtonLU,
+                                           ExtrapolationSolver::kCeresLeastSquares}) {
     ExtrapolationOptions options;
     options.solver = solver;
     options.fixed = VertexMask(boundary, hex.topology().num_vertices);
@@ -356,7 +396,8 @@ TEST(Extrapolation, BarrierShortensThePredictor) {
   const Hexagon hex;
   Positions s1 = hex.Toward(0.1);
   s1.col(0) *= 0.5;
-  for (const ExtrapolationSolver solver : {ExtrapolationSolver::kNewtonLU, ExtrapolationSolver::kCeresLeastSquares}) {
+  for (const ExtrapolationSolver solver : {ExtrapolationSolver::kQuasiNewton, ExtrapolationSolver::kNewtonLU,
+                                           ExtrapolationSolver::kCeresLeastSquares}) {
     ExtrapolationOptions options;
     options.solver = solver;
     ExtrapolationReport report;
@@ -371,14 +412,52 @@ TEST(Extrapolation, BarrierShortensThePredictor) {
       EXPECT_FALSE(report.message.empty());
     }
     std::printf("[ barrier  ] %s: beta %g, %s after %d iterations, residual %.3g\n",
-                solver == ExtrapolationSolver::kNewtonLU ? "LU" : "Ceres", report.predictor_scale,
+                solver == ExtrapolationSolver::kNewtonLU ? "LU" : solver == ExtrapolationSolver::kCeresLeastSquares ? "Ceres" : "quasi-Newton", report.predictor_scale,
                 report.message.c_str(), report.iterations, report.residual);
     // Stopped early, the step fails cleanly: finite shape, a reason.
     options.max_iterations = 1;
+    options.max_quasi_newton_iterations = 1;
     const Positions early = ExtrapolateStep(hex.topology(), hex.s0(), s1, Material(), options, &report);
     EXPECT_FALSE(report.converged);
     EXPECT_FALSE(report.message.empty());
     EXPECT_TRUE(early.allFinite());
+  }
+}
+
+// With fixed vertices moving linearly (FixedMotion::kLinear, how interpolation moves
+// them), shooting from the first two shapes of a masked discrete geodesic reproduces
+// it: a plate bent with its whole boundary prescribed. No alignment is needed (the
+// fixed vertices pin the placement). Holding them (kHold) instead gives another path.
+// Observed ~1e-14 of the diagonal; asserted 1e-11.
+TEST(Extrapolation, ShootingReproducesMaskedGeodesicWithLinearFixedMotion) {
+  const TriangleMesh plate = MakePlate(8, 8);
+  const Topology topology = Topology::FromFaces(plate.faces, static_cast<int>(plate.vertices.rows()));
+  const Positions a = plate.vertices, b = BendPlate(plate.vertices, 0.6);
+  const std::vector<bool> boundary = VertexMask(BoundaryVertices(topology), topology.num_vertices);
+  const int num_steps = 4;
+  InterpolationOptions interpolation;
+  interpolation.fixed = boundary;
+  interpolation.relative_tolerance = 1e-12;
+  InterpolationReport interpolation_report;
+  const Path geodesic = Interpolate(topology, a, b, num_steps, Material(), interpolation, &interpolation_report);
+  ASSERT_TRUE(interpolation_report.converged) << interpolation_report.message;
+  const double diagonal = Diagonal(b);
+  for (const FixedMotion motion : {FixedMotion::kLinear, FixedMotion::kHold}) {
+    ExtrapolationOptions options;
+    options.fixed = boundary;
+    options.fixed_motion = motion;
+    ShootingReport report;
+    const Path shot = Shoot(topology, geodesic[0], geodesic[1], num_steps - 1, Material(), options, &report);
+    ASSERT_TRUE(report.converged) << report.message;
+    const double distance = MaxDistance(geodesic[num_steps], shot[num_steps]) / diagonal;
+    std::printf("[ masked   ] %s: shot s_K vs interpolated %.3g\n",
+                motion == FixedMotion::kLinear ? "linear" : "hold", distance);
+    if (motion == FixedMotion::kLinear) {
+      for (int k = 2; k <= num_steps; ++k)
+        EXPECT_LT(MaxDistance(geodesic[k], shot[k]) / diagonal, 1e-11) << "s_" << k;
+    } else {
+      EXPECT_GT(distance, 1e-3);
+    }
   }
 }
 

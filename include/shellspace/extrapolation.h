@@ -34,8 +34,21 @@
 // the gauge drops are implied by the others as long as the dropped directions are
 // independent on s_k's rigid motions, which the step checks.
 //
-// Two solvers over the same F, M, gauge and root:
-//  - kNewtonLU (default, much faster): Newton's method on the square reduced system
+// Three solvers over the same F, gauge and root:
+//  - kQuasiNewton (default, the fastest): Anderson-accelerated quasi-Newton on the
+//    linear model M ~ M(s_k) = -G_k. On the diagonal s_{k+1} = s_k the mixed Hessian
+//    is minus the metric G_k at s_k (ShellMetric below; d1 W and d2 W vanish there, so
+//    d1 d2 W = -d2 d2 W), which first-order Jets give exactly as J^T J of the
+//    functors' residuals (they vanish at rest). P^T G_k P is symmetric positive
+//    definite: one CHOLMOD supernodal Cholesky (about a fifth of an LU's time), then per
+//    iteration one values-only evaluation of F and one pair of triangular solves,
+//    mixed with the last 5 steps (Anderson type II). Converges linearly-to-
+//    superlinearly in ~10-15 cheap iterations where Newton needs 4 expensive ones
+//    (Jacobian by nested Jets + LU each). It hands over to kNewtonLU (from its best
+//    iterate; ExtrapolationReport::fallback says why) if the gauge triangle is
+//    rotated (see below), the Cholesky fails, a step stays degenerate after 10
+//    halvings, or it stops improving its best residual by 10% for 4 iterations.
+//  - kNewtonLU: Newton's method on the square reduced system
 //    P^T F(x0 + P z) = 0 (P the DOF basis, x = x0 + sum_v basis_v z_v), reduced
 //    Jacobian P^T M P, structurally symmetric, factorized by UMFPACK (sparse LU,
 //    METIS ordering, symbolic analysis once per step). P^T F = 0 is equivalent to
@@ -93,7 +106,7 @@
 
 namespace shellspace {
 
-enum class ExtrapolationSolver { kNewtonLU, kCeresLeastSquares };
+enum class ExtrapolationSolver { kQuasiNewton, kNewtonLU, kCeresLeastSquares };
 
 // Where the fixed vertices of s_{k+1} are.
 //  - kHold: at their positions in s_k (they stop where the given pair left them).
@@ -104,7 +117,7 @@ enum class ExtrapolationSolver { kNewtonLU, kCeresLeastSquares };
 enum class FixedMotion { kHold, kLinear };
 
 struct ExtrapolationOptions {
-  ExtrapolationSolver solver = ExtrapolationSolver::kNewtonLU;
+  ExtrapolationSolver solver = ExtrapolationSolver::kQuasiNewton;
   // fixed[v]: vertex v of s_{k+1} has no equation and is placed by fixed_motion
   // (default kHold: it keeps its position in s_k, so in shooting it stays where s_1
   // has it). Empty: no vertex fixed. Note the difference from
@@ -115,6 +128,10 @@ struct ExtrapolationOptions {
   double absolute_tolerance = 0.0;
   // Newton (or Ceres) iterations per step, each one linear solve.
   int max_iterations = 20;
+  // kQuasiNewton: its iterations (one values-only evaluation and one pair of
+  // triangular solves each, ~1/10 of a Newton iteration on the faces) before it hands
+  // over to Newton (which then has max_iterations of its own).
+  int max_quasi_newton_iterations = 50;
   // kNewtonLU only: keep the LU factorization of an earlier iterate's Jacobian (chord
   // steps: no new Jacobian, no new LU, one values-only evaluation and one solve per
   // iteration) as long as that is predicted to be cheaper than refactorizing, i.e.
@@ -143,7 +160,9 @@ struct ExtrapolationReport {
   // |F|_inf at the predictor, then after every accepted step.
   std::vector<double> residual_history;
   int line_search_backtracks = 0;  // step halvings (LU) or rejected steps (Ceres)
-  int factorizations = 0;          // LU factorizations (kNewtonLU)
+  int factorizations = 0;          // sparse factorizations (Cholesky or LU)
+  // kQuasiNewton: why it handed over to Newton (empty if it did not).
+  std::string fallback;
   // Wall time: total; element evaluation and gathering of F and M (including the
   // step's setup: the constant term and the rest data of s_k); linear algebra (LU:
   // reduced assembly, symbolic analysis, factorizations and solves; Ceres: its linear
@@ -217,6 +236,17 @@ struct ExtrapolationSystem {
 ExtrapolationSystem EvaluateExtrapolationSystem(const Topology& topology, const Positions& previous,
                                                 const Positions& current, const Positions& next,
                                                 const Material& material, bool jacobian = true);
+
+// The metric of the space of shells at `shape`: G = Hess_2 W[shape, .] at shape, a
+// symmetric positive semi-definite 3m x 3m matrix (3 x 3 blocks for the vertex pairs
+// of every triangle and hinge; vertex-major like Positions' data) whose kernel holds
+// the rigid motions (6 per connected component). Computed as J^T J, J the Jacobian of
+// the Ceres functors' residuals at the rest state, where they vanish, which makes it
+// the exact Hessian (../shared/notes/energies.md), by first-order Jets. Equal to
+// -M(shape, shape) (the extrapolation Jacobian at s_{k+1} = s_k = shape). Throws
+// shellspace::Error for bad sizes, an invalid material or a degenerate triangle.
+Eigen::SparseMatrix<double> ShellMetric(const Topology& topology, const Positions& shape, const Material& material,
+                                        int num_threads = 1);
 
 }  // namespace shellspace
 
