@@ -759,3 +759,29 @@ TEST_F(MeshIoShape, LoadCompatiblePositions) {
 
 }  // namespace
 }  // namespace shellspace
+
+// Every input that scripts/fuzz.sh ever found crashing, leaking or hanging a reader
+// (tests/data/fuzz_regressions/, committed) now reads cleanly: a mesh or a
+// shellspace::Error, nothing else, and the topology check behaves the same way.
+TEST(MeshIoFuzzRegressions, EveryCommittedInputFailsCleanlyOrReads) {
+  const std::filesystem::path folder = shellspace::testing::DataPath("../tests/data/fuzz_regressions");
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    const std::string path = entry.path().string();
+    const std::string extension = shellspace::MeshExtension(path);
+    if (extension != "obj" && extension != "ply") continue;
+    ++count;
+    SCOPED_TRACE(path);
+    try {
+      const shellspace::MeshData mesh = shellspace::ReadMesh(path);
+      EXPECT_TRUE(mesh.vertices.allFinite());
+      try {
+        shellspace::Topology::FromFaces(mesh.faces, static_cast<int>(mesh.vertices.rows()));
+      } catch (const shellspace::Error&) {
+      }
+    } catch (const shellspace::Error& error) {
+      EXPECT_NE(std::string(error.what()).find(path), std::string::npos) << error.what();
+    }
+  }
+  if (count == 0) GTEST_SKIP() << "no fuzzer findings committed in " << folder;
+}

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Fuzzes the mesh readers (OBJ, PLY: ReadMesh + Topology::FromFaces) with libFuzzer
+# under AddressSanitizer and UndefinedBehaviorSanitizer, each for a bounded time:
+#
+#   bash scripts/fuzz.sh [SECONDS_PER_READER=600] [JOBS=1]
+#
+# Builds with clang in build-fuzz/ (clang and libclang-rt-14-dev from Debian), seeds
+# each fuzzer with the shipped meshes and small hand-written files, keeps the corpus in
+# build-fuzz/corpus/, and copies every crashing, leaking or timing-out input to
+# tests/data/fuzz_regressions/ (commit them: test_mesh_io reads each of them and
+# requires a clean shellspace::Error or a valid mesh). Exit status 1 if any was found.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds="${1:-600}"
+jobs="${2:-1}"
+source scripts/deps.sh
+for p in clang libclang-rt-14-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+    { echo "fuzz.sh: installing $p"; $( [ "$(id -u)" -ne 0 ] && echo sudo ) apt-get install -y -qq --no-install-recommends "$p"; }
+done
+cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHELLSPACE_FUZZ=ON \
+  -DSHELLSPACE_BUILD_TESTS=OFF -DSHELLSPACE_BUILD_APPS=OFF -DSHELLSPACE_BUILD_BENCHMARKS=OFF \
+  -DSHELLSPACE_BUILD_EXAMPLES=OFF >/dev/null
+cmake --build build-fuzz -j2 --target fuzz_obj_reader fuzz_ply_reader
+found=0
+for format in obj ply; do
+  corpus="build-fuzz/corpus/$format"
+  artifacts="build-fuzz/artifacts/$format/"
+  mkdir -p "$corpus" "$artifacts"
+  # Seeds: small shipped meshes and tiny files in every variant the readers accept.
+  if [ "$format" = obj ]; then
+    cp data/hexagon.obj "$corpus/seed_hexagon.obj"
+    printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' >"$corpus/seed_triangle.obj"
+    printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1/1/1 2/2/2 3/3/3 4/4/4\nvt 0 0\nvn 0 0 1\n' >"$corpus/seed_quad.obj"
+  else
+    printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n' >"$corpus/seed_ascii.ply"
+    python3 - "$corpus/seed_binary.ply" <<'PY'
+import struct, sys
+header = (b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+          b"property double z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n")
+body = struct.pack("<9d", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 2)
+open(sys.argv[1], "wb").write(header + body)
+PY
+  fi
+  echo "fuzz.sh: fuzzing the $format reader for ${seconds} s"
+  set +e
+  ./build-fuzz/fuzz/fuzz_${format}_reader "$corpus" -max_total_time="$seconds" -rss_limit_mb=2048 \
+    -timeout=10 -max_len=65536 -jobs="$jobs" -workers="$jobs" -artifact_prefix="$artifacts" -print_final_stats=1 \
+    2>&1 | tail -n 25
+  set -e
+  for f in "$artifacts"*; do
+    [ -e "$f" ] || continue
+    found=1
+    cp "$f" "tests/data/fuzz_regressions/${format}_$(basename "$f").$format"
+    echo "fuzz.sh: FOUND $(basename "$f") -> tests/data/fuzz_regressions/"
+  done
+done
+exit $found
