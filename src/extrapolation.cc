@@ -924,12 +924,30 @@ constexpr int kAndersonPatience = 4;
 constexpr double kAndersonProgress = 0.9;
 constexpr double kAndersonDivergence = 1e3;
 
-using MetricCholesky = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
+// The Cholesky of P^T G_k P, its symbolic analysis kept over the steps of a shot
+// path while the DOF pattern (gauge vertices, fixed vertices) stays the same.
+class MetricFactorization {
+ public:
+  MetricFactorization() { cholesky_.cholmod().print = 0; }  // failures are handled
+  bool Factorize(const Eigen::SparseMatrix<double>& metric, const VertexDofs& dofs) {
+    if (dims_ != dofs.dims) {
+      cholesky_.analyzePattern(metric);
+      dims_ = dofs.dims;
+    }
+    cholesky_.factorize(metric);
+    return cholesky_.info() == Eigen::Success;
+  }
+  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const { return cholesky_.solve(b); }
+
+ private:
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> cholesky_;
+  std::vector<int> dims_;
+};
 
 // Returns true if it converged; otherwise y is its best iterate and Newton takes over.
 bool SolveMetricAnderson(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
                          const VertexDofs& dofs, const ExtrapolationOptions& options, SystemEvaluator* evaluator,
-                         Positions* y, ExtrapolationReport* report) {
+                         MetricFactorization* cholesky, Positions* y, ExtrapolationReport* report) {
   // P^T G_k P is symmetric only with the same DOFs as equations and unknowns.
   if (GaugeEquivalence(topology, current, fixed, dofs) <= 1e-6) {
     report->message = "gauge of the predictor rotated against s_k's";
@@ -948,12 +966,10 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   Eigen::SparseMatrix<double> metric = -Eigen::Map<const Eigen::SparseMatrix<double>>(
       n, n, static_cast<Eigen::Index>(jacobian.ax().size()), jacobian.ap().data(), jacobian.ai().data(),
       jacobian.ax().data());
-  MetricCholesky cholesky;
-  cholesky.cholmod().print = 0;  // not positive definite: reported below, Newton takes over
-  cholesky.compute(metric);
+  const bool factorized = cholesky->Factorize(metric, dofs);
   ++report->factorizations;
   report->linear_solver_seconds += SecondsSince(factor_start);
-  if (cholesky.info() != Eigen::Success) {
+  if (!factorized) {
     report->message = "the metric at s_k is not positive definite";
     return false;
   }
@@ -969,7 +985,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   for (int iteration = 1; iteration <= options.max_quasi_newton_iterations; ++iteration) {
     const auto linear_start = Clock::now();
     // g = -(P^T G_k P)^{-1} (-P^T F) ... the chord step of M ~ -G_k: B dz = -P^T F.
-    const Eigen::VectorXd g = -cholesky.solve(jacobian.NegativeReducedResidual(evaluator->residual()));
+    const Eigen::VectorXd g = -cholesky->Solve(jacobian.NegativeReducedResidual(evaluator->residual()));
     Eigen::VectorXd dz = g;
     if (previous_g.size() > 0) {
       g_history.push_back(g - previous_g);
@@ -1180,9 +1196,9 @@ void SolveCeres(const std::vector<bool>& fixed, const VertexDofs& dofs, const Ex
 }
 
 // One step with a prepared structure (shared by shooting).
-Positions Step(const Topology& topology, const SystemStructure& structure, const Positions& previous,
-               const Positions& current, const Material& material, const ExtrapolationOptions& options,
-               ExtrapolationReport* report) {
+Positions Step(const Topology& topology, const SystemStructure& structure, MetricFactorization* cholesky,
+               const Positions& previous, const Positions& current, const Material& material,
+               const ExtrapolationOptions& options, ExtrapolationReport* report) {
   const auto start = Clock::now();
   *report = ExtrapolationReport();
   SystemEvaluator evaluator(&structure, material, options.num_threads);
@@ -1214,7 +1230,7 @@ Positions Step(const Topology& topology, const SystemStructure& structure, const
     report->converged = true;
     report->message = "converged (at the predictor)";
   } else if (options.solver == ExtrapolationSolver::kQuasiNewton) {
-    if (!SolveMetricAnderson(topology, current, options.fixed, dofs, options, &evaluator, &y, report)) {
+    if (!SolveMetricAnderson(topology, current, options.fixed, dofs, options, &evaluator, cholesky, &y, report)) {
       report->fallback = report->message;
       report->message.clear();
       SolveNewtonLu(topology, current, options.fixed, dofs, options, &evaluator, &y, report);
@@ -1240,7 +1256,8 @@ Positions ExtrapolateStep(const Topology& topology, const Positions& previous, c
   CheckOptions(topology, options);
   const SystemStructure structure(topology, material.bending_weight > 0.0);
   ExtrapolationReport local;
-  return Step(topology, structure, previous, current, material, options, report ? report : &local);
+  MetricFactorization cholesky;
+  return Step(topology, structure, &cholesky, previous, current, material, options, report ? report : &local);
 }
 
 Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, int num_steps,
@@ -1258,13 +1275,15 @@ Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, i
   if (!std::isfinite(out.initial_energy.total))
     throw Error("extrapolation: W[s_0, s_1] is not finite (degenerate triangle in s_1)");
   const SystemStructure structure(topology, material.bending_weight > 0.0);
+  MetricFactorization cholesky;  // its symbolic analysis serves every step
   Path path = {s0, s1};
   out.converged = true;
   out.message = "converged";
   for (int step = 1; step <= num_steps; ++step) {
     ShootingStep record;
     record.shape = step + 1;
-    Positions next = Step(topology, structure, path[step - 1], path[step], material, options, &record.solve);
+    Positions next =
+        Step(topology, structure, &cholesky, path[step - 1], path[step], material, options, &record.solve);
     record.energy = ElasticEnergy(topology, path[step], next, material);
     out.steps.push_back(record);
     if (options.progress) {
