@@ -33,6 +33,8 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
   if (!options.fixed.empty() && static_cast<int>(options.fixed.size()) != topology.num_vertices)
     throw Error("interpolation: the fixed-vertex mask has " + std::to_string(options.fixed.size()) + " entries for " +
                 std::to_string(topology.num_vertices) + " vertices");
+  if (!options.fixed.empty() && std::find(options.fixed.begin(), options.fixed.end(), false) == options.fixed.end())
+    throw Error("interpolation: every vertex is fixed, nothing is left to solve for");
   if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
     throw Error("interpolation: tolerances must be >= 0");
   if (options.max_iterations < 0) throw Error("interpolation: max_iterations must be >= 0");
@@ -54,6 +56,7 @@ struct SolveResult {
   double initial_el = 0.0, el = 0.0;
   double tolerance = 0.0;
   double seconds_derivatives = 0.0, seconds_linear_solves = 0.0, seconds_line_search = 0.0;
+  ModelSize modelled, full;
 };
 
 // Minimizes E over the inner shapes of `path` (initial guess, end shapes and fixed
@@ -63,8 +66,9 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   const int num_steps = static_cast<int>(path->size()) - 1;
   std::vector<VertexDofs> dofs;
   for (int k = 1; k < num_steps; ++k) dofs.push_back(ChooseVertexDofs(topology, (*path)[k], options.fixed));
-  const internal::PathNewtonProblem problem(topology, material, num_steps, std::move(dofs), options.fixed,
-                                            options.hessian, options.num_threads);
+  internal::PathNewtonProblem problem(topology, material, num_steps, std::move(dofs), options.fixed, options.hessian,
+                                      options.num_threads, options.reduce_model);
+  problem.SetDroppedEnergy(*path);
   internal::NewtonOptions newton;
   newton.tolerance = tolerance;
   newton.linear_solver = options.linear_solver;
@@ -75,7 +79,8 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   const internal::NewtonReport r = internal::MinimizePathEnergyNewton(problem, path, newton);
   return {r.converged,          r.message,           r.iterations,
           r.initial_el_residual, r.el_residual,       r.tolerance,
-          r.seconds_derivatives, r.seconds_factorization, r.seconds_line_search};
+          r.seconds_derivatives, r.seconds_factorization, r.seconds_line_search,
+          problem.modelled(),    problem.full()};
 }
 
 // Stops Ceres when the Euler-Lagrange residual (hand-derived gradient) is small enough.
@@ -126,7 +131,8 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   ceres::Problem problem;
   PathEnergyOptions energy_options;
   energy_options.fixed = options.fixed;
-  AddPathEnergy(&problem, topology, path, material, energy_options);
+  energy_options.reduce_model = options.reduce_model;
+  const PathEnergyBlocks blocks = AddPathEnergy(&problem, topology, path, material, energy_options);
   ceres::Solver::Options solver;
   solver.minimizer_type = ceres::TRUST_REGION;
   solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -152,6 +158,8 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   result.iterations = static_cast<int>(summary.iterations.size()) - 1;
   result.converged = result.el <= tolerance;
   result.tolerance = tolerance;
+  result.modelled = blocks.modelled;
+  result.full = blocks.full;
   char buffer[300];
   std::snprintf(buffer, sizeof(buffer), "%s: EL residual %.3g (tolerance %.3g); ceres: %s",
                 result.converged ? "converged" : "not converged", result.el, tolerance,
@@ -175,7 +183,12 @@ double Tolerance(const Topology& topology, const Material& material, const Inter
 
 SolveResult SolvePath(const Topology& topology, const Material& material, const InterpolationOptions& options,
                       Path* path) {
-  if (path->size() < 3) return {true, "no inner shape (K = 1)", 0, 0.0, 0.0, 0.0};
+  if (path->size() < 3) {
+    SolveResult result;
+    result.converged = true;
+    result.message = "no inner shape (K = 1)";
+    return result;
+  }
   const double tolerance = Tolerance(topology, material, options, *path);
   return options.solver == InterpolationSolver::kNewton ? SolvePathNewton(topology, material, options, tolerance, path)
                                                         : SolvePathCeres(topology, material, options, tolerance, path);
@@ -257,7 +270,18 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
   Path path(num_steps + 1);
   InterpolationReport work;  // the share of continuation, coarse levels and midpoints
   auto add_work = [&work]() { work.coarse_iterations += work.iterations; };
-  if (options.continuation_levels > 0 && material.bending_weight > 0.0) {
+  if (!options.initial_guess.empty()) {
+    if (static_cast<int>(options.initial_guess.size()) != num_steps + 1)
+      throw Error("interpolation: the initial guess has " + std::to_string(options.initial_guess.size()) +
+                  " shapes for K + 1 = " + std::to_string(num_steps + 1));
+    for (const Positions& shape : options.initial_guess)
+      if (shape.rows() != topology.num_vertices || !shape.allFinite())
+        throw Error("interpolation: every shape of the initial guess needs " + std::to_string(topology.num_vertices) +
+                    " finite vertices");
+    path = options.initial_guess;
+    path.front() = a;
+    path.back() = b;
+  } else if (options.continuation_levels > 0 && material.bending_weight > 0.0) {
     // The geodesic for a stiffer shell (itself by continuation) seeds this one.
     Material stiffer = material;
     stiffer.bending_weight *= options.continuation_factor;
@@ -301,6 +325,8 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     report->seconds_linear_solves = work.seconds_linear_solves + result.seconds_linear_solves;
     report->seconds_line_search = work.seconds_line_search + result.seconds_line_search;
     report->coarse_iterations = work.coarse_iterations;
+    report->modelled = result.modelled;
+    report->full = result.full;
   }
   return path;
 }

@@ -6,7 +6,7 @@
 
 #include "shellspace/bending_cost.h"
 #include "shellspace/membrane_cost.h"
-#include "shellspace/reference.h"
+#include "model_reduction.h"
 
 namespace shellspace {
 namespace {
@@ -26,15 +26,24 @@ void CheckPath(const Topology& topology, const Path& path, const std::vector<boo
 
 double PathEulerLagrangeResidual(const Topology& topology, const Path& path, const Material& material,
                                  const std::vector<bool>& fixed) {
+  material.Validate();
   CheckPath(topology, path, fixed);
   const int num_steps = static_cast<int>(path.size()) - 1;
-  const reference::Selection gradients{true, true, true, false};
+  if (num_steps < 2) return 0.0;
+  // Elements whose vertices are all fixed contribute only to excluded entries.
+  const internal::ActiveModel model =
+      internal::FindActiveModel(topology, fixed, true, material.bending_weight > 0.0);
+  const Eigen::Index n = 3 * static_cast<Eigen::Index>(topology.num_vertices);
+  std::vector<Eigen::VectorXd> grad_undeformed(num_steps + 1), grad_deformed(num_steps + 1);
+  for (int k = 1; k <= num_steps; ++k) {
+    grad_undeformed[k] = Eigen::VectorXd::Zero(n);
+    grad_deformed[k] = Eigen::VectorXd::Zero(n);
+    internal::AddElementGradients(topology, path[k - 1], path[k], material, model.faces, model.hinges,
+                                  &grad_undeformed[k], &grad_deformed[k]);
+  }
   double residual = 0.0;
-  std::vector<reference::Derivatives> steps;
-  for (int k = 1; k <= num_steps; ++k)
-    steps.push_back(reference::ElasticEnergyDerivatives(topology, path[k - 1], path[k], material, gradients));
   for (int k = 1; k < num_steps; ++k) {
-    const Eigen::VectorXd g = num_steps * (steps[k - 1].grad_deformed + steps[k].grad_undeformed);
+    const Eigen::VectorXd g = num_steps * (grad_deformed[k] + grad_undeformed[k + 1]);
     for (int v = 0; v < topology.num_vertices; ++v)
       if (fixed.empty() || !fixed[v]) residual = std::max(residual, g.segment<3>(3 * v).cwiseAbs().maxCoeff());
   }
@@ -49,12 +58,12 @@ PathEnergyBlocks AddPathEnergy(ceres::Problem* problem, const Topology& topology
   CheckPath(topology, *path, options.fixed);
   const int num_steps = static_cast<int>(path->size()) - 1;
   const double weight = num_steps;
-  auto is_fixed = [&](int v) { return !options.fixed.empty() && options.fixed[v]; };
-  auto all_fixed = [&](std::initializer_list<int> vertices) {
-    return std::all_of(vertices.begin(), vertices.end(), is_fixed);
-  };
+  const double bending_weight = weight * material.bending_weight;
+  const bool bending = options.bending && bending_weight > 0.0;
   PathEnergyBlocks blocks;
   if (num_steps < 2) return blocks;  // no inner shape, nothing varies
+  const internal::ActiveModel model =
+      internal::FindActiveModel(topology, options.fixed, options.membrane, bending, options.reduce_model);
   blocks.steps.resize(num_steps);
   for (int k = 1; k <= num_steps; ++k) {
     double* x = (*path)[k - 1].data();
@@ -62,34 +71,29 @@ PathEnergyBlocks AddPathEnergy(ceres::Problem* problem, const Topology& topology
     auto px = [x](int v) { return x + 3 * v; };
     auto py = [y](int v) { return y + 3 * v; };
     ElasticEnergyBlocks& step = blocks.steps[k - 1];
-    if (options.membrane) {
-      for (int f = 0; f < topology.num_faces(); ++f) {
-        const int a = topology.faces(f, 0), b = topology.faces(f, 1), c = topology.faces(f, 2);
-        if (all_fixed({a, b, c})) continue;
-        if (k == 1) {
-          step.membrane.push_back(problem->AddResidualBlock(
-              MembraneCostRest::Create(px(a), px(b), px(c), material.mu, material.lambda, weight), nullptr, py(a),
-              py(b), py(c)));
-        } else {
-          step.membrane.push_back(problem->AddResidualBlock(
-              MembraneCost::Create(material.mu, material.lambda, weight), nullptr, px(a), px(b), px(c), py(a), py(b),
-              py(c)));
-        }
+    step.membrane.reserve(model.faces.size());
+    for (int f : model.faces) {
+      const int a = topology.faces(f, 0), b = topology.faces(f, 1), c = topology.faces(f, 2);
+      if (k == 1) {  // s_0 is data: the functor with its rest quantities precomputed
+        step.membrane.push_back(problem->AddResidualBlock(
+            MembraneCostRest::Create(px(a), px(b), px(c), material.mu, material.lambda, weight), nullptr, py(a),
+            py(b), py(c)));
+      } else {
+        step.membrane.push_back(problem->AddResidualBlock(MembraneCost::Create(material.mu, material.lambda, weight),
+                                                          nullptr, px(a), px(b), px(c), py(a), py(b), py(c)));
       }
     }
-    const double bending_weight = weight * material.bending_weight;
-    if (options.bending && bending_weight > 0.0) {
-      for (const Hinge& h : topology.hinges) {
-        if (all_fixed({h.i, h.j, h.k, h.l})) continue;
-        if (k == 1) {
-          step.bending.push_back(problem->AddResidualBlock(
-              HingeBendingCostRest::Create(px(h.i), px(h.j), px(h.k), px(h.l), bending_weight), nullptr, py(h.i),
-              py(h.j), py(h.k), py(h.l)));
-        } else {
-          step.bending.push_back(problem->AddResidualBlock(HingeBendingCost::Create(bending_weight), nullptr,
-                                                           px(h.i), px(h.j), px(h.k), px(h.l), py(h.i), py(h.j),
-                                                           py(h.k), py(h.l)));
-        }
+    step.bending.reserve(model.hinges.size());
+    for (int e : model.hinges) {
+      const Hinge& h = topology.hinges[e];
+      if (k == 1) {
+        step.bending.push_back(problem->AddResidualBlock(
+            HingeBendingCostRest::Create(px(h.i), px(h.j), px(h.k), px(h.l), bending_weight), nullptr, py(h.i),
+            py(h.j), py(h.k), py(h.l)));
+      } else {
+        step.bending.push_back(problem->AddResidualBlock(HingeBendingCost::Create(bending_weight), nullptr, px(h.i),
+                                                         px(h.j), px(h.k), px(h.l), py(h.i), py(h.j), py(h.k),
+                                                         py(h.l)));
       }
     }
   }
@@ -103,6 +107,8 @@ PathEnergyBlocks AddPathEnergy(ceres::Problem* problem, const Topology& topology
     ApplyVertexDofs(blocks.dofs.back(), (*path)[k].data(), problem);
     blocks.num_free_coordinates += blocks.dofs.back().num_dofs;
   }
+  blocks.modelled = internal::PathModelSize(model, num_steps, blocks.dofs);
+  blocks.full = internal::FullPathModelSize(topology, num_steps, options.membrane, bending);
   return blocks;
 }
 

@@ -22,6 +22,7 @@
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/topology.h"
+#include "model_reduction.h"
 
 namespace shellspace {
 namespace internal {
@@ -62,12 +63,23 @@ struct NewtonReport {
 class PathNewtonProblem {
  public:
   // `dofs[k - 1]` are the DOFs of inner shape k = 1 .. K - 1; `fixed` (may be empty)
-  // the fixed-vertex mask, excluded from the Euler-Lagrange residual.
+  // the fixed-vertex mask, excluded from the Euler-Lagrange residual. With
+  // `reduce_model` only the elements that touch a non-fixed vertex are evaluated and
+  // only the vertices they read enter the pattern (model_reduction.h); the energy of
+  // the others is the constant set by SetDroppedEnergy.
   PathNewtonProblem(const Topology& topology, const Material& material, int num_steps,
                     std::vector<VertexDofs> dofs, std::vector<bool> fixed, HessianSource source,
-                    int num_threads);
+                    int num_threads, bool reduce_model = true);
 
   int num_unknowns() const { return num_unknowns_; }
+
+  // Records the energy of the left-out elements at `path` (constant while only the
+  // unknowns move), so that Energy and Evaluate return the full E.
+  void SetDroppedEnergy(const Path& path);
+
+  // What is modelled and what the full model would have.
+  ModelSize modelled() const;
+  ModelSize full() const;
 
   // E at `path` (+infinity where a deformed triangle degenerates).
   double Energy(const Path& path) const;
@@ -112,6 +124,8 @@ class PathNewtonProblem {
   std::vector<bool> fixed_;
   HessianSource source_;
   int num_threads_;
+  ActiveModel model_;             // the elements evaluated (face_slots_, hinge_slots_ follow its order)
+  double dropped_energy_ = 0.0;   // E of the elements left out
   int num_unknowns_ = 0;
   std::vector<int> shape_offset_;  // reduced offset of inner shape k at [k]
   // Vertex adjacency through elements (each vertex's neighbours, itself included,

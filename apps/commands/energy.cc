@@ -1,4 +1,5 @@
 // shellspace energy UNDEFORMED DEFORMED: the elastic energy W[s, s~] and its split.
+// Settings come from the flags or from a scene (task "energy", docs/scenes.md).
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands/commands.h"
+#include "commands/scene.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/shape.h"
 
@@ -14,44 +16,84 @@ namespace shellspace {
 namespace cli {
 namespace {
 
-struct EnergyArgs {
-  std::string undeformed, deformed;
+struct EnergySettings {
+  std::vector<std::string> shapes;  // undeformed, deformed
   MaterialOptions material;
-  bool json = false;
+  std::string terms = "both";
+  OutputSettings output;
+  std::string save_scene;  // flags only: write these settings as a scene first
 };
 
-void RunEnergy(const EnergyArgs& args) {
-  const Material material = args.material.ToMaterial();
-  const Shape shape = LoadShape(args.undeformed);
-  const Positions deformed = LoadCompatiblePositions(args.deformed, shape.topology);
-  for (const std::string& note : shape.notes) std::cerr << "shellspace: note: " << args.undeformed << ": " << note << "\n";
-  const EnergySplit energy = ElasticEnergy(shape.topology, shape.positions, deformed, material);
-  if (args.json) {
-    const nlohmann::json out = {{"membrane", energy.membrane},
-                                {"bending", energy.bending},
-                                {"total", energy.total},
-                                {"vertices", shape.topology.num_vertices},
-                                {"faces", shape.topology.num_faces()}};
+void ReadScene(SceneReader& scene, EnergySettings* s) {
+  ReadShapes(scene, &s->shapes, 2);
+  ReadMaterial(scene, &s->material, &s->terms);
+  ReadOutput(scene, &s->output, true);
+}
+
+nlohmann::json WriteScene(const EnergySettings& s) {
+  nlohmann::json scene = {{"task", "energy"}};
+  WriteShapes(s.shapes, &scene);
+  WriteMaterial(s.material, s.terms, &scene);
+  WriteOutput(s.output, &scene);
+  return scene;
+}
+
+int RunSettings(const EnergySettings& s) {
+  const Terms terms = ParseTerms(s.terms);
+  const Material material = EffectiveMaterial(s.material, terms, true, "energy");
+  const Shape shape = LoadShape(s.shapes[0]);
+  const Positions deformed = LoadCompatiblePositions(s.shapes[1], shape.topology);
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
+  for (const std::string& note : shape.notes) std::cerr << "shellspace: note: " << s.shapes[0] << ": " << note << "\n";
+  ElasticEnergyOptions options;
+  options.membrane = terms != Terms::kBending;
+  const EnergySplit energy = ElasticEnergy(shape.topology, shape.positions, deformed, material, options);
+  // Elements evaluated per term, next to the full model's.
+  const int faces = shape.topology.num_faces(), hinges = static_cast<int>(shape.topology.hinges.size());
+  const bool bending = options.bending && material.bending_weight > 0.0;
+  const nlohmann::json out = {{"membrane", energy.membrane},
+                              {"bending", energy.bending},
+                              {"total", energy.total},
+                              {"vertices", shape.topology.num_vertices},
+                              {"faces", faces},
+                              {"terms", s.terms},
+                              {"model",
+                               {{"modelled", {{"membrane_blocks", options.membrane ? faces : 0},
+                                              {"bending_blocks", bending ? hinges : 0}}},
+                                {"full", {{"membrane_blocks", faces}, {"bending_blocks", hinges}}}}}};
+  if (!s.output.dir.empty()) WriteSummary(s.output.dir, out);
+  if (s.output.json) {
     std::cout << out.dump() << "\n";
   } else {
     std::printf("membrane  %.17g\nbending   %.17g\ntotal     %.17g\n", energy.membrane, energy.bending, energy.total);
-    std::printf("(%d vertices, %d faces, mu %g, lambda %g, bending weight %g)\n", shape.topology.num_vertices,
-                shape.topology.num_faces(), material.mu, material.lambda, material.bending_weight);
+    std::printf("(%d vertices, %d faces, mu %g, lambda %g, bending weight %g)\n", shape.topology.num_vertices, faces,
+                material.mu, material.lambda, material.bending_weight);
+    if (terms != Terms::kBoth) std::printf("terms: %s only\n", s.terms.c_str());
   }
+  return 0;
 }
 
 }  // namespace
 
+SceneTask EnergySceneTask() { return MakeSceneTask<EnergySettings>("energy"); }
+
 void RegisterEnergyCommand(CLI::App* app) {
-  auto args = std::make_shared<EnergyArgs>();
+  auto s = std::make_shared<EnergySettings>();
+  s->shapes.resize(2);
   CLI::App* command = app->add_subcommand(
       "energy", "Elastic energy W[s, s~] = membrane + eta * bending of deforming UNDEFORMED into DEFORMED");
-  command->add_option("UNDEFORMED", args->undeformed, "undeformed mesh s (OBJ or PLY)")->required();
-  command->add_option("DEFORMED", args->deformed, "deformed mesh s~ with the same connectivity")->required();
-  args->material.AddTo(command);
-  command->add_flag("--json", args->json,
-                    "print one JSON object {membrane, bending, total, vertices, faces}; bending is eta * W_bend");
-  command->callback([args]() { RunEnergy(*args); });
+  command->add_option("UNDEFORMED", s->shapes[0], "undeformed mesh s (OBJ or PLY)")->required();
+  command->add_option("DEFORMED", s->shapes[1], "deformed mesh s~ with the same connectivity")->required();
+  s->material.AddTo(command);
+  command->add_option("--terms", s->terms, "energy terms: both, membrane (eta = 0) or bending (eta * W_bend only)")
+      ->check(CLI::IsMember({"both", "membrane", "bending"}))
+      ->capture_default_str();
+  command->add_flag("--json", s->output.json,
+                    "print one JSON object {membrane, bending, total, vertices, faces, terms, model}; bending is "
+                    "eta * W_bend");
+  command->add_option("--out", s->output.dir, "also write DIR/summary.json (with the model sizes)");
+  command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
+  command->callback([s]() { RunSettings(*s); });
 }
 
 }  // namespace cli

@@ -1,4 +1,5 @@
 // shellspace interpolate A B --steps K: the discrete geodesic from A to B.
+// Settings come from the flags or from a scene (task "interpolate", docs/scenes.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "commands/commands.h"
+#include "commands/scene.h"
 #include "shellspace/interpolation.h"
 #include "shellspace/path_io.h"
 
@@ -19,24 +21,75 @@ namespace {
 const std::string kExampleA = std::string(SHELLSPACE_DATA_DIR) + "/plate.obj";
 const std::string kExampleB = std::string(SHELLSPACE_DATA_DIR) + "/plate_bent.obj";
 
-struct InterpolateArgs {
-  std::string a, b;
+struct InterpolateSettings {
+  std::vector<std::string> shapes;  // A, B (flags: empty runs the example)
   int steps = 4;
   MaterialOptions material;
-  std::string fixed, out;
-  bool json = false, quiet = false, no_coarse_to_fine = false;
+  std::string terms = "both";
+  FixedSettings fixed;
+  OutputSettings output;
   std::string solver = "newton", hessian = "hand", linear_solver = "pcg", ordering = "auto", init = "linear";
+  bool coarse_to_fine = true;
+  // continuation_levels, tolerances, max_iterations, num_threads, reduce_model.
   InterpolationOptions defaults;
+  std::string where = "interpolate";  // names the source in errors
+  std::string save_scene;             // flags only: write these settings as a scene first
 };
+
+void ReadScene(SceneReader& scene, InterpolateSettings* s) {
+  s->where = "interpolate";
+  ReadShapes(scene, &s->shapes, 2);
+  scene.Integer("steps", &s->steps, 1, 100000);
+  ReadMaterial(scene, &s->material, &s->terms);
+  ReadFixed(scene, &s->fixed);
+  SceneReader solver = scene.Object("solver");
+  solver.Choice("method", &s->solver, {"newton", "ceres"});
+  solver.Choice("hessian", &s->hessian, {"hand", "autodiff"});
+  solver.Choice("linear_solver", &s->linear_solver, {"pcg", "cholesky"});
+  solver.Choice("ordering", &s->ordering, {"auto", "amd", "metis", "nesdis"});
+  solver.Choice("init", &s->init, {"linear", "paper"});
+  solver.Bool("coarse_to_fine", &s->coarse_to_fine);
+  solver.Integer("continuation", &s->defaults.continuation_levels, -1, 12);
+  solver.Number("tolerance", &s->defaults.relative_tolerance, 0.0);
+  solver.Number("absolute_tolerance", &s->defaults.absolute_tolerance, 0.0);
+  solver.Integer("max_iterations", &s->defaults.max_iterations, 0);
+  solver.Integer("threads", &s->defaults.num_threads, 1, 256);
+  solver.Bool("reduce_model", &s->defaults.reduce_model);
+  solver.Finish();
+  ReadOutput(scene, &s->output, true);
+}
+
+nlohmann::json WriteScene(const InterpolateSettings& s) {
+  nlohmann::json scene = {{"task", "interpolate"}};
+  WriteShapes(s.shapes, &scene);
+  scene["steps"] = s.steps;
+  WriteMaterial(s.material, s.terms, &scene);
+  WriteFixed(s.fixed, &scene);
+  scene["solver"] = {{"method", s.solver},
+                     {"hessian", s.hessian},
+                     {"linear_solver", s.linear_solver},
+                     {"ordering", s.ordering},
+                     {"init", s.init},
+                     {"coarse_to_fine", s.coarse_to_fine},
+                     {"continuation", s.defaults.continuation_levels},
+                     {"tolerance", s.defaults.relative_tolerance},
+                     {"absolute_tolerance", s.defaults.absolute_tolerance},
+                     {"max_iterations", s.defaults.max_iterations},
+                     {"threads", s.defaults.num_threads},
+                     {"reduce_model", s.defaults.reduce_model}};
+  WriteOutput(s.output, &scene);
+  return scene;
+}
 
 template <typename T>
 T Choice(const std::map<std::string, T>& choices, const std::string& value) {
-  return choices.at(value);  // CLI11's IsMember check ran before
+  return choices.at(value);  // checked by CLI11 or the scene reader before
 }
 
-nlohmann::json Summary(const InterpolateArgs& args, const InputShapes& in, const Material& material,
-                       const InterpolationReport& report, const std::vector<std::string>& files) {
-  const int K = args.steps;
+nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, const Material& material,
+                       const InterpolationOptions& options, const InterpolationReport& report,
+                       const std::vector<std::string>& files) {
+  const int K = s.steps;
   nlohmann::json steps = nlohmann::json::array();
   for (const EnergySplit& w : report.steps) {
     // Dissipation of step k: K^2 W[s_{k-1}, s_k], constant along a geodesic.
@@ -60,47 +113,49 @@ nlohmann::json Summary(const InterpolateArgs& args, const InputShapes& in, const
           {"peak_memory_mb", PeakMemoryMegabytes()},
           {"vertices", in.topology.num_vertices},
           {"faces", in.topology.num_faces()},
-          {"fixed_vertices", std::count(args.defaults.fixed.begin(), args.defaults.fixed.end(), true)},
+          {"fixed_vertices", std::count(options.fixed.begin(), options.fixed.end(), true)},
           {"material", {{"mu", material.mu}, {"lambda", material.lambda}, {"bending_weight", material.bending_weight}}},
-          {"solver", args.solver},
+          {"terms", s.terms},
+          {"solver", s.solver},
+          {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", files}};
 }
 
-int RunInterpolate(InterpolateArgs args) {
-  if (args.a.empty() != args.b.empty()) throw Error("give both A and B, or neither (to run the shipped example)");
-  if (args.a.empty()) {
-    args.a = kExampleA;
-    args.b = kExampleB;
-    std::cerr << "shellspace: example: interpolate " << args.a << " " << args.b << " --steps " << args.steps << "\n";
+int RunSettings(const InterpolateSettings& settings) {
+  InterpolateSettings s = settings;
+  if (s.shapes.empty()) {
+    s.shapes = {kExampleA, kExampleB};
+    std::cerr << "shellspace: example: interpolate " << s.shapes[0] << " " << s.shapes[1] << " --steps " << s.steps
+              << "\n";
   }
-  if (args.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(args.steps));
-  const Material material = args.material.ToMaterial();
-  const InputShapes in = LoadInputShapes({args.a, args.b});
-  InterpolationOptions options = args.defaults;
-  options.fixed = LoadFixedMask(args.fixed, in.topology.num_vertices);
-  args.defaults.fixed = options.fixed;
+  if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
+  const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, s.where);
+  const InputShapes in = LoadInputShapes(s.shapes);
+  InterpolationOptions options = s.defaults;
+  options.fixed = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
   options.solver = Choice<InterpolationSolver>(
-      {{"newton", InterpolationSolver::kNewton}, {"ceres", InterpolationSolver::kCeresTrustRegion}}, args.solver);
-  options.hessian = Choice<HessianSource>({{"hand", HessianSource::kHandDerived}, {"autodiff", HessianSource::kAutodiff}},
-                                          args.hessian);
+      {{"newton", InterpolationSolver::kNewton}, {"ceres", InterpolationSolver::kCeresTrustRegion}}, s.solver);
+  options.hessian =
+      Choice<HessianSource>({{"hand", HessianSource::kHandDerived}, {"autodiff", HessianSource::kAutodiff}}, s.hessian);
   options.linear_solver = Choice<NewtonLinearSolver>(
-      {{"pcg", NewtonLinearSolver::kBlockPcg}, {"cholesky", NewtonLinearSolver::kCholesky}}, args.linear_solver);
+      {{"pcg", NewtonLinearSolver::kBlockPcg}, {"cholesky", NewtonLinearSolver::kCholesky}}, s.linear_solver);
   options.ordering = Choice<FillOrdering>({{"auto", FillOrdering::kAutomatic},
                                            {"amd", FillOrdering::kAmd},
                                            {"metis", FillOrdering::kMetis},
                                            {"nesdis", FillOrdering::kNestedDissection}},
-                                          args.ordering);
+                                          s.ordering);
   options.initial_path =
-      Choice<InitialPath>({{"linear", InitialPath::kLinear}, {"paper", InitialPath::kPaperScheme}}, args.init);
-  options.coarse_to_fine = !args.no_coarse_to_fine;
-  options.progress = ProgressPrinter(args.quiet || args.json);
+      Choice<InitialPath>({{"linear", InitialPath::kLinear}, {"paper", InitialPath::kPaperScheme}}, s.init);
+  options.coarse_to_fine = s.coarse_to_fine;
+  options.progress = ProgressPrinter(s.output.quiet || s.output.json);
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   InterpolationReport report;
-  const Path path = Interpolate(in.topology, in.shapes[0], in.shapes[1], args.steps, material, options, &report);
+  const Path path = Interpolate(in.topology, in.shapes[0], in.shapes[1], s.steps, material, options, &report);
   std::vector<std::string> files;
-  if (!args.out.empty()) files = WritePathShapes(args.out, path, in.topology.faces, in.extension);
-  const nlohmann::json summary = Summary(args, in, material, report, files);
-  if (!args.out.empty()) WriteSummary(args.out, summary);
-  if (args.json) {
+  if (!s.output.dir.empty()) files = WritePathShapes(s.output.dir, path, in.topology.faces, in.extension);
+  const nlohmann::json summary = Summary(s, in, material, options, report, files);
+  if (!s.output.dir.empty()) WriteSummary(s.output.dir, summary);
+  if (s.output.json) {
     std::cout << summary.dump() << "\n";
   } else {
     std::printf("path energy %.12g, length %.12g, %d iterations, EL residual %.3g, %.2f s\n", report.path_energy,
@@ -108,11 +163,13 @@ int RunInterpolate(InterpolateArgs args) {
     std::printf("%s\n", report.message.c_str());
     std::printf("step  dissipation K^2 W: membrane          bending            total\n");
     for (size_t k = 0; k < report.steps.size(); ++k) {
-      const double K2 = double(args.steps) * args.steps;
+      const double K2 = double(s.steps) * s.steps;
       std::printf("%4zu  %24.12g %18.12g %18.12g\n", k + 1, K2 * report.steps[k].membrane, K2 * report.steps[k].bending,
                   K2 * report.steps[k].total);
     }
-    if (!args.out.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), args.out.c_str());
+    if (options.reduce_model && report.modelled.variables < report.full.variables)
+      std::printf("model: %s\n", ModelSizeLine(report.modelled, report.full).c_str());
+    if (!s.output.dir.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), s.output.dir.c_str());
   }
   if (!report.converged) {
     std::cerr << "shellspace: error: interpolation did not converge: " << report.message << "\n";
@@ -123,52 +180,65 @@ int RunInterpolate(InterpolateArgs args) {
 
 }  // namespace
 
+SceneTask InterpolateSceneTask() { return MakeSceneTask<InterpolateSettings>("interpolate"); }
+
 void RegisterInterpolateCommand(CLI::App* app) {
-  auto args = std::make_shared<InterpolateArgs>();
+  auto s = std::make_shared<InterpolateSettings>();
+  auto ab = std::make_shared<std::array<std::string, 2>>();
   CLI::App* command = app->add_subcommand(
       "interpolate",
       "Discrete geodesic from A to B: minimizes K sum_k W[s_{k-1}, s_k] over the K - 1 inner shapes. Without A "
       "and B: data/plate.obj to data/plate_bent.obj.");
-  command->add_option("A", args->a, "start shape s_0 (OBJ or PLY)");
-  command->add_option("B", args->b, "end shape s_K, same connectivity");
-  command->add_option("--steps,-K", args->steps, "number of steps K (K + 1 shapes)")->capture_default_str();
-  args->material.AddTo(command);
-  command->add_option("--fixed", args->fixed,
-                      "file of zero-based vertex indices held in every shape at their linear blend of A and B");
-  command->add_option("--out", args->out, "write DIR/shape_00.EXT .. shape_K.EXT and DIR/summary.json");
-  command->add_flag("--json", args->json, "print the summary as one JSON object (and no progress)");
-  command->add_flag("--quiet", args->quiet, "no per-iteration progress on stderr");
-  command->add_option("--solver", args->solver, "newton (exact Newton) or ceres (trust region, Gauss-Newton)")
+  command->add_option("A", (*ab)[0], "start shape s_0 (OBJ or PLY)");
+  command->add_option("B", (*ab)[1], "end shape s_K, same connectivity");
+  command->add_option("--steps,-K", s->steps, "number of steps K (K + 1 shapes)")->capture_default_str();
+  s->material.AddTo(command);
+  command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
+      ->check(CLI::IsMember({"both", "membrane"}))
+      ->capture_default_str();
+  AddFixedFlags(command, &s->fixed,
+                "file of zero-based vertex indices held in every shape at their linear blend of A and B");
+  command->add_option("--out", s->output.dir, "write DIR/shape_00.EXT .. shape_K.EXT and DIR/summary.json");
+  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
+  command->add_flag("--quiet", s->output.quiet, "no per-iteration progress on stderr");
+  command->add_option("--solver", s->solver, "newton (exact Newton) or ceres (trust region, Gauss-Newton)")
       ->check(CLI::IsMember({"newton", "ceres"}))
       ->capture_default_str();
-  command->add_option("--hessian", args->hessian, "Newton's Hessian: hand (hand-derived) or autodiff (nested Jets)")
+  command->add_option("--hessian", s->hessian, "Newton's Hessian: hand (hand-derived) or autodiff (nested Jets)")
       ->check(CLI::IsMember({"hand", "autodiff"}))
       ->capture_default_str();
-  command->add_option("--linear-solver", args->linear_solver,
+  command->add_option("--linear-solver", s->linear_solver,
                       "Newton's linear solver: pcg (CG, per-shape Cholesky preconditioner) or cholesky")
       ->check(CLI::IsMember({"pcg", "cholesky"}))
       ->capture_default_str();
-  command->add_option("--ordering", args->ordering, "fill-reducing ordering: auto, amd, metis, nesdis")
+  command->add_option("--ordering", s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis")
       ->check(CLI::IsMember({"auto", "amd", "metis", "nesdis"}))
       ->capture_default_str();
-  command->add_option("--init", args->init, "initial path: linear (blend) or paper (A..A,B + Gauss-Seidel)")
+  command->add_option("--init", s->init, "initial path: linear (blend) or paper (A..A,B + Gauss-Seidel)")
       ->check(CLI::IsMember({"linear", "paper"}))
       ->capture_default_str();
-  command->add_flag("--no-coarse-to-fine", args->no_coarse_to_fine, "do not solve with K/2 steps first");
-  command->add_option("--continuation", args->defaults.continuation_levels,
+  command->add_flag_callback("--no-coarse-to-fine", [s]() { s->coarse_to_fine = false; },
+                             "do not solve with K/2 steps first");
+  command->add_option("--continuation", s->defaults.continuation_levels,
                       "levels of continuation in the bending weight (-1: automatic from eta / edge length^2)")
       ->check(CLI::Range(-1, 12))
       ->capture_default_str();
-  command->add_option("--tolerance", args->defaults.relative_tolerance,
+  command->add_option("--tolerance", s->defaults.relative_tolerance,
                       "stop at EL residual <= this x EL residual of the linear blend")
       ->capture_default_str();
-  command->add_option("--absolute-tolerance", args->defaults.absolute_tolerance, "absolute floor of the EL tolerance")
+  command->add_option("--absolute-tolerance", s->defaults.absolute_tolerance, "absolute floor of the EL tolerance")
       ->capture_default_str();
-  command->add_option("--max-iterations", args->defaults.max_iterations, "per solve")->capture_default_str();
-  command->add_option("--threads", args->defaults.num_threads, "threads for derivatives and Ceres")
+  command->add_option("--max-iterations", s->defaults.max_iterations, "per solve")->capture_default_str();
+  command->add_option("--threads", s->defaults.num_threads, "threads for derivatives and Ceres")
       ->capture_default_str();
-  command->callback([args]() {
-    const int code = RunInterpolate(*args);
+  command->add_flag_callback("--full-model", [s]() { s->defaults.reduce_model = false; },
+                             "model every vertex and element, also those the fixed vertices make constant");
+  command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
+  command->callback([s, ab]() {
+    if ((*ab)[0].empty() != (*ab)[1].empty())
+      throw Error("give both A and B, or neither (to run the shipped example)");
+    if (!(*ab)[0].empty()) s->shapes = {(*ab)[0], (*ab)[1]};
+    const int code = RunSettings(*s);
     if (code != 0) throw CommandFailed{code};
   });
 }

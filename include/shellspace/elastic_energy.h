@@ -63,6 +63,11 @@ ElasticEnergyBlocks AddElasticEnergy(ceres::Problem* problem, const Topology& to
 // degenerate deformed triangle gives +infinity.
 EnergySplit ElasticEnergy(const Topology& topology, const Positions& undeformed,
                           const Positions& deformed, const Material& material);
+// The same with options.weight and the terms chosen by options.membrane and
+// options.bending (a term switched off is not evaluated and reported as 0).
+EnergySplit ElasticEnergy(const Topology& topology, const Positions& undeformed,
+                          const Positions& deformed, const Material& material,
+                          const ElasticEnergyOptions& options);
 
 // W[s, s~] with its gradients and Hessian blocks, computed from the same functors by
 // nested Jets (shellspace/element_derivatives.h): exact, no hand-written derivative.

@@ -72,6 +72,10 @@ struct InterpolationOptions {
   NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
   FillOrdering ordering = FillOrdering::kAutomatic;
   InitialPath initial_path = InitialPath::kLinear;
+  // A starting path of K + 1 shapes (a warm start from a related geodesic) used
+  // instead of initial_path, coarse to fine and continuation; its end shapes are
+  // replaced by A and B, its fixed vertices by their linear blend. Empty: none.
+  Path initial_guess;
   // Coarse to fine in K: for even K >= 4, first solve with K / 2 steps (recursively),
   // insert each midpoint as the geodesic midpoint (K = 2 solve) of its neighbours,
   // then solve with K. The K-step Hessian couples all inner shapes, so its
@@ -89,8 +93,13 @@ struct InterpolationOptions {
   int continuation_levels = kAutomaticContinuation;
   double continuation_factor = 10.0;
   // fixed[v]: vertex v is held in every inner shape at its linear blend of A and B.
-  // Empty: no vertex fixed.
+  // Empty: no vertex fixed. At least one vertex must be free.
   std::vector<bool> fixed;
+  // Model only what the fixed vertices leave variable (path_energy.h, ModelSize):
+  // elements whose vertices are all fixed are not evaluated, fixed vertices that no
+  // other element reads are not modelled. Same path as the full model (false) to
+  // solver tolerance; the cost then scales with the free region, not the mesh.
+  bool reduce_model = true;
   double relative_tolerance = 1e-10;
   double absolute_tolerance = 1e-12;
   int max_iterations = 200;
@@ -116,6 +125,9 @@ struct InterpolationReport {
   double seconds_linear_solves = 0.0;
   double seconds_line_search = 0.0;
   int coarse_iterations = 0;  // Newton iterations spent on coarse levels and midpoints
+  // The size of the final K-step solve's model, and of the full model (path_energy.h).
+  ModelSize modelled;
+  ModelSize full;
 };
 
 // The discrete geodesic from `a` to `b` with K >= 1 steps (K + 1 shapes, a and b

@@ -8,11 +8,15 @@
 // block of 3 doubles per vertex of every inner shape, inside the caller's arrays
 // (path[k].data() + 3 v). s_0 and s_K are constant: the first step uses the functors
 // with precomputed rest data (its undeformed shape is s_0), the last step holds s_K's
-// blocks constant. Fixed vertices (a mask) are constant blocks in every inner shape;
-// residual blocks whose vertices are all fixed touch no variable and are not added.
-// Optionally the rigid-motion gauge of each inner shape is removed (gauge.h).
-// The problem's cost equals E exactly. Callers may add their own residuals and solve
-// with their own options.
+// blocks constant. Fixed vertices (a mask) are constant blocks in every inner shape.
+// The model is reduced to what the fixed vertices leave variable: residual blocks
+// whose vertices are all fixed touch no variable and are not added, so a fixed vertex
+// that no kept block reads has no parameter block at all, and a term that is off (or
+// bending with eta = 0) adds no block. Optionally the rigid-motion gauge of each inner
+// shape is removed (gauge.h). The problem's cost equals E exactly without fixed
+// vertices, and E minus the constant energy of the left-out blocks with them (the
+// minimizers are the same). Callers may add their own residuals and solve with their
+// own options.
 #ifndef SHELLSPACE_PATH_ENERGY_H_
 #define SHELLSPACE_PATH_ENERGY_H_
 
@@ -36,6 +40,19 @@ struct PathEnergyOptions {
   bool remove_gauge = true;   // pin A, B, C of each inner shape (gauge.h)
   bool membrane = true;       // include the membrane term
   bool bending = true;        // include the bending term (skipped anyway when eta = 0)
+  // Leave out the residual blocks whose vertices are all fixed (false: every block of
+  // the terms in use, the full model, e.g. to compare against).
+  bool reduce_model = true;
+};
+
+// The size of a path-energy model over K steps: what a solver built ("modelled"), or
+// what the full model, with every vertex of every inner shape and every element of
+// every step for the terms in use, would have.
+struct ModelSize {
+  long long variables = 0;        // free coordinates: unknowns after fixed vertices (and the gauge)
+  long long vertices = 0;         // vertex parameter blocks of the inner shapes (free and fixed ones read)
+  long long membrane_blocks = 0;  // membrane residual blocks (one per triangle and step)
+  long long bending_blocks = 0;   // bending residual blocks (one per interior edge and step)
 };
 
 struct PathEnergyBlocks {
@@ -44,6 +61,8 @@ struct PathEnergyBlocks {
   // dofs[k - 1]: the degrees of freedom of inner shape k (k = 1 .. K - 1).
   std::vector<VertexDofs> dofs;
   int num_free_coordinates = 0;  // sum of the DOFs of all inner shapes
+  ModelSize modelled;  // what was added to the problem
+  ModelSize full;      // what the full model would have
 };
 
 // Adds E to `problem`; `path` holds K + 1 >= 2 shapes whose memory the problem uses
@@ -66,7 +85,8 @@ PathEnergySummary EvaluatePathEnergy(const Topology& topology, const Path& path,
 // gradients (reference.h):
 //     dE/ds_k = K (d2 W[s_{k-1}, s_k] + d1 W[s_k, s_{k+1}]),  k = 1 .. K - 1.
 // Zero exactly at a discrete geodesic (also in the gauge-pinned directions, since E is
-// invariant under rigid motions of each inner shape). 0 for K = 1.
+// invariant under rigid motions of each inner shape). 0 for K = 1. Only the elements
+// that touch a non-fixed vertex are evaluated (the others do not enter).
 double PathEulerLagrangeResidual(const Topology& topology, const Path& path, const Material& material,
                                  const std::vector<bool>& fixed = {});
 
