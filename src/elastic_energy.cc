@@ -6,6 +6,7 @@
 
 #include "shellspace/bending_cost.h"
 #include "shellspace/element_derivatives.h"
+#include "shellspace/embedding.h"
 #include "shellspace/membrane_cost.h"
 
 namespace shellspace {
@@ -50,54 +51,32 @@ ElasticEnergyBlocks AddElasticEnergy(ceres::Problem* problem, const Topology& to
                                      double* undeformed, double* deformed,
                                      const Material& material,
                                      const ElasticEnergyOptions& options) {
-  material.Validate();
-  if (!(options.weight > 0.0)) throw Error("elastic energy: weight must be > 0");
-  auto x = [undeformed](int v) { return undeformed + 3 * v; };
-  auto y = [deformed](int v) { return deformed + 3 * v; };
-  ElasticEnergyBlocks blocks;
-  if (options.membrane) {
-    blocks.membrane.reserve(topology.num_faces());
-    for (int f = 0; f < topology.num_faces(); ++f) {
-      const int a = topology.faces(f, 0), b = topology.faces(f, 1), c = topology.faces(f, 2);
-      if (options.undeformed_constant) {
-        blocks.membrane.push_back(problem->AddResidualBlock(
-            MembraneCostRest::Create(x(a), x(b), x(c), material.mu, material.lambda, options.weight),
-            nullptr, y(a), y(b), y(c)));
-      } else {
-        blocks.membrane.push_back(problem->AddResidualBlock(
-            MembraneCost::Create(material.mu, material.lambda, options.weight), nullptr, x(a), x(b),
-            x(c), y(a), y(b), y(c)));
-      }
-    }
-  }
-  const double bending_weight = material.bending_weight * options.weight;
-  if (options.bending && bending_weight > 0.0) {
-    blocks.bending.reserve(topology.hinges.size());
-    for (const Hinge& h : topology.hinges) {
-      if (options.undeformed_constant) {
-        blocks.bending.push_back(problem->AddResidualBlock(
-            HingeBendingCostRest::Create(x(h.i), x(h.j), x(h.k), x(h.l), bending_weight), nullptr,
-            y(h.i), y(h.j), y(h.k), y(h.l)));
-      } else {
-        blocks.bending.push_back(problem->AddResidualBlock(
-            HingeBendingCost::Create(bending_weight), nullptr, x(h.i), x(h.j), x(h.k), x(h.l),
-            y(h.i), y(h.j), y(h.k), y(h.l)));
-      }
-    }
-  }
-  return blocks;
+  // One place builds the residual blocks: the embedding layer (embedding.h).
+  ElasticTermsOptions terms;
+  terms.weight = options.weight;
+  terms.variables = options.undeformed_constant ? ShapeVariables::kDeformed : ShapeVariables::kBoth;
+  terms.membrane = options.membrane;
+  terms.bending = options.bending;
+  return AddElasticTerms(problem, topology, undeformed, deformed, material, terms).blocks;
 }
 
 EnergySplit ElasticEnergy(const Topology& topology, const Positions& undeformed,
                           const Positions& deformed, const Material& material) {
+  return ElasticEnergy(topology, undeformed, deformed, material, ElasticEnergyOptions());
+}
+
+EnergySplit ElasticEnergy(const Topology& topology, const Positions& undeformed,
+                          const Positions& deformed, const Material& material,
+                          const ElasticEnergyOptions& options) {
   material.Validate();
+  if (!(options.weight > 0.0)) throw Error("elastic energy: weight must be > 0");
   CheckSizes(topology, undeformed.rows(), deformed.rows());
   const double inf = std::numeric_limits<double>::infinity();
   auto x = [&](int v) { return undeformed.data() + 3 * v; };
   auto y = [&](int v) { return deformed.data() + 3 * v; };
   // Residuals are scaled so that 1/2 |r|^2 is the energy (weight 1).
   EnergySplit split;
-  for (int f = 0; f < topology.num_faces(); ++f) {
+  for (int f = 0; options.membrane && f < topology.num_faces(); ++f) {
     const int a = topology.faces(f, 0), b = topology.faces(f, 1), c = topology.faces(f, 2);
     double r[4];
     const MembraneRest<double> rest = ComputeMembraneRest(x(a), x(b), x(c));
@@ -107,7 +86,7 @@ EnergySplit ElasticEnergy(const Topology& topology, const Positions& undeformed,
     }
     split.membrane += 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
   }
-  if (material.bending_weight > 0.0) {
+  if (options.bending && material.bending_weight > 0.0) {
     for (const Hinge& h : topology.hinges) {
       double r;
       HingeBendingResidual(DihedralAngle(x(h.i), x(h.j), x(h.k), x(h.l)),
@@ -116,6 +95,8 @@ EnergySplit ElasticEnergy(const Topology& topology, const Positions& undeformed,
       split.bending += 0.5 * r * r;
     }
   }
+  split.membrane *= options.weight;
+  split.bending *= options.weight;
   split.total = split.membrane + split.bending;
   return split;
 }

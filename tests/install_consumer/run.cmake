@@ -1,0 +1,58 @@
+# ctest script: installs the built shellspace (component shellspace_development) into
+# a fresh prefix, checks the installed package, then configures, builds and runs the
+# outside project in this folder against that prefix alone.
+#   cmake -DBUILD_DIR=... -DWORK_DIR=... -DMESH=... [-DCXX=...] -P run.cmake
+foreach(var BUILD_DIR WORK_DIR MESH)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "run.cmake: -D${var}= is required")
+  endif()
+endforeach()
+set(prefix ${WORK_DIR}/prefix)
+set(build ${WORK_DIR}/build)
+file(REMOVE_RECURSE ${WORK_DIR})
+
+function(step name)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  message(STATUS "${name}:\n${out}${err}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${name} failed (${rc})")
+  endif()
+endfunction()
+
+step("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} --component shellspace_development)
+
+# What the package must hold, and what it must not refer to.
+file(GLOB_RECURSE config ${prefix}/*/shellspaceConfig.cmake)
+file(GLOB_RECURSE version ${prefix}/*/shellspaceConfigVersion.cmake)
+file(GLOB_RECURSE targets ${prefix}/*/shellspaceTargets.cmake)
+file(GLOB_RECURSE library ${prefix}/*/libshellspace.a)
+foreach(f config version targets library)
+  if(NOT ${f})
+    message(FATAL_ERROR "the installed package has no ${f} file")
+  endif()
+endforeach()
+if(NOT EXISTS ${prefix}/include/shellspace/embedding.h OR NOT EXISTS ${prefix}/include/shellspace/elastic_energy.h)
+  message(FATAL_ERROR "headers not installed under ${prefix}/include/shellspace")
+endif()
+file(READ ${targets} exported)
+get_filename_component(source_dir ${CMAKE_CURRENT_LIST_DIR}/../.. ABSOLUTE)
+foreach(forbidden CGAL ${source_dir} ${BUILD_DIR})
+  string(FIND "${exported}" "${forbidden}" at)
+  if(NOT at EQUAL -1)
+    message(FATAL_ERROR "the exported targets refer to ${forbidden}")
+  endif()
+endforeach()
+
+set(compiler)
+if(DEFINED CXX)
+  set(compiler -DCMAKE_CXX_COMPILER=${CXX})
+endif()
+step("configure consumer" ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_LIST_DIR} -B ${build} -DCMAKE_BUILD_TYPE=Release
+     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF ${compiler})
+file(STRINGS ${build}/CMakeCache.txt found REGEX "^shellspace_DIR:")
+string(FIND "${found}" "${prefix}" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "the consumer found shellspace outside the prefix: ${found}")
+endif()
+step("build consumer" ${CMAKE_COMMAND} --build ${build})
+step("run consumer" ${build}/consumer ${MESH})
