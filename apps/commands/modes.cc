@@ -1,0 +1,143 @@
+// shellspace modes SHAPE: the smallest non-trivial eigenmodes of the metric at SHAPE
+// (eigenmodes.h) and, optionally, a geodesic shot along one (paper Figs. 8, 9).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands/commands.h"
+#include "shellspace/eigenmodes.h"
+#include "shellspace/extrapolation.h"
+#include "shellspace/mesh_io.h"
+#include "shellspace/path_io.h"
+
+namespace shellspace {
+namespace cli {
+namespace {
+
+const std::string kExampleShape = std::string(SHELLSPACE_DATA_DIR) + "/hexagon_bump.obj";
+
+}  // namespace
+
+int RunModes(const ModesSettings& settings) {
+  ModesSettings s = settings;
+  if (s.shape.empty()) {
+    s.shape = kExampleShape;
+    if (s.shoot_mode < 0) s.shoot_mode = 1;
+    std::cerr << "shellspace: example: modes " << s.shape << " --shoot " << s.shoot_mode << "\n";
+  }
+  if (s.hessian != "hand" && s.hessian != "autodiff") throw Error("--hessian must be hand or autodiff");
+  if (s.shoot_mode >= s.modes) throw Error("--shoot must be below --modes (" + std::to_string(s.modes) + ")");
+  if (s.shoot_mode >= 0 && s.shoot_steps < 1) throw Error("--shoot-steps must be >= 1");
+  const Material material = s.material.ToMaterial();
+  const InputShapes in = LoadInputShapes({s.shape});
+  EigenmodeOptions options;
+  options.num_modes = s.modes;
+  options.generalized = !s.plain;
+  options.hessian = s.hessian == "autodiff" ? HessianSource::kAutodiff : HessianSource::kHandDerived;
+  const Eigenmodes e = MetricEigenmodes(in.topology, in.shapes[0], material, options);
+  std::vector<std::string> files;
+  nlohmann::json modes = nlohmann::json::array();
+  for (int i = 0; i < s.modes; ++i) {
+    std::string file;
+    if (!s.out.empty()) {
+      std::filesystem::create_directories(s.out);
+      // The mode as a displaced shape, scaled to a max displacement of 10% of the bounding box.
+      const double size = (in.shapes[0].colwise().maxCoeff() - in.shapes[0].colwise().minCoeff()).norm();
+      const double scale = 0.1 * size / e.modes[i].rowwise().norm().maxCoeff();
+      file = s.out + "/" + PathShapeName("mode", i, s.modes, in.extension);
+      WriteMesh(file, in.shapes[0] + scale * e.modes[i], in.topology.faces);
+      files.push_back(file);
+    }
+    modes.push_back({{"eigenvalue", e.values[i]}, {"file", file}});
+  }
+  nlohmann::json summary = {{"modes", modes},
+                            {"rigid_eigenvalues", std::vector<double>(e.rigid_values.data(),
+                                                                      e.rigid_values.data() + e.rigid_values.size())},
+                            {"problem", s.plain ? "plain: G v = lambda v" : "generalized: G v = lambda M v, lumped areas"},
+                            {"metric", "G = 1/2 d_2^2 W[s, s]"},
+                            {"hessian", s.hessian},
+                            {"shift", e.shift},
+                            {"restarts", e.iterations},
+                            {"operations", e.operations},
+                            {"seconds", e.seconds},
+                            {"vertices", in.topology.num_vertices},
+                            {"material", {{"mu", material.mu}, {"lambda", material.lambda},
+                                          {"bending_weight", material.bending_weight}}}};
+  bool converged = true;
+  std::string message;
+  if (s.shoot_mode >= 0) {
+    ExtrapolationOptions shoot;
+    shoot.progress = ProgressPrinter(s.quiet || s.json);
+    ShootingReport report;
+    const Path path = Exponential(in.topology, in.shapes[0], s.amplitude * e.modes[s.shoot_mode], s.shoot_steps,
+                                  material, shoot, &report);
+    nlohmann::json steps = nlohmann::json::array();
+    steps.push_back(EnergyJson(report.initial_energy));
+    for (const ShootingStep& step : report.steps) steps.push_back(EnergyJson(step.energy));
+    std::vector<std::string> shot_files;
+    if (!s.out.empty()) shot_files = WritePathShapes(s.out, path, in.topology.faces, in.extension, "shot");
+    summary["shot"] = {{"mode", s.shoot_mode},
+                       {"amplitude", s.amplitude},
+                       {"steps_K", s.shoot_steps},
+                       {"step_energies", steps},
+                       {"expected_step_energy",
+                        e.values[s.shoot_mode] * s.amplitude * s.amplitude / (s.shoot_steps * s.shoot_steps)},
+                       {"converged", report.converged},
+                       {"message", report.message},
+                       {"seconds", report.seconds},
+                       {"files", shot_files}};
+    converged = report.converged;
+    message = report.message;
+  }
+  summary["files"] = files;
+  if (!s.out.empty()) WriteSummary(s.out, summary);
+  if (s.json) {
+    std::cout << summary.dump() << "\n";
+  } else {
+    std::printf("%s eigenvalues of the metric (rigid motions excluded: |lambda| <= %.3g)\n",
+                s.plain ? "plain" : "generalized", e.rigid_values.cwiseAbs().maxCoeff());
+    for (int i = 0; i < s.modes; ++i) std::printf("%4d  %.12g\n", i, e.values[i]);
+    if (s.shoot_mode >= 0)
+      std::printf("shot along mode %d: %s, %.2f s\n", s.shoot_mode, message.c_str(),
+                  summary["shot"]["seconds"].get<double>());
+    if (!s.out.empty()) std::printf("wrote the modes and summary.json to %s\n", s.out.c_str());
+  }
+  if (!converged) {
+    std::cerr << "shellspace: error: shooting did not converge: " << message << "\n";
+    return 3;
+  }
+  return 0;
+}
+
+void RegisterModesCommand(CLI::App* app) {
+  auto s = std::make_shared<ModesSettings>();
+  CLI::App* command = app->add_subcommand(
+      "modes",
+      "The smallest non-trivial eigenpairs of the metric G = 1/2 d_2^2 W[s, s] at SHAPE (generalized with the "
+      "lumped vertex areas, or --plain), rigid motions excluded; optionally shoot a discrete geodesic along one "
+      "(Exponential). Writes DIR/mode_*.EXT, DIR/shot_*.EXT and summary.json. Without SHAPE: "
+      "data/hexagon_bump.obj, shooting along mode 1.");
+  command->add_option("SHAPE", s->shape, "the shape (OBJ or PLY)");
+  command->add_option("--modes", s->modes, "number of non-trivial modes")->capture_default_str();
+  command->add_flag("--plain", s->plain, "solve G v = lambda v (no mass matrix)");
+  command->add_option("--hessian", s->hessian, "hand (hand-derived) or autodiff (nested Jets)")
+      ->check(CLI::IsMember({"hand", "autodiff"}))
+      ->capture_default_str();
+  command->add_option("--shoot", s->shoot_mode, "shoot along this mode (0-based)");
+  command->add_option("--amplitude", s->amplitude, "M-norm of the initial velocity")->capture_default_str();
+  command->add_option("--shoot-steps", s->shoot_steps, "steps K of the exponential map")->capture_default_str();
+  s->material.AddTo(command);
+  command->add_option("--out", s->out, "write the modes, the shot and DIR/summary.json");
+  command->add_flag("--json", s->json, "print the summary as one JSON object");
+  command->add_flag("--quiet", s->quiet, "no progress on stderr");
+  command->callback([s]() {
+    const int code = RunModes(*s);
+    if (code != 0) throw CommandFailed{code};
+  });
+}
+
+}  // namespace cli
+}  // namespace shellspace

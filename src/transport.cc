@@ -1,0 +1,323 @@
+#include "shellspace/transport.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
+
+#include <Eigen/SVD>
+#include <ceres/ceres.h>
+
+#include "parallel.h"
+#include "shellspace/eigenmodes.h"
+#include "shellspace/gauge.h"
+
+namespace shellspace {
+namespace {
+
+using internal::Clock;
+using internal::SecondsSince;
+
+bool AnyFixed(const std::vector<bool>& fixed) { return std::find(fixed.begin(), fixed.end(), true) != fixed.end(); }
+
+void CheckShape(const Topology& topology, const Positions& shape, const char* what) {
+  if (shape.rows() != topology.num_vertices)
+    throw Error(std::string("transport: ") + what + " has " + std::to_string(shape.rows()) +
+                " vertices, the topology " + std::to_string(topology.num_vertices));
+  if (!shape.allFinite()) throw Error(std::string("transport: ") + what + " has non-finite coordinates");
+}
+
+void CheckOptions(const Topology& topology, const TransportOptions& options) {
+  if (options.steps < 2 || options.steps % 2 != 0)
+    throw Error("transport: the parallelogram's steps K must be even and >= 2 (its diagonals share their "
+                "midpoint shape), got " + std::to_string(options.steps));
+  if (!(options.epsilon > 0.0 && options.epsilon <= 1.0))
+    throw Error("transport: epsilon must be in (0, 1], got " + std::to_string(options.epsilon));
+  if (!options.fixed.empty() && static_cast<int>(options.fixed.size()) != topology.num_vertices)
+    throw Error("transport: the fixed-vertex mask has " + std::to_string(options.fixed.size()) + " entries for " +
+                std::to_string(topology.num_vertices) + " vertices");
+}
+
+InterpolationOptions GeodesicOptions(const TransportOptions& options) {
+  InterpolationOptions interpolation = options.interpolation;
+  interpolation.fixed = options.fixed;
+  interpolation.progress = nullptr;
+  return interpolation;
+}
+
+// `guess` moved so that its ends are `first` and `last`: shape k gets the linear blend
+// of the two end displacements added (the ladder's geodesics move smoothly).
+Path ShiftedGuess(const Path& guess, const Positions& first, const Positions& last) {
+  const int num_steps = static_cast<int>(guess.size()) - 1;
+  Path path(guess.size());
+  const Positions d0 = first - guess.front(), d1 = last - guess.back();
+  for (int k = 0; k <= num_steps; ++k) path[k] = guess[k] + Blend(d0, d1, double(k) / num_steps);
+  path.front() = first;
+  path.back() = last;
+  return path;
+}
+
+// The geodesic first -> last: with Newton from `guess` shifted onto the ends if given
+// (InterpolationOptions::initial_guess), else by Interpolate's own initial path.
+Path SolveGeodesic(const Topology& topology, const Positions& first, const Positions& last, int num_steps,
+                   const Material& material, const InterpolationOptions& options, const Path* guess,
+                   InterpolationReport* report) {
+  if (guess && static_cast<int>(guess->size()) == num_steps + 1 && options.solver == InterpolationSolver::kNewton) {
+    InterpolationOptions warm = options;
+    warm.initial_guess = ShiftedGuess(*guess, first, last);
+    return Interpolate(topology, first, last, num_steps, material, warm, report);
+  }
+  return Interpolate(topology, first, last, num_steps, material, options, report);
+}
+
+double WeightedNorm(const Positions& d, const Eigen::VectorXd& weights) {
+  return std::sqrt((d.rowwise().squaredNorm().transpose().array() * weights.transpose().array()).sum());
+}
+
+}  // namespace
+
+Positions RigidlyAligned(const Positions& moving, const Positions& target, const Eigen::VectorXd& weights_in) {
+  if (moving.rows() != target.rows() || moving.rows() == 0)
+    throw Error("rigid alignment: the shapes must have the same, non-zero number of vertices");
+  const Eigen::VectorXd weights = weights_in.size() == 0 ? Eigen::VectorXd::Ones(moving.rows()) : weights_in;
+  if (weights.size() != moving.rows() || !(weights.minCoeff() >= 0) || !(weights.sum() > 0))
+    throw Error("rigid alignment: one non-negative weight per vertex, not all zero");
+  const Eigen::RowVector3d cm = weights.transpose() * moving / weights.sum();
+  const Eigen::RowVector3d ct = weights.transpose() * target / weights.sum();
+  const Eigen::MatrixXd m0 = moving.rowwise() - cm, t0 = target.rowwise() - ct;
+  const Eigen::Matrix3d covariance = m0.transpose() * weights.asDiagonal() * t0;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d rotation = svd.matrixV() * d * svd.matrixU().transpose();  // target ~ R moving
+  Positions aligned = (m0 * rotation.transpose()).rowwise() + ct;
+  return aligned;
+}
+
+Path Geodesic(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
+              const Material& material, const TransportOptions& options, InterpolationReport* report) {
+  return Interpolate(topology, a, b, num_steps, material, GeodesicOptions(options), report);
+}
+
+Positions GeodesicParallelogram(const Topology& topology, const Positions& a, const Positions& b, const Positions& c,
+                                const Material& material, const TransportOptions& options,
+                                ParallelogramReport* report_out, ParallelogramPaths* paths_out,
+                                const ParallelogramPaths* guess) {
+  const Clock::time_point start = Clock::now();
+  material.Validate();
+  CheckOptions(topology, options);
+  CheckShape(topology, a, "s_A");
+  CheckShape(topology, b, "s_B");
+  CheckShape(topology, c, "s_C");
+  const int num_steps = options.steps, half = options.steps / 2;
+  const InterpolationOptions interpolation = GeodesicOptions(options);
+  ParallelogramReport report;
+  ParallelogramPaths paths;
+  // (i), (ii): the diagonal s_C -> s_B and its midpoint.
+  paths.diagonal = SolveGeodesic(topology, c, b, num_steps, material, interpolation,
+                                 guess ? &guess->diagonal : nullptr, &report.diagonal);
+  const Positions x = paths.diagonal[half];
+  // (iii): s_A -> s_x.
+  Path half_guess;
+  if (guess && static_cast<int>(guess->other.size()) == num_steps + 1)
+    half_guess.assign(guess->other.begin(), guess->other.begin() + half + 1);
+  paths.other = SolveGeodesic(topology, a, x, half, material, interpolation, half_guess.empty() ? nullptr : &half_guess,
+                              &report.half);
+  // (iv): K/2 extrapolation steps continue it through s_x.
+  ExtrapolationOptions extrapolation = options.extrapolation;
+  extrapolation.fixed = options.fixed;
+  extrapolation.fixed_motion = FixedMotion::kLinear;
+  extrapolation.progress = nullptr;
+  bool converged = report.diagonal.converged && report.half.converged;
+  for (int j = 0; j < half; ++j) {
+    ExtrapolationReport step;
+    const int k = static_cast<int>(paths.other.size()) - 1;
+    paths.other.push_back(ExtrapolateStep(topology, paths.other[k - 1], paths.other[k], material, extrapolation, &step));
+    converged = converged && step.converged;
+    report.extrapolation.push_back(std::move(step));
+  }
+  if (!AnyFixed(options.fixed)) paths.other.back() = RigidlyAligned(paths.other.back(), b + c - a);
+  report.converged = converged;
+  std::string failed;
+  if (!report.diagonal.converged) failed += " diagonal (" + report.diagonal.message + ")";
+  if (!report.half.converged) failed += " half diagonal (" + report.half.message + ")";
+  for (size_t j = 0; j < report.extrapolation.size(); ++j)
+    if (!report.extrapolation[j].converged)
+      failed += " extrapolation step " + std::to_string(j + 1) + " (" + report.extrapolation[j].message + ")";
+  report.message = converged ? "converged" : "not converged:" + failed;
+  report.seconds = SecondsSince(start);
+  const Positions d = paths.other.back();
+  if (report_out) *report_out = std::move(report);
+  if (paths_out) *paths_out = std::move(paths);
+  return d;
+}
+
+TransportResult Transport(const Topology& topology, const Path& path, const Positions& variation_shape,
+                          const Material& material, const TransportOptions& options) {
+  const Clock::time_point start = Clock::now();
+  if (path.empty()) throw Error("transport: the path has no shape");
+  CheckOptions(topology, options);
+  for (const Positions& shape : path) CheckShape(topology, shape, "a path shape");
+  CheckShape(topology, variation_shape, "the variation shape");
+  const int num_rungs = static_cast<int>(path.size()) - 1;
+  const double eps = options.epsilon;
+  TransportOptions ladder = options;
+  {
+    // The tolerance scale of the whole transport (see TransportOptions::interpolation).
+    Path linear(options.steps + 1);
+    for (int k = 0; k <= options.steps; ++k) linear[k] = Blend(path.front(), path.back(), double(k) / options.steps);
+    const double scale = PathEulerLagrangeResidual(topology, linear, material, options.fixed);
+    ladder.interpolation.absolute_tolerance =
+        std::max(options.interpolation.absolute_tolerance, options.interpolation.relative_tolerance * scale);
+  }
+  TransportResult result;
+  result.converged = true;
+  result.ladder.push_back(path[0] + eps * (variation_shape - path[0]));
+  ParallelogramPaths previous;
+  for (int n = 0; n < num_rungs; ++n) {
+    ParallelogramReport rung;
+    ParallelogramPaths paths;
+    const bool warm = options.warm_start && n > 0;
+    result.ladder.push_back(GeodesicParallelogram(topology, path[n], path[n + 1], result.ladder[n], material, ladder,
+                                                  &rung, &paths, warm ? &previous : nullptr));
+    if (options.progress) {
+      int extrapolation_iterations = 0;
+      for (const ExtrapolationReport& step : rung.extrapolation) extrapolation_iterations += step.iterations;
+      char line[240];
+      std::snprintf(line, sizeof(line),
+                    "rung %d/%d: diagonal %d iterations, half %d, extrapolation %d; W[s_n, s'_n] %.6g; %.2f s%s",
+                    n + 1, num_rungs, rung.diagonal.iterations + rung.diagonal.coarse_iterations,
+                    rung.half.iterations + rung.half.coarse_iterations, extrapolation_iterations,
+                    ElasticEnergy(topology, path[n + 1], result.ladder.back(), material).total, rung.seconds,
+                    rung.converged ? "" : " (not converged)");
+      options.progress(line);
+    }
+    if (!rung.converged && result.converged) {
+      result.converged = false;
+      result.message = "rung " + std::to_string(n + 1) + " " + rung.message;
+    }
+    result.rungs.push_back(std::move(rung));
+    previous = std::move(paths);
+  }
+  if (result.converged) result.message = "converged (" + std::to_string(num_rungs) + " rungs)";
+  result.shape = path.back() + (result.ladder.back() - path.back()) / eps;
+  result.variation = result.shape - path.back();
+  result.seconds = SecondsSince(start);
+  return result;
+}
+
+CombineResult Combine(const Topology& topology, const Positions& s, const Positions& first, const Positions& second,
+                      CombineMethod method, int num_rungs, const Material& material, const TransportOptions& options) {
+  if (num_rungs < 1) throw Error("combine: the number of rungs must be >= 1, got " + std::to_string(num_rungs));
+  CombineResult result;
+  const bool along_first = method != CombineMethod::kFirstAlongSecond;
+  const Positions& target = along_first ? first : second;
+  const Positions& carried = along_first ? second : first;
+  if (method == CombineMethod::kParallelogram) {
+    CheckShape(topology, s, "s");
+    CheckShape(topology, first, "s'");
+    result.base = {s, first};
+  } else {
+    result.base = Geodesic(topology, s, target, num_rungs, material, options);
+  }
+  result.transport = Transport(topology, result.base, carried, material, options);
+  return result;
+}
+
+HolonomyResult Holonomy(const Topology& topology, const std::array<Positions, 3>& vertices,
+                        const Positions& variation_shape, int edge_steps, const Material& material,
+                        const TransportOptions& options) {
+  if (edge_steps < 1) throw Error("holonomy: the edge steps must be >= 1, got " + std::to_string(edge_steps));
+  for (const Positions& v : vertices) CheckShape(topology, v, "a triangle vertex");
+  CheckShape(topology, variation_shape, "the variation shape");
+  HolonomyResult result;
+  result.loop.push_back(vertices[0]);
+  for (int e = 0; e < 3; ++e) {
+    const Path edge = Geodesic(topology, vertices[e], vertices[(e + 1) % 3], edge_steps, material, options);
+    result.loop.insert(result.loop.end(), edge.begin() + 1, edge.end());
+  }
+  result.transport = Transport(topology, result.loop, variation_shape, material, options);
+  const Eigen::VectorXd areas = LumpedVertexAreas(topology, vertices[0]);
+  result.returned = AnyFixed(options.fixed) ? result.transport.shape
+                                            : RigidlyAligned(result.transport.shape, variation_shape, areas);
+  result.distance = WeightedNorm(result.returned - variation_shape, areas);
+  result.variation_norm = WeightedNorm(variation_shape - vertices[0], areas);
+  return result;
+}
+
+TriangleResult GeodesicTriangle(const Topology& topology, const std::array<Positions, 3>& vertices, int edge_steps,
+                                int spoke_steps, const Material& material, const TransportOptions& options) {
+  const Clock::time_point start = Clock::now();
+  if (edge_steps < 1 || spoke_steps < 1)
+    throw Error("triangle: the edge and spoke steps must be >= 1, got " + std::to_string(edge_steps) + " and " +
+                std::to_string(spoke_steps));
+  material.Validate();
+  CheckOptions(topology, options);
+  for (const Positions& v : vertices) CheckShape(topology, v, "a triangle vertex");
+  TriangleResult result;
+  for (int e = 0; e < 3; ++e) {
+    result.edges[e] = Geodesic(topology, vertices[e], vertices[(e + 1) % 3], edge_steps, material, options);
+    result.edge_lengths[e] = EvaluatePathEnergy(topology, result.edges[e], material).length;
+  }
+  // The barycenter: one Ceres problem over M and the spokes' inner shapes.
+  result.barycenter = (vertices[0] + vertices[1] + vertices[2]) / 3.0;
+  for (int i = 0; i < 3; ++i)
+    result.spokes[i] = Geodesic(topology, result.barycenter, vertices[i], spoke_steps, material, options);
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ElasticEnergyOptions energy;
+  energy.weight = spoke_steps;
+  for (int i = 0; i < 3; ++i) {
+    Path& spoke = result.spokes[i];
+    for (int k = 1; k <= spoke_steps; ++k) {
+      double* undeformed = k == 1 ? result.barycenter.data() : spoke[k - 1].data();
+      AddElasticEnergy(&problem, topology, undeformed, spoke[k].data(), material, energy);
+    }
+    for (int v = 0; v < topology.num_vertices; ++v)
+      if (problem.HasParameterBlock(spoke[spoke_steps].data() + 3 * v))
+        problem.SetParameterBlockConstant(spoke[spoke_steps].data() + 3 * v);
+    for (int k = 1; k < spoke_steps; ++k)
+      ApplyVertexDofs(ChooseVertexDofs(topology, spoke[k], options.fixed), spoke[k].data(), &problem);
+  }
+  ApplyVertexDofs(ChooseVertexDofs(topology, result.barycenter, options.fixed), result.barycenter.data(), &problem);
+  ceres::Solver::Options solver;
+  solver.minimizer_type = ceres::TRUST_REGION;
+  solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.initial_trust_region_radius = 1e10;
+  solver.max_num_iterations = options.interpolation.max_iterations;
+  solver.function_tolerance = 1e-14;
+  solver.gradient_tolerance = 1e-14;
+  solver.parameter_tolerance = 1e-14;
+  solver.num_threads = options.interpolation.num_threads;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.message = "barycenter: " + summary.BriefReport();
+  result.objective = summary.final_cost;
+  for (int i = 0; i < 3; ++i) {
+    result.spokes[i][0] = result.barycenter;
+    result.vertex_distances[i] = EvaluatePathEnergy(topology, result.spokes[i], material).length;
+  }
+  // Distances from M to the edges' inner nodes against Stewart's flat values.
+  for (int e = 0; e < 3; ++e) {
+    for (int k = 1; k < edge_steps; ++k) {
+      TriangleEdgePoint point;
+      point.edge = e;
+      point.t = double(k) / edge_steps;
+      const Path spoke = Geodesic(topology, result.barycenter, result.edges[e][k], spoke_steps, material, options);
+      point.distance = EvaluatePathEnergy(topology, spoke, material).length;
+      const double d0 = result.vertex_distances[e], d1 = result.vertex_distances[(e + 1) % 3];
+      const double l = result.edge_lengths[e], t = point.t;
+      point.flat = std::sqrt(std::max(0.0, (1 - t) * d0 * d0 + t * d1 * d1 - t * (1 - t) * l * l));
+      result.points.push_back(point);
+    }
+  }
+  result.seconds = SecondsSince(start);
+  return result;
+}
+
+}  // namespace shellspace
