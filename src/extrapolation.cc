@@ -21,6 +21,7 @@
 #include "shellspace/bending_cost.h"
 #include "shellspace/gauge.h"
 #include "shellspace/membrane_cost.h"
+#include "model_reduction.h"
 #include "parallel.h"
 
 namespace shellspace {
@@ -260,11 +261,16 @@ struct BlockSource {
 
 class SystemStructure {
  public:
-  SystemStructure(const Topology& topology, bool bending) : num_vertices_(topology.num_vertices) {
-    for (int f = 0; f < topology.num_faces(); ++f)
-      triangles_.push_back({topology.faces(f, 0), topology.faces(f, 1), topology.faces(f, 2)});
-    if (bending)
-      for (const Hinge& h : topology.hinges) hinges_.push_back({h.i, h.j, h.k, h.l});
+  // The elements of `model` (model_reduction.h): with fixed vertices only those that
+  // touch a free vertex, whose F rows and M blocks are then exact for the free
+  // vertices (the fixed ones' rows, reaction forces, are left incomplete and unused).
+  SystemStructure(const Topology& topology, const internal::ActiveModel& model)
+      : num_vertices_(topology.num_vertices) {
+    for (int f : model.faces) triangles_.push_back({topology.faces(f, 0), topology.faces(f, 1), topology.faces(f, 2)});
+    for (int e : model.hinges) {
+      const Hinge& h = topology.hinges[e];
+      hinges_.push_back({h.i, h.j, h.k, h.l});
+    }
     hinge_f_base_ = kTriangleF * triangles_.size();
     hinge_m_base_ = kTriangleM * triangles_.size();
 
@@ -534,6 +540,12 @@ void CheckShape(const Topology& topology, const Positions& shape, const std::str
     throw Error("extrapolation: " + name + " has " + std::to_string(shape.rows()) + " vertices, the topology " +
                 std::to_string(topology.num_vertices));
   if (!shape.allFinite()) throw Error("extrapolation: " + name + " has non-finite coordinates");
+}
+
+// The elements a step needs: with fixed vertices, those touching a free one.
+internal::ActiveModel ActiveModelOf(const Topology& topology, const Material& material,
+                                    const std::vector<bool>& fixed) {
+  return internal::FindActiveModel(topology, fixed, true, material.bending_weight > 0.0);
 }
 
 void CheckOptions(const Topology& topology, const ExtrapolationOptions& options) {
@@ -1254,7 +1266,7 @@ Positions ExtrapolateStep(const Topology& topology, const Positions& previous, c
   CheckShape(topology, previous, "s_{k-1}");
   CheckShape(topology, current, "s_k");
   CheckOptions(topology, options);
-  const SystemStructure structure(topology, material.bending_weight > 0.0);
+  const SystemStructure structure(topology, ActiveModelOf(topology, material, options.fixed));
   ExtrapolationReport local;
   MetricFactorization cholesky;
   return Step(topology, structure, &cholesky, previous, current, material, options, report ? report : &local);
@@ -1274,7 +1286,13 @@ Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, i
   out.initial_energy = ElasticEnergy(topology, s0, s1, material);
   if (!std::isfinite(out.initial_energy.total))
     throw Error("extrapolation: W[s_0, s_1] is not finite (degenerate triangle in s_1)");
-  const SystemStructure structure(topology, material.bending_weight > 0.0);
+  const internal::ActiveModel model = ActiveModelOf(topology, material, options.fixed);
+  out.modelled = {0, model.num_referenced_vertices, static_cast<long long>(model.faces.size()),
+                  static_cast<long long>(model.hinges.size())};
+  out.modelled.variables = 3LL * model.num_free_vertices;
+  out.full = {3LL * topology.num_vertices, topology.num_vertices, topology.num_faces(),
+              material.bending_weight > 0.0 ? static_cast<long long>(topology.hinges.size()) : 0};
+  const SystemStructure structure(topology, model);
   MetricFactorization cholesky;  // its symbolic analysis serves every step
   Path path = {s0, s1};
   out.converged = true;
@@ -1358,7 +1376,7 @@ Eigen::SparseMatrix<double> ShellMetric(const Topology& topology, const Position
                                         int num_threads) {
   material.Validate();
   CheckShape(topology, shape, "the shape");
-  const SystemStructure structure(topology, material.bending_weight > 0.0);
+  const SystemStructure structure(topology, ActiveModelOf(topology, material, {}));
   SystemEvaluator evaluator(&structure, material, num_threads);
   if (!evaluator.EvaluateJacobianAtRest(shape)) throw Error("metric: not finite (degenerate triangle)");
   return BlocksToSparse(structure, evaluator, -1.0);
@@ -1371,7 +1389,7 @@ ExtrapolationSystem EvaluateExtrapolationSystem(const Topology& topology, const 
   CheckShape(topology, previous, "s_{k-1}");
   CheckShape(topology, current, "s_k");
   CheckShape(topology, next, "s_{k+1}");
-  const SystemStructure structure(topology, material.bending_weight > 0.0);
+  const SystemStructure structure(topology, ActiveModelOf(topology, material, {}));
   SystemEvaluator evaluator(&structure, material, 1);
   evaluator.SetStep(previous, current);
   if (!evaluator.Evaluate(next.data(), jacobian))

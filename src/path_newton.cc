@@ -110,14 +110,15 @@ int SlotOf(const std::vector<int>& sorted, int value) {
 
 PathNewtonProblem::PathNewtonProblem(const Topology& topology, const Material& material, int num_steps,
                                      std::vector<VertexDofs> dofs, std::vector<bool> fixed, HessianSource source,
-                                     int num_threads)
+                                     int num_threads, bool reduce_model)
     : topology_(topology),
       material_(material),
       num_steps_(num_steps),
       dofs_(std::move(dofs)),
       fixed_(std::move(fixed)),
       source_(source),
-      num_threads_(std::max(1, num_threads)) {
+      num_threads_(std::max(1, num_threads)),
+      model_(FindActiveModel(topology, fixed_, true, material.bending_weight > 0.0, reduce_model)) {
   if (num_steps_ < 2 || static_cast<int>(dofs_.size()) != num_steps_ - 1)
     throw Error("path Newton: need K >= 2 and DOFs for each of the K - 1 inner shapes");
   shape_offset_.assign(num_steps_ + 1, 0);
@@ -128,6 +129,16 @@ PathNewtonProblem::PathNewtonProblem(const Topology& topology, const Material& m
   BuildPattern();
 }
 
+void PathNewtonProblem::SetDroppedEnergy(const Path& path) {
+  dropped_energy_ = DroppedPathEnergy(topology_, path, material_, model_);
+}
+
+ModelSize PathNewtonProblem::modelled() const { return PathModelSize(model_, num_steps_, dofs_); }
+
+ModelSize PathNewtonProblem::full() const {
+  return FullPathModelSize(topology_, num_steps_, true, material_.bending_weight > 0.0);
+}
+
 void PathNewtonProblem::BuildPattern() {
   const int m = topology_.num_vertices;
   neighbours_.assign(m, {});
@@ -135,8 +146,9 @@ void PathNewtonProblem::BuildPattern() {
     for (int a = 0; a < n; ++a)
       for (int b = 0; b < n; ++b) neighbours_[v[a]].push_back(v[b]);
   };
-  for (int f = 0; f < topology_.num_faces(); ++f) connect(topology_.faces.row(f).data(), 3);
-  for (const Hinge& h : topology_.hinges) {
+  for (int f : model_.faces) connect(topology_.faces.row(f).data(), 3);
+  for (int e : model_.hinges) {
+    const Hinge& h = topology_.hinges[e];
     const int v[4] = {h.i, h.j, h.k, h.l};
     connect(v, 4);
   }
@@ -144,16 +156,18 @@ void PathNewtonProblem::BuildPattern() {
     std::sort(list.begin(), list.end());
     list.erase(std::unique(list.begin(), list.end()), list.end());
   }
-  face_slots_.resize(topology_.num_faces());
-  for (int f = 0; f < topology_.num_faces(); ++f)
+  face_slots_.resize(model_.faces.size());
+  for (size_t i = 0; i < model_.faces.size(); ++i) {
+    const int f = model_.faces[i];
     for (int p = 0; p < 3; ++p)
-      for (int q = 0; q < 3; ++q) face_slots_[f][3 * p + q] = SlotOf(neighbours_[topology_.faces(f, p)], topology_.faces(f, q));
-  hinge_slots_.resize(topology_.hinges.size());
-  for (size_t e = 0; e < topology_.hinges.size(); ++e) {
-    const Hinge& h = topology_.hinges[e];
+      for (int q = 0; q < 3; ++q) face_slots_[i][3 * p + q] = SlotOf(neighbours_[topology_.faces(f, p)], topology_.faces(f, q));
+  }
+  hinge_slots_.resize(model_.hinges.size());
+  for (size_t i = 0; i < model_.hinges.size(); ++i) {
+    const Hinge& h = topology_.hinges[model_.hinges[i]];
     const int v[4] = {h.i, h.j, h.k, h.l};
     for (int p = 0; p < 4; ++p)
-      for (int q = 0; q < 4; ++q) hinge_slots_[e][4 * p + q] = SlotOf(neighbours_[v[p]], v[q]);
+      for (int q = 0; q < 4; ++q) hinge_slots_[i][4 * p + q] = SlotOf(neighbours_[v[p]], v[q]);
   }
 
   // Columns in reduced order: inner shape k, vertex v, DOF j. Rows of a column: the
@@ -238,15 +252,28 @@ void PathNewtonProblem::Scatter(int step, const std::array<int, n>& vertices, co
 
 double PathNewtonProblem::Energy(const Path& path) const {
   double energy = 0.0;
+  Element<3> face;
+  Element<4> hinge;
   for (int k = 1; k <= num_steps_; ++k) {
-    if (source_ == HessianSource::kAutodiff) {
-      energy += ElasticEnergy(topology_, path[k - 1], path[k], material_).total;
-    } else {
-      reference::Selection value_only{true, true, false, false};
-      energy += reference::ElasticEnergyDerivatives(topology_, path[k - 1], path[k], material_, value_only).total;
+    const double* x = path[k - 1].data();
+    const double* y = path[k].data();
+    for (int f : model_.faces) {
+      const int v[3] = {topology_.faces(f, 0), topology_.faces(f, 1), topology_.faces(f, 2)};
+      const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
+      const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
+      if (!EvaluateMembraneElement(source_, material_, xs, ys, false, &face))
+        return std::numeric_limits<double>::infinity();
+      energy += face.energy;
+    }
+    for (int e : model_.hinges) {
+      const Hinge& h = topology_.hinges[e];
+      const double* xs[4] = {x + 3 * h.i, x + 3 * h.j, x + 3 * h.k, x + 3 * h.l};
+      const double* ys[4] = {y + 3 * h.i, y + 3 * h.j, y + 3 * h.k, y + 3 * h.l};
+      if (!EvaluateHingeElement(source_, xs, ys, false, &hinge)) return std::numeric_limits<double>::infinity();
+      energy += material_.bending_weight * hinge.energy;
     }
   }
-  energy *= num_steps_;
+  energy = num_steps_ * energy + dropped_energy_;
   return std::isfinite(energy) ? energy : std::numeric_limits<double>::infinity();
 }
 
@@ -276,11 +303,13 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
     Element<4> hinge;
     const MembraneCost membrane(material_.mu, material_.lambda);
     const HingeBendingCost bending(1.0);
-    const int num_faces = topology_.num_faces(), num_hinges = static_cast<int>(topology_.hinges.size());
+    const int num_faces = static_cast<int>(model_.faces.size());
+    const int num_hinges = static_cast<int>(model_.hinges.size());
     for (int k = 1; k <= num_steps_; ++k) {
       const double* x = path[k - 1].data();
       const double* y = path[k].data();
-      for (int f = num_faces * t / threads; f < num_faces * (t + 1) / threads; ++f) {
+      for (int i = num_faces * t / threads; i < num_faces * (t + 1) / threads; ++i) {
+        const int f = model_.faces[i];
         const std::array<int, 3> v = {topology_.faces(f, 0), topology_.faces(f, 1), topology_.faces(f, 2)};
         const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
         const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
@@ -290,13 +319,13 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
         buf.energy += K * face.energy;
         face.gradient *= K;
         face.hessian *= K;
-        Scatter<3>(k, v, face_slots_[f], face.gradient.data(), face.hessian.data(), 18, &buf.full_gradient,
+        Scatter<3>(k, v, face_slots_[i], face.gradient.data(), face.hessian.data(), 18, &buf.full_gradient,
                   &buf.magnitude, values);
       }
       if (material_.bending_weight <= 0.0) continue;
       const double w = K * material_.bending_weight;
-      for (int e = num_hinges * t / threads; e < num_hinges * (t + 1) / threads; ++e) {
-        const Hinge& h = topology_.hinges[e];
+      for (int i = num_hinges * t / threads; i < num_hinges * (t + 1) / threads; ++i) {
+        const Hinge& h = topology_.hinges[model_.hinges[i]];
         const std::array<int, 4> v = {h.i, h.j, h.k, h.l};
         const double* xs[4] = {x + 3 * h.i, x + 3 * h.j, x + 3 * h.k, x + 3 * h.l};
         const double* ys[4] = {y + 3 * h.i, y + 3 * h.j, y + 3 * h.k, y + 3 * h.l};
@@ -308,7 +337,7 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
         buf.energy += w * hinge.energy;
         hinge.gradient *= w;
         hinge.hessian *= w;
-        Scatter<4>(k, v, hinge_slots_[e], hinge.gradient.data(), hinge.hessian.data(), 24, &buf.full_gradient,
+        Scatter<4>(k, v, hinge_slots_[i], hinge.gradient.data(), hinge.hessian.data(), 24, &buf.full_gradient,
                   &buf.magnitude, values);
       }
     }
@@ -341,7 +370,7 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   }
   *el_residual = el;
   if (gradient_scale) *gradient_scale = scale;
-  return buffers[0].finite ? buffers[0].energy : std::numeric_limits<double>::infinity();
+  return buffers[0].finite ? buffers[0].energy + dropped_energy_ : std::numeric_limits<double>::infinity();
 }
 
 void PathNewtonProblem::Step(const Eigen::VectorXd& step, double alpha, Path* path) const {
@@ -488,6 +517,9 @@ class NewtonSystem {
 
 }  // namespace
 
+// A predicted decrease below this many ulps of E is not resolved by E.
+constexpr double kUnresolvedDecrease = 1e3;
+
 NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options) {
   const Clock::time_point start = Clock::now();
   NewtonReport report;
@@ -566,11 +598,28 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     const double slack = 64 * std::numeric_limits<double>::epsilon() * std::abs(energy);
     double alpha = 1.0;
     Path trial;
+    bool evaluated = false;  // gradient, el and hessian already hold the trial's
     for (;;) {
       trial = *path;
       problem.Step(step, alpha, &trial);
       const double trial_energy = problem.Energy(trial);
       if (std::isfinite(trial_energy) && trial_energy <= energy + 1e-4 * alpha * slope + slack) break;
+      // Near the minimum the predicted decrease (-slope / 2) can fall below what E
+      // resolves (many steps K, tiny gradients): there E says nothing, and a full
+      // Newton step is accepted if it reduces the EL residual instead.
+      if (alpha == 1.0 && newton && std::isfinite(trial_energy) &&
+          -slope < kUnresolvedDecrease * std::numeric_limits<double>::epsilon() * std::abs(energy)) {
+        Eigen::VectorXd trial_gradient;
+        double trial_el = 0.0;
+        const double value = problem.Evaluate(trial, &trial_gradient, &trial_el, &hessian);
+        if (trial_el < el) {
+          energy = value;
+          gradient.swap(trial_gradient);
+          el = trial_el;
+          evaluated = true;
+          break;
+        }
+      }
       alpha *= 0.5;
       if (alpha < 1e-12) break;
     }
@@ -581,9 +630,11 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     }
     *path = std::move(trial);
     ++report.iterations;
-    t = Clock::now();
-    energy = problem.Evaluate(*path, &gradient, &el, &hessian);
-    report.seconds_derivatives += SecondsSince(t);
+    if (!evaluated) {
+      t = Clock::now();
+      energy = problem.Evaluate(*path, &gradient, &el, &hessian);
+      report.seconds_derivatives += SecondsSince(t);
+    }
     const bool near_tolerance = el <= 1e3 * tolerance;
     stalled = newton && alpha == 1.0 && near_tolerance && el > 0.5 * best_el ? stalled + 1 : 0;
     best_el = std::min(best_el, el);

@@ -22,22 +22,8 @@
 namespace shellspace {
 namespace {
 
-struct ToolRun {
-  int exit_code;
-  std::string out, err;
-};
-
-// Runs the tool with `args` (a shell-quoted string), capturing stdout and stderr.
-ToolRun RunTool(const std::string& args) {
-  const std::string dir = testing::TempDir();
-  const std::string command = std::string(SHELLSPACE_TOOL) + " " + args + " > " + dir + "/out 2> " + dir + "/err";
-  const int status = std::system(command.c_str());
-  auto slurp = [](const std::string& path) {
-    std::ifstream in(path);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  };
-  return {WEXITSTATUS(status), slurp(dir + "/out"), slurp(dir + "/err")};
-}
+using testing::RunTool;
+using testing::ToolRun;
 
 int CountLines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
@@ -155,7 +141,9 @@ TEST(Cli, ExtrapolateExampleAndExitCodes) {
     EXPECT_TRUE(std::ifstream(dir + "/" + name).good()) << name;
   // A step that cannot converge in one iteration: exit 3, one line, outputs written.
   const std::string s01 = testing::DataPath("hexagon.obj") + " " + testing::DataPath("hexagon_bump.obj");
-  const ToolRun failed = RunTool("extrapolate " + s01 + " --steps 1 --max-iterations 1 --quiet --out " + dir + "2");
+  const ToolRun failed = RunTool("extrapolate " + s01 +
+                                   " --steps 1 --max-iterations 1 --max-quasi-newton-iterations 1 --quiet --out " +
+                                   dir + "2");
   EXPECT_EQ(failed.exit_code, 3) << failed.err;
   EXPECT_EQ(CountLines(failed.err), 1) << failed.err;
   EXPECT_TRUE(std::ifstream(dir + "2/summary.json").good());

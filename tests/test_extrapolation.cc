@@ -388,6 +388,42 @@ TEST(Extrapolation, FixedVerticesKeepTheirPositions) {
   }
 }
 
+// With most of the mesh fixed the steps model only the elements that touch a free
+// vertex (ShootingReport::modelled < full), and what they solve is the full model's
+// equation: F from every element (EvaluateExtrapolationSystem) vanishes on the free
+// vertices to the solver's tolerance, for both the quasi-Newton and Newton.
+TEST(Extrapolation, ReducedModelSolvesTheFullEquations) {
+  const Hexagon hex;
+  const int m = hex.topology().num_vertices;
+  std::vector<bool> fixed(m, true);
+  int free_vertices = 0;
+  for (int v = 0; v < m; ++v)
+    if (hex.s0().row(v).head<2>().norm() < 0.35) fixed[v] = false, ++free_vertices;
+  ASSERT_GT(free_vertices, 10);
+  ASSERT_LT(free_vertices, m / 4);
+  for (const ExtrapolationSolver solver : {ExtrapolationSolver::kQuasiNewton, ExtrapolationSolver::kNewtonLU}) {
+    ExtrapolationOptions options;
+    options.solver = solver;
+    options.fixed = fixed;
+    options.fixed_motion = FixedMotion::kLinear;
+    ShootingReport report;
+    const Path path = Shoot(hex.topology(), hex.s0(), hex.Toward(0.1), 2, Material(), options, &report);
+    ASSERT_TRUE(report.converged) << report.message;
+    EXPECT_LT(report.modelled.membrane_blocks, report.full.membrane_blocks / 2);
+    EXPECT_LT(report.modelled.bending_blocks, report.full.bending_blocks / 2);
+    EXPECT_LT(report.modelled.vertices, report.full.vertices / 2);
+    EXPECT_EQ(report.modelled.variables, 3 * free_vertices);
+    for (std::size_t k = 2; k < path.size(); ++k) {
+      const VectorXd f =
+          EvaluateExtrapolationSystem(hex.topology(), path[k - 2], path[k - 1], path[k], Material(), false).residual;
+      double worst = 0.0;
+      for (int v = 0; v < m; ++v)
+        if (!fixed[v]) worst = std::max(worst, f.segment<3>(3 * v).cwiseAbs().maxCoeff());
+      EXPECT_LE(worst, 2.0 * report.steps[k - 2].solve.tolerance) << "s_" << k;
+    }
+  }
+}
+
 // A variation large enough that the predictor degenerates every triangle (s_1
 // compresses the flat hexagon to half its width, so the predictor has zero width):
 // the predictor is shortened, and the step converges or stops cleanly, never with a

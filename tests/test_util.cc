@@ -1,7 +1,11 @@
 #include "test_util.h"
 
+#include <sys/wait.h>
+
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
@@ -48,6 +52,18 @@ std::string TempDir() {
   std::string pattern = (std::filesystem::temp_directory_path() / "shellspace_test_XXXXXX").string();
   if (!mkdtemp(pattern.data())) std::abort();
   return pattern;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+ToolRun RunProgram(const std::string& program, const std::string& args) {
+  const std::string dir = TempDir();
+  const std::string command = program + " " + args + " > " + dir + "/out 2> " + dir + "/err";
+  const int status = std::system(command.c_str());
+  return {WEXITSTATUS(status), ReadFile(dir + "/out"), ReadFile(dir + "/err")};
 }
 
 }  // namespace testing

@@ -29,6 +29,23 @@ double AlignedDistance(const Positions& a, const Positions& b);
 // A fresh empty temporary directory (removed by the OS, not by the test).
 std::string TempDir();
 
+// The contents of a file ("" if it cannot be read).
+std::string ReadFile(const std::string& path);
+
+// What a run of a program printed and how it exited.
+struct ToolRun {
+  int exit_code;
+  std::string out, err;
+};
+
+// Runs `program` with `args` (a shell-quoted string), capturing stdout and stderr.
+ToolRun RunProgram(const std::string& program, const std::string& args);
+
+#ifdef SHELLSPACE_TOOL
+// Runs the shellspace tool (tests built with SHELLSPACE_TOOL defined).
+inline ToolRun RunTool(const std::string& args) { return RunProgram(SHELLSPACE_TOOL, args); }
+#endif
+
 }  // namespace testing
 }  // namespace shellspace
 

@@ -1,5 +1,6 @@
 // shellspace extrapolate S0 S1 --steps N: shoots a discrete geodesic from the pair
 // (s_0, s_1) by N extrapolation steps and reports the energy of every step.
+// Settings come from the flags or from a scene (task "extrapolate", docs/scenes.md).
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "commands/commands.h"
+#include "commands/scene.h"
 #include "shellspace/extrapolation.h"
 #include "shellspace/path_io.h"
 
@@ -21,17 +23,61 @@ const std::string kExampleS0 = std::string(SHELLSPACE_DATA_DIR) + "/hexagon.obj"
 const std::string kExampleTarget = std::string(SHELLSPACE_DATA_DIR) + "/hexagon_bump.obj";
 constexpr double kExampleFraction = 0.1;
 
-struct ExtrapolateArgs {
-  std::string s0, s1;
+struct ExtrapolateSettings {
+  std::vector<std::string> shapes;  // S0, S1 (flags: empty runs the example)
+  double first_step = 1.0;          // s_1 = s_0 + first_step (shapes[1] - s_0)
   int steps = 9;
   MaterialOptions material;
-  std::string fixed, out;
-  bool json = false, quiet = false, reuse_factorization = false;
-  std::string solver = "lu";
+  std::string terms = "both";
+  FixedSettings fixed;
+  std::string fixed_motion = "hold";  // hold | linear (ExtrapolationOptions::fixed_motion)
+  OutputSettings output;
+  std::string solver = "quasi-newton";
+  // relative/absolute tolerance, max_iterations, num_threads, reuse_factorization.
   ExtrapolationOptions defaults;
+  std::string where = "extrapolate";
+  std::string save_scene;
 };
 
-nlohmann::json Summary(const ExtrapolateArgs& args, const InputShapes& in, const Material& material,
+void ReadScene(SceneReader& scene, ExtrapolateSettings* s) {
+  ReadShapes(scene, &s->shapes, 2);
+  scene.Number("first_step", &s->first_step, 0.0, std::numeric_limits<double>::infinity(), true);
+  scene.Integer("steps", &s->steps, 1, 100000);
+  ReadMaterial(scene, &s->material, &s->terms);
+  ReadFixed(scene, &s->fixed);
+  scene.Choice("fixed_motion", &s->fixed_motion, {"hold", "linear"});
+  SceneReader solver = scene.Object("solver");
+  solver.Choice("method", &s->solver, {"quasi-newton", "lu", "ceres"});
+  solver.Bool("reuse_factorization", &s->defaults.reuse_factorization);
+  solver.Number("tolerance", &s->defaults.relative_tolerance, 0.0);
+  solver.Number("absolute_tolerance", &s->defaults.absolute_tolerance, 0.0);
+  solver.Integer("max_iterations", &s->defaults.max_iterations, 0);
+  solver.Integer("max_quasi_newton_iterations", &s->defaults.max_quasi_newton_iterations, 0);
+  solver.Integer("threads", &s->defaults.num_threads, 1, 256);
+  solver.Finish();
+  ReadOutput(scene, &s->output, true);
+}
+
+nlohmann::json WriteScene(const ExtrapolateSettings& s) {
+  nlohmann::json scene = {{"task", "extrapolate"}};
+  WriteShapes(s.shapes, &scene);
+  scene["first_step"] = s.first_step;
+  scene["steps"] = s.steps;
+  WriteMaterial(s.material, s.terms, &scene);
+  WriteFixed(s.fixed, &scene);
+  scene["fixed_motion"] = s.fixed_motion;
+  scene["solver"] = {{"method", s.solver},
+                     {"reuse_factorization", s.defaults.reuse_factorization},
+                     {"tolerance", s.defaults.relative_tolerance},
+                     {"absolute_tolerance", s.defaults.absolute_tolerance},
+                     {"max_iterations", s.defaults.max_iterations},
+                     {"max_quasi_newton_iterations", s.defaults.max_quasi_newton_iterations},
+                     {"threads", s.defaults.num_threads}};
+  WriteOutput(s.output, &scene);
+  return scene;
+}
+
+nlohmann::json Summary(const ExtrapolateSettings& s, const InputShapes& in, const Material& material,
                        const ExtrapolationOptions& options, const ShootingReport& report,
                        const std::vector<std::string>& files) {
   nlohmann::json steps = nlohmann::json::array();
@@ -42,6 +88,7 @@ nlohmann::json Summary(const ExtrapolateArgs& args, const InputShapes& in, const
                      {"total", step.energy.total},
                      {"iterations", step.solve.iterations},
                      {"factorizations", step.solve.factorizations},
+                     {"fallback", step.solve.fallback},
                      {"residual", step.solve.residual},
                      {"initial_residual", step.solve.initial_residual},
                      {"tolerance", step.solve.tolerance},
@@ -61,38 +108,42 @@ nlohmann::json Summary(const ExtrapolateArgs& args, const InputShapes& in, const
           {"faces", in.topology.num_faces()},
           {"fixed_vertices", std::count(options.fixed.begin(), options.fixed.end(), true)},
           {"material", {{"mu", material.mu}, {"lambda", material.lambda}, {"bending_weight", material.bending_weight}}},
-          {"solver", args.solver},
+          {"terms", s.terms},
+          {"solver", s.solver},
           {"reuse_factorization", options.reuse_factorization},
+          {"fixed_motion", options.fixed_motion == FixedMotion::kLinear ? "linear" : "hold"},
+          {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", files}};
 }
 
-int RunExtrapolate(const ExtrapolateArgs& args) {
-  if (args.s0.empty() != args.s1.empty()) throw Error("give both S0 and S1, or neither (to run the shipped example)");
-  if (args.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(args.steps));
-  const Material material = args.material.ToMaterial();
-  InputShapes in;
-  if (args.s0.empty()) {
-    in = LoadInputShapes({kExampleS0, kExampleTarget});
-    in.shapes[1] = in.shapes[0] + kExampleFraction * (in.shapes[1] - in.shapes[0]);
+int RunSettings(const ExtrapolateSettings& settings) {
+  ExtrapolateSettings s = settings;
+  if (s.shapes.empty()) {
+    s.shapes = {kExampleS0, kExampleTarget};
+    s.first_step = kExampleFraction;
     std::cerr << "shellspace: example: s_0 = " << kExampleS0 << ", s_1 = s_0 + " << kExampleFraction << " ("
-              << kExampleTarget << " - s_0), --steps " << args.steps << "\n";
-  } else {
-    in = LoadInputShapes({args.s0, args.s1});
+              << kExampleTarget << " - s_0), --steps " << s.steps << "\n";
   }
-
-  ExtrapolationOptions options = args.defaults;
-  options.solver = args.solver == "ceres" ? ExtrapolationSolver::kCeresLeastSquares : ExtrapolationSolver::kNewtonLU;
-  options.reuse_factorization = args.reuse_factorization;
-  options.fixed = LoadFixedMask(args.fixed, in.topology.num_vertices);
-  options.progress = ProgressPrinter(args.quiet || args.json);
+  if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
+  const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, s.where);
+  InputShapes in = LoadInputShapes(s.shapes);
+  if (s.first_step != 1.0) in.shapes[1] = in.shapes[0] + s.first_step * (in.shapes[1] - in.shapes[0]);
+  ExtrapolationOptions options = s.defaults;
+  options.solver = s.solver == "ceres" ? ExtrapolationSolver::kCeresLeastSquares
+                   : s.solver == "lu"  ? ExtrapolationSolver::kNewtonLU
+                                       : ExtrapolationSolver::kQuasiNewton;
+  options.fixed = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
+  options.fixed_motion = s.fixed_motion == "linear" ? FixedMotion::kLinear : FixedMotion::kHold;
+  options.progress = ProgressPrinter(s.output.quiet || s.output.json);
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   ShootingReport report;
-  const Path path = Shoot(in.topology, in.shapes[0], in.shapes[1], args.steps, material, options, &report);
+  const Path path = Shoot(in.topology, in.shapes[0], in.shapes[1], s.steps, material, options, &report);
 
   std::vector<std::string> files;
-  if (!args.out.empty()) files = WritePathShapes(args.out, path, in.topology.faces, in.extension);
-  const nlohmann::json summary = Summary(args, in, material, options, report, files);
-  if (!args.out.empty()) WriteSummary(args.out, summary);
-  if (args.json) {
+  if (!s.output.dir.empty()) files = WritePathShapes(s.output.dir, path, in.topology.faces, in.extension);
+  const nlohmann::json summary = Summary(s, in, material, options, report, files);
+  if (!s.output.dir.empty()) WriteSummary(s.output.dir, summary);
+  if (s.output.json) {
     std::cout << summary.dump() << "\n";
   } else {
     std::printf("%5s %18s %18s %6s %10s %8s\n", "step", "W membrane", "W bending", "iters", "residual", "seconds");
@@ -103,7 +154,8 @@ int RunExtrapolate(const ExtrapolateArgs& args) {
                   step.energy.membrane, step.energy.bending, step.solve.iterations, step.solve.residual,
                   step.solve.seconds);
     std::printf("%s, %.2f s\n", report.message.c_str(), report.seconds);
-    if (!args.out.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), args.out.c_str());
+    std::printf("model: %s\n", ModelSizeLine(report.modelled, report.full).c_str());
+    if (!s.output.dir.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), s.output.dir.c_str());
   }
   if (!report.converged) {
     std::cerr << "shellspace: error: extrapolation did not converge: " << report.message << "\n";
@@ -114,44 +166,64 @@ int RunExtrapolate(const ExtrapolateArgs& args) {
 
 }  // namespace
 
+SceneTask ExtrapolateSceneTask() { return MakeSceneTask<ExtrapolateSettings>("extrapolate"); }
+
 void RegisterExtrapolateCommand(CLI::App* app) {
-  auto args = std::make_shared<ExtrapolateArgs>();
+  auto s = std::make_shared<ExtrapolateSettings>();
+  auto pair = std::make_shared<std::array<std::string, 2>>();
   CLI::App* command = app->add_subcommand(
       "extrapolate",
       "Shoot a discrete geodesic from (S0, S1): N extrapolation steps, each solving d2 W[s_{k-1}, s_k] + "
       "d1 W[s_k, s_{k+1}] = 0 for s_{k+1}, give s_2 .. s_{N+1}. Reports per step W[s_{k-1}, s_k] (membrane and "
       "eta * bending; the dissipation is this over tau^2), iterations, the residual max-norm and the time. "
       "Without S0 and S1: s_0 = data/hexagon.obj, s_1 = s_0 + 0.1 (data/hexagon_bump.obj - s_0), N = 9.");
-  command->add_option("S0", args->s0, "first shape s_0 (OBJ or PLY)");
-  command->add_option("S1", args->s1, "second shape s_1, same connectivity (s_1 - s_0 is the first step)");
-  command->add_option("--steps,-N", args->steps, "number of extrapolation steps N (writes s_0 .. s_{N+1})")
+  command->add_option("S0", (*pair)[0], "first shape s_0 (OBJ or PLY)");
+  command->add_option("S1", (*pair)[1], "second shape s_1, same connectivity (s_1 - s_0 is the first step)");
+  command->add_option("--steps,-N", s->steps, "number of extrapolation steps N (writes s_0 .. s_{N+1})")
       ->capture_default_str();
-  args->material.AddTo(command);
-  command->add_option("--fixed", args->fixed,
-                      "file of zero-based vertex indices that keep their position of s_1 in every later shape");
-  command->add_option("--out", args->out,
+  s->material.AddTo(command);
+  command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
+      ->check(CLI::IsMember({"both", "membrane"}))
+      ->capture_default_str();
+  AddFixedFlags(command, &s->fixed,
+                "file of zero-based vertex indices that keep their position of s_1 in every later shape");
+  command->add_option("--out", s->output.dir,
                       "write DIR/shape_00.EXT .. shape_{N+1}.EXT (format of S0) and DIR/summary.json");
-  command->add_flag("--json", args->json,
+  command->add_flag("--json", s->output.json,
                     "print the summary as one JSON object (and no progress): steps [{shape, membrane, bending, total, "
                     "iterations, residual, seconds, ...}], initial {membrane, bending, total}, converged, ...");
-  command->add_flag("--quiet", args->quiet, "no per-step progress on stderr");
-  command->add_option("--solver", args->solver,
-                      "lu: Newton with UMFPACK's sparse LU of the reduced Jacobian; ceres: the least-squares "
-                      "formulation solved by Ceres (Gauss-Newton on the normal equations, slower)")
-      ->check(CLI::IsMember({"lu", "ceres"}))
+  command->add_flag("--quiet", s->output.quiet, "no per-step progress on stderr");
+  command->add_option("--fixed-motion", s->fixed_motion,
+                      "hold: fixed vertices keep their position of s_k in s_{k+1}; linear: they continue linearly "
+                      "(2 s_k - s_{k-1}), as interpolation moves them")
+      ->check(CLI::IsMember({"hold", "linear"}))
       ->capture_default_str();
-  command->add_flag("--reuse-factorization", args->reuse_factorization,
+  command->add_option("--solver", s->solver,
+                      "quasi-newton: Anderson-accelerated iteration on one Cholesky of the metric at s_k (fastest, "
+                      "Newton fallback); lu: Newton with UMFPACK's sparse LU of the reduced Jacobian; ceres: the "
+                      "least-squares formulation solved by Ceres (Gauss-Newton on the normal equations, slowest)")
+      ->check(CLI::IsMember({"quasi-newton", "lu", "ceres"}))
+      ->capture_default_str();
+  command->add_flag("--reuse-factorization", s->defaults.reuse_factorization,
                     "lu: keep the LU while that is cheaper (chord steps; linear convergence, fewer factorizations)");
-  command->add_option("--tolerance", args->defaults.relative_tolerance,
+  command->add_option("--tolerance", s->defaults.relative_tolerance,
                       "stop at |F|_inf <= max(this x |F(predictor)|_inf, absolute tolerance, rounding floor)")
       ->capture_default_str();
-  command->add_option("--absolute-tolerance", args->defaults.absolute_tolerance, "in F's units (mu * length)")
+  command->add_option("--absolute-tolerance", s->defaults.absolute_tolerance, "in F's units (mu * length)")
       ->capture_default_str();
-  command->add_option("--max-iterations", args->defaults.max_iterations, "per step")->capture_default_str();
-  command->add_option("--threads", args->defaults.num_threads, "threads for the element evaluation and Ceres")
+  command->add_option("--max-iterations", s->defaults.max_iterations, "Newton or Ceres iterations per step")
       ->capture_default_str();
-  command->callback([args]() {
-    const int code = RunExtrapolate(*args);
+  command->add_option("--max-quasi-newton-iterations", s->defaults.max_quasi_newton_iterations,
+                      "quasi-newton: iterations per step before it hands over to Newton")
+      ->capture_default_str();
+  command->add_option("--threads", s->defaults.num_threads, "threads for the element evaluation and Ceres")
+      ->capture_default_str();
+  command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
+  command->callback([s, pair]() {
+    if ((*pair)[0].empty() != (*pair)[1].empty())
+      throw Error("give both S0 and S1, or neither (to run the shipped example)");
+    if (!(*pair)[0].empty()) s->shapes = {(*pair)[0], (*pair)[1]};
+    const int code = RunSettings(*s);
     if (code != 0) throw CommandFailed{code};
   });
 }

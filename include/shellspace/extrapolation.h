@@ -193,6 +193,10 @@ struct ShootingReport {
   bool converged = false;  // every step converged
   std::string message;
   EnergySplit initial_energy;       // W[s_0, s_1] (the given first step)
+  // What the steps modelled (with fixed vertices: only the elements that touch a free
+  // vertex, and the vertices they read; variables before the gauge), next to the full
+  // model (every vertex and element).
+  ModelSize modelled, full;
   std::vector<ShootingStep> steps;  // one per extrapolation step, s_2 onwards
   double seconds = 0.0;
 };
