@@ -12,6 +12,14 @@ endif()
 option(SHELLSPACE_BUILD_TESTS "Build the test suite" ON)
 option(SHELLSPACE_BUILD_APPS "Build the command-line tool" ON)
 option(SHELLSPACE_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer on everything built (scripts/sanitize.sh).
+option(SHELLSPACE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# libFuzzer targets for the readers (clang only; scripts/fuzz.sh).
+option(SHELLSPACE_FUZZ "Build the fuzz targets in fuzz/" OFF)
+if(SHELLSPACE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Ceres 2.1 REQUIRED)           # brings Eigen3 and glog
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -19,18 +27,19 @@ find_package(CGAL REQUIRED)                 # mesh I/O (OBJ, PLY ascii/binary), 
 
 # SuiteSparse (CHOLMOD for the Newton solvers' sparse Cholesky, UMFPACK/KLU for
 # sparse LU), used through Eigen's CholmodSupport/UmfPackSupport/KLUSupport modules.
-find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
-set(SHELLSPACE_SUITESPARSE_LIBRARIES)
-foreach(lib cholmod umfpack klu btf amd colamd camd ccolamd suitesparseconfig)
-  find_library(SUITESPARSE_${lib}_LIBRARY ${lib} REQUIRED)
-  list(APPEND SHELLSPACE_SUITESPARSE_LIBRARIES ${SUITESPARSE_${lib}_LIBRARY})
-endforeach()
+# The imported target shellspace::SuiteSparse; the installed package config finds
+# them the same way.
+include(cmake/shellspaceSuiteSparse.cmake)
+if(NOT SHELLSPACE_SUITESPARSE_FOUND)
+  message(FATAL_ERROR "SuiteSparse not found (Debian: libsuitesparse-dev); missing: ${SHELLSPACE_SUITESPARSE_MISSING}")
+endif()
 
 add_library(shellspace
   src/mesh_io.cc
   src/topology.cc
   src/shape.cc
   src/elastic_energy.cc
+  src/embedding.cc
   src/reference.cc
   src/procedural.cc
   src/gauge.cc
@@ -39,15 +48,21 @@ add_library(shellspace
   src/path_energy.cc
   src/path_newton.cc
   src/interpolation.cc
+  src/model_reduction.cc
   src/extrapolation.cc
+  src/transport.cc
+  src/eigenmodes.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_include_directories(shellspace PUBLIC ${SUITESPARSE_INCLUDE_DIR})
-target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen ${SHELLSPACE_SUITESPARSE_LIBRARIES}
-                      PRIVATE CGAL::CGAL)
+# CGAL is header-only inside the library (no CGAL symbol in libshellspace.a), so the
+# installed package does not export it: consumers need no CGAL.
+target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen shellspace::SuiteSparse
+                      PRIVATE $<BUILD_INTERFACE:CGAL::CGAL>)
+# The public headers need C++17 (std::optional, if constexpr): a usage requirement.
+target_compile_features(shellspace PUBLIC cxx_std_17)
 target_compile_options(shellspace PRIVATE -Wall -Wextra)
 
 if(SHELLSPACE_BUILD_APPS)
@@ -59,7 +74,11 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/common.cc
     apps/commands/energy.cc
     apps/commands/interpolate.cc
-    apps/commands/extrapolate.cc)
+    apps/commands/extrapolate.cc
+    apps/commands/transport.cc
+    apps/commands/modes.cc
+    apps/commands/scene.cc
+    apps/commands/run.cc)
   target_include_directories(shellspace_cli PRIVATE apps)
   # The shipped meshes the commands' built-in examples read.
   target_compile_definitions(shellspace_cli PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -76,7 +95,40 @@ if(SHELLSPACE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# Install: headers, the library and the CMake package (find_package(shellspace CONFIG),
+# target shellspace::shellspace); all in the component shellspace_development.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(SHELLSPACE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/shellspace)
+set(SHELLSPACE_CERES_MIN_VERSION 2.1)
+set(SHELLSPACE_EIGEN_MIN_VERSION 3.3)
+install(TARGETS shellspace EXPORT shellspaceTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT shellspace_development
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT shellspace_development)
+install(DIRECTORY include/shellspace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        COMPONENT shellspace_development FILES_MATCHING PATTERN "*.h")
+install(EXPORT shellspaceTargets NAMESPACE shellspace:: DESTINATION ${SHELLSPACE_CMAKE_DIR}
+        COMPONENT shellspace_development)
+configure_package_config_file(cmake/shellspaceConfig.cmake.in ${PROJECT_BINARY_DIR}/shellspaceConfig.cmake
+                              INSTALL_DESTINATION ${SHELLSPACE_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/shellspaceConfigVersion.cmake
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/shellspaceConfig.cmake ${PROJECT_BINARY_DIR}/shellspaceConfigVersion.cmake
+              cmake/shellspaceSuiteSparse.cmake
+        DESTINATION ${SHELLSPACE_CMAKE_DIR} COMPONENT shellspace_development)
+
 if(SHELLSPACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# Complete programs that use the embedding API (shellspace/embedding.h), each with a
+# test that runs it and checks its result.
+option(SHELLSPACE_BUILD_EXAMPLES "Build the embedding examples (examples/)" ON)
+if(SHELLSPACE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(SHELLSPACE_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterEnergyCommand(&app);
   shellspace::cli::RegisterInterpolateCommand(&app);
   shellspace::cli::RegisterExtrapolateCommand(&app);
+  shellspace::cli::RegisterRunCommand(&app);
+  shellspace::cli::RegisterTransportCommands(&app);
+  shellspace::cli::RegisterModesCommand(&app);
   try {
     std::string names;
     bool known = false;

@@ -10,3 +10,11 @@ target_compile_definitions(bench_extrapolation PRIVATE SHELLSPACE_SHARED_DATA_DI
 add_executable(bench_interpolation bench_interpolation.cc)
 target_link_libraries(bench_interpolation PRIVATE shellspace)
 target_compile_definitions(bench_interpolation PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_scene bench_scene.cc)
+target_link_libraries(bench_scene PRIVATE shellspace)
+target_compile_definitions(bench_scene PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_transport bench_transport.cc)
+target_link_libraries(bench_transport PRIVATE shellspace)
+target_compile_definitions(bench_transport PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

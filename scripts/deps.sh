@@ -7,6 +7,8 @@ SHELLSPACE_PACKAGES=(
   libceres-dev libeigen3-dev libsuitesparse-dev libgoogle-glog-dev libopenblas-dev
   libgtest-dev libbenchmark-dev
   libcgal-dev libcli11-dev nlohmann-json3-dev
+  doxygen
+  libspectra-dev
 )
 missing=()
 for p in "${SHELLSPACE_PACKAGES[@]}"; do

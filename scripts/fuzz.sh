@@ -44,9 +44,11 @@ PY
   fi
   echo "fuzz.sh: fuzzing the $format reader for ${seconds} s"
   set +e
-  ./build-fuzz/fuzz/fuzz_${format}_reader "$corpus" -max_total_time="$seconds" -rss_limit_mb=2048 \
-    -timeout=10 -max_len=65536 -jobs="$jobs" -workers="$jobs" -artifact_prefix="$artifacts" -print_final_stats=1 \
-    2>&1 | tail -n 25
+  parallel=()
+  [ "$jobs" -gt 1 ] && parallel=(-jobs="$jobs" -workers="$jobs")  # logs: build-fuzz/fuzz-N.log
+  (cd build-fuzz && ./fuzz/fuzz_${format}_reader "../$corpus" -max_total_time="$seconds" -rss_limit_mb=2048 \
+    -timeout=10 -max_len=65536 "${parallel[@]}" -artifact_prefix="../$artifacts" -print_final_stats=1 \
+    2>&1 | tail -n 25)
   set -e
   for f in "$artifacts"*; do
     [ -e "$f" ] || continue

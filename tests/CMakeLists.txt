@@ -21,6 +21,24 @@ shellspace_test(test_energy)
 shellspace_test(test_gauge)
 shellspace_test(test_interpolation)
 shellspace_test(test_extrapolation)
+shellspace_test(test_embedding)
+
+# An outside project builds and runs against the installed package (install into a
+# temporary prefix, find_package(shellspace CONFIG), link shellspace::shellspace).
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+                 -DMESH=${PROJECT_SOURCE_DIR}/data/plate.obj -DCXX=${CMAKE_CXX_COMPILER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
+
+# The API reference (docs/Doxyfile) builds without a Doxygen warning; skipped (77)
+# where doxygen is not installed.
+add_test(NAME doxygen COMMAND sh ${PROJECT_SOURCE_DIR}/docs/build_docs.sh ${CMAKE_CURRENT_BINARY_DIR}/docs)
+set_tests_properties(doxygen PROPERTIES SKIP_RETURN_CODE 77)
+shellspace_test(test_transport)
+shellspace_test(test_eigenmodes)
+shellspace_test(test_scene)
 
 if(SHELLSPACE_BUILD_APPS)
   shellspace_test(test_cli)
@@ -29,4 +47,17 @@ if(SHELLSPACE_BUILD_APPS)
     SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>"
     SHELLSPACE_MAKE_DATA="$<TARGET_FILE:shellspace_make_data>")
   add_dependencies(test_cli shellspace_cli shellspace_make_data)
+  shellspace_test(test_cli_transport)
+  target_link_libraries(test_cli_transport PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_transport PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
+  add_dependencies(test_cli_transport shellspace_cli)
+  # The embedding energies against `shellspace energy --json`.
+  target_link_libraries(test_embedding PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_embedding PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
+  add_dependencies(test_embedding shellspace_cli)
+  # Scene files end to end (run, --save-scene, malformed scenes).
+  shellspace_test(test_cli_scene)
+  target_link_libraries(test_cli_scene PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_scene PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
+  add_dependencies(test_cli_scene shellspace_cli)
 endif()
