@@ -10,6 +10,7 @@
 
 #include "parallel.h"
 #include "shellspace/elastic_energy.h"
+#include "shellspace/extrapolation.h"
 #include "shellspace/reference.h"
 
 namespace shellspace {
@@ -67,8 +68,9 @@ Eigen::VectorXd LumpedVertexAreas(const Topology& topology, const Positions& sha
 
 SparseMatrix MetricMatrix(const Topology& topology, const Positions& shape, const Material& material,
                           HessianSource source) {
-  if (source == HessianSource::kAutodiff)
-    return 0.5 * AutodiffElasticEnergyDerivatives(topology, shape, shape, material).hess_deformed;
+  // Autodiff: J^T J of the functors' residuals at rest (first-order Jets), exactly
+  // the Hessian there, ~100x cheaper than nested Jets.
+  if (source == HessianSource::kAutodiff) return 0.5 * RestHessian(topology, shape, material, 2);
   reference::Selection selection;
   selection.gradients = false;
   return 0.5 * reference::ElasticEnergyDerivatives(topology, shape, shape, material, selection).hess_deformed;

@@ -1372,7 +1372,7 @@ Eigen::SparseMatrix<double> BlocksToSparse(const SystemStructure& structure, con
 
 }  // namespace
 
-Eigen::SparseMatrix<double> ShellMetric(const Topology& topology, const Positions& shape, const Material& material,
+Eigen::SparseMatrix<double> RestHessian(const Topology& topology, const Positions& shape, const Material& material,
                                         int num_threads) {
   material.Validate();
   CheckShape(topology, shape, "the shape");

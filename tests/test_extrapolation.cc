@@ -240,7 +240,7 @@ TEST(Extrapolation, MetricIsTheRestHessian) {
   const Hexagon hex;
   const Positions s = hex.Toward(0.4);
   const Material material{1.0, 1.0, 1e-2};
-  const MatrixXd metric = MatrixXd(ShellMetric(hex.topology(), s, material));
+  const MatrixXd metric = MatrixXd(RestHessian(hex.topology(), s, material));
   const MatrixXd mixed =
       MatrixXd(EvaluateExtrapolationSystem(hex.topology(), hex.s0(), s, s, material).jacobian);
   EXPECT_LT(MaxRelativeError(metric, -mixed), 1e-12);

@@ -40,7 +40,9 @@ namespace shellspace {
 // a_v = sum of the areas of the triangles at v, / 3 (m entries; they sum to the area).
 Eigen::VectorXd LumpedVertexAreas(const Topology& topology, const Positions& shape);
 
-// G = 1/2 d_2^2 W[s, s] (3m x 3m, symmetric, vertex-major) from the chosen source.
+// G = 1/2 d_2^2 W[s, s] (3m x 3m, symmetric, vertex-major) from the chosen source:
+// the hand-derived Hessian (reference.h), or autodiff (1/2 RestHessian of
+// extrapolation.h: J^T J of the functors' residuals by first-order Jets).
 Eigen::SparseMatrix<double> MetricMatrix(const Topology& topology, const Positions& shape, const Material& material,
                                          HessianSource source = HessianSource::kHandDerived);
 

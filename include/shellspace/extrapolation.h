@@ -37,7 +37,7 @@
 // Three solvers over the same F, gauge and root:
 //  - kQuasiNewton (default, the fastest): Anderson-accelerated quasi-Newton on the
 //    linear model M ~ M(s_k) = -G_k. On the diagonal s_{k+1} = s_k the mixed Hessian
-//    is minus the metric G_k at s_k (ShellMetric below; d1 W and d2 W vanish there, so
+//    is minus G_k = Hess_2 W[s_k, .] at s_k (RestHessian below, twice the metric; d1 W and d2 W vanish there, so
 //    d1 d2 W = -d2 d2 W), which first-order Jets give exactly as J^T J of the
 //    functors' residuals (they vanish at rest). P^T G_k P is symmetric positive
 //    definite: one CHOLMOD supernodal Cholesky (about a fifth of an LU's time), then per
@@ -241,15 +241,17 @@ ExtrapolationSystem EvaluateExtrapolationSystem(const Topology& topology, const 
                                                 const Positions& current, const Positions& next,
                                                 const Material& material, bool jacobian = true);
 
-// The metric of the space of shells at `shape`: G = Hess_2 W[shape, .] at shape, a
-// symmetric positive semi-definite 3m x 3m matrix (3 x 3 blocks for the vertex pairs
-// of every triangle and hinge; vertex-major like Positions' data) whose kernel holds
-// the rigid motions (6 per connected component). Computed as J^T J, J the Jacobian of
-// the Ceres functors' residuals at the rest state, where they vanish, which makes it
-// the exact Hessian (../shared/notes/energies.md), by first-order Jets. Equal to
-// -M(shape, shape) (the extrapolation Jacobian at s_{k+1} = s_k = shape). Throws
-// shellspace::Error for bad sizes, an invalid material or a degenerate triangle.
-Eigen::SparseMatrix<double> ShellMetric(const Topology& topology, const Positions& shape, const Material& material,
+// Hess_2 W[shape, .] at shape: the Hessian of the elastic energy in its deformed
+// argument at the rest state, twice the metric g of the space of shells there
+// (g = 1/2 Hess_2 W, eigenmodes.h's MetricMatrix). A symmetric positive semi-definite
+// 3m x 3m matrix (3 x 3 blocks for the vertex pairs of every triangle and hinge;
+// vertex-major like Positions' data) whose kernel holds the rigid motions (6 per
+// connected component). Computed as J^T J, J the Jacobian of the Ceres functors'
+// residuals at the rest state, where they vanish, which makes it the exact Hessian
+// (../shared/notes/energies.md), by first-order Jets: about as cheap as a gradient.
+// Equal to -M(shape, shape) (the extrapolation Jacobian at s_{k+1} = s_k = shape).
+// Throws shellspace::Error for bad sizes, an invalid material or a degenerate triangle.
+Eigen::SparseMatrix<double> RestHessian(const Topology& topology, const Positions& shape, const Material& material,
                                         int num_threads = 1);
 
 }  // namespace shellspace
