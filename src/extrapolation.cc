@@ -985,10 +985,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
     report->message = "the metric at s_k is not positive definite";
     return false;
   }
-  if (!evaluator->Evaluate(y->data(), false)) {
-    report->message = "evaluation failed at the predictor";
-    return false;
-  }
+  // The evaluator still holds F at the predictor (EvaluateJacobianAtRest leaves it).
   std::deque<Eigen::VectorXd> step_history, g_history;
   Eigen::VectorXd previous_g;
   Positions best = *y, trial;
