@@ -373,6 +373,17 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   return buffers[0].finite ? buffers[0].energy + dropped_energy_ : std::numeric_limits<double>::infinity();
 }
 
+Eigen::VectorXd PathNewtonProblem::CoordinateMagnitudes(const Path& path) const {
+  Eigen::VectorXd magnitude(num_unknowns_);
+  for (int k = 1; k < num_steps_; ++k) {
+    const VertexDofs& d = dofs_[k - 1];
+    for (int v = 0; v < topology_.num_vertices; ++v)
+      if (d.dims[v] > 0)
+        magnitude.segment(shape_offset_[k] + d.offset[v], d.dims[v]).setConstant(path[k].row(v).cwiseAbs().maxCoeff());
+  }
+  return magnitude;
+}
+
 void PathNewtonProblem::Step(const Eigen::VectorXd& step, double alpha, Path* path) const {
   for (int k = 1; k < num_steps_; ++k) {
     const VertexDofs& d = dofs_[k - 1];
@@ -466,6 +477,10 @@ class NewtonSystem {
     return true;
   }
 
+  // kBlockPcg with more than one block: Solve runs CG on the matrix it is given,
+  // preconditioned by the blocks of the one factorized.
+  bool block_preconditioned() const { return solver_ == NewtonLinearSolver::kBlockPcg; }
+
   // With kBlockPcg: CG to a relative residual `forcing`, truncated at negative
   // curvature. `cg_iterations` counts the CG iterations.
   Eigen::VectorXd Solve(const Eigen::SparseMatrix<double>& hessian, const Eigen::VectorXd& gradient, double forcing,
@@ -515,6 +530,19 @@ class NewtonSystem {
   std::vector<std::unique_ptr<ShiftedCholesky>> blocks_;
 };
 
+// 2 eps max_i sum_j |H_ij| |x_j| (H given by its upper triangle, x_j the magnitude of
+// unknown j): the change of the gradient when the unknowns are rounded to double.
+double HessianRoundingFloor(const Eigen::SparseMatrix<double>& hessian, const Eigen::VectorXd& magnitude) {
+  Eigen::VectorXd row_sum = Eigen::VectorXd::Zero(magnitude.size());
+  for (int j = 0; j < hessian.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(hessian, j); it; ++it) {
+      const double h = std::abs(it.value());
+      row_sum[it.row()] += h * magnitude[j];
+      if (it.row() != j) row_sum[j] += h * magnitude[it.row()];
+    }
+  return 2 * std::numeric_limits<double>::epsilon() * (row_sum.size() ? row_sum.maxCoeff() : 0.0);
+}
+
 }  // namespace
 
 // A predicted decrease below this many ulps of E is not resolved by E.
@@ -540,7 +568,16 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     return report;
   }
   report.initial_el_residual = el;
-  const double tolerance = std::max(options.tolerance, 1e3 * std::numeric_limits<double>::epsilon() * scale);
+  // The rounding floor: the larger of the gradient's own rounding (1e3 eps times the
+  // largest sum of absolute element contributions) and the change of the gradient when
+  // the unknowns are rounded (2 eps |H| |x|, at the initial path). The second dominates
+  // where |H| is large against the gradient: stiff bending (eta = 1e2 on the unit
+  // plate: 9.7e-8 against 3.2e-10, where Newton's quadratic convergence stops at
+  // ~2.5e-7) and tiny deformations (element gradients cancel to ~|d|, H does not).
+  const double floor =
+      std::max(1e3 * std::numeric_limits<double>::epsilon() * scale,
+               HessianRoundingFloor(hessian, problem.CoordinateMagnitudes(*path)));
+  const double tolerance = std::max(options.tolerance, floor);
   report.tolerance = tolerance;
   const double initial_gradient_norm = gradient.norm();
   NewtonSystem system(problem, options.linear_solver, options.ordering);
@@ -552,8 +589,15 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     report.el_history.push_back(el);
     if (el <= tolerance) {
       report.converged = true;
-      char buffer[160];
-      std::snprintf(buffer, sizeof(buffer), "converged: EL residual %.3g <= %.3g", el, tolerance);
+      char buffer[200];
+      // Above the requested tolerance the floor decided: say so (with slivers, whose
+      // |H| grows like 1/gap^3, the floor is a worst case and can be large).
+      if (el > options.tolerance)
+        std::snprintf(buffer, sizeof(buffer),
+                      "converged to the rounding floor: EL residual %.3g <= floor %.3g (requested %.3g)", el,
+                      tolerance, options.tolerance);
+      else
+        std::snprintf(buffer, sizeof(buffer), "converged: EL residual %.3g <= %.3g", el, tolerance);
       report.message = buffer;
       break;
     }
@@ -571,7 +615,12 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     }
     // Newton where H is positive definite; where it is not, the Gauss-Newton matrix
     // J^T J (positive semi-definite, definite once the gauge is removed, shifted if
-    // need be) gives the direction: a shifted indefinite H would only crawl.
+    // need be) gives the direction: a shifted indefinite H would only crawl (eta = 1e2
+    // on the unit plate: shifts grow to 1.6e3, EL still 3.3 after 200 iterations).
+    // With kBlockPcg and K > 2, J^T J's diagonal blocks only precondition CG on the
+    // true H, truncated at negative curvature (at worst the preconditioned steepest
+    // descent step, which is the block Gauss-Newton step): the positive-curvature part
+    // of H's model is kept (same case: 171 iterations instead of 274).
     t = Clock::now();
     double shift = 0.0;
     bool newton = system.Factorize(hessian, false, &shift);
@@ -588,7 +637,9 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     t = Clock::now();
     // Inexact Newton forcing term: |r| <= eta |g| with eta -> 0 as |g| does.
     const double forcing = std::clamp(gradient.norm() / std::max(initial_gradient_norm, 1e-300), 1e-12, 0.1);
-    step = system.Solve(newton ? hessian : gauss_newton_matrix, gradient, forcing, &report.cg_iterations);
+    const bool truncated_newton = !newton && system.block_preconditioned();
+    step = system.Solve(newton || truncated_newton ? hessian : gauss_newton_matrix, gradient, forcing,
+                        &report.cg_iterations);
     report.seconds_factorization += SecondsSince(t);
     if (shift > 0) ++report.shifted_iterations;
     // Armijo backtracking on E; infinite energy (the membrane barrier) halves too. The

@@ -31,8 +31,9 @@ namespace internal {
 struct NewtonOptions {
   NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
   // Stop when the Euler-Lagrange residual is <= max(tolerance, the rounding floor),
-  // the floor being 1e3 eps times the largest sum of absolute element contributions
-  // to one gradient entry (below it the residual is noise).
+  // the floor being the larger of 1e3 eps times the largest sum of absolute element
+  // contributions to one gradient entry and 2 eps max_i sum_j |H_ij| |x_j| at the
+  // initial path (below it the residual is noise).
   double tolerance = 1e-12;
   int ordering = -1;  // CHOLMOD ordering (CHOLMOD_AMD, ...), -1: CHOLMOD's default
   int max_iterations = 200;
@@ -45,7 +46,7 @@ struct NewtonReport {
   std::string message;
   int iterations = 0;
   int shifted_iterations = 0;  // iterations whose Hessian needed a diagonal shift
-  int gauss_newton_iterations = 0;  // iterations that fell back to J^T J
+  int gauss_newton_iterations = 0;  // iterations whose H was indefinite (J^T J used; see the .cc)
   int cg_iterations = 0;       // in total, with kBlockPcg
   double initial_el_residual = 0.0;
   double el_residual = 0.0;
@@ -102,6 +103,10 @@ class PathNewtonProblem {
   // The reduced unknowns of inner shape k: [shape_offset(k), shape_offset(k + 1)).
   int shape_offset(int k) const { return k < num_steps_ ? shape_offset_[k] : num_unknowns_; }
   int num_steps() const { return num_steps_; }
+
+  // For each reduced unknown, the largest absolute coordinate of its vertex in `path`
+  // (the scale of the rounding of that unknown).
+  Eigen::VectorXd CoordinateMagnitudes(const Path& path) const;
 
   // path[k] += alpha * (the step's reduced unknowns mapped through the DOF bases).
   void Step(const Eigen::VectorXd& step, double alpha, Path* path) const;

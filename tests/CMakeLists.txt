@@ -39,6 +39,8 @@ set_tests_properties(doxygen PROPERTIES SKIP_RETURN_CODE 77)
 shellspace_test(test_transport)
 shellspace_test(test_eigenmodes)
 shellspace_test(test_scene)
+# Numerical stability at the extremes (issue 7).
+shellspace_test(test_extremes)
 
 if(SHELLSPACE_BUILD_APPS)
   shellspace_test(test_cli)

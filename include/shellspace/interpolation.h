@@ -21,8 +21,13 @@
 // when it is at most
 //     max(relative_tolerance * EL(linear blend of A and B), absolute_tolerance)
 // (the linear blend gives a scale of the problem that does not depend on how good the
-// initial path is); Newton also stops at the rounding floor of the gradient, 1e3 eps
-// times the largest sum of absolute element contributions to one gradient entry.
+// initial path is); Newton also stops at the rounding floor of the gradient, the
+// larger of 1e3 eps times the largest sum of absolute element contributions to one
+// gradient entry and 2 eps max_i sum_j |H_ij| |x_j| (the gradient's change when the
+// unknowns are rounded; it dominates for stiff bending and tiny deformations).
+// Where the Hessian is indefinite, Newton takes its direction from the Gauss-Newton
+// matrix: with kBlockPcg (K > 2) as the preconditioner of CG on the true Hessian,
+// truncated at negative curvature; with kCholesky by solving with it.
 #ifndef SHELLSPACE_INTERPOLATION_H_
 #define SHELLSPACE_INTERPOLATION_H_
 
