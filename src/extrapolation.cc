@@ -41,6 +41,15 @@ using internal::SecondsSince;
 // over s_k's vertices, computed once per step; for the Jacobian they are promoted to
 // nested Jets whose outer (s_{k+1}) part is zero.
 
+// flatten: inline the whole Jet arithmetic of an element kernel (GCC otherwise leaves
+// the small Eigen kernels of the nested Jets as calls, about 3x slower). Not under the
+// sanitizers, where inlining the instrumented nested Jets takes the compiler too long.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
+#define SHELLSPACE_FLATTEN
+#else
+#define SHELLSPACE_FLATTEN __attribute__((flatten))
+#endif
+
 using MemInner = ceres::Jet<double, 6>;    // over the undeformed triangle s_k
 using MemOuter = ceres::Jet<MemInner, 6>;  // over the deformed triangle s_{k+1}
 using HingeInner = ceres::Jet<double, 9>;
@@ -162,9 +171,7 @@ HingeRest HingeRestOf(const std::array<const double*, 4>& x) {
 }
 
 // The membrane element's d1 W (9) and, if m != nullptr, its mixed Hessian (81).
-// flatten: inline the whole Jet arithmetic (GCC otherwise leaves the small Eigen
-// kernels of the nested Jets as calls, about 3x slower).
-__attribute__((flatten)) bool TriangleElement(const MembraneRest<MemInner>& rest,
+SHELLSPACE_FLATTEN bool TriangleElement(const MembraneRest<MemInner>& rest,
                                               const std::array<const double*, 3>& y, double mu, double lambda,
                                               double* f, double* m) {
   if (m == nullptr) {
@@ -184,7 +191,7 @@ __attribute__((flatten)) bool TriangleElement(const MembraneRest<MemInner>& rest
 }
 
 // The hinge element's d1 (eta W_e) (12) and, if m != nullptr, its mixed Hessian (144).
-__attribute__((flatten)) bool HingeElement(const HingeRest& rest, const std::array<const double*, 4>& y,
+SHELLSPACE_FLATTEN bool HingeElement(const HingeRest& rest, const std::array<const double*, 4>& y,
                                            double eta, double* f, double* m) {
   if (m == nullptr) {
     HingeInner yj[4][3], r;
@@ -204,7 +211,7 @@ __attribute__((flatten)) bool HingeElement(const HingeRest& rest, const std::arr
 
 // The gradient of W[x, y] with respect to the deformed vertices y of one element (for
 // the constant term d2 W[s_{k-1}, s_k]): rest data of x in double, y seeded as Jets.
-__attribute__((flatten)) bool TriangleDeformedGradient(const std::array<const double*, 3>& x,
+SHELLSPACE_FLATTEN bool TriangleDeformedGradient(const std::array<const double*, 3>& x,
                                                        const std::array<const double*, 3>& y, double mu,
                                                        double lambda, double* f) {
   const MembraneRest<double> rest = ComputeMembraneRest(x[0], x[1], x[2]);
@@ -215,7 +222,7 @@ __attribute__((flatten)) bool TriangleDeformedGradient(const std::array<const do
   return ExpandGradient<3>(cost.v, f);
 }
 
-__attribute__((flatten)) bool HingeDeformedGradient(const std::array<const double*, 4>& x,
+SHELLSPACE_FLATTEN bool HingeDeformedGradient(const std::array<const double*, 4>& x,
                                                     const std::array<const double*, 4>& y, double eta, double* f) {
   HingeInner yj[4][3], r;
   SeedVariables<HingeInner, 4>(y, yj);
@@ -231,7 +238,7 @@ __attribute__((flatten)) bool HingeDeformedGradient(const std::array<const doubl
 // vertices at the rest state y = x. There every residual vanishes, so J^T J is the
 // element's Hessian of W[x, .] at x exactly (the metric, ../shared/notes/energies.md),
 // and d1 d2 W = -d2 d2 W on the diagonal: first-order Jets give M there.
-__attribute__((flatten)) bool TriangleMetric(const std::array<const double*, 3>& x, double mu, double lambda,
+SHELLSPACE_FLATTEN bool TriangleMetric(const std::array<const double*, 3>& x, double mu, double lambda,
                                              double* m) {
   const MembraneRest<double> rest = ComputeMembraneRest(x[0], x[1], x[2]);
   MemInner yj[3][3], r[4];
@@ -240,7 +247,7 @@ __attribute__((flatten)) bool TriangleMetric(const std::array<const double*, 3>&
   return NegativeGaussNewton<3>(r, 4, m);
 }
 
-__attribute__((flatten)) bool HingeMetric(const std::array<const double*, 4>& x, double eta, double* m) {
+SHELLSPACE_FLATTEN bool HingeMetric(const std::array<const double*, 4>& x, double eta, double* m) {
   HingeInner yj[4][3], r;
   SeedVariables<HingeInner, 4>(x, yj);
   if (!HingeBendingResidual(DihedralAngle(x[0], x[1], x[2], x[3]), HingeStiffness(x[0], x[1], x[2], x[3]), yj[0],
