@@ -12,6 +12,19 @@
 #include "shellspace/mesh_io.h"
 #include "shellspace/procedural.h"
 
+namespace {
+
+// The variation of the plate that the transport, combine and holonomy examples carry:
+// z += height sin(pi x) sin(pi y) on the unit square (zero on the boundary).
+shellspace::Positions SineBump(const shellspace::Positions& plate, double height) {
+  shellspace::Positions bumped = plate;
+  for (int v = 0; v < plate.rows(); ++v)
+    bumped(v, 2) += height * std::sin(M_PI * plate(v, 0)) * std::sin(M_PI * plate(v, 1));
+  return bumped;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace shellspace;
   CLI::App app{"Write the procedural meshes shipped under data/"};
@@ -27,6 +40,7 @@ int main(int argc, char** argv) {
     write("plate.obj", plate.vertices, plate.faces);
     write("plate_rolled.obj", RollPlate(plate.vertices, 1.5 * M_PI), plate.faces);
     write("plate_bent.obj", BendPlate(plate.vertices, M_PI / 2, M_PI / 6), plate.faces);
+    write("plate_bump.obj", SineBump(plate.vertices, 0.05), plate.faces);
     const TriangleMesh hexagon = MakeHexagon(10);
     write("hexagon.obj", hexagon.vertices, hexagon.faces);
     write("hexagon_bump.obj", AddBump(hexagon.vertices, 0.3, 0.4), hexagon.faces);

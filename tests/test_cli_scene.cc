@@ -80,6 +80,86 @@ TEST(CliScene, ShippedScenesMatchTheFlags) {
   }
 }
 
+// The results of a ladder run that must agree between two runs of one computation:
+// energies, displacement, per-rung iterations and residuals (not the timings).
+void ExpectSameLadder(const nlohmann::json& a, const nlohmann::json& b) {
+  for (const char* key : {"transported_energy", "max_displacement", "converged", "steps_K", "epsilon",
+                          "fixed_vertices", "material", "solver"})
+    EXPECT_EQ(a.at(key), b.at(key)) << key;
+  ASSERT_EQ(a.at("rungs").size(), b.at("rungs").size());
+  for (size_t n = 0; n < a.at("rungs").size(); ++n)
+    for (const char* part : {"diagonal", "half"})
+      for (const char* key : {"iterations", "el_residual"})
+        EXPECT_EQ(a.at("rungs")[n].at(part).at(key), b.at("rungs")[n].at(part).at(key)) << n << " " << part << key;
+}
+
+// The files a run lists (by name) are the same in both runs' folders, byte for byte.
+void ExpectSameFiles(const nlohmann::json& a_files, const nlohmann::json& b_files) {
+  ASSERT_EQ(a_files.size(), b_files.size());
+  ASSERT_FALSE(a_files.empty());
+  for (size_t i = 0; i < a_files.size(); ++i) {
+    const std::string a = a_files[i].get<std::string>(), b = b_files[i].get<std::string>();
+    EXPECT_EQ(std::filesystem::path(a).filename(), std::filesystem::path(b).filename());
+    EXPECT_EQ(testing::ReadFile(a), testing::ReadFile(b)) << a;
+  }
+}
+
+// The shipped ladder and eigenmode scenes are the commands' built-in examples.
+TEST(CliScene, ShippedTransportSceneIsTheExample) {
+  const std::string dir = testing::TempDir();
+  const nlohmann::json scene = RunJson("run " + Scene("transport_plate.json") + " --out " + dir + "/a");
+  const nlohmann::json flags = RunJson("transport --out " + dir + "/b");
+  ExpectSameLadder(scene, flags);
+  for (const char* key : {"num_rungs", "base_path_energy", "variation_energy"})
+    EXPECT_EQ(scene.at(key), flags.at(key)) << key;
+  EXPECT_TRUE(scene.at("converged").get<bool>());
+  EXPECT_EQ(scene.at("rungs").size(), 4u);
+  ExpectSameFiles(scene.at("files"), flags.at("files"));  // base_00 .. base_04, transported
+  EXPECT_EQ(scene.at("files").size(), 6u);
+}
+
+TEST(CliScene, ShippedCombineSceneIsTheExample) {
+  const std::string dir = testing::TempDir();
+  const nlohmann::json scene = RunJson("run " + Scene("combine_plate.json") + " --out " + dir + "/a");
+  const nlohmann::json flags = RunJson("combine --out " + dir + "/b");
+  ASSERT_EQ(scene.at("methods").size(), 3u);
+  for (const char* m : {"A", "B", "C"}) {
+    const nlohmann::json &a = scene.at("methods").at(m), &b = flags.at("methods").at(m);
+    ExpectSameLadder(a, b);
+    EXPECT_EQ(a.at("energy_from_s"), b.at("energy_from_s")) << m;
+    ExpectSameFiles(nlohmann::json::array({a.at("file")}), nlohmann::json::array({b.at("file")}));
+  }
+  EXPECT_EQ(scene.at("differences"), flags.at("differences"));
+  EXPECT_TRUE(scene.at("converged").get<bool>());
+}
+
+TEST(CliScene, ShippedHolonomySceneIsTheExample) {
+  const std::string dir = testing::TempDir();
+  const nlohmann::json scene = RunJson("run " + Scene("holonomy_plate.json") + " --out " + dir + "/a");
+  const nlohmann::json flags = RunJson("holonomy --out " + dir + "/b");
+  ExpectSameLadder(scene, flags);
+  for (const char* key : {"edge_steps", "holonomy_l2", "variation_l2", "relative_holonomy"})
+    EXPECT_EQ(scene.at(key), flags.at(key)) << key;
+  EXPECT_TRUE(scene.at("converged").get<bool>());
+  ExpectSameFiles(scene.at("files"), flags.at("files"));  // loop_*, returned
+}
+
+TEST(CliScene, ShippedModesSceneIsTheExample) {
+  const std::string dir = testing::TempDir();
+  const nlohmann::json scene = RunJson("run " + Scene("modes_hexagon.json") + " --out " + dir + "/a");
+  const nlohmann::json flags = RunJson("modes --out " + dir + "/b");
+  for (const char* key : {"rigid_eigenvalues", "shift", "vertices", "material"})
+    EXPECT_EQ(scene.at(key), flags.at(key)) << key;
+  ASSERT_EQ(scene.at("modes").size(), 6u);
+  for (size_t i = 0; i < 6; ++i)
+    EXPECT_EQ(scene.at("modes")[i].at("eigenvalue"), flags.at("modes")[i].at("eigenvalue")) << i;
+  for (const char* key : {"mode", "amplitude", "steps_K", "step_energies", "expected_step_energy", "converged"})
+    EXPECT_EQ(scene.at("shot").at(key), flags.at("shot").at(key)) << key;
+  EXPECT_EQ(scene.at("shot").at("mode").get<int>(), 1);
+  ExpectSameFiles(scene.at("files"), flags.at("files"));                              // mode_*
+  ExpectSameFiles(scene.at("shot").at("files"), flags.at("shot").at("files"));        // shot_*
+}
+
 TEST(CliScene, ReducedModelMatchesTheFullModelWithFewerBlocks) {
   const std::string ab = testing::DataPath("hexagon.obj") + " " + testing::DataPath("hexagon_bump.obj");
   for (const std::string solver : {"newton", "ceres"}) {
@@ -148,10 +228,49 @@ TEST(CliScene, SaveSceneRoundTrips) {
   EXPECT_EQ(energy.at("total"), RunJson("run " + dir + "/e.json").at("total"));
 }
 
+TEST(CliScene, SaveSceneRoundTripsForTransportAndModes) {
+  const std::string dir = testing::TempDir();
+  const std::string hex = testing::DataPath("hexagon.obj"), bump = testing::DataPath("hexagon_bump.obj");
+  // The bump carried along its own geodesic, the boundary fixed (FixedSettings).
+  const nlohmann::json direct =
+      RunJson("transport " + hex + " " + bump + " " + bump + " --rungs 1 --steps 2 --epsilon 0.5 --solver ceres " +
+              "--fixed-boundary --out " + dir + "/a --save-scene " + dir + "/t.json");
+  const nlohmann::json saved = nlohmann::json::parse(testing::ReadFile(dir + "/t.json"));
+  EXPECT_EQ(saved.at("task"), "transport");
+  EXPECT_EQ(saved.at("shapes")[2], bump);
+  EXPECT_EQ(saved.at("rungs").get<int>(), 1);
+  EXPECT_EQ(saved.at("steps").get<int>(), 2);
+  EXPECT_EQ(saved.at("epsilon").get<double>(), 0.5);
+  EXPECT_EQ(saved.at("solver").at("method"), "ceres");
+  EXPECT_TRUE(saved.at("fixed").at("boundary").get<bool>());
+  EXPECT_EQ(direct.at("fixed_vertices").get<int>(), 60);  // the boundary of the 10-ring hexagon: 6 x 10
+  const nlohmann::json rerun = RunJson("run " + dir + "/t.json --out " + dir + "/b");
+  ExpectSameLadder(direct, rerun);
+  EXPECT_EQ(direct.at("base_path_energy"), rerun.at("base_path_energy"));
+  ExpectSameFiles(direct.at("files"), rerun.at("files"));
+  // modes: the nested shot section.
+  const nlohmann::json modes = RunJson("modes " + bump + " --modes 3 --shoot 2 --shoot-steps 2 --amplitude 0.05 " +
+                                       "--plain --save-scene " + dir + "/m.json");
+  const nlohmann::json saved_modes = nlohmann::json::parse(testing::ReadFile(dir + "/m.json"));
+  EXPECT_EQ(saved_modes.at("shoot").at("mode").get<int>(), 2);
+  EXPECT_TRUE(saved_modes.at("plain").get<bool>());
+  const nlohmann::json modes_rerun = RunJson("run " + dir + "/m.json");
+  EXPECT_EQ(modes.at("modes"), modes_rerun.at("modes"));
+  EXPECT_EQ(modes.at("shot").at("step_energies"), modes_rerun.at("shot").at("step_energies"));
+}
+
 TEST(CliScene, MalformedScenesFailWithOneLineAndWriteNothing) {
   const std::string dir = testing::TempDir();
   const std::string plate = testing::DataPath("plate.obj"), bent = testing::DataPath("plate_bent.obj");
   const std::string shapes = R"("shapes": [")" + plate + R"(", ")" + bent + R"("])";
+  const std::string hex = testing::DataPath("hexagon.obj"), bump = testing::DataPath("hexagon_bump.obj");
+  // A ladder scene of `task` with its `count` shapes: the hexagon, then the bump.
+  auto ladder = [&](const std::string& task, int count, const std::string& rest) {
+    std::string list = "\"" + hex + "\"";
+    for (int i = 1; i < count; ++i) list += ", \"" + bump + "\"";
+    return R"({"task": ")" + task + R"(", "shapes": [)" + list + "], " + rest + "}";
+  };
+  auto transport = [&](const std::string& rest) { return ladder("transport", 3, rest); };
   auto interpolate = [&](const std::string& rest) {
     return R"({"task": "interpolate", "steps": 2, )" + shapes + (rest.empty() ? "" : ", " + rest) + "}";
   };
@@ -177,6 +296,17 @@ TEST(CliScene, MalformedScenesFailWithOneLineAndWriteNothing) {
       {R"({)" + shapes + "}", "task: missing"},
       {R"({"task": "energy", "steps": 3, )" + shapes + "}", "steps: unknown key"},
       {R"([1, 2])", "a scene is a JSON object"},
+      {transport(R"("rungz": 2)"), "rungz: unknown key"},
+      {transport(R"("steps": 3)"), "steps: must be even"},
+      {transport(R"("epsilon": 1.5)"), "epsilon: must be > 0 and <= 1"},
+      {transport(R"("solver": {"warmstart": false})"), "solver.warmstart: unknown key"},
+      {transport(R"("fixed": {"indices": [331]})"), "fixed.indices: vertex 331 out of range"},
+      {transport(R"("free": {"indices": []})"), "empty free set"},
+      {R"({"task": "transport", "shapes": [")" + hex + R"(", ")" + hex + R"("]})", "shapes: expected 3 mesh files"},
+      {ladder("holonomy", 4, R"("fraction": 0)"), "fraction: must be > 0"},
+      {ladder("combine", 3, R"("method": "D")"), "method: 'D' is not one of"},
+      {R"({"task": "modes", "shapes": [")" + hex + R"("], "shoot": {"mode": 6}})", "shoot.mode: must be in [-1, 5]"},
+      {R"({"task": "modes", "shapes": [")" + hex + R"("], "fixed": {"boundary": true}})", "fixed: unknown key"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string file = dir + "/bad" + std::to_string(i) + ".json";

@@ -1,4 +1,4 @@
-// What the subcommands share: loading inputs, the fixed-vertex mask, JSON output.
+// What the subcommands share: loading inputs, JSON output, progress.
 #include <sys/resource.h>
 
 #include <iostream>
@@ -7,7 +7,6 @@
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
 #include "shellspace/shape.h"
-#include "shellspace/vertex_selection.h"
 
 namespace shellspace {
 namespace cli {
@@ -21,11 +20,6 @@ InputShapes LoadInputShapes(const std::vector<std::string>& paths) {
   for (size_t i = 1; i < paths.size(); ++i) inputs.shapes.push_back(LoadCompatiblePositions(paths[i], inputs.topology));
   inputs.extension = MeshExtension(paths[0]);
   return inputs;
-}
-
-std::vector<bool> LoadFixedMask(const std::string& path, int num_vertices) {
-  if (path.empty()) return {};
-  return VertexMask(ReadVertexIndexFile(path, num_vertices), num_vertices);
 }
 
 nlohmann::json EnergyJson(const EnergySplit& energy) {

@@ -1,5 +1,6 @@
 // shellspace modes SHAPE: the smallest non-trivial eigenmodes of the metric at SHAPE
 // (eigenmodes.h) and, optionally, a geodesic shot along one (paper Figs. 8, 9).
+// Settings come from the flags or from a scene (task "modes", docs/scenes.md).
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "commands/commands.h"
+#include "commands/scene.h"
 #include "shellspace/eigenmodes.h"
 #include "shellspace/extrapolation.h"
 #include "shellspace/mesh_io.h"
@@ -19,20 +21,59 @@ namespace {
 
 const std::string kExampleShape = std::string(SHELLSPACE_DATA_DIR) + "/hexagon_bump.obj";
 
-}  // namespace
+struct ModesSettings {
+  std::vector<std::string> shapes = std::vector<std::string>(1);  // the shape (flags: "" runs the example)
+  int modes = 6;
+  bool plain = false;             // G v = lambda v instead of the lumped-mass generalized problem
+  std::string hessian = "hand";   // hand or autodiff
+  int shoot_mode = -1;            // shoot along this mode (0-based; -1: none)
+  double amplitude = 0.1;         // |v|_M of the shot's initial velocity
+  int shoot_steps = 10;           // Exponential steps K
+  MaterialOptions material;
+  std::string terms = "both";
+  OutputSettings output;
+  std::string save_scene;  // flags only: write these settings as a scene first
+};
 
-int RunModes(const ModesSettings& settings) {
+void ReadScene(SceneReader& scene, ModesSettings* s) {
+  ReadShapes(scene, &s->shapes, 1);
+  scene.Integer("modes", &s->modes, 1, 10000);
+  scene.Bool("plain", &s->plain);
+  scene.Choice("hessian", &s->hessian, {"hand", "autodiff"});
+  SceneReader shoot = scene.Object("shoot");
+  shoot.Integer("mode", &s->shoot_mode, -1, s->modes - 1);
+  shoot.Number("amplitude", &s->amplitude);
+  shoot.Integer("steps", &s->shoot_steps, 1, 100000);
+  shoot.Finish();
+  ReadMaterial(scene, &s->material, &s->terms);
+  ReadOutput(scene, &s->output, true);
+}
+
+nlohmann::json WriteScene(const ModesSettings& s) {
+  nlohmann::json scene = {{"task", "modes"}};
+  WriteShapes(s.shapes, &scene);
+  scene["modes"] = s.modes;
+  scene["plain"] = s.plain;
+  scene["hessian"] = s.hessian;
+  scene["shoot"] = {{"mode", s.shoot_mode}, {"amplitude", s.amplitude}, {"steps", s.shoot_steps}};
+  WriteMaterial(s.material, s.terms, &scene);
+  WriteOutput(s.output, &scene);
+  return scene;
+}
+
+int RunSettings(const ModesSettings& settings) {
   ModesSettings s = settings;
-  if (s.shape.empty()) {
-    s.shape = kExampleShape;
+  if (s.shapes[0].empty()) {
+    s.shapes[0] = kExampleShape;
     if (s.shoot_mode < 0) s.shoot_mode = 1;
-    std::cerr << "shellspace: example: modes " << s.shape << " --shoot " << s.shoot_mode << "\n";
+    std::cerr << "shellspace: example: modes " << s.shapes[0] << " --shoot " << s.shoot_mode << "\n";
   }
-  if (s.hessian != "hand" && s.hessian != "autodiff") throw Error("--hessian must be hand or autodiff");
+  if (s.modes < 1) throw Error("--modes must be >= 1, got " + std::to_string(s.modes));
   if (s.shoot_mode >= s.modes) throw Error("--shoot must be below --modes (" + std::to_string(s.modes) + ")");
   if (s.shoot_mode >= 0 && s.shoot_steps < 1) throw Error("--shoot-steps must be >= 1");
-  const Material material = s.material.ToMaterial();
-  const InputShapes in = LoadInputShapes({s.shape});
+  const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, "modes");
+  const InputShapes in = LoadInputShapes(s.shapes);
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   EigenmodeOptions options;
   options.num_modes = s.modes;
   options.generalized = !s.plain;
@@ -42,12 +83,12 @@ int RunModes(const ModesSettings& settings) {
   nlohmann::json modes = nlohmann::json::array();
   for (int i = 0; i < s.modes; ++i) {
     std::string file;
-    if (!s.out.empty()) {
-      std::filesystem::create_directories(s.out);
+    if (!s.output.dir.empty()) {
+      std::filesystem::create_directories(s.output.dir);
       // The mode as a displaced shape, scaled to a max displacement of 10% of the bounding box.
       const double size = (in.shapes[0].colwise().maxCoeff() - in.shapes[0].colwise().minCoeff()).norm();
       const double scale = 0.1 * size / e.modes[i].rowwise().norm().maxCoeff();
-      file = s.out + "/" + PathShapeName("mode", i, s.modes, in.extension);
+      file = s.output.dir + "/" + PathShapeName("mode", i, s.modes, in.extension);
       WriteMesh(file, in.shapes[0] + scale * e.modes[i], in.topology.faces);
       files.push_back(file);
     }
@@ -70,7 +111,7 @@ int RunModes(const ModesSettings& settings) {
   std::string message;
   if (s.shoot_mode >= 0) {
     ExtrapolationOptions shoot;
-    shoot.progress = ProgressPrinter(s.quiet || s.json);
+    shoot.progress = ProgressPrinter(s.output.quiet || s.output.json);
     ShootingReport report;
     const Path path = Exponential(in.topology, in.shapes[0], s.amplitude * e.modes[s.shoot_mode], s.shoot_steps,
                                   material, shoot, &report);
@@ -78,7 +119,7 @@ int RunModes(const ModesSettings& settings) {
     steps.push_back(EnergyJson(report.initial_energy));
     for (const ShootingStep& step : report.steps) steps.push_back(EnergyJson(step.energy));
     std::vector<std::string> shot_files;
-    if (!s.out.empty()) shot_files = WritePathShapes(s.out, path, in.topology.faces, in.extension, "shot");
+    if (!s.output.dir.empty()) shot_files = WritePathShapes(s.output.dir, path, in.topology.faces, in.extension, "shot");
     summary["shot"] = {{"mode", s.shoot_mode},
                        {"amplitude", s.amplitude},
                        {"steps_K", s.shoot_steps},
@@ -93,8 +134,8 @@ int RunModes(const ModesSettings& settings) {
     message = report.message;
   }
   summary["files"] = files;
-  if (!s.out.empty()) WriteSummary(s.out, summary);
-  if (s.json) {
+  if (!s.output.dir.empty()) WriteSummary(s.output.dir, summary);
+  if (s.output.json) {
     std::cout << summary.dump() << "\n";
   } else {
     std::printf("%s eigenvalues of the metric (rigid motions excluded: |lambda| <= %.3g)\n",
@@ -103,7 +144,7 @@ int RunModes(const ModesSettings& settings) {
     if (s.shoot_mode >= 0)
       std::printf("shot along mode %d: %s, %.2f s\n", s.shoot_mode, message.c_str(),
                   summary["shot"]["seconds"].get<double>());
-    if (!s.out.empty()) std::printf("wrote the modes and summary.json to %s\n", s.out.c_str());
+    if (!s.output.dir.empty()) std::printf("wrote the modes and summary.json to %s\n", s.output.dir.c_str());
   }
   if (!converged) {
     std::cerr << "shellspace: error: shooting did not converge: " << message << "\n";
@@ -111,6 +152,10 @@ int RunModes(const ModesSettings& settings) {
   }
   return 0;
 }
+
+}  // namespace
+
+SceneTask ModesSceneTask() { return MakeSceneTask<ModesSettings>("modes"); }
 
 void RegisterModesCommand(CLI::App* app) {
   auto s = std::make_shared<ModesSettings>();
@@ -120,7 +165,7 @@ void RegisterModesCommand(CLI::App* app) {
       "lumped vertex areas, or --plain), rigid motions excluded; optionally shoot a discrete geodesic along one "
       "(Exponential). Writes DIR/mode_*.EXT, DIR/shot_*.EXT and summary.json. Without SHAPE: "
       "data/hexagon_bump.obj, shooting along mode 1.");
-  command->add_option("SHAPE", s->shape, "the shape (OBJ or PLY)");
+  command->add_option("SHAPE", s->shapes[0], "the shape (OBJ or PLY)");
   command->add_option("--modes", s->modes, "number of non-trivial modes")->capture_default_str();
   command->add_flag("--plain", s->plain, "solve G v = lambda v (no mass matrix)");
   command->add_option("--hessian", s->hessian, "hand (hand-derived) or autodiff (nested Jets)")
@@ -130,11 +175,15 @@ void RegisterModesCommand(CLI::App* app) {
   command->add_option("--amplitude", s->amplitude, "M-norm of the initial velocity")->capture_default_str();
   command->add_option("--shoot-steps", s->shoot_steps, "steps K of the exponential map")->capture_default_str();
   s->material.AddTo(command);
-  command->add_option("--out", s->out, "write the modes, the shot and DIR/summary.json");
-  command->add_flag("--json", s->json, "print the summary as one JSON object");
-  command->add_flag("--quiet", s->quiet, "no progress on stderr");
+  command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
+      ->check(CLI::IsMember({"both", "membrane"}))
+      ->capture_default_str();
+  command->add_option("--out", s->output.dir, "write the modes, the shot and DIR/summary.json");
+  command->add_flag("--json", s->output.json, "print the summary as one JSON object");
+  command->add_flag("--quiet", s->output.quiet, "no progress on stderr");
+  command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
   command->callback([s]() {
-    const int code = RunModes(*s);
+    const int code = RunSettings(*s);
     if (code != 0) throw CommandFailed{code};
   });
 }

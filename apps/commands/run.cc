@@ -13,7 +13,10 @@ namespace cli {
 namespace {
 
 // Every task a scene can name. A new task adds its SceneTask here.
-std::vector<SceneTask> SceneTasks() { return {EnergySceneTask(), InterpolateSceneTask(), ExtrapolateSceneTask()}; }
+std::vector<SceneTask> SceneTasks() {
+  return {EnergySceneTask(),  InterpolateSceneTask(), ExtrapolateSceneTask(), TransportSceneTask(),
+          CombineSceneTask(), HolonomySceneTask(),    ModesSceneTask()};
+}
 
 struct RunArgs {
   std::string scene;

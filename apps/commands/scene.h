@@ -1,9 +1,9 @@
 // Scenes: one computation described in one JSON file (docs/scenes.md), and the
 // settings that the subcommands' flags and the scene files both fill.
 //
-// Each task (energy, interpolate, extrapolate, ...) has one settings struct, filled
-// either from its subcommand's flags or from a scene, and one run function. This
-// file holds what they share: reading a scene with every key checked (unknown keys,
+// Each task (energy, interpolate, extrapolate, transport, combine, holonomy, modes)
+// has one settings struct, filled either from its subcommand's flags or from a scene,
+// and one run function. This file holds what they share: reading a scene with every key checked (unknown keys,
 // wrong types and out-of-range values are errors naming the file and the JSON path
 // of the key), the shared sections (shapes, material, terms, fixed and free vertex
 // selections, output), writing settings back as a scene (--save-scene), and the
@@ -177,6 +177,10 @@ std::string ModelSizeLine(const ModelSize& modelled, const ModelSize& full);
 SceneTask EnergySceneTask();
 SceneTask InterpolateSceneTask();
 SceneTask ExtrapolateSceneTask();
+SceneTask TransportSceneTask();  // transport.cc
+SceneTask CombineSceneTask();
+SceneTask HolonomySceneTask();
+SceneTask ModesSceneTask();  // modes.cc
 
 // The path as given, made absolute (for saved scenes).
 std::string AbsolutePath(const std::string& path);

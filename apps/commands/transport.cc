@@ -1,16 +1,21 @@
 // shellspace transport / combine / holonomy: Schild's ladder on shells (transport.h).
-// Each command is a settings struct (commands.h) filled from its flags and a Run
-// function taking it, so that scene files can fill the same structs.
+// Each command has one settings struct, filled from its flags or from a scene (tasks
+// "transport", "combine", "holonomy", docs/scenes.md), and a run function taking it.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "commands/commands.h"
+#include "commands/scene.h"
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
 #include "shellspace/transport.h"
@@ -22,34 +27,159 @@ namespace {
 const std::string kPlate = std::string(SHELLSPACE_DATA_DIR) + "/plate.obj";
 const std::string kPlateBent = std::string(SHELLSPACE_DATA_DIR) + "/plate_bent.obj";
 const std::string kPlateRolled = std::string(SHELLSPACE_DATA_DIR) + "/plate_rolled.obj";
-// The examples' variation of the plate: z += h sin(pi x) sin(pi y) on [0, 1]^2.
-constexpr double kExampleBumpHeight = 0.05;
+// The examples' variation of the plate (apps/make_data.cc).
+const std::string kPlateBump = std::string(SHELLSPACE_DATA_DIR) + "/plate_bump.obj";
+const char* kExampleVariation = "plate + 0.05 sin(pi x) sin(pi y) in z";
 // The holonomy example's triangle: the plate and this fraction of the way to the bent
 // and to the rolled plate.
 constexpr double kExampleFraction = 0.25;
 
-Positions PlateBump(const Positions& plate) {
-  Positions bumped = plate;
-  for (int v = 0; v < plate.rows(); ++v)
-    bumped(v, 2) += kExampleBumpHeight * std::sin(M_PI * plate(v, 0)) * std::sin(M_PI * plate(v, 1));
-  return bumped;
+// What the ladder commands share.
+struct LadderSettings {
+  std::vector<std::string> shapes;  // the task's input meshes (flags: all "" runs the example)
+  int steps = 4;           // K of each parallelogram's diagonals (even)
+  double epsilon = 1.0;    // variation scale while transported, in (0, 1]
+  MaterialOptions material;
+  std::string terms = "both";
+  FixedSettings fixed;     // moved linearly in every geodesic (s_D = s_B + s_C - s_A)
+  std::string solver = "newton";  // geodesics: newton or ceres
+  std::optional<double> absolute_tolerance;  // geodesics' EL floor (default: TransportOptions')
+  bool warm_start = true;
+  bool reuse_factorization = false;  // extrapolation steps
+  OutputSettings output;
+  std::string save_scene;  // flags only: write these settings as a scene first
+};
+
+struct TransportSettings : LadderSettings {  // shapes: base, target, variation
+  int rungs = 4;  // N: steps of the geodesic base -> target
+};
+
+struct CombineSettings : LadderSettings {  // shapes: s, s', s''
+  std::string method = "all";  // A, B, C or all
+  int rungs = 4;
+};
+
+struct HolonomySettings : LadderSettings {
+  // V0, V1, V2, variation. K = 2, eps = 0.1, Ceres (Newton's line search stalls on the
+  // tiny energies of short geodesics on small meshes), whose Gauss-Newton stalls near EL
+  // 3e-9 there: floor 5e-9.
+  HolonomySettings() {
+    steps = 2;
+    epsilon = 0.1;
+    solver = "ceres";
+    absolute_tolerance = 5e-9;
+  }
+  double fraction = 1.0;  // V1, V2 are taken this fraction of the way from V0 (linear blend)
+  int edge_steps = 2;
+};
+
+// The keys every ladder task has (docs/scenes.md), `count` shapes.
+void ReadLadder(SceneReader& scene, LadderSettings* s, size_t count) {
+  ReadShapes(scene, &s->shapes, count);
+  scene.Integer("steps", &s->steps, 2, 100000);
+  if (s->steps % 2 != 0)
+    scene.Fail("steps", "must be even (each half of a diagonal has K/2 steps), got " + std::to_string(s->steps));
+  scene.Number("epsilon", &s->epsilon, 0.0, 1.0, true);
+  ReadMaterial(scene, &s->material, &s->terms);
+  ReadFixed(scene, &s->fixed);
+  SceneReader solver = scene.Object("solver");
+  solver.Choice("method", &s->solver, {"newton", "ceres"});
+  double tolerance = 0.0;
+  if (solver.Has("absolute_tolerance")) solver.Number("absolute_tolerance", &tolerance, 0.0), s->absolute_tolerance = tolerance;
+  else solver.Number("absolute_tolerance", &tolerance);  // marks the key as known
+  solver.Bool("warm_start", &s->warm_start);
+  solver.Bool("reuse_factorization", &s->reuse_factorization);
+  solver.Finish();
+  ReadOutput(scene, &s->output, true);
 }
 
-const char* kExampleVariation = "plate + 0.05 sin(pi x) sin(pi y) in z";
+nlohmann::json WriteLadder(const std::string& task, const LadderSettings& s) {
+  nlohmann::json scene = {{"task", task}};
+  WriteShapes(s.shapes, &scene);
+  scene["steps"] = s.steps;
+  scene["epsilon"] = s.epsilon;
+  WriteMaterial(s.material, s.terms, &scene);
+  WriteFixed(s.fixed, &scene);
+  scene["solver"] = {{"method", s.solver}, {"warm_start", s.warm_start}, {"reuse_factorization", s.reuse_factorization}};
+  if (s.absolute_tolerance) scene["solver"]["absolute_tolerance"] = *s.absolute_tolerance;
+  WriteOutput(s.output, &scene);
+  return scene;
+}
 
-TransportOptions ToOptions(const LadderSettings& s, const InputShapes& in) {
+void ReadScene(SceneReader& scene, TransportSettings* s) {
+  ReadLadder(scene, s, 3);
+  scene.Integer("rungs", &s->rungs, 1, 100000);
+}
+
+nlohmann::json WriteScene(const TransportSettings& s) {
+  nlohmann::json scene = WriteLadder("transport", s);
+  scene["rungs"] = s.rungs;
+  return scene;
+}
+
+void ReadScene(SceneReader& scene, CombineSettings* s) {
+  ReadLadder(scene, s, 3);
+  scene.Choice("method", &s->method, {"A", "B", "C", "all"});
+  scene.Integer("rungs", &s->rungs, 1, 100000);
+}
+
+nlohmann::json WriteScene(const CombineSettings& s) {
+  nlohmann::json scene = WriteLadder("combine", s);
+  scene["method"] = s.method;
+  scene["rungs"] = s.rungs;
+  return scene;
+}
+
+void ReadScene(SceneReader& scene, HolonomySettings* s) {
+  ReadLadder(scene, s, 4);
+  scene.Number("fraction", &s->fraction, 0.0, std::numeric_limits<double>::infinity(), true);
+  scene.Integer("edge_steps", &s->edge_steps, 1, 100000);
+}
+
+nlohmann::json WriteScene(const HolonomySettings& s) {
+  nlohmann::json scene = WriteLadder("holonomy", s);
+  scene["fraction"] = s.fraction;
+  scene["edge_steps"] = s.edge_steps;
+  return scene;
+}
+
+// Flags only: no shape given runs the example's; some but not all is an error.
+bool UseExample(LadderSettings* s, const std::vector<std::string>& example, const std::string& names) {
+  const size_t given = std::count_if(s->shapes.begin(), s->shapes.end(), [](const std::string& f) { return !f.empty(); });
+  if (given == s->shapes.size()) return false;
+  if (given > 0) throw Error("give " + names + ", or none (to run the shipped example)");
+  s->shapes = example;
+  return true;
+}
+
+// The validated inputs, material and options of a ladder run.
+struct LadderRun {
+  InputShapes in;
+  Material material;
   TransportOptions options;
+};
+
+// Loads the shapes (`blend`: V_i = V_0 + fraction (V_i - V_0) for i >= 1 but the
+// last), resolves the material and fixed vertices; errors name `task`.
+LadderRun PrepareLadder(const LadderSettings& s, const std::string& task, double fraction = 1.0) {
+  LadderRun run;
+  run.material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, task);
+  run.in = LoadInputShapes(s.shapes);
+  if (fraction != 1.0)
+    for (size_t i = 1; i + 1 < run.in.shapes.size(); ++i)
+      run.in.shapes[i] = Blend(run.in.shapes[0], run.in.shapes[i], fraction);
+  TransportOptions& options = run.options;
   options.steps = s.steps;
   options.epsilon = s.epsilon;
   options.warm_start = s.warm_start;
-  options.fixed = LoadFixedMask(s.fixed, in.topology.num_vertices);
+  options.fixed = ResolveFixedMask(s.fixed, run.in.topology, run.in.shapes[0], task);
   if (s.solver != "newton" && s.solver != "ceres") throw Error("--solver must be newton or ceres, got " + s.solver);
   options.interpolation.solver =
       s.solver == "ceres" ? InterpolationSolver::kCeresTrustRegion : InterpolationSolver::kNewton;
   if (s.absolute_tolerance) options.interpolation.absolute_tolerance = *s.absolute_tolerance;
   options.extrapolation.reuse_factorization = s.reuse_factorization;
-  options.progress = ProgressPrinter(s.quiet || s.json);
-  return options;
+  options.progress = ProgressPrinter(s.output.quiet || s.output.json);
+  return run;
 }
 
 nlohmann::json RungsJson(const TransportResult& r) {
@@ -102,14 +232,14 @@ std::string WriteShape(const std::string& dir, const std::string& name, const Po
 }
 
 // Prints or emits the summary, writes it, and turns non-convergence into exit code 3.
-int Finish(const LadderSettings& s, const char* what, const nlohmann::json& summary, bool converged,
+int Finish(const OutputSettings& output, const char* what, const nlohmann::json& summary, bool converged,
            const std::string& message, const std::string& text) {
-  if (!s.out.empty()) WriteSummary(s.out, summary);
-  if (s.json) {
+  if (!output.dir.empty()) WriteSummary(output.dir, summary);
+  if (output.json) {
     std::cout << summary.dump() << "\n";
   } else {
     std::printf("%s", text.c_str());
-    if (!s.out.empty()) std::printf("wrote the shapes and summary.json to %s\n", s.out.c_str());
+    if (!output.dir.empty()) std::printf("wrote the shapes and summary.json to %s\n", output.dir.c_str());
   }
   if (!converged) {
     std::cerr << "shellspace: error: " << what << " did not converge: " << message << "\n";
@@ -125,76 +255,69 @@ void AddLadderFlags(CLI::App* command, LadderSettings* s) {
                       "scale the variation by this in (0, 1] while it is transported, then back")
       ->capture_default_str();
   s->material.AddTo(command);
-  command->add_option("--fixed", s->fixed,
-                      "file of zero-based vertex indices moved linearly in every geodesic (s_D = s_B + s_C - s_A)");
+  command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
+      ->check(CLI::IsMember({"both", "membrane"}))
+      ->capture_default_str();
+  AddFixedFlags(command, &s->fixed,
+                "file of zero-based vertex indices moved linearly in every geodesic (s_D = s_B + s_C - s_A)");
   command->add_option("--solver", s->solver, "geodesics: newton (exact Newton) or ceres (Gauss-Newton)")
       ->check(CLI::IsMember({"newton", "ceres"}))
       ->capture_default_str();
+  char tolerance[32];
+  std::snprintf(tolerance, sizeof(tolerance), "%g",
+                s->absolute_tolerance.value_or(TransportOptions().interpolation.absolute_tolerance));
   command->add_option("--absolute-tolerance", s->absolute_tolerance,
-                      "absolute floor of the geodesics' EL tolerance (default 1e-10)");
+                      std::string("absolute floor of the geodesics' EL tolerance (default ") + tolerance + ")");
   command->add_flag_callback("--no-warm-start", [s]() { s->warm_start = false; },
                              "solve every rung's geodesics from scratch");
   command->add_flag("--reuse-factorization", s->reuse_factorization, "extrapolation: keep the LU while cheaper");
-  command->add_option("--out", s->out, "write the shapes and DIR/summary.json");
-  command->add_flag("--json", s->json, "print the summary as one JSON object (and no progress)");
-  command->add_flag("--quiet", s->quiet, "no per-rung progress on stderr");
+  command->add_option("--out", s->output.dir, "write the shapes and DIR/summary.json");
+  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
+  command->add_flag("--quiet", s->output.quiet, "no per-rung progress on stderr");
+  command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
 }
 
-}  // namespace
-
-int RunTransport(const TransportSettings& settings) {
+int RunSettings(const TransportSettings& settings) {
   TransportSettings s = settings;
-  const bool example = s.base.empty();
-  if (example != s.target.empty() || example != s.variation.empty())
-    throw Error("give BASE, TARGET and VARIATION, or none (to run the shipped example)");
-  if (s.rungs < 1) throw Error("--rungs must be >= 1, got " + std::to_string(s.rungs));
-  InputShapes in = example ? LoadInputShapes({kPlate, kPlateBent}) : LoadInputShapes({s.base, s.target, s.variation});
-  if (example) {
-    in.shapes.push_back(PlateBump(in.shapes[0]));
+  if (UseExample(&s, {kPlate, kPlateBent, kPlateBump}, "BASE, TARGET and VARIATION"))
     std::cerr << "shellspace: example: transport " << kPlate << " -> " << kPlateBent << ", variation "
               << kExampleVariation << "\n";
-  }
-  const Material material = s.ladder.material.ToMaterial();
-  const TransportOptions options = ToOptions(s.ladder, in);
+  if (s.rungs < 1) throw Error("--rungs must be >= 1, got " + std::to_string(s.rungs));
+  const LadderRun run = PrepareLadder(s, "transport");
+  const InputShapes& in = run.in;
+  const TransportOptions& options = run.options;
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   InterpolationReport base_report;
-  const Path base = Geodesic(in.topology, in.shapes[0], in.shapes[1], s.rungs, material, options, &base_report);
+  const Path base = Geodesic(in.topology, in.shapes[0], in.shapes[1], s.rungs, run.material, options, &base_report);
   if (options.progress) options.progress("base geodesic: " + base_report.message);
-  const TransportResult r = Transport(in.topology, base, in.shapes[2], material, options);
+  const TransportResult r = Transport(in.topology, base, in.shapes[2], run.material, options);
   std::vector<std::string> files;
-  if (!s.ladder.out.empty()) {
-    files = WritePathShapes(s.ladder.out, base, in.topology.faces, in.extension, "base");
-    files.push_back(WriteShape(s.ladder.out, "transported", r.shape, in));
+  if (!s.output.dir.empty()) {
+    files = WritePathShapes(s.output.dir, base, in.topology.faces, in.extension, "base");
+    files.push_back(WriteShape(s.output.dir, "transported", r.shape, in));
   }
-  nlohmann::json summary = LadderJson(s.ladder, in, material, options, r, base.back());
+  nlohmann::json summary = LadderJson(s, in, run.material, options, r, base.back());
   summary["num_rungs"] = s.rungs;
   summary["base_path_energy"] = base_report.path_energy;
   summary["base_seconds"] = base_report.seconds;
-  summary["variation_energy"] = EnergyJson(ElasticEnergy(in.topology, in.shapes[0], in.shapes[2], material));
+  summary["variation_energy"] = EnergyJson(ElasticEnergy(in.topology, in.shapes[0], in.shapes[2], run.material));
   summary["files"] = files;
   const bool converged = base_report.converged && r.converged;
   char text[400];
   std::snprintf(text, sizeof(text),
                 "transported along %d rungs (K = %d, eps = %g): W[target, transported] %.12g (variation W %.12g), "
                 "%.2f s (+ %.2f s base geodesic)\n%s\n",
-                s.rungs, s.ladder.steps, s.ladder.epsilon, summary["transported_energy"]["total"].get<double>(),
+                s.rungs, s.steps, s.epsilon, summary["transported_energy"]["total"].get<double>(),
                 summary["variation_energy"]["total"].get<double>(), r.seconds, base_report.seconds, r.message.c_str());
-  return Finish(s.ladder, "transport", summary, converged, base_report.converged ? r.message : base_report.message,
+  return Finish(s.output, "transport", summary, converged, base_report.converged ? r.message : base_report.message,
                 text);
 }
 
-int RunCombine(const CombineSettings& settings) {
+int RunSettings(const CombineSettings& settings) {
   CombineSettings s = settings;
-  const bool example = s.shape.empty();
-  if (example != s.first.empty() || example != s.second.empty())
-    throw Error("give S, S1 and S2, or none (to run the shipped example)");
-  InputShapes in = example ? LoadInputShapes({kPlate, kPlateBent}) : LoadInputShapes({s.shape, s.first, s.second});
-  if (example) {
-    in.shapes.push_back(PlateBump(in.shapes[0]));
+  if (UseExample(&s, {kPlate, kPlateBent, kPlateBump}, "S, S1 and S2"))
     std::cerr << "shellspace: example: combine s = " << kPlate << ", s' = " << kPlateBent << ", s'' = "
               << kExampleVariation << "\n";
-  }
-  const Material material = s.ladder.material.ToMaterial();
-  const TransportOptions options = ToOptions(s.ladder, in);
   struct Method {
     const char* name;
     CombineMethod method;
@@ -204,6 +327,10 @@ int RunCombine(const CombineSettings& settings) {
                           Method{"C", CombineMethod::kFirstAlongSecond}})
     if (s.method == "all" || s.method == m.name) methods.push_back(m);
   if (methods.empty()) throw Error("--method must be A, B, C or all, got " + s.method);
+  const LadderRun run = PrepareLadder(s, "combine");
+  const InputShapes& in = run.in;
+  const TransportOptions& options = run.options;
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   nlohmann::json results = nlohmann::json::object();
   std::vector<Positions> shapes;
   std::string text, message;
@@ -211,10 +338,10 @@ int RunCombine(const CombineSettings& settings) {
   for (const Method& m : methods) {
     if (options.progress) options.progress(std::string("method ") + m.name);
     const CombineResult r = Combine(in.topology, in.shapes[0], in.shapes[1], in.shapes[2], m.method, s.rungs,
-                                    material, options);
-    nlohmann::json j = LadderJson(s.ladder, in, material, options, r.transport, r.base.back());
-    j["file"] = WriteShape(s.ladder.out, std::string("combined_") + m.name, r.transport.shape, in);
-    j["energy_from_s"] = EnergyJson(ElasticEnergy(in.topology, in.shapes[0], r.transport.shape, material));
+                                    run.material, options);
+    nlohmann::json j = LadderJson(s, in, run.material, options, r.transport, r.base.back());
+    j["file"] = WriteShape(s.output.dir, std::string("combined_") + m.name, r.transport.shape, in);
+    j["energy_from_s"] = EnergyJson(ElasticEnergy(in.topology, in.shapes[0], r.transport.shape, run.material));
     results[m.name] = j;
     shapes.push_back(r.transport.shape);
     if (!r.transport.converged && converged) {
@@ -236,33 +363,28 @@ int RunCombine(const CombineSettings& settings) {
     }
   const nlohmann::json summary = {{"methods", results}, {"num_rungs", s.rungs}, {"differences", differences},
                                   {"converged", converged}};
-  return Finish(s.ladder, "combine", summary, converged, message, text);
+  return Finish(s.output, "combine", summary, converged, message, text);
 }
 
-int RunHolonomy(const HolonomySettings& settings) {
+int RunSettings(const HolonomySettings& settings) {
   HolonomySettings s = settings;
-  const bool example = s.vertices[0].empty();
-  for (const std::string& v : s.vertices)
-    if (v.empty() != example) throw Error("give V0, V1, V2 and VARIATION, or none (to run the shipped example)");
-  if (example != s.variation.empty()) throw Error("give V0, V1, V2 and VARIATION, or none (to run the shipped example)");
-  InputShapes in = example ? LoadInputShapes({kPlate, kPlateBent, kPlateRolled})
-                           : LoadInputShapes({s.vertices[0], s.vertices[1], s.vertices[2], s.variation});
-  if (example) {
-    for (int i : {1, 2}) in.shapes[i] = Blend(in.shapes[0], in.shapes[i], kExampleFraction);
-    in.shapes.push_back(PlateBump(in.shapes[0]));
+  if (UseExample(&s, {kPlate, kPlateBent, kPlateRolled, kPlateBump}, "V0, V1, V2 and VARIATION")) {
+    s.fraction = kExampleFraction;
     std::cerr << "shellspace: example: holonomy around plate, " << kExampleFraction << " of the way to "
               << kPlateBent << " and to " << kPlateRolled << "; variation " << kExampleVariation << "\n";
   }
-  const Material material = s.ladder.material.ToMaterial();
-  const TransportOptions options = ToOptions(s.ladder, in);
+  const LadderRun run = PrepareLadder(s, "holonomy", s.fraction);
+  const InputShapes& in = run.in;
+  const TransportOptions& options = run.options;
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   const HolonomyResult h = Holonomy(in.topology, {in.shapes[0], in.shapes[1], in.shapes[2]}, in.shapes[3],
-                                    s.edge_steps, material, options);
+                                    s.edge_steps, run.material, options);
   std::vector<std::string> files;
-  if (!s.ladder.out.empty()) {
-    files = WritePathShapes(s.ladder.out, h.loop, in.topology.faces, in.extension, "loop");
-    files.push_back(WriteShape(s.ladder.out, "returned", h.returned, in));
+  if (!s.output.dir.empty()) {
+    files = WritePathShapes(s.output.dir, h.loop, in.topology.faces, in.extension, "loop");
+    files.push_back(WriteShape(s.output.dir, "returned", h.returned, in));
   }
-  nlohmann::json summary = LadderJson(s.ladder, in, material, options, h.transport, in.shapes[0]);
+  nlohmann::json summary = LadderJson(s, in, run.material, options, h.transport, in.shapes[0]);
   summary["edge_steps"] = s.edge_steps;
   summary["holonomy_l2"] = h.distance;
   summary["variation_l2"] = h.variation_norm;
@@ -272,72 +394,78 @@ int RunHolonomy(const HolonomySettings& settings) {
   std::snprintf(text, sizeof(text), "holonomy: L2 distance %.6e of a variation of L2 norm %.6e (relative %.3e), %.2f s\n%s\n",
                 h.distance, h.variation_norm, h.distance / h.variation_norm, h.transport.seconds,
                 h.transport.message.c_str());
-  return Finish(s.ladder, "holonomy", summary, h.transport.converged, h.transport.message, text);
+  return Finish(s.output, "holonomy", summary, h.transport.converged, h.transport.message, text);
 }
 
+// The positional mesh arguments {name, help}, filling shapes (flags only).
+using Arguments = std::vector<std::pair<std::string, std::string>>;
+
+// Registers subcommand `name` of settings `Settings`: the mesh arguments, its own
+// flags (`add`), the ladder flags, and the run.
+template <typename Settings>
+void AddLadderCommand(CLI::App* app, const std::string& name, const std::string& help, const Arguments& arguments,
+                      const std::function<void(CLI::App*, Settings*)>& add) {
+  auto s = std::make_shared<Settings>();
+  CLI::App* command = app->add_subcommand(name, help);
+  s->shapes.resize(arguments.size());
+  for (size_t i = 0; i < arguments.size(); ++i) command->add_option(arguments[i].first, s->shapes[i], arguments[i].second);
+  add(command, s.get());
+  AddLadderFlags(command, s.get());
+  command->callback([s]() {
+    const int code = RunSettings(*s);
+    if (code != 0) throw CommandFailed{code};
+  });
+}
+
+}  // namespace
+
+SceneTask TransportSceneTask() { return MakeSceneTask<TransportSettings>("transport"); }
+SceneTask CombineSceneTask() { return MakeSceneTask<CombineSettings>("combine"); }
+SceneTask HolonomySceneTask() { return MakeSceneTask<HolonomySettings>("holonomy"); }
+
 void RegisterTransportCommands(CLI::App* app) {
-  {
-    auto s = std::make_shared<TransportSettings>();
-    CLI::App* command = app->add_subcommand(
-        "transport",
-        "Parallel transport (Schild's ladder): carries the variation BASE -> VARIATION along the N-step discrete "
-        "geodesic BASE -> TARGET, one geodesic parallelogram per step. Writes DIR/transported.EXT (the shape at "
-        "TARGET carrying it), DIR/base_*.EXT and summary.json. Without arguments: data/plate.obj -> "
-        "data/plate_bent.obj carrying a sine bump of the plate.");
-    command->add_option("BASE", s->base, "the shape the variation starts at (OBJ or PLY)");
-    command->add_option("TARGET", s->target, "where to transport it to (same connectivity)");
-    command->add_option("VARIATION", s->variation, "BASE deformed by the variation");
-    command->add_option("--rungs,-N", s->rungs, "steps N of the geodesic BASE -> TARGET (one parallelogram each)")
-        ->capture_default_str();
-    AddLadderFlags(command, &s->ladder);
-    command->callback([s]() {
-      const int code = RunTransport(*s);
-      if (code != 0) throw CommandFailed{code};
-    });
-  }
-  {
-    auto s = std::make_shared<CombineSettings>();
-    CLI::App* command = app->add_subcommand(
-        "combine",
-        "Combine two variations S1 = s', S2 = s'' of S = s into s''' (paper Fig. 6): (A) one parallelogram, (B) "
-        "transport (s, s'') along the geodesic s -> s', (C) transport (s, s') along s -> s''. Writes "
-        "DIR/combined_{A,B,C}.EXT and summary.json. Without arguments: s = data/plate.obj, s' = "
-        "data/plate_bent.obj, s'' = a sine bump of the plate.");
-    command->add_option("S", s->shape, "the shape both variations start at");
-    command->add_option("S1", s->first, "first variation s'");
-    command->add_option("S2", s->second, "second variation s''");
-    command->add_option("--method", s->method, "A, B, C or all")
-        ->check(CLI::IsMember({"A", "B", "C", "all"}))
-        ->capture_default_str();
-    command->add_option("--rungs,-N", s->rungs, "steps of the geodesic transported along in (B) and (C)")
-        ->capture_default_str();
-    AddLadderFlags(command, &s->ladder);
-    command->callback([s]() {
-      const int code = RunCombine(*s);
-      if (code != 0) throw CommandFailed{code};
-    });
-  }
-  {
-    auto s = std::make_shared<HolonomySettings>();
-    CLI::App* command = app->add_subcommand(
-        "holonomy",
-        "Transport the variation V0 -> VARIATION around the geodesic triangle V0 -> V1 -> V2 -> V0 and report the "
-        "L2(V0) distance (lumped areas, after rigid alignment when nothing is fixed) between the returned and the "
-        "initial variation (paper Fig. 11). Writes DIR/loop_*.EXT, DIR/returned.EXT and summary.json. Without "
-        "arguments: the plate, a quarter of the way to data/plate_bent.obj and to data/plate_rolled.obj, a sine "
-        "bump as variation.");
-    command->add_option("V0", s->vertices[0], "first vertex, where the variation starts");
-    command->add_option("V1", s->vertices[1], "second vertex");
-    command->add_option("V2", s->vertices[2], "third vertex");
-    command->add_option("VARIATION", s->variation, "V0 deformed by the variation");
-    command->add_option("--edge-steps", s->edge_steps, "steps of each edge geodesic (rungs per edge)")
-        ->capture_default_str();
-    AddLadderFlags(command, &s->ladder);
-    command->callback([s]() {
-      const int code = RunHolonomy(*s);
-      if (code != 0) throw CommandFailed{code};
-    });
-  }
+  AddLadderCommand<TransportSettings>(
+      app, "transport",
+      "Parallel transport (Schild's ladder): carries the variation BASE -> VARIATION along the N-step discrete "
+      "geodesic BASE -> TARGET, one geodesic parallelogram per step. Writes DIR/transported.EXT (the shape at "
+      "TARGET carrying it), DIR/base_*.EXT and summary.json. Without arguments: data/plate.obj -> "
+      "data/plate_bent.obj carrying a sine bump of the plate (data/plate_bump.obj).",
+      {{"BASE", "the shape the variation starts at (OBJ or PLY)"},
+       {"TARGET", "where to transport it to (same connectivity)"},
+       {"VARIATION", "BASE deformed by the variation"}},
+      [](CLI::App* command, TransportSettings* s) {
+        command->add_option("--rungs,-N", s->rungs, "steps N of the geodesic BASE -> TARGET (one parallelogram each)")
+            ->capture_default_str();
+      });
+  AddLadderCommand<CombineSettings>(
+      app, "combine",
+      "Combine two variations S1 = s', S2 = s'' of S = s into s''' (paper Fig. 6): (A) one parallelogram, (B) "
+      "transport (s, s'') along the geodesic s -> s', (C) transport (s, s') along s -> s''. Writes "
+      "DIR/combined_{A,B,C}.EXT and summary.json. Without arguments: s = data/plate.obj, s' = "
+      "data/plate_bent.obj, s'' = a sine bump of the plate (data/plate_bump.obj).",
+      {{"S", "the shape both variations start at"}, {"S1", "first variation s'"}, {"S2", "second variation s''"}},
+      [](CLI::App* command, CombineSettings* s) {
+        command->add_option("--method", s->method, "A, B, C or all")
+            ->check(CLI::IsMember({"A", "B", "C", "all"}))
+            ->capture_default_str();
+        command->add_option("--rungs,-N", s->rungs, "steps of the geodesic transported along in (B) and (C)")
+            ->capture_default_str();
+      });
+  AddLadderCommand<HolonomySettings>(
+      app, "holonomy",
+      "Transport the variation V0 -> VARIATION around the geodesic triangle V0 -> V1 -> V2 -> V0 and report the "
+      "L2(V0) distance (lumped areas, after rigid alignment when nothing is fixed) between the returned and the "
+      "initial variation (paper Fig. 11). Writes DIR/loop_*.EXT, DIR/returned.EXT and summary.json. Without "
+      "arguments: the plate, a quarter of the way to data/plate_bent.obj and to data/plate_rolled.obj, a sine "
+      "bump as variation (data/plate_bump.obj).",
+      {{"V0", "first vertex, where the variation starts"},
+       {"V1", "second vertex"},
+       {"V2", "third vertex"},
+       {"VARIATION", "V0 deformed by the variation"}},
+      [](CLI::App* command, HolonomySettings* s) {
+        command->add_option("--edge-steps", s->edge_steps, "steps of each edge geodesic (rungs per edge)")
+            ->capture_default_str();
+      });
 }
 
 }  // namespace cli
