@@ -17,6 +17,11 @@ option(SHELLSPACE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 # libFuzzer targets for the readers (clang only; scripts/fuzz.sh).
 option(SHELLSPACE_FUZZ "Build the fuzz targets in fuzz/" OFF)
 if(SHELLSPACE_SANITIZE)
+  # Eigen stops trusting malloc's 16-byte alignment under ASan and switches to its own
+  # aligned allocator, which then frees Eigen objects that the uninstrumented libceres
+  # allocated with plain malloc (ceres::GradientChecker's results): a false
+  # heap-buffer-overflow at the library boundary. Keep the uninstrumented layout.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
