@@ -25,12 +25,16 @@ shellspace_test(test_embedding)
 
 # An outside project builds and runs against the installed package (install into a
 # temporary prefix, find_package(shellspace CONFIG), link shellspace::shellspace).
+# Not in sanitizer builds: the installed library is instrumented, an outside project
+# is not.
+if(NOT SHELLSPACE_SANITIZE)
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
                  -DMESH=${PROJECT_SOURCE_DIR}/data/plate.obj -DCXX=${CMAKE_CXX_COMPILER}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
+endif()
 
 # The API reference (docs/Doxyfile) builds without a Doxygen warning; skipped (77)
 # where doxygen is not installed.
