@@ -51,6 +51,10 @@ nlohmann::json EnergyJson(const EnergySplit& energy);
 // Writes DIR/summary.json (pretty, full precision) atomically.
 void WriteSummary(const std::string& folder, const nlohmann::json& summary);
 
+// The summary keys every solving command shares: peak_memory_mb, vertices, faces,
+// fixed_vertices (count in the mask) and material {mu, lambda, bending_weight}.
+nlohmann::json ProblemJson(const Topology& topology, const std::vector<bool>& fixed, const Material& material);
+
 // The process's peak resident memory so far, in MB.
 double PeakMemoryMegabytes();
 

@@ -1,9 +1,11 @@
 // What the subcommands share: loading inputs, JSON output, progress.
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <iostream>
 
 #include "commands/commands.h"
+
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
 #include "shellspace/shape.h"
@@ -28,6 +30,14 @@ nlohmann::json EnergyJson(const EnergySplit& energy) {
 
 void WriteSummary(const std::string& folder, const nlohmann::json& summary) {
   WriteTextFileAtomically(folder + "/summary.json", summary.dump(2) + "\n");
+}
+
+nlohmann::json ProblemJson(const Topology& topology, const std::vector<bool>& fixed, const Material& material) {
+  return {{"peak_memory_mb", PeakMemoryMegabytes()},
+          {"vertices", topology.num_vertices},
+          {"faces", topology.num_faces()},
+          {"fixed_vertices", std::count(fixed.begin(), fixed.end(), true)},
+          {"material", {{"mu", material.mu}, {"lambda", material.lambda}, {"bending_weight", material.bending_weight}}}};
 }
 
 double PeakMemoryMegabytes() {

@@ -98,22 +98,20 @@ nlohmann::json Summary(const ExtrapolateSettings& s, const InputShapes& in, cons
                       {{"evaluation", step.solve.evaluation_seconds},
                        {"linear_solver", step.solve.linear_solver_seconds}}}});
   }
-  return {{"steps", steps},
+  nlohmann::json summary = {
+          {"steps", steps},
           {"initial", EnergyJson(report.initial_energy)},
           {"converged", report.converged},
           {"message", report.message},
           {"seconds", report.seconds},
-          {"peak_memory_mb", PeakMemoryMegabytes()},
-          {"vertices", in.topology.num_vertices},
-          {"faces", in.topology.num_faces()},
-          {"fixed_vertices", std::count(options.fixed.begin(), options.fixed.end(), true)},
-          {"material", {{"mu", material.mu}, {"lambda", material.lambda}, {"bending_weight", material.bending_weight}}},
           {"terms", s.terms},
           {"solver", s.solver},
           {"reuse_factorization", options.reuse_factorization},
           {"fixed_motion", options.fixed_motion == FixedMotion::kLinear ? "linear" : "hold"},
           {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", files}};
+  summary.update(ProblemJson(in.topology, options.fixed, material));
+  return summary;
 }
 
 int RunSettings(const ExtrapolateSettings& settings) {

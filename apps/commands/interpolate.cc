@@ -95,7 +95,8 @@ nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, cons
     // Dissipation of step k: K^2 W[s_{k-1}, s_k], constant along a geodesic.
     steps.push_back({{"membrane", K * K * w.membrane}, {"bending", K * K * w.bending}, {"total", K * K * w.total}});
   }
-  return {{"steps_K", K},
+  nlohmann::json summary = {
+          {"steps_K", K},
           {"path_energy", report.path_energy},
           {"length", report.length},
           {"steps", steps},
@@ -110,15 +111,12 @@ nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, cons
             {"linear_solves", report.seconds_linear_solves},
             {"line_search", report.seconds_line_search}}},
           {"coarse_iterations", report.coarse_iterations},
-          {"peak_memory_mb", PeakMemoryMegabytes()},
-          {"vertices", in.topology.num_vertices},
-          {"faces", in.topology.num_faces()},
-          {"fixed_vertices", std::count(options.fixed.begin(), options.fixed.end(), true)},
-          {"material", {{"mu", material.mu}, {"lambda", material.lambda}, {"bending_weight", material.bending_weight}}},
           {"terms", s.terms},
           {"solver", s.solver},
           {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", files}};
+  summary.update(ProblemJson(in.topology, options.fixed, material));
+  return summary;
 }
 
 int RunSettings(const InterpolateSettings& settings) {

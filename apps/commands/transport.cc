@@ -207,7 +207,8 @@ nlohmann::json RungsJson(const TransportResult& r) {
 // What every ladder summary has: settings, the result's energies, convergence, timing.
 nlohmann::json LadderJson(const LadderSettings& s, const InputShapes& in, const Material& material,
                           const TransportOptions& options, const TransportResult& r, const Positions& base_end) {
-  return {{"steps_K", s.steps},
+  nlohmann::json summary = {
+          {"steps_K", s.steps},
           {"epsilon", s.epsilon},
           {"rungs", RungsJson(r)},
           {"transported_energy", EnergyJson(ElasticEnergy(in.topology, base_end, r.shape, material))},
@@ -215,12 +216,9 @@ nlohmann::json LadderJson(const LadderSettings& s, const InputShapes& in, const 
           {"converged", r.converged},
           {"message", r.message},
           {"seconds", r.seconds},
-          {"peak_memory_mb", PeakMemoryMegabytes()},
-          {"vertices", in.topology.num_vertices},
-          {"faces", in.topology.num_faces()},
-          {"fixed_vertices", std::count(options.fixed.begin(), options.fixed.end(), true)},
-          {"material", {{"mu", material.mu}, {"lambda", material.lambda}, {"bending_weight", material.bending_weight}}},
           {"solver", s.solver}};
+  summary.update(ProblemJson(in.topology, options.fixed, material));
+  return summary;
 }
 
 std::string WriteShape(const std::string& dir, const std::string& name, const Positions& shape, const InputShapes& in) {
