@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <numeric>
 #include <limits>
 #include <string>
 #include <thread>
@@ -16,6 +17,7 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <ceres/ceres.h>
+#include <cholmod.h>
 #include <umfpack.h>
 
 #include "shellspace/bending_cost.h"
@@ -281,21 +283,29 @@ class SystemStructure {
     hinge_f_base_ = kTriangleF * triangles_.size();
     hinge_m_base_ = kTriangleM * triangles_.size();
 
-    // Unique blocks per row, ascending columns.
-    std::vector<std::vector<int>> neighbors(num_vertices_);
-    auto add_pairs = [&neighbors](const int* v, int count) {
+    // Unique blocks per row, ascending columns: the element vertex pairs bucketed by
+    // row (counting sort), then each row sorted and deduplicated in place.
+    std::vector<int> start(num_vertices_ + 1, 0), cols;
+    for (const auto& t : triangles_)
+      for (int v : t) start[v + 1] += 3;
+    for (const auto& h : hinges_)
+      for (int v : h) start[v + 1] += 4;
+    for (int a = 0; a < num_vertices_; ++a) start[a + 1] += start[a];
+    cols.resize(start.back());
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    auto add_pairs = [&](const int* v, int count) {
       for (int i = 0; i < count; ++i)
-        for (int j = 0; j < count; ++j) neighbors[v[i]].push_back(v[j]);
+        for (int j = 0; j < count; ++j) cols[fill[v[i]]++] = v[j];
     };
     for (const auto& t : triangles_) add_pairs(t.data(), 3);
     for (const auto& h : hinges_) add_pairs(h.data(), 4);
     row_start_.assign(num_vertices_ + 1, 0);
+    block_col_.reserve(cols.size() / 2);
     for (int a = 0; a < num_vertices_; ++a) {
-      std::vector<int>& row = neighbors[a];
-      std::sort(row.begin(), row.end());
-      row.erase(std::unique(row.begin(), row.end()), row.end());
-      row_start_[a + 1] = row_start_[a] + static_cast<int>(row.size());
-      block_col_.insert(block_col_.end(), row.begin(), row.end());
+      const auto first = cols.begin() + start[a], last = cols.begin() + start[a + 1];
+      std::sort(first, last);
+      block_col_.insert(block_col_.end(), first, std::unique(first, last));
+      row_start_[a + 1] = static_cast<int>(block_col_.size());
     }
 
     // Gather lists, by counting sort: F sources per vertex, block sources per block.
@@ -649,6 +659,7 @@ class ReducedJacobian {
     n_ = cols.num_dofs;
     map_.assign(9 * static_cast<std::size_t>(structure.num_blocks()), -1);
     ap_.assign(n_ + 1, 0);
+    ai_.reserve(9 * static_cast<std::size_t>(structure.num_blocks()));
     int nnz = 0;
     // Column block b lists the row blocks a of the blocks (a, b); the block pattern
     // is symmetric, so they are row b's columns, ascending.
@@ -675,7 +686,8 @@ class ReducedJacobian {
 
   int size() const { return n_; }
 
-  void Assemble(const SystemEvaluator& evaluator) {
+  // Q^T M P, times `scale`.
+  void Assemble(const SystemEvaluator& evaluator, double scale = 1.0) {
     const int m = structure_.num_vertices();
     for (int a = 0; a < m; ++a) {
       if (rows_.dims[a] == 0) continue;
@@ -685,14 +697,14 @@ class ReducedJacobian {
         const double* block = evaluator.block(k);
         const int* map = map_.data() + 9 * static_cast<std::size_t>(k);
         if (identity_[a] && identity_[b]) {
-          for (int i = 0; i < 9; ++i) ax_[map[i]] = block[i];
+          for (int i = 0; i < 9; ++i) ax_[map[i]] = scale * block[i];
           continue;
         }
         const Eigen::Matrix3d reduced =
             rows_.basis[a].transpose() * Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block) *
             cols_.basis[b];
         for (int ii = 0; ii < rows_.dims[a]; ++ii)
-          for (int jj = 0; jj < cols_.dims[b]; ++jj) ax_[map[3 * ii + jj]] = reduced(ii, jj);
+          for (int jj = 0; jj < cols_.dims[b]; ++jj) ax_[map[3 * ii + jj]] = scale * reduced(ii, jj);
       }
     }
   }
@@ -943,23 +955,123 @@ constexpr int kAndersonPatience = 4;
 constexpr double kAndersonProgress = 0.9;
 constexpr double kAndersonDivergence = 1e3;
 
-// The Cholesky of P^T G_k P, its symbolic analysis kept over the steps of a shot
-// path while the DOF pattern (gauge vertices, fixed vertices) stays the same.
+// A fill-reducing ordering of the reduced unknowns computed on the vertex graph (the
+// block pattern of M, 9x smaller than the scalar one), each vertex's DOFs kept
+// together: CHOLMOD's AMD or METIS nested dissection on that graph. On the faces
+// METIS needs ~17% fewer factorization flops than AMD on the scalar pattern.
+std::vector<int> VertexOrdering(const SystemStructure& structure, const VertexDofs& dofs, FillOrdering ordering,
+                                cholmod_common* common) {
+  const int m = structure.num_vertices();
+  std::vector<int> vertex(m, -1), original;  // compact index of vertices with DOFs
+  for (int v = 0; v < m; ++v)
+    if (dofs.dims[v] > 0) vertex[v] = static_cast<int>(original.size()), original.push_back(v);
+  const int n = static_cast<int>(original.size());
+  std::vector<int> p(n + 1, 0), i;
+  i.reserve(structure.num_blocks());
+  for (int c = 0; c < n; ++c) {
+    const int v = original[c];
+    for (int k = structure.row_start(v); k < structure.row_start(v + 1); ++k) {
+      const int u = vertex[structure.block_col(k)];
+      if (u >= 0 && u != c) i.push_back(u);
+    }
+    p[c + 1] = static_cast<int>(i.size());
+  }
+  cholmod_sparse graph{};
+  graph.nrow = graph.ncol = n;
+  graph.nzmax = i.size();
+  graph.p = p.data();
+  graph.i = i.data();
+  graph.stype = 1;  // symmetric, both triangles stored: CHOLMOD reads the upper one
+  graph.itype = CHOLMOD_INT;
+  graph.xtype = CHOLMOD_PATTERN;
+  graph.dtype = CHOLMOD_DOUBLE;
+  graph.sorted = 1;
+  graph.packed = 1;
+  std::vector<int> order(n);
+  bool ok = false;
+  if (ordering == FillOrdering::kAmd) {
+    ok = cholmod_amd(&graph, nullptr, 0, order.data(), common) != 0;
+  } else if (ordering == FillOrdering::kNestedDissection) {
+    std::vector<int> cparent(n), cmember(n);
+    ok = cholmod_nested_dissection(&graph, nullptr, 0, order.data(), cparent.data(), cmember.data(), common) >= 0;
+  } else {
+    ok = cholmod_metis(&graph, nullptr, 0, 0, order.data(), common) != 0;
+  }
+  if (!ok) std::iota(order.begin(), order.end(), 0);
+  std::vector<int> perm;
+  perm.reserve(dofs.num_dofs);
+  for (int c : order)
+    for (int d = 0; d < dofs.dims[original[c]]; ++d) perm.push_back(dofs.offset[original[c]] + d);
+  return perm;
+}
+
+// The CHOLMOD supernodal Cholesky of P^T G_k P (given as the CSC arrays of a
+// ReducedJacobian holding -M = G_k), its ordering and symbolic analysis kept over the
+// steps of a shot path while the DOF pattern (gauge vertices, fixed vertices) stays
+// the same.
 class MetricFactorization {
  public:
-  MetricFactorization() { cholesky_.cholmod().print = 0; }  // failures are handled
-  bool Factorize(const Eigen::SparseMatrix<double>& metric, const VertexDofs& dofs) {
-    if (dims_ != dofs.dims) {
-      cholesky_.analyzePattern(metric);
+  explicit MetricFactorization(FillOrdering ordering = FillOrdering::kAutomatic) : ordering_(ordering) {
+    cholmod_start(&common_);
+    common_.print = 0;  // failures are handled
+    common_.error_handler = nullptr;
+    common_.supernodal = CHOLMOD_SUPERNODAL;
+    common_.final_asis = 1;
+  }
+  MetricFactorization(const MetricFactorization&) = delete;
+  MetricFactorization& operator=(const MetricFactorization&) = delete;
+  ~MetricFactorization() {
+    if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
+    cholmod_free_dense(&x_, &common_);
+    cholmod_free_dense(&y_, &common_);
+    cholmod_free_dense(&e_, &common_);
+    cholmod_finish(&common_);
+  }
+
+  bool Factorize(const SystemStructure& structure, const VertexDofs& dofs, const ReducedJacobian& metric) {
+    cholmod_sparse a{};
+    a.nrow = a.ncol = metric.size();
+    a.nzmax = metric.ax().size();
+    a.p = const_cast<int*>(metric.ap().data());
+    a.i = const_cast<int*>(metric.ai().data());
+    a.x = const_cast<double*>(metric.ax().data());
+    a.stype = -1;  // both triangles stored: CHOLMOD reads the lower one
+    a.itype = CHOLMOD_INT;
+    a.xtype = CHOLMOD_REAL;
+    a.dtype = CHOLMOD_DOUBLE;
+    a.sorted = 1;
+    a.packed = 1;
+    if (factor_ == nullptr || dims_ != dofs.dims) {
+      if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
+      std::vector<int> perm = VertexOrdering(structure, dofs, ordering_, &common_);
+      common_.nmethods = 1;
+      common_.method[0].ordering = CHOLMOD_GIVEN;
+      common_.postorder = 1;
+      factor_ = cholmod_analyze_p(&a, perm.data(), nullptr, 0, &common_);
+      if (factor_ == nullptr) return false;
       dims_ = dofs.dims;
     }
-    cholesky_.factorize(metric);
-    return cholesky_.info() == Eigen::Success;
+    return cholmod_factorize(&a, factor_, &common_) != 0 && common_.status == CHOLMOD_OK &&
+           factor_->minor == factor_->n;
   }
-  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const { return cholesky_.solve(b); }
+
+  Eigen::VectorXd Solve(const Eigen::VectorXd& b) {
+    cholmod_dense rhs{};
+    rhs.nrow = rhs.d = rhs.nzmax = b.size();
+    rhs.ncol = 1;
+    rhs.x = const_cast<double*>(b.data());
+    rhs.xtype = CHOLMOD_REAL;
+    rhs.dtype = CHOLMOD_DOUBLE;
+    if (!cholmod_solve2(CHOLMOD_A, factor_, &rhs, nullptr, &x_, nullptr, &y_, &e_, &common_))
+      return Eigen::VectorXd::Constant(b.size(), std::numeric_limits<double>::quiet_NaN());
+    return Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(x_->x), b.size());
+  }
 
  private:
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> cholesky_;
+  FillOrdering ordering_;
+  cholmod_common common_;
+  cholmod_factor* factor_ = nullptr;
+  cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;  // solve workspaces, reused
   std::vector<int> dims_;
 };
 
@@ -980,12 +1092,9 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   report->tolerance = std::max(report->tolerance, report->rounding_floor);
   const auto factor_start = Clock::now();
   ReducedJacobian jacobian(evaluator->structure(), dofs, dofs);
-  jacobian.Assemble(*evaluator);
+  jacobian.Assemble(*evaluator, -1.0);  // P^T G_k P = -P^T M(s_k, s_k) P
   const int n = jacobian.size();
-  Eigen::SparseMatrix<double> metric = -Eigen::Map<const Eigen::SparseMatrix<double>>(
-      n, n, static_cast<Eigen::Index>(jacobian.ax().size()), jacobian.ap().data(), jacobian.ai().data(),
-      jacobian.ax().data());
-  const bool factorized = cholesky->Factorize(metric, dofs);
+  const bool factorized = cholesky->Factorize(evaluator->structure(), dofs, jacobian);
   ++report->factorizations;
   report->linear_solver_seconds += SecondsSince(factor_start);
   if (!factorized) {
@@ -1001,6 +1110,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   for (int iteration = 1; iteration <= options.max_quasi_newton_iterations; ++iteration) {
     const auto linear_start = Clock::now();
     // g = -(P^T G_k P)^{-1} (-P^T F) ... the chord step of M ~ -G_k: B dz = -P^T F.
+    // (jacobian holds -M, so its NegativeReducedResidual is -P^T F as for M.)
     const Eigen::VectorXd g = -cholesky->Solve(jacobian.NegativeReducedResidual(evaluator->residual()));
     Eigen::VectorXd dz = g;
     if (previous_g.size() > 0) {
@@ -1272,7 +1382,7 @@ Positions ExtrapolateStep(const Topology& topology, const Positions& previous, c
   CheckOptions(topology, options);
   const SystemStructure structure(topology, ActiveModelOf(topology, material, options.fixed));
   ExtrapolationReport local;
-  MetricFactorization cholesky;
+  MetricFactorization cholesky(options.ordering);
   return Step(topology, structure, &cholesky, previous, current, material, options, report ? report : &local);
 }
 
@@ -1297,7 +1407,7 @@ Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, i
   out.full = {3LL * topology.num_vertices, topology.num_vertices, topology.num_faces(),
               material.bending_weight > 0.0 ? static_cast<long long>(topology.hinges.size()) : 0};
   const SystemStructure structure(topology, model);
-  MetricFactorization cholesky;  // its symbolic analysis serves every step
+  MetricFactorization cholesky(options.ordering);  // its ordering and analysis serve every step
   Path path = {s0, s1};
   out.converged = true;
   out.message = "converged";

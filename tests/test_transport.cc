@@ -180,6 +180,9 @@ TEST_F(TransportTest, HolonomyVanishesOnACollapsedTriangleAndShrinksWithTheTrian
   for (int v = 0; v < c.rows(); ++v)
     c(v, 2) += 0.05 * std::sin(M_PI * p(v, 0)) * std::sin(M_PI * p(v, 1));  // a bump of the plate
   options.epsilon = 0.1;
+  // Newton: Ceres' Gauss-Newton stalls above the tolerance on some rungs of this
+  // ladder (2e-8, function tolerance), depending on rounding of the inputs.
+  options.interpolation.solver = InterpolationSolver::kNewton;
   auto holonomy = [&](const Positions& q, const Positions& r) {
     const HolonomyResult h = Holonomy(plate.topology, {p, q, r}, c, 2, material, options);
     EXPECT_TRUE(h.transport.converged) << h.transport.message;

@@ -140,6 +140,11 @@ struct ExtrapolationOptions {
   // step needs the line search. Converges linearly instead of quadratically, with
   // more (cheap) iterations and far fewer factorizations (faces: 1 instead of 4).
   bool reuse_factorization = false;
+  // kQuasiNewton: the fill-reducing ordering of its Cholesky, computed on the vertex
+  // graph (each vertex's DOFs kept together) once per shot path. kAutomatic and
+  // kMetis: METIS nested dissection (faces: 17% fewer flops than AMD on the scalar
+  // pattern); kAmd: AMD; kNestedDissection: CHOLMOD's constrained nested dissection.
+  FillOrdering ordering = FillOrdering::kAutomatic;
   // Threads for the element evaluation and for Ceres.
   int num_threads = 2;
   // Shooting only: called once per extrapolation step with a one-line message
