@@ -10,6 +10,7 @@
 
 #include "shellspace/eigenmodes.h"
 #include "shellspace/procedural.h"
+#include "shellspace/reference.h"
 #include "shellspace/shape.h"
 #include "shellspace/transport.h"
 #include "test_util.h"
@@ -215,6 +216,43 @@ TEST_F(TransportTest, TriangleBarycenterIsStationaryAndEquidistantForASymmetricT
     std::printf("edge %d t %.2f: d(M, P) %.6e, flat %.6e\n", point.edge, point.t, point.distance, point.flat);
     EXPECT_GT(point.distance, 0.0);
   }
+}
+
+TEST_F(TransportTest, TriangleBarycenterOfAGenericTriangleIsStationaryAndOrderIndependent) {
+  // Three shapes not on one geodesic: two bumps of different size and a displacement
+  // in another direction.
+  const std::array<Positions, 3> vertices = {flat, Blend(flat, bump, 0.6),
+                                             flat + 0.4 * (bump - flat).rowwise().reverse()};
+  const TriangleResult tri = GeodesicTriangle(topology, vertices, 2, 2, material, options);
+  ASSERT_TRUE(tri.converged) << tri.message;
+  // Stationarity of sum_i E[M -> v_i] in M, with the spokes' inner shapes optimal:
+  // K sum_i d1 W[M, (spoke_i)_1] = 0 (hand-derived gradient, reference.h). W is
+  // invariant under rigid motions of either argument, so the gauge removed from M
+  // takes nothing from this condition.
+  reference::Selection selection;
+  selection.hessians = false;
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(3 * topology.num_vertices);
+  double largest = 0.0;
+  for (const Path& spoke : tri.spokes) {
+    ASSERT_EQ(spoke.size(), 3u);
+    EXPECT_LT(MaxNorm(spoke.front() - tri.barycenter), 1e-15);
+    const Eigen::VectorXd g =
+        reference::ElasticEnergyDerivatives(topology, spoke[0], spoke[1], material, selection).grad_undeformed;
+    sum += g;
+    largest = std::max(largest, g.lpNorm<Eigen::Infinity>());
+  }
+  std::printf("generic triangle: |sum_i d1 W| %.3e, largest term %.3e, distances %.4e %.4e %.4e\n",
+              sum.lpNorm<Eigen::Infinity>(), largest, tri.vertex_distances[0], tri.vertex_distances[1],
+              tri.vertex_distances[2]);
+  EXPECT_LT(sum.lpNorm<Eigen::Infinity>(), 1e-6 * largest);
+  // A genuine triangle: the barycenter is at a positive distance from every vertex.
+  for (double d : tri.vertex_distances) EXPECT_GT(d, 0.05 * tri.edge_lengths[0]);
+  // The barycenter does not depend on the order of the vertices.
+  const TriangleResult rotated =
+      GeodesicTriangle(topology, {vertices[1], vertices[2], vertices[0]}, 2, 2, material, options);
+  ASSERT_TRUE(rotated.converged) << rotated.message;
+  EXPECT_LT(testing::AlignedDistance(rotated.barycenter, tri.barycenter), 1e-6 * MaxNorm(bump - flat));
+  EXPECT_NEAR(rotated.objective, tri.objective, 1e-8 * tri.objective);
 }
 
 TEST(RigidAlignment, RecoversAMotion) {
