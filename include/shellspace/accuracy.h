@@ -1,0 +1,59 @@
+// shellspace/accuracy.h
+//
+// Named points of the speed-accuracy curve of shellspace's solvers. A preset sets the
+// stopping tolerances and iteration caps of a solver's options; everything else
+// (solver, linear solver, K, mesh) is left as the caller chose it. The discretization
+// error (time steps K, mesh resolution) is the user's choice and is not changed by a
+// preset: docs/study/study.md measures it next to the solver error.
+//
+//  - kPreview: loose tolerances for interactive exploration. Interpolation stops at
+//    an Euler-Lagrange (EL) residual of 1e-4 of the linear blend's; extrapolation at
+//    1e-6 of the predictor's residual; eigenmodes at a Ritz tolerance of 1e-6.
+//  - kDefault: the options structs' defaults (InterpolationOptions: EL 1e-10 relative,
+//    1e-12 absolute; ExtrapolationOptions: 1e-12 relative; EigenmodeOptions 1e-10;
+//    TransportOptions: as it documents).
+//  - kReference: the tightest residual the solvers can certify: relative and absolute
+//    tolerances 0, so Newton (interpolation, extrapolation) runs until its rounding
+//    floor (interpolation.h, extrapolation.h) and reports "converged to the rounding
+//    floor"; more iterations allowed. Eigenmodes: Ritz tolerance 1e-14.
+//
+// Measured accuracy (docs/study/study.md, scripts/study.sh; errors against the
+// reference preset of the same scene, K and mesh, relative path-energy error and the
+// midpoint's max vertex distance over the bounding-box diagonal):
+//    plate -> bent plate (1681 vertices), K = 4 (quick run of 2026-12-14):
+//      preview: energy 2.5e-13, midpoint 2.3e-8, 2 Newton iterations instead of 3;
+//      default: at the reference (energy 0, midpoint 2e-16: Newton ends at the floor).
+//    For comparison, the discretization errors of the same scene are far larger:
+//      K = 8 against K = 32: energy 2.9e-4, midpoint 1.3e-5; 1681 against 6561
+//      vertices (K = 2): energy 1.0e-2, midpoint 1.4e-4.
+//    faces neutral -> smile, K = 8: docs/study/study.md ("Headline").
+#ifndef SHELLSPACE_ACCURACY_H_
+#define SHELLSPACE_ACCURACY_H_
+
+#include <string>
+
+#include "shellspace/eigenmodes.h"
+#include "shellspace/extrapolation.h"
+#include "shellspace/interpolation.h"
+#include "shellspace/transport.h"
+
+namespace shellspace {
+
+enum class Accuracy { kPreview, kDefault, kReference };
+
+// "preview", "default", "reference". Parse throws shellspace::Error for anything else.
+Accuracy ParseAccuracy(const std::string& name);
+std::string AccuracyName(Accuracy accuracy);
+
+// Set the tolerances and iteration caps of `options` to the preset (other fields are
+// kept). kDefault restores the structs' defaults for those fields.
+void ApplyAccuracy(Accuracy accuracy, InterpolationOptions* options);
+void ApplyAccuracy(Accuracy accuracy, ExtrapolationOptions* options);
+void ApplyAccuracy(Accuracy accuracy, EigenmodeOptions* options);
+// Its geodesics (from TransportOptions' own defaults, not InterpolationOptions') and
+// its extrapolation steps.
+void ApplyAccuracy(Accuracy accuracy, TransportOptions* options);
+
+}  // namespace shellspace
+
+#endif  // SHELLSPACE_ACCURACY_H_

@@ -1,0 +1,117 @@
+// Accuracy presets: names, what each preset sets, and that the reference preset
+// really terminates (converged, at the rounding floor) with a residual no larger than
+// the default's and a path that the default approximates.
+#include <gtest/gtest.h>
+
+#include "shellspace/accuracy.h"
+#include "shellspace/shape.h"
+#include "test_util.h"
+
+namespace shellspace {
+namespace {
+
+using testing::DataPath;
+
+TEST(Accuracy, NamesRoundTrip) {
+  for (Accuracy a : {Accuracy::kPreview, Accuracy::kDefault, Accuracy::kReference})
+    EXPECT_EQ(ParseAccuracy(AccuracyName(a)), a);
+  EXPECT_EQ(AccuracyName(Accuracy::kReference), "reference");
+  EXPECT_THROW(ParseAccuracy("fast"), Error);
+  EXPECT_THROW(ParseAccuracy(""), Error);
+}
+
+TEST(Accuracy, DefaultPresetIsTheStructDefaultsAndKeepsOtherFields) {
+  InterpolationOptions i;
+  i.relative_tolerance = 0.5;
+  i.max_iterations = 3;
+  i.num_threads = 1;
+  i.linear_solver = NewtonLinearSolver::kCholesky;
+  ApplyAccuracy(Accuracy::kDefault, &i);
+  EXPECT_EQ(i.relative_tolerance, InterpolationOptions().relative_tolerance);
+  EXPECT_EQ(i.absolute_tolerance, InterpolationOptions().absolute_tolerance);
+  EXPECT_EQ(i.max_iterations, InterpolationOptions().max_iterations);
+  EXPECT_EQ(i.num_threads, 1);
+  EXPECT_EQ(i.linear_solver, NewtonLinearSolver::kCholesky);
+
+  ExtrapolationOptions e;
+  e.relative_tolerance = 0.5;
+  ApplyAccuracy(Accuracy::kDefault, &e);
+  EXPECT_EQ(e.relative_tolerance, ExtrapolationOptions().relative_tolerance);
+  EigenmodeOptions m;
+  m.tolerance = 0.5;
+  ApplyAccuracy(Accuracy::kDefault, &m);
+  EXPECT_EQ(m.tolerance, EigenmodeOptions().tolerance);
+  TransportOptions t;
+  t.interpolation.absolute_tolerance = 0.5;
+  ApplyAccuracy(Accuracy::kDefault, &t);
+  EXPECT_EQ(t.interpolation.absolute_tolerance, TransportOptions().interpolation.absolute_tolerance);
+}
+
+TEST(Accuracy, PresetsAreOrdered) {
+  InterpolationOptions p, d, r;
+  ApplyAccuracy(Accuracy::kPreview, &p);
+  ApplyAccuracy(Accuracy::kDefault, &d);
+  ApplyAccuracy(Accuracy::kReference, &r);
+  EXPECT_GT(p.relative_tolerance, d.relative_tolerance);
+  EXPECT_GT(d.relative_tolerance, r.relative_tolerance);
+  EXPECT_EQ(r.relative_tolerance, 0.0);
+  EXPECT_EQ(r.absolute_tolerance, 0.0);
+  ExtrapolationOptions ep, er;
+  ApplyAccuracy(Accuracy::kPreview, &ep);
+  ApplyAccuracy(Accuracy::kReference, &er);
+  EXPECT_GT(ep.relative_tolerance, ExtrapolationOptions().relative_tolerance);
+  EXPECT_EQ(er.relative_tolerance, 0.0);
+  EXPECT_EQ(er.absolute_tolerance, 0.0);
+}
+
+// The midpoint of plate -> plate_bent (K = 2) at each preset.
+TEST(Accuracy, ReferenceReachesTheRoundingFloorAndBoundsTheOthers) {
+  const Shape a = LoadShape(DataPath("plate.obj"));
+  const Positions b = LoadCompatiblePositions(DataPath("plate_bent.obj"), a.topology);
+  const Material material{1.0, 1.0, 1e-2};
+  Path paths[3];
+  InterpolationReport reports[3];
+  const Accuracy levels[3] = {Accuracy::kPreview, Accuracy::kDefault, Accuracy::kReference};
+  for (int i = 0; i < 3; ++i) {
+    InterpolationOptions options;
+    options.num_threads = 1;
+    ApplyAccuracy(levels[i], &options);
+    paths[i] = Interpolate(a.topology, a.positions, b, 2, material, options, &reports[i]);
+    ASSERT_TRUE(reports[i].converged) << AccuracyName(levels[i]) << ": " << reports[i].message;
+  }
+  EXPECT_NE(reports[2].message.find("rounding"), std::string::npos) << reports[2].message;
+  EXPECT_LE(reports[2].el_residual, reports[1].el_residual);
+  EXPECT_LE(reports[1].el_residual, reports[0].el_residual);
+  // The default's midpoint and energy agree with the reference far more closely than
+  // the preview's do (errors of an approximate minimizer: energy quadratic in the
+  // residual, shape linear).
+  const double diag = (a.positions.colwise().maxCoeff() - a.positions.colwise().minCoeff()).norm();
+  const double d_default = (paths[1][1] - paths[2][1]).rowwise().norm().maxCoeff() / diag;
+  const double d_preview = (paths[0][1] - paths[2][1]).rowwise().norm().maxCoeff() / diag;
+  EXPECT_LT(d_default, 1e-7);
+  EXPECT_LE(d_default, d_preview);
+  const double e_ref = reports[2].path_energy;
+  EXPECT_LT(std::abs(reports[1].path_energy - e_ref), 1e-12 * e_ref);
+  EXPECT_LT(std::abs(reports[0].path_energy - e_ref), 1e-6 * e_ref);
+}
+
+TEST(Accuracy, ReferenceExtrapolationConverges) {
+  const Shape a = LoadShape(DataPath("hexagon.obj"));
+  const Positions bump = LoadCompatiblePositions(DataPath("hexagon_bump.obj"), a.topology);
+  const Positions s1 = a.positions + 0.25 * (bump - a.positions);
+  const Material material{1.0, 1.0, 0.1};
+  ExtrapolationOptions def, ref;
+  def.num_threads = ref.num_threads = 1;
+  ApplyAccuracy(Accuracy::kReference, &ref);
+  ExtrapolationReport rd, rr;
+  const Positions xd = ExtrapolateStep(a.topology, a.positions, s1, material, def, &rd);
+  const Positions xr = ExtrapolateStep(a.topology, a.positions, s1, material, ref, &rr);
+  ASSERT_TRUE(rd.converged) << rd.message;
+  ASSERT_TRUE(rr.converged) << rr.message;
+  EXPECT_LE(rr.residual, rr.rounding_floor * (1 + 1e-12));
+  EXPECT_LE(rr.residual, rd.residual * (1 + 1e-12));
+  EXPECT_LT((xd - xr).rowwise().norm().maxCoeff(), 1e-9);
+}
+
+}  // namespace
+}  // namespace shellspace
