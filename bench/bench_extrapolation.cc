@@ -141,7 +141,32 @@ void BM_StepCeresHeldBoundaryThirdStep(benchmark::State& state) {
   ExtrapolationStep(state, {ExtrapolationSolver::kCeresLeastSquares, false, Boundary::kHeld, 0.1 / 3});
 }
 
+// Shooting 4 steps from the same pair: the steps share the system structure, the
+// Cholesky's ordering and symbolic analysis. Reports the mean time per step.
+void BM_ShootFourStepsQuasiNewton(benchmark::State& state) {
+  const Scene& s = GetScene();
+  if (!s.present) {
+    state.SkipWithError("../shared/data/faces absent (neutral.ply, smile.ply): nothing to measure");
+    return;
+  }
+  constexpr int kSteps = 4;
+  ShootingReport report;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const Path path = Shoot(s.topology, s.s0, s.s1, kSteps, s.material, ExtrapolationOptions(), &report);
+    benchmark::DoNotOptimize(path.back().data());
+    seconds += report.seconds;
+  }
+  int iterations = 0;
+  for (const ShootingStep& step : report.steps) iterations += step.solve.iterations;
+  state.counters["converged"] = report.converged;
+  state.counters["steps"] = static_cast<double>(report.steps.size());
+  state.counters["iterations_per_step"] = static_cast<double>(iterations) / kSteps;
+  state.counters["seconds_per_step"] = seconds / static_cast<double>(state.iterations()) / kSteps;
+}
+
 BENCHMARK(BM_StepQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_ShootFourStepsQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_StepNewtonLU)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_StepNewtonLUReuse)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_StepCeres)->Unit(benchmark::kMillisecond)->Iterations(1);

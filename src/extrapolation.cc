@@ -299,29 +299,40 @@ class SystemStructure {
     };
     for (const auto& t : triangles_) add_pairs(t.data(), 3);
     for (const auto& h : hinges_) add_pairs(h.data(), 4);
+    // (Duplicates dropped by a last-row stamp first: the rows repeat each neighbour
+    // once per shared element, ~3x.)
     row_start_.assign(num_vertices_ + 1, 0);
     block_col_.reserve(cols.size() / 2);
+    std::vector<int> stamp(num_vertices_, -1);
     for (int a = 0; a < num_vertices_; ++a) {
-      const auto first = cols.begin() + start[a], last = cols.begin() + start[a + 1];
-      std::sort(first, last);
-      block_col_.insert(block_col_.end(), first, std::unique(first, last));
+      const size_t first = block_col_.size();
+      for (int k = start[a]; k < start[a + 1]; ++k)
+        if (stamp[cols[k]] != a) stamp[cols[k]] = a, block_col_.push_back(cols[k]);
+      std::sort(block_col_.begin() + first, block_col_.end());
       row_start_[a + 1] = static_cast<int>(block_col_.size());
     }
 
-    // Gather lists, by counting sort: F sources per vertex, block sources per block.
+    // Gather lists, by counting sort: F sources per vertex, block sources per block
+    // (each pair's block looked up once).
     f_start_.assign(num_vertices_ + 1, 0);
     m_start_.assign(num_blocks() + 1, 0);
+    std::vector<int> pair_block;
+    pair_block.reserve(9 * triangles_.size() + 16 * hinges_.size());
     ForEachElementVertex([this](int a, std::size_t) { ++f_start_[a + 1]; });
-    ForEachElementPair([this](int block, std::size_t, int) { ++m_start_[block + 1]; });
+    ForEachElementPair([&](int block, std::size_t, int) {
+      pair_block.push_back(block);
+      ++m_start_[block + 1];
+    });
     for (int a = 0; a < num_vertices_; ++a) f_start_[a + 1] += f_start_[a];
     for (int b = 0; b < num_blocks(); ++b) m_start_[b + 1] += m_start_[b];
     f_source_.resize(f_start_.back());
     m_source_.resize(m_start_.back());
     std::vector<int> f_fill(f_start_.begin(), f_start_.end() - 1), m_fill(m_start_.begin(), m_start_.end() - 1);
     ForEachElementVertex([&](int a, std::size_t f_offset) { f_source_[f_fill[a]++] = f_offset; });
-    ForEachElementPair([&](int block, std::size_t offset, int stride) {
-      m_source_[m_fill[block]++] = {offset, stride};
-    });
+    size_t pair = 0;
+    ForEachElementPair(
+        [&](int, std::size_t offset, int stride) { m_source_[m_fill[pair_block[pair++]]++] = {offset, stride}; },
+        false);
   }
 
   int num_vertices() const { return num_vertices_; }
@@ -383,16 +394,18 @@ class SystemStructure {
   }
   // fn(block, offset, stride) for every ordered vertex pair (i, j) of every element:
   // row i (undeformed), column j (deformed).
+  // With `lookup` false, block is -1 (the caller knows it from an earlier pass).
   template <typename Fn>
-  void ForEachElementPair(const Fn& fn) const {
+  void ForEachElementPair(const Fn& fn, bool lookup = true) const {
     for (std::size_t e = 0; e < triangles_.size(); ++e)
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j)
-          fn(BlockIndex(triangles_[e][i], triangles_[e][j]), kTriangleM * e + 3 * i * 9 + 3 * j, 9);
+          fn(lookup ? BlockIndex(triangles_[e][i], triangles_[e][j]) : -1, kTriangleM * e + 3 * i * 9 + 3 * j, 9);
     for (std::size_t e = 0; e < hinges_.size(); ++e)
       for (int i = 0; i < 4; ++i)
         for (int j = 0; j < 4; ++j)
-          fn(BlockIndex(hinges_[e][i], hinges_[e][j]), hinge_m_base_ + kHingeM * e + 3 * i * 12 + 3 * j, 12);
+          fn(lookup ? BlockIndex(hinges_[e][i], hinges_[e][j]) : -1, hinge_m_base_ + kHingeM * e + 3 * i * 12 + 3 * j,
+             12);
   }
 
   int num_vertices_;
@@ -1382,7 +1395,8 @@ Positions ExtrapolateStep(const Topology& topology, const Positions& previous, c
   CheckOptions(topology, options);
   const SystemStructure structure(topology, ActiveModelOf(topology, material, options.fixed));
   ExtrapolationReport local;
-  MetricFactorization cholesky(options.ordering);
+  // One step: the ordering is computed for one factorization; AMD's is the cheapest.
+  MetricFactorization cholesky(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kAmd : options.ordering);
   return Step(topology, structure, &cholesky, previous, current, material, options, report ? report : &local);
 }
 
@@ -1407,7 +1421,8 @@ Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, i
   out.full = {3LL * topology.num_vertices, topology.num_vertices, topology.num_faces(),
               material.bending_weight > 0.0 ? static_cast<long long>(topology.hinges.size()) : 0};
   const SystemStructure structure(topology, model);
-  MetricFactorization cholesky(options.ordering);  // its ordering and analysis serve every step
+  // Its ordering and analysis serve every step: METIS's fewer flops pay for its cost.
+  MetricFactorization cholesky(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kMetis : options.ordering);
   Path path = {s0, s1};
   out.converged = true;
   out.message = "converged";

@@ -141,9 +141,10 @@ struct ExtrapolationOptions {
   // more (cheap) iterations and far fewer factorizations (faces: 1 instead of 4).
   bool reuse_factorization = false;
   // kQuasiNewton: the fill-reducing ordering of its Cholesky, computed on the vertex
-  // graph (each vertex's DOFs kept together) once per shot path. kAutomatic and
-  // kMetis: METIS nested dissection (faces: 17% fewer flops than AMD on the scalar
-  // pattern); kAmd: AMD; kNestedDissection: CHOLMOD's constrained nested dissection.
+  // graph (each vertex's DOFs kept together) once per shot path. kMetis: METIS nested
+  // dissection (faces: 22% fewer factorization flops than AMD, but ~25 ms to compute);
+  // kAmd: AMD (~4 ms); kNestedDissection: CHOLMOD's constrained nested dissection.
+  // kAutomatic: AMD for a single ExtrapolateStep, METIS for Shoot and Exponential.
   FillOrdering ordering = FillOrdering::kAutomatic;
   // Threads for the element evaluation and for Ceres.
   int num_threads = 2;
