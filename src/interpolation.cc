@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include <Eigen/Geometry>
 #include <ceres/ceres.h>
 
 #include "path_newton.h"
@@ -40,6 +41,40 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
   if (options.max_iterations < 0) throw Error("interpolation: max_iterations must be >= 0");
 }
 
+// Why a solve that did not converge may be out of Newton's reach, said in its message:
+// a triangle whose area changes between A and B by more than this factor (a sliver
+// that the path must open or close). The membrane's log-det barrier makes the geodesic
+// change such an area geometrically (by the same factor per step), far from the linear
+// blend Newton starts from, and the sliver's element gradients grow like 1 / its
+// width, so the EL residual stays large while E is already near its minimum. Measured
+// (tests/test_extremes.cc, NearDegenerateTrianglesNeverCollapse: plate, K = 4, sliver
+// in A only): area ratio 1e3 converges in 6 iterations, 1e4 does not in 200.
+constexpr double kSliverAreaRatio = 1e3;
+
+// "; triangle T changes its area R-fold ..." or "" (no triangle beyond kSliverAreaRatio).
+std::string SliverNote(const Topology& topology, const Positions& a, const Positions& b) {
+  double worst = kSliverAreaRatio, area_a = 0.0, area_b = 0.0;
+  int worst_face = -1;
+  for (int f = 0; f < topology.num_faces(); ++f) {
+    double area[2];
+    const Positions* shapes[2] = {&a, &b};
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector3d p0 = shapes[i]->row(topology.faces(f, 0)), p1 = shapes[i]->row(topology.faces(f, 1)),
+                            p2 = shapes[i]->row(topology.faces(f, 2));
+      area[i] = 0.5 * (p1 - p0).cross(p2 - p0).norm();
+    }
+    const double ratio = std::max(area[0], area[1]) / std::min(area[0], area[1]);
+    if (ratio > worst) worst = ratio, worst_face = f, area_a = area[0], area_b = area[1];
+  }
+  if (worst_face < 0) return "";
+  char note[300];
+  std::snprintf(note, sizeof(note),
+                "; triangle %d changes its area %.3g-fold between A and B (%.3g -> %.3g): a near-degenerate "
+                "triangle the path must open or close geometrically, beyond what Newton reaches from the linear "
+                "blend (remesh it, or allow more iterations)",
+                worst_face, worst, area_a, area_b);
+  return note;
+}
 
 // Fixed vertices of inner shape k sit at their linear blend of the end shapes.
 void PlaceFixedVertices(const std::vector<bool>& fixed, Path* path) {
@@ -135,9 +170,14 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   const PathEnergyBlocks blocks = AddPathEnergy(&problem, topology, path, material, energy_options);
   ceres::Solver::Options solver;
   solver.minimizer_type = ceres::TRUST_REGION;
-  solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  solver.trust_region_strategy_type =
+      options.ceres_strategy == CeresStrategy::kDogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+  solver.linear_solver_type =
+      options.ceres_linear_solver == CeresLinearSolver::kCgnr ? ceres::CGNR : ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.sparse_linear_algebra_library_type =
+      options.ceres_linear_solver == CeresLinearSolver::kEigenSparseCholesky ? ceres::EIGEN_SPARSE : ceres::SUITE_SPARSE;
+  if (!ceres::IsSparseLinearAlgebraLibraryTypeAvailable(solver.sparse_linear_algebra_library_type))
+    throw Error("interpolation: this Ceres build lacks the sparse linear algebra library asked for");
   // Ceres' default initial radius (1e4) costs about twice the iterations here.
   solver.initial_trust_region_radius = 1e10;
   solver.max_num_iterations = options.max_iterations;
@@ -313,6 +353,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     const PathEnergySummary summary = EvaluatePathEnergy(topology, path, material);
     report->converged = result.converged;
     report->message = result.message;
+    if (!result.converged) report->message += SliverNote(topology, a, b);
     report->iterations = result.iterations;
     report->initial_el_residual = result.initial_el;
     // The defined quantity (the solvers' own assembly agrees to rounding).

@@ -286,17 +286,14 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   if (want_hessian && hessian->nonZeros() != pattern_.nonZeros()) *hessian = pattern_;
   const Eigen::Index nnz = pattern_.nonZeros();
   const int threads = num_threads_;
-  struct Buffer {
-    Eigen::VectorXd full_gradient, magnitude;
-    std::vector<double> values;
-    double energy = 0.0;
-    bool finite = true;
-  };
-  std::vector<Buffer> buffers(threads);
+  buffers_.resize(threads);
+  std::vector<EvaluationBuffer>& buffers = buffers_;
   auto work = [&](int t) {
-    Buffer& buf = buffers[t];
-    buf.full_gradient = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(m) * (num_steps_ - 1));
-    buf.magnitude = Eigen::VectorXd::Zero(buf.full_gradient.size());
+    EvaluationBuffer& buf = buffers[t];  // zeroed by the thread that fills it
+    buf.full_gradient.setZero(3 * static_cast<Eigen::Index>(m) * (num_steps_ - 1));
+    buf.magnitude.setZero(buf.full_gradient.size());
+    buf.energy = 0.0;
+    buf.finite = true;
     if (want_hessian) buf.values.assign(nnz, 0.0);
     double* values = want_hessian ? buf.values.data() : nullptr;
     Element<3> face;
@@ -348,10 +345,19 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
     buffers[0].magnitude += buffers[t].magnitude;
     buffers[0].energy += buffers[t].energy;
     buffers[0].finite = buffers[0].finite && buffers[t].finite;
-    if (want_hessian)
-      for (Eigen::Index i = 0; i < nnz; ++i) buffers[0].values[i] += buffers[t].values[i];
   }
-  if (want_hessian) std::copy(buffers[0].values.begin(), buffers[0].values.end(), hessian->valuePtr());
+  if (want_hessian) {
+    // The Hessian values: the sum of the threads' buffers, each thread a range.
+    double* out = hessian->valuePtr();
+    RunOnThreads(threads, [&](int t) {
+      const Eigen::Index begin = nnz * t / threads, end = nnz * (t + 1) / threads;
+      for (Eigen::Index i = begin; i < end; ++i) {
+        double sum = buffers[0].values[i];
+        for (int u = 1; u < threads; ++u) sum += buffers[u].values[i];
+        out[i] = sum;
+      }
+    });
+  }
   // Reduce the gradient and take the Euler-Lagrange residual over non-fixed vertices.
   gradient->setZero(num_unknowns_);
   double el = 0.0, scale = 0.0;
@@ -548,6 +554,12 @@ double HessianRoundingFloor(const Eigen::SparseMatrix<double>& hessian, const Ei
 // A predicted decrease below this many ulps of E is not resolved by E.
 constexpr double kUnresolvedDecrease = 1e3;
 
+std::string Format(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.3g", x);
+  return buffer;
+}
+
 NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options) {
   const Clock::time_point start = Clock::now();
   NewtonReport report;
@@ -585,19 +597,19 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
   // has reached its rounding level; three in a row end the solve.
   double best_el = el;
   int stalled = 0;
+  int floor_rejections = 0;  // iterates within the floor that E showed not to be minima
+  auto floor_note = [&]() -> std::string {
+    if (floor_rejections == 0) return "";
+    return "; the EL residual was within its rounding floor " + Format(tolerance) +
+           " but E still decreased along Newton's direction, so no iterate is verified (near-degenerate "
+           "triangles: a sliver's Hessian grows like 1 / width^3)";
+  };
   for (;;) {
     report.el_history.push_back(el);
-    if (el <= tolerance) {
+    if (el <= options.tolerance) {
       report.converged = true;
       char buffer[200];
-      // Above the requested tolerance the floor decided: say so (with slivers, whose
-      // |H| grows like 1/gap^3, the floor is a worst case and can be large).
-      if (el > options.tolerance)
-        std::snprintf(buffer, sizeof(buffer),
-                      "converged to the rounding floor: EL residual %.3g <= floor %.3g (requested %.3g)", el,
-                      tolerance, options.tolerance);
-      else
-        std::snprintf(buffer, sizeof(buffer), "converged: EL residual %.3g <= %.3g", el, tolerance);
+      std::snprintf(buffer, sizeof(buffer), "converged: EL residual %.3g <= %.3g", el, tolerance);
       report.message = buffer;
       break;
     }
@@ -607,10 +619,6 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
       std::snprintf(buffer, sizeof(buffer), "%s: EL residual %.3g stalled at its rounding level (tolerance %.3g)",
                     report.converged ? "converged" : "not converged", el, tolerance);
       report.message = buffer;
-      break;
-    }
-    if (report.iterations >= options.max_iterations) {
-      report.message = "reached the iteration limit (" + std::to_string(options.max_iterations) + ")";
       break;
     }
     // Newton where H is positive definite; where it is not, the Gauss-Newton matrix
@@ -641,11 +649,33 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     step = system.Solve(newton || truncated_newton ? hessian : gauss_newton_matrix, gradient, forcing,
                         &report.cg_iterations);
     report.seconds_factorization += SecondsSince(t);
+    const double slope = gradient.dot(step);
+    // Within the rounding floor (above the requested tolerance) the residual says
+    // nothing more; E does: accept only if E cannot resolve the decrease the step
+    // predicts. Otherwise the floor hides a point that is not a minimum, and accepting
+    // it would return it unverified as "converged" (slivers of width 2e-13 in A: floor
+    // 3.6e20 above EL 3.9e18 at a blend with E = 3.6e11; tests/test_extremes.cc).
+    if (el <= tolerance) {
+      if (-slope < kUnresolvedDecrease * std::numeric_limits<double>::epsilon() * std::abs(energy)) {
+        report.converged = true;
+        char buffer[200];
+        // With slivers, whose |H| grows like 1/gap^3, the floor is a worst case and can be large.
+        std::snprintf(buffer, sizeof(buffer),
+                      "converged to the rounding floor: EL residual %.3g <= floor %.3g (requested %.3g)", el,
+                      tolerance, options.tolerance);
+        report.message = buffer;
+        break;
+      }
+      ++floor_rejections;
+    }
+    if (report.iterations >= options.max_iterations) {
+      report.message = "reached the iteration limit (" + std::to_string(options.max_iterations) + ")" + floor_note();
+      break;
+    }
     if (shift > 0) ++report.shifted_iterations;
     // Armijo backtracking on E; infinite energy (the membrane barrier) halves too. The
     // slack of 64 ulps of E accepts steps whose decrease is below E's rounding.
     t = Clock::now();
-    const double slope = gradient.dot(step);
     const double slack = 64 * std::numeric_limits<double>::epsilon() * std::abs(energy);
     double alpha = 1.0;
     Path trial;
@@ -676,7 +706,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     }
     report.seconds_line_search += SecondsSince(t);
     if (alpha < 1e-12) {
-      report.message = "line search failed: no decrease along the Newton direction";
+      report.message = "line search failed: no decrease along the Newton direction" + floor_note();
       break;
     }
     *path = std::move(trial);

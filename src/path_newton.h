@@ -143,6 +143,16 @@ class PathNewtonProblem {
   // block is not stored (lower triangle or no DOFs). rel 0: same shape, 1: previous.
   std::vector<std::vector<std::vector<std::array<int, 3>>>> position_;
   Eigen::SparseMatrix<double> pattern_;
+  // Evaluate's per-thread accumulators, kept between calls: a K-step Hessian's values
+  // are tens of MB per thread (faces, K = 8: ~100 MB), which fresh buffers would
+  // page-fault in and zero at every evaluation.
+  struct EvaluationBuffer {
+    Eigen::VectorXd full_gradient, magnitude;
+    std::vector<double> values;
+    double energy = 0.0;
+    bool finite = true;
+  };
+  mutable std::vector<EvaluationBuffer> buffers_;
 };
 
 // Minimizes the path energy by Newton's method from `path` (modified in place).

@@ -240,11 +240,19 @@ Positions SliverPlate(const Positions& plate, double gap) {
 // triangle (the membrane barrier holds, the line search steps back). One extrapolation
 // step from each sliver pair: the same. Observed: slivers only in B converge (5-6
 // iterations); slivers only in A (the sliver must open 1e6-fold) do not within 200
-// iterations (so the limit is 30 here, to stay fast), and say so; slivers in both
-// are accepted at once, their EL residual below the rounding floor 2 eps |H| |x|
-// (the sliver hinges' Hessian grows like 1 / gap^3). One extrapolation step: slivers
-// in A with gap 2e-13 end in a failed line search (reported, finite); the others
-// converge.
+// iterations (so the limit is 30 here, to stay fast), and say why: the report names
+// the triangle whose area changes beyond 1e3-fold between A and B (interpolation.cc,
+// SliverNote; SliverInTheStartShapeConvergesUpToAspectRatio1e3 has the limit);
+// slivers in both, and slivers of width 2e-13 in A, have a rounding floor 2 eps |H| |x|
+// above their whole initial EL residual (the sliver hinges' Hessian grows like
+// 1 / gap^3: floor 3.4e5 against EL 184 at gap 1e-7, 3.6e20 against 3.9e18 at 2e-13
+// in A). Within the floor only E can tell a minimum (path_newton.cc): the blend of
+// slivers in both at gap 2e-13 is accepted (E resolves no decrease), at gap 1e-7 E
+// still decreases (not converged in 30, said so), and the 2e-13 blend in A, which
+// used to be accepted at once as "converged" with E = 3.6e11, is iterated (E 8.9e10
+// after 30) and reported not converged with both notes. One extrapolation
+// step: slivers in A with gap 2e-13 end in a failed line search (reported, finite);
+// the others converge.
 TEST(Extremes, NearDegenerateTrianglesNeverCollapse) {
   const TriangleMesh plate = MakePlate(10, 10);
   const Topology topology = Topology::FromFaces(plate.faces, static_cast<int>(plate.vertices.rows()));
@@ -269,6 +277,16 @@ TEST(Extremes, NearDegenerateTrianglesNeverCollapse) {
       const Path path = Interpolate(topology, c.a, c.b, 4, material, options, &report);
       ExpectHealthyPath(topology, path, material, what);
       if (std::string(c.name) == "deformed") EXPECT_TRUE(report.converged) << what << ": " << report.message;
+      // Slivers that must open 1e6-fold or more: not converged, and the report names the
+      // triangle. With gap 2e-13 the rounding floor exceeds the whole initial residual,
+      // and E shows that the start is no minimum: said too, never "converged".
+      if (std::string(c.name) == "undeformed") {
+        EXPECT_FALSE(report.converged) << what;
+        EXPECT_NE(report.message.find("changes its area"), std::string::npos) << what << ": " << report.message;
+        if (gap < 1e-12)
+          EXPECT_NE(report.message.find("within its rounding floor"), std::string::npos) << what << ": "
+                                                                                         << report.message;
+      }
       if (!report.converged) EXPECT_FALSE(report.message.empty()) << what;
       EXPECT_TRUE(std::isfinite(report.el_residual)) << what;
       EXPECT_TRUE(std::isfinite(report.path_energy)) << what;
@@ -280,6 +298,24 @@ TEST(Extremes, NearDegenerateTrianglesNeverCollapse) {
       EXPECT_TRUE(std::isfinite(step.residual)) << what;
     }
   }
+}
+
+// The limit for slivers in the start shape only (they must open to the regular
+// triangles of B; plate, K = 4, default options): gap 1e-4 (aspect ratio 1e3, area
+// 5e-6 of the mesh area, opening 1e3-fold) converges; measured: 6 iterations after
+// 190 on the coarse level, while gap 1e-5 (aspect 1e4) stalls at EL ~1e3 after 200
+// iterations with E within 1e-2 of its trend, and its report carries the sliver note.
+TEST(Extremes, SliverInTheStartShapeConvergesUpToAspectRatio1e3) {
+  const TriangleMesh plate = MakePlate(10, 10);
+  const Scene s = MakeScene(plate, BendPlate(plate.vertices, 0.6));
+  const Scene sliver{s.topology, SliverPlate(plate.vertices, 1e-4), s.b};
+  const Material material{1.0, 1.0, 1e-2};
+  InterpolationReport report;
+  const Path path = Interpolate(sliver.topology, sliver.a, sliver.b, 4, material, InterpolationOptions(), &report);
+  ExpectConverged(sliver, path, 4, material, report, 10.0, "gap 1e-4 in A");
+  ExpectHealthyPath(sliver.topology, path, material, "gap 1e-4 in A");
+  // Converged, so no sliver note, although the area changes 1e3-fold.
+  EXPECT_EQ(report.message.find("changes its area"), std::string::npos) << report.message;
 }
 
 // ---------------------------------------------------------------------------------

@@ -66,6 +66,13 @@ enum class FillOrdering {
   kMetis = 3,               // METIS nested dissection
   kNestedDissection = 4,    // CHOLMOD's nested dissection (METIS-based, constrained)
 };
+// kCeresTrustRegion: the trust-region strategy and the linear solver of ceres::Solve
+// (the study docs/study/study.md compares them). The normal equations J^T J are
+// factorized by CHOLMOD (SuiteSparse) or Eigen's SimplicialLDLT (EIGEN_SPARSE), or
+// solved by conjugate gradients on them (CGNR, Jacobi preconditioner).
+enum class CeresStrategy { kLevenbergMarquardt, kDogleg };
+enum class CeresLinearSolver { kSuiteSparseCholesky, kEigenSparseCholesky, kCgnr };
+
 enum class InitialPath {
   kLinear,       // s_k = (1 - k/K) A + k/K B
   kPaperScheme,  // A, ..., A, B, then Gauss-Seidel sweeps over odd and even shapes
@@ -77,6 +84,8 @@ struct InterpolationOptions {
   NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
   FillOrdering ordering = FillOrdering::kAutomatic;
   InitialPath initial_path = InitialPath::kLinear;
+  CeresStrategy ceres_strategy = CeresStrategy::kLevenbergMarquardt;
+  CeresLinearSolver ceres_linear_solver = CeresLinearSolver::kSuiteSparseCholesky;
   // A starting path of K + 1 shapes (a warm start from a related geodesic) used
   // instead of initial_path, coarse to fine and continuation; its end shapes are
   // replaced by A and B, its fixed vertices by their linear blend. Empty: none.
