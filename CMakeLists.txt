@@ -57,6 +57,9 @@ add_library(shellspace
   src/extrapolation.cc
   src/transport.cc
   src/eigenmodes.cc
+  src/dissipation.cc
+  src/accuracy.cc
+  src/subdivision.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC
@@ -83,10 +86,13 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/transport.cc
     apps/commands/modes.cc
     apps/commands/scene.cc
-    apps/commands/run.cc)
+    apps/commands/run.cc
+    apps/commands/render.cc)
   target_include_directories(shellspace_cli PRIVATE apps)
   # The shipped meshes the commands' built-in examples read.
   target_compile_definitions(shellspace_cli PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  # `shellspace render` runs this renderer (the tool is not installed, so the source path).
+  target_compile_definitions(shellspace_cli PRIVATE SHELLSPACE_RENDER_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/render.py")
   set_target_properties(shellspace_cli PROPERTIES OUTPUT_NAME shellspace)
   target_link_libraries(shellspace_cli PRIVATE shellspace CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_options(shellspace_cli PRIVATE -Wall -Wextra)

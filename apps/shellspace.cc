@@ -2,8 +2,9 @@
 // apps/commands/ and registers itself here; this file only parses and reports errors.
 //
 // Exit codes: 0 success, 1 a shellspace error (bad input, failed computation),
-// 2 a command-line usage error, 3 a solve that did not converge (its outputs and
-// summary are still written). Errors are one line on stderr.
+// 2 a command-line usage error, 3 a solve that did not converge (nothing is written
+// into --out unless --keep-unconverged: OutputFolder in commands/commands.h). Errors
+// are one line on stderr.
 #include <exception>
 #include <iostream>
 #include <string>
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterRunCommand(&app);
   shellspace::cli::RegisterTransportCommands(&app);
   shellspace::cli::RegisterModesCommand(&app);
+  shellspace::cli::RegisterRenderCommand(&app);
   try {
     std::string names;
     bool known = false;

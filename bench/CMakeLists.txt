@@ -18,3 +18,8 @@ target_compile_definitions(bench_scene PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PRO
 add_executable(bench_transport bench_transport.cc)
 target_link_libraries(bench_transport PRIVATE shellspace)
 target_compile_definitions(bench_transport PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(study study.cc)
+target_link_libraries(study PRIVATE shellspace)
+target_compile_definitions(study PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                         SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -9,6 +9,7 @@ SHELLSPACE_PACKAGES=(
   libcgal-dev libcli11-dev nlohmann-json3-dev
   doxygen
   libspectra-dev
+  python3-matplotlib libjs-three chromium  # shellspace render and its browser test
 )
 missing=()
 for p in "${SHELLSPACE_PACKAGES[@]}"; do

@@ -109,6 +109,7 @@ if [ $faces = 1 ]; then
     run faces-knobs-reference 4 --scene faces --K 4 --accuracy reference --save-reference "$work/faces4.ref" > /dev/null
     run faces-knobs newton-pcg "${fk[@]}"
     run faces-knobs newton-cholesky "${fk[@]}" --linear cholesky --coarse-to-fine 0
+    run faces-knobs no-coarse-to-fine "${fk[@]}" --coarse-to-fine 0
     run faces-knobs threads-1 "${fk[@]}" --threads 1
     # (autodiff Hessians in a faces solve: ~10x the derivative time, see the faces-derivatives rows)
     run faces-knobs tolerance-1e-6 "${fk[@]}" --tolerance 1e-6

@@ -22,6 +22,8 @@ shellspace_test(test_gauge)
 shellspace_test(test_interpolation)
 shellspace_test(test_extrapolation)
 shellspace_test(test_embedding)
+shellspace_test(test_accuracy)
+shellspace_test(test_subdivision)
 
 # An outside project builds and runs against the installed package (install into a
 # temporary prefix, find_package(shellspace CONFIG), link shellspace::shellspace).
@@ -61,9 +63,29 @@ if(SHELLSPACE_BUILD_APPS)
   target_link_libraries(test_embedding PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_embedding PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
   add_dependencies(test_embedding shellspace_cli)
+  # --accuracy presets end to end (issue 8).
+  shellspace_test(test_cli_accuracy)
+  target_link_libraries(test_cli_accuracy PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_accuracy PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
+  add_dependencies(test_cli_accuracy shellspace_cli)
   # Scene files end to end (run, --save-scene, malformed scenes).
   shellspace_test(test_cli_scene)
   target_link_libraries(test_cli_scene PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_cli_scene PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
   add_dependencies(test_cli_scene shellspace_cli)
+  # Local dissipation and `shellspace render` (issue 10); the HTML view in headless
+  # Chromium (skipped, 77, where /usr/bin/chromium is absent; scripts/deps.sh installs it).
+  shellspace_test(test_render)
+  target_link_libraries(test_render PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_render PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>"
+    SHELLSPACE_IMAGE_STATS="${CMAKE_CURRENT_SOURCE_DIR}/browser/image_stats.py")
+  add_dependencies(test_render shellspace_cli)
+  add_test(NAME browser_view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_view.sh
+           $<TARGET_FILE:shellspace_cli> ${CMAKE_CURRENT_BINARY_DIR}/browser_view)
+  set_tests_properties(browser_view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # Non-converged runs leave --out alone unless --keep-unconverged (issue 7).
+  shellspace_test(test_cli_policy)
+  target_link_libraries(test_cli_policy PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_policy PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
+  add_dependencies(test_cli_policy shellspace_cli)
 endif()

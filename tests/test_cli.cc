@@ -139,14 +139,15 @@ TEST(Cli, ExtrapolateExampleAndExitCodes) {
     for (const char* key : {"membrane", "bending", "iterations", "residual", "seconds"}) EXPECT_TRUE(step.contains(key)) << key;
   for (const char* name : {"shape_00.obj", "shape_04.obj", "summary.json"})
     EXPECT_TRUE(std::ifstream(dir + "/" + name).good()) << name;
-  // A step that cannot converge in one iteration: exit 3, one line, outputs written.
+  // A step that cannot converge in one iteration: exit 3, one line, nothing written
+  // (the output policy; tests/test_cli_policy.cc).
   const std::string s01 = testing::DataPath("hexagon.obj") + " " + testing::DataPath("hexagon_bump.obj");
   const ToolRun failed = RunTool("extrapolate " + s01 +
                                    " --steps 1 --max-iterations 1 --max-quasi-newton-iterations 1 --quiet --out " +
                                    dir + "2");
   EXPECT_EQ(failed.exit_code, 3) << failed.err;
   EXPECT_EQ(CountLines(failed.err), 1) << failed.err;
-  EXPECT_TRUE(std::ifstream(dir + "2/summary.json").good());
+  EXPECT_FALSE(std::ifstream(dir + "2/summary.json").good());
   const ToolRun only_one = RunTool("extrapolate " + testing::DataPath("hexagon.obj"));
   EXPECT_NE(only_one.exit_code, 0);
   EXPECT_NE(only_one.err.find("neither"), std::string::npos) << only_one.err;

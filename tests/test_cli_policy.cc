@@ -99,7 +99,7 @@ TEST(CliPolicy, SceneRunFollowsThePolicyAndItsKey) {
 }
 
 TEST(CliPolicy, EverySolvingCommandTakesTheFlag) {
-  for (const char* command : {"interpolate", "extrapolate", "transport", "combine", "holonomy", "modes", "run"}) {
+  for (const char* command : {"interpolate", "extrapolate", "transport", "combine", "holonomy", "triangle", "modes", "run"}) {
     const ToolRun help = RunTool(std::string(command) + " --help");
     EXPECT_EQ(help.exit_code, 0) << command;
     EXPECT_NE(help.out.find("--keep-unconverged"), std::string::npos) << command;

@@ -15,19 +15,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "test_util.h"
+#include "cli_test_util.h"
 
 namespace shellspace {
 namespace {
 
 using testing::RunTool;
 using testing::ToolRun;
-
-nlohmann::json RunJson(const std::string& args) {
-  const ToolRun run = RunTool(args + " --json");
-  EXPECT_EQ(run.exit_code, 0) << args << ": " << run.err;
-  return run.exit_code == 0 ? nlohmann::json::parse(run.out) : nlohmann::json::object();
-}
 
 std::string Scene(const std::string& name) { return testing::DataPath("scenes/" + name); }
 
@@ -42,16 +36,16 @@ void ExpectSameInterpolation(const nlohmann::json& a, const nlohmann::json& b) {
 TEST(CliScene, ShippedScenesMatchTheFlags) {
   const std::string dir = testing::TempDir();
   {
-    const nlohmann::json scene = RunJson("run " + Scene("energy_plate.json"));
+    const nlohmann::json scene = testing::RunToolJson("run " + Scene("energy_plate.json"));
     const nlohmann::json flags =
-        RunJson("energy " + testing::DataPath("plate.obj") + " " + testing::DataPath("plate_rolled.obj") +
+        testing::RunToolJson("energy " + testing::DataPath("plate.obj") + " " + testing::DataPath("plate_rolled.obj") +
                 " --bending-weight 0.01");
     for (const char* key : {"membrane", "bending", "total", "model"}) EXPECT_EQ(scene.at(key), flags.at(key)) << key;
   }
   {
     WriteFile(dir + "/corners.txt", "0 20 420 440\n");
-    const nlohmann::json scene = RunJson("run " + Scene("interpolate_plate.json") + " --out " + dir + "/a");
-    const nlohmann::json flags = RunJson("interpolate " + testing::DataPath("plate.obj") + " " +
+    const nlohmann::json scene = testing::RunToolJson("run " + Scene("interpolate_plate.json") + " --out " + dir + "/a");
+    const nlohmann::json flags = testing::RunToolJson("interpolate " + testing::DataPath("plate.obj") + " " +
                                          testing::DataPath("plate_bent.obj") + " --steps 4 --fixed " + dir +
                                          "/corners.txt --out " + dir + "/b");
     ExpectSameInterpolation(scene, flags);
@@ -61,8 +55,8 @@ TEST(CliScene, ShippedScenesMatchTheFlags) {
       EXPECT_EQ(testing::ReadFile(dir + "/a/" + name), testing::ReadFile(dir + "/b/" + name)) << name;
   }
   {
-    const nlohmann::json scene = RunJson("run " + Scene("interpolate_hexagon_local.json"));
-    const nlohmann::json flags = RunJson("interpolate " + testing::DataPath("hexagon.obj") + " " +
+    const nlohmann::json scene = testing::RunToolJson("run " + Scene("interpolate_hexagon_local.json"));
+    const nlohmann::json flags = testing::RunToolJson("interpolate " + testing::DataPath("hexagon.obj") + " " +
                                          testing::DataPath("hexagon_bump.obj") +
                                          " --steps 2 --bending-weight 0.01 --free-ring 165 5");
     ExpectSameInterpolation(scene, flags);
@@ -70,8 +64,8 @@ TEST(CliScene, ShippedScenesMatchTheFlags) {
     EXPECT_EQ(scene.at("fixed_vertices").get<int>(), 331 - 91);
   }
   {
-    const nlohmann::json scene = RunJson("run " + Scene("extrapolate_hexagon.json"));
-    const nlohmann::json flags = RunJson("extrapolate --steps 4");  // the built-in example: 0.1 of the way
+    const nlohmann::json scene = testing::RunToolJson("run " + Scene("extrapolate_hexagon.json"));
+    const nlohmann::json flags = testing::RunToolJson("extrapolate --steps 4");  // the built-in example: 0.1 of the way
     ASSERT_EQ(scene.at("steps").size(), 4u);
     for (size_t k = 0; k < 4; ++k)
       for (const char* key : {"membrane", "bending", "iterations", "residual"})
@@ -107,8 +101,8 @@ void ExpectSameFiles(const nlohmann::json& a_files, const nlohmann::json& b_file
 // The shipped ladder and eigenmode scenes are the commands' built-in examples.
 TEST(CliScene, ShippedTransportSceneIsTheExample) {
   const std::string dir = testing::TempDir();
-  const nlohmann::json scene = RunJson("run " + Scene("transport_plate.json") + " --out " + dir + "/a");
-  const nlohmann::json flags = RunJson("transport --out " + dir + "/b");
+  const nlohmann::json scene = testing::RunToolJson("run " + Scene("transport_plate.json") + " --out " + dir + "/a");
+  const nlohmann::json flags = testing::RunToolJson("transport --out " + dir + "/b");
   ExpectSameLadder(scene, flags);
   for (const char* key : {"num_rungs", "base_path_energy", "variation_energy"})
     EXPECT_EQ(scene.at(key), flags.at(key)) << key;
@@ -120,8 +114,8 @@ TEST(CliScene, ShippedTransportSceneIsTheExample) {
 
 TEST(CliScene, ShippedCombineSceneIsTheExample) {
   const std::string dir = testing::TempDir();
-  const nlohmann::json scene = RunJson("run " + Scene("combine_plate.json") + " --out " + dir + "/a");
-  const nlohmann::json flags = RunJson("combine --out " + dir + "/b");
+  const nlohmann::json scene = testing::RunToolJson("run " + Scene("combine_plate.json") + " --out " + dir + "/a");
+  const nlohmann::json flags = testing::RunToolJson("combine --out " + dir + "/b");
   ASSERT_EQ(scene.at("methods").size(), 3u);
   for (const char* m : {"A", "B", "C"}) {
     const nlohmann::json &a = scene.at("methods").at(m), &b = flags.at("methods").at(m);
@@ -135,8 +129,8 @@ TEST(CliScene, ShippedCombineSceneIsTheExample) {
 
 TEST(CliScene, ShippedHolonomySceneIsTheExample) {
   const std::string dir = testing::TempDir();
-  const nlohmann::json scene = RunJson("run " + Scene("holonomy_plate.json") + " --out " + dir + "/a");
-  const nlohmann::json flags = RunJson("holonomy --out " + dir + "/b");
+  const nlohmann::json scene = testing::RunToolJson("run " + Scene("holonomy_plate.json") + " --out " + dir + "/a");
+  const nlohmann::json flags = testing::RunToolJson("holonomy --out " + dir + "/b");
   ExpectSameLadder(scene, flags);
   for (const char* key : {"edge_steps", "holonomy_l2", "variation_l2", "relative_holonomy"})
     EXPECT_EQ(scene.at(key), flags.at(key)) << key;
@@ -144,10 +138,20 @@ TEST(CliScene, ShippedHolonomySceneIsTheExample) {
   ExpectSameFiles(scene.at("files"), flags.at("files"));  // loop_*, returned
 }
 
+TEST(CliScene, ShippedTriangleSceneIsTheExample) {
+  const std::string dir = testing::TempDir();
+  const nlohmann::json scene = testing::RunToolJson("run " + Scene("triangle_plate.json") + " --out " + dir + "/a");
+  const nlohmann::json flags = testing::RunToolJson("triangle --out " + dir + "/b");
+  for (const char* key : {"edge_lengths", "vertex_distances", "objective", "points", "converged", "material"})
+    EXPECT_EQ(scene.at(key), flags.at(key)) << key;
+  EXPECT_TRUE(scene.at("converged").get<bool>());
+  ExpectSameFiles(scene.at("files"), flags.at("files"));  // edges, spokes, barycenter
+}
+
 TEST(CliScene, ShippedModesSceneIsTheExample) {
   const std::string dir = testing::TempDir();
-  const nlohmann::json scene = RunJson("run " + Scene("modes_hexagon.json") + " --out " + dir + "/a");
-  const nlohmann::json flags = RunJson("modes --out " + dir + "/b");
+  const nlohmann::json scene = testing::RunToolJson("run " + Scene("modes_hexagon.json") + " --out " + dir + "/a");
+  const nlohmann::json flags = testing::RunToolJson("modes --out " + dir + "/b");
   for (const char* key : {"rigid_eigenvalues", "shift", "vertices", "material"})
     EXPECT_EQ(scene.at(key), flags.at(key)) << key;
   ASSERT_EQ(scene.at("modes").size(), 6u);
@@ -167,8 +171,8 @@ TEST(CliScene, ReducedModelMatchesTheFullModelWithFewerBlocks) {
     const std::string tolerance = solver == "newton" ? "1e-12" : "1e-8";
     const std::string args =
         "interpolate " + ab + " --steps 2 --free-ring 165 4 --tolerance " + tolerance + " --solver " + solver;
-    const nlohmann::json reduced = RunJson(args);
-    const nlohmann::json full = RunJson(args + " --full-model");
+    const nlohmann::json reduced = testing::RunToolJson(args);
+    const nlohmann::json full = testing::RunToolJson(args + " --full-model");
     const double e = full.at("path_energy").get<double>();
     EXPECT_NEAR(reduced.at("path_energy").get<double>(), e, 1e-12 * e) << solver;
     const nlohmann::json& m = reduced.at("model").at("modelled");
@@ -187,9 +191,9 @@ TEST(CliScene, MembraneOnlyAndBendingOnlyModelNoBlocksOfTheOtherTerm) {
                              testing::DataPath("plate_rolled.obj") + R"("])";
   WriteFile(dir + "/bending.json", R"({"task": "energy", "terms": "bending", )" + shapes + "}");
   WriteFile(dir + "/membrane.json", R"({"task": "energy", "terms": "membrane", )" + shapes + "}");
-  const nlohmann::json both = RunJson("energy " + testing::DataPath("plate.obj") + " " + testing::DataPath("plate_rolled.obj"));
-  const nlohmann::json bending = RunJson("run " + dir + "/bending.json");
-  const nlohmann::json membrane = RunJson("run " + dir + "/membrane.json");
+  const nlohmann::json both = testing::RunToolJson("energy " + testing::DataPath("plate.obj") + " " + testing::DataPath("plate_rolled.obj"));
+  const nlohmann::json bending = testing::RunToolJson("run " + dir + "/bending.json");
+  const nlohmann::json membrane = testing::RunToolJson("run " + dir + "/membrane.json");
   EXPECT_EQ(bending.at("model").at("modelled").at("membrane_blocks").get<int>(), 0);
   EXPECT_EQ(bending.at("model").at("modelled").at("bending_blocks").get<int>(), 1160);  // interior edges of the plate
   EXPECT_EQ(bending.at("membrane").get<double>(), 0.0);
@@ -198,7 +202,7 @@ TEST(CliScene, MembraneOnlyAndBendingOnlyModelNoBlocksOfTheOtherTerm) {
   EXPECT_EQ(membrane.at("bending").get<double>(), 0.0);
   EXPECT_EQ(membrane.at("membrane"), both.at("membrane"));
   // Interpolation with the membrane only: no bending block in the model.
-  const nlohmann::json path = RunJson("interpolate " + testing::DataPath("hexagon.obj") + " " +
+  const nlohmann::json path = testing::RunToolJson("interpolate " + testing::DataPath("hexagon.obj") + " " +
                                       testing::DataPath("hexagon_bump.obj") + " --steps 2 --terms membrane --free-ring 165 4");
   EXPECT_EQ(path.at("model").at("modelled").at("bending_blocks").get<int>(), 0);
   EXPECT_EQ(path.at("model").at("full").at("bending_blocks").get<int>(), 0);
@@ -211,21 +215,21 @@ TEST(CliScene, SaveSceneRoundTrips) {
   const std::string args = "interpolate " + testing::DataPath("hexagon.obj") + " " +
                            testing::DataPath("hexagon_bump.obj") +
                            " --steps 2 --thickness 0.1 --free-ring 165 4 --fixed-ring 165 0 --linear-solver cholesky";
-  const nlohmann::json direct = RunJson(args + " --save-scene " + dir + "/saved.json");
+  const nlohmann::json direct = testing::RunToolJson(args + " --save-scene " + dir + "/saved.json");
   const nlohmann::json saved = nlohmann::json::parse(testing::ReadFile(dir + "/saved.json"));
   EXPECT_EQ(saved.at("task"), "interpolate");
   EXPECT_EQ(saved.at("material").at("thickness").get<double>(), 0.1);
   EXPECT_EQ(saved.at("solver").at("linear_solver"), "cholesky");
   EXPECT_EQ(saved.at("free").at("rings")[0].at("n").get<int>(), 4);
-  ExpectSameInterpolation(direct, RunJson("run " + dir + "/saved.json"));
+  ExpectSameInterpolation(direct, testing::RunToolJson("run " + dir + "/saved.json"));
   // The same for extrapolation and energy.
-  const nlohmann::json shot = RunJson("extrapolate --steps 2 --reuse-factorization --save-scene " + dir + "/shot.json");
-  const nlohmann::json rerun = RunJson("run " + dir + "/shot.json");
+  const nlohmann::json shot = testing::RunToolJson("extrapolate --steps 2 --reuse-factorization --save-scene " + dir + "/shot.json");
+  const nlohmann::json rerun = testing::RunToolJson("run " + dir + "/shot.json");
   EXPECT_EQ(shot.at("steps")[1].at("membrane"), rerun.at("steps")[1].at("membrane"));
   EXPECT_EQ(nlohmann::json::parse(testing::ReadFile(dir + "/shot.json")).at("first_step").get<double>(), 0.1);
   const std::string e = "energy " + testing::DataPath("plate.obj") + " " + testing::DataPath("plate_bent.obj") + " --mu 2";
-  const nlohmann::json energy = RunJson(e + " --save-scene " + dir + "/e.json");  // first: writes e.json
-  EXPECT_EQ(energy.at("total"), RunJson("run " + dir + "/e.json").at("total"));
+  const nlohmann::json energy = testing::RunToolJson(e + " --save-scene " + dir + "/e.json");  // first: writes e.json
+  EXPECT_EQ(energy.at("total"), testing::RunToolJson("run " + dir + "/e.json").at("total"));
 }
 
 TEST(CliScene, SaveSceneRoundTripsForTransportAndModes) {
@@ -233,7 +237,7 @@ TEST(CliScene, SaveSceneRoundTripsForTransportAndModes) {
   const std::string hex = testing::DataPath("hexagon.obj"), bump = testing::DataPath("hexagon_bump.obj");
   // The bump carried along its own geodesic, the boundary fixed (FixedSettings).
   const nlohmann::json direct =
-      RunJson("transport " + hex + " " + bump + " " + bump + " --rungs 1 --steps 2 --epsilon 0.5 --solver ceres " +
+      testing::RunToolJson("transport " + hex + " " + bump + " " + bump + " --rungs 1 --steps 2 --epsilon 0.5 --solver ceres " +
               "--fixed-boundary --out " + dir + "/a --save-scene " + dir + "/t.json");
   const nlohmann::json saved = nlohmann::json::parse(testing::ReadFile(dir + "/t.json"));
   EXPECT_EQ(saved.at("task"), "transport");
@@ -244,17 +248,17 @@ TEST(CliScene, SaveSceneRoundTripsForTransportAndModes) {
   EXPECT_EQ(saved.at("solver").at("method"), "ceres");
   EXPECT_TRUE(saved.at("fixed").at("boundary").get<bool>());
   EXPECT_EQ(direct.at("fixed_vertices").get<int>(), 60);  // the boundary of the 10-ring hexagon: 6 x 10
-  const nlohmann::json rerun = RunJson("run " + dir + "/t.json --out " + dir + "/b");
+  const nlohmann::json rerun = testing::RunToolJson("run " + dir + "/t.json --out " + dir + "/b");
   ExpectSameLadder(direct, rerun);
   EXPECT_EQ(direct.at("base_path_energy"), rerun.at("base_path_energy"));
   ExpectSameFiles(direct.at("files"), rerun.at("files"));
   // modes: the nested shot section.
-  const nlohmann::json modes = RunJson("modes " + bump + " --modes 3 --shoot 2 --shoot-steps 2 --amplitude 0.05 " +
+  const nlohmann::json modes = testing::RunToolJson("modes " + bump + " --modes 3 --shoot 2 --shoot-steps 2 --amplitude 0.05 " +
                                        "--plain --save-scene " + dir + "/m.json");
   const nlohmann::json saved_modes = nlohmann::json::parse(testing::ReadFile(dir + "/m.json"));
   EXPECT_EQ(saved_modes.at("shoot").at("mode").get<int>(), 2);
   EXPECT_TRUE(saved_modes.at("plain").get<bool>());
-  const nlohmann::json modes_rerun = RunJson("run " + dir + "/m.json");
+  const nlohmann::json modes_rerun = testing::RunToolJson("run " + dir + "/m.json");
   EXPECT_EQ(modes.at("modes"), modes_rerun.at("modes"));
   EXPECT_EQ(modes.at("shot").at("step_energies"), modes_rerun.at("shot").at("step_energies"));
 }

@@ -13,7 +13,9 @@
 
 #include "shellspace/eigenmodes.h"
 #include "shellspace/elastic_energy.h"
+#include "shellspace/procedural.h"
 #include "shellspace/shape.h"
+#include "shellspace/transport.h"
 #include "test_util.h"
 
 namespace shellspace {
@@ -47,7 +49,7 @@ TEST(CliTransport, TransportWritesTheTransportedShapeAndItsEnergy) {
 }
 
 TEST(CliTransport, ExamplesRunWithoutArguments) {
-  for (const std::string command : {"transport --rungs 2", "holonomy", "combine --method A"}) {
+  for (const std::string command : {"transport --rungs 2", "holonomy", "combine --method A", "triangle --edge-steps 2"}) {
     const std::string out = testing::TempDir() + "/x";
     const ToolRun run = RunTool(command + " --json --out " + out);
     ASSERT_EQ(run.exit_code, 0) << command << ": " << run.err;
@@ -66,6 +68,33 @@ TEST(CliTransport, HolonomyReportsTheRelativeDistance) {
   EXPECT_GT(distance, 0.0);
   EXPECT_LT(distance, 0.1 * norm);
   EXPECT_DOUBLE_EQ(j.at("relative_holonomy").get<double>(), distance / norm);
+}
+
+TEST(CliTransport, TriangleMatchesTheLibrary) {
+  const std::string p = testing::DataPath("plate.obj"), bent = testing::DataPath("plate_bent.obj"),
+                    rolled = testing::DataPath("plate_rolled.obj");
+  const std::string out = testing::TempDir() + "/t";
+  const ToolRun run = RunTool("triangle " + p + " " + bent + " " + rolled +
+                              " --fraction 0.25 --edge-steps 2 --steps 2 --quiet --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = ReadJson(out + "/summary.json");
+  const Shape plate = LoadShape(p);
+  const Positions v1 = Blend(plate.positions, LoadCompatiblePositions(bent, plate.topology), 0.25);
+  const Positions v2 = Blend(plate.positions, LoadCompatiblePositions(rolled, plate.topology), 0.25);
+  const TriangleResult t = GeodesicTriangle(plate.topology, {plate.positions, v1, v2}, 2, 2, Material());
+  ASSERT_TRUE(t.converged) << t.message;
+  EXPECT_TRUE(j.at("converged").get<bool>());
+  EXPECT_NEAR(j.at("objective").get<double>(), t.objective, 1e-9 * t.objective);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(j.at("vertex_distances")[i].get<double>(), t.vertex_distances[i], 1e-6 * t.vertex_distances[i]);
+    EXPECT_NEAR(j.at("edge_lengths")[i].get<double>(), t.edge_lengths[i], 1e-9 * t.edge_lengths[i]);
+  }
+  ASSERT_EQ(j.at("points").size(), 3u);  // one inner point per 2-step edge
+  for (const nlohmann::json& point : j.at("points"))
+    EXPECT_DOUBLE_EQ(point.at("excess").get<double>(), point.at("distance").get<double>() - point.at("flat").get<double>());
+  const Positions barycenter = LoadCompatiblePositions(out + "/barycenter.obj", plate.topology);
+  EXPECT_LT(testing::AlignedDistance(barycenter, t.barycenter), 1e-6);
+  EXPECT_TRUE(std::filesystem::exists(out + "/edge2_02.obj") && std::filesystem::exists(out + "/spoke0_02.obj"));
 }
 
 TEST(CliTransport, ModesMatchTheLibrary) {

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "shellspace/accuracy.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/material.h"
 #include "shellspace/topology.h"
@@ -31,8 +32,14 @@ struct MaterialOptions {
   Material ToMaterial() const;
 };
 
+// --accuracy preview|default|reference (shellspace/accuracy.h): stores the name in
+// *accuracy and calls `apply` with the preset when the flag is given. CLI11 stores
+// options in the order they were added: add this flag before --tolerance etc., so that
+// explicit flags win over the preset. (Scenes: ReadAccuracy in scene.h.)
+void AddAccuracyFlag(CLI::App* command, std::string* accuracy, std::function<void(Accuracy)> apply);
+
 // Thrown by a subcommand that has reported its failure itself (message printed,
-// outputs written) and only needs main to exit with `exit_code`.
+// outputs written or not as OutputFolder says) and only needs main to exit with `exit_code`.
 struct CommandFailed {
   int exit_code;
 };
@@ -50,6 +57,20 @@ nlohmann::json EnergyJson(const EnergySplit& energy);
 
 // Writes DIR/summary.json (pretty, full precision) atomically.
 void WriteSummary(const std::string& folder, const nlohmann::json& summary);
+
+// The output policy of the solving commands (interpolate, extrapolate, transport,
+// combine, holonomy, modes and `run` of their scenes; README "Exit codes"): a run that
+// did not converge exits 3 and writes nothing into --out DIR, so an existing DIR stays
+// byte for byte, unless --keep-unconverged (then it writes as usual and summary.json
+// says "converged": false). Returns the folder to write into: `dir`, or "" when nothing
+// may be written.
+std::string OutputFolder(const std::string& dir, bool converged, bool keep_unconverged);
+// The one error line of an unconverged run ("WHAT did not converge: MESSAGE", and
+// whether DIR was left alone or has the unconverged result); returns exit code 3.
+int ReportUnconverged(const std::string& what, const std::string& message, const std::string& dir,
+                      bool keep_unconverged);
+// --keep-unconverged.
+void AddKeepUnconvergedFlag(CLI::App* command, bool* keep_unconverged);
 
 // The summary keys every solving command shares: peak_memory_mb, vertices, faces,
 // fixed_vertices (count in the mask) and material {mu, lambda, bending_weight}.
@@ -70,6 +91,7 @@ void RegisterRunCommand(CLI::App* app);  // run.cc: scene files (scene.h)
 // (modes.cc); their settings and scene tasks are next to them (scene.h).
 void RegisterTransportCommands(CLI::App* app);
 void RegisterModesCommand(CLI::App* app);
+void RegisterRenderCommand(CLI::App* app);  // render.cc: pictures of an output folder
 
 }  // namespace cli
 }  // namespace shellspace

@@ -32,6 +32,25 @@ void WriteSummary(const std::string& folder, const nlohmann::json& summary) {
   WriteTextFileAtomically(folder + "/summary.json", summary.dump(2) + "\n");
 }
 
+std::string OutputFolder(const std::string& dir, bool converged, bool keep_unconverged) {
+  return converged || keep_unconverged ? dir : "";
+}
+
+int ReportUnconverged(const std::string& what, const std::string& message, const std::string& dir,
+                      bool keep_unconverged) {
+  std::cerr << "shellspace: error: " << what << " did not converge: " << message;
+  if (!dir.empty() && keep_unconverged) std::cerr << "; wrote the unconverged result to " << dir;
+  if (!dir.empty() && !keep_unconverged)
+    std::cerr << "; nothing written to " << dir << " (--keep-unconverged writes the unconverged result)";
+  std::cerr << "\n";
+  return 3;
+}
+
+void AddKeepUnconvergedFlag(CLI::App* command, bool* keep_unconverged) {
+  command->add_flag("--keep-unconverged", *keep_unconverged,
+                    "write --out even if the solve does not converge (summary: \"converged\": false; exit code 3)");
+}
+
 nlohmann::json ProblemJson(const Topology& topology, const std::vector<bool>& fixed, const Material& material) {
   return {{"peak_memory_mb", PeakMemoryMegabytes()},
           {"vertices", topology.num_vertices},

@@ -33,6 +33,7 @@ struct ExtrapolateSettings {
   std::string fixed_motion = "hold";  // hold | linear (ExtrapolationOptions::fixed_motion)
   OutputSettings output;
   std::string solver = "quasi-newton";
+  std::string accuracy = "default";  // preset applied to `defaults` (accuracy.h)
   // relative/absolute tolerance, max_iterations, num_threads, reuse_factorization.
   ExtrapolationOptions defaults;
   std::string where = "extrapolate";
@@ -47,6 +48,7 @@ void ReadScene(SceneReader& scene, ExtrapolateSettings* s) {
   ReadFixed(scene, &s->fixed);
   scene.Choice("fixed_motion", &s->fixed_motion, {"hold", "linear"});
   SceneReader solver = scene.Object("solver");
+  ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
   solver.Choice("method", &s->solver, {"quasi-newton", "lu", "ceres"});
   solver.Bool("reuse_factorization", &s->defaults.reuse_factorization);
   solver.Number("tolerance", &s->defaults.relative_tolerance, 0.0);
@@ -66,7 +68,8 @@ nlohmann::json WriteScene(const ExtrapolateSettings& s) {
   WriteMaterial(s.material, s.terms, &scene);
   WriteFixed(s.fixed, &scene);
   scene["fixed_motion"] = s.fixed_motion;
-  scene["solver"] = {{"method", s.solver},
+  scene["solver"] = {{"accuracy", s.accuracy},
+                     {"method", s.solver},
                      {"reuse_factorization", s.defaults.reuse_factorization},
                      {"tolerance", s.defaults.relative_tolerance},
                      {"absolute_tolerance", s.defaults.absolute_tolerance},
@@ -106,6 +109,7 @@ nlohmann::json Summary(const ExtrapolateSettings& s, const InputShapes& in, cons
           {"seconds", report.seconds},
           {"terms", s.terms},
           {"solver", s.solver},
+          {"accuracy", s.accuracy},
           {"reuse_factorization", options.reuse_factorization},
           {"fixed_motion", options.fixed_motion == FixedMotion::kLinear ? "linear" : "hold"},
           {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
@@ -138,9 +142,10 @@ int RunSettings(const ExtrapolateSettings& settings) {
   const Path path = Shoot(in.topology, in.shapes[0], in.shapes[1], s.steps, material, options, &report);
 
   std::vector<std::string> files;
-  if (!s.output.dir.empty()) files = WritePathShapes(s.output.dir, path, in.topology.faces, in.extension);
+  const std::string out = OutputFolder(s.output.dir, report.converged, s.output.keep_unconverged);
+  if (!out.empty()) files = WritePathShapes(out, path, in.topology.faces, in.extension);
   const nlohmann::json summary = Summary(s, in, material, options, report, files);
-  if (!s.output.dir.empty()) WriteSummary(s.output.dir, summary);
+  if (!out.empty()) WriteSummary(out, summary);
   if (s.output.json) {
     std::cout << summary.dump() << "\n";
   } else {
@@ -153,12 +158,10 @@ int RunSettings(const ExtrapolateSettings& settings) {
                   step.solve.seconds);
     std::printf("%s, %.2f s\n", report.message.c_str(), report.seconds);
     std::printf("model: %s\n", ModelSizeLine(report.modelled, report.full).c_str());
-    if (!s.output.dir.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), s.output.dir.c_str());
+    if (!out.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), out.c_str());
   }
-  if (!report.converged) {
-    std::cerr << "shellspace: error: extrapolation did not converge: " << report.message << "\n";
-    return 3;
-  }
+  if (!report.converged)
+    return ReportUnconverged("extrapolation", report.message, s.output.dir, s.output.keep_unconverged);
   return 0;
 }
 
@@ -180,6 +183,7 @@ void RegisterExtrapolateCommand(CLI::App* app) {
   command->add_option("--steps,-N", s->steps, "number of extrapolation steps N (writes s_0 .. s_{N+1})")
       ->capture_default_str();
   s->material.AddTo(command);
+  AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
   command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
       ->check(CLI::IsMember({"both", "membrane"}))
       ->capture_default_str();
@@ -191,6 +195,7 @@ void RegisterExtrapolateCommand(CLI::App* app) {
                     "print the summary as one JSON object (and no progress): steps [{shape, membrane, bending, total, "
                     "iterations, residual, seconds, ...}], initial {membrane, bending, total}, converged, ...");
   command->add_flag("--quiet", s->output.quiet, "no per-step progress on stderr");
+  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
   command->add_option("--fixed-motion", s->fixed_motion,
                       "hold: fixed vertices keep their position of s_k in s_{k+1}; linear: they continue linearly "
                       "(2 s_k - s_{k-1}), as interpolation moves them")

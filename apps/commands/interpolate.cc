@@ -30,6 +30,7 @@ struct InterpolateSettings {
   OutputSettings output;
   std::string solver = "newton", hessian = "hand", linear_solver = "pcg", ordering = "auto", init = "linear";
   bool coarse_to_fine = true;
+  std::string accuracy = "default";  // preset applied to `defaults` (accuracy.h)
   // continuation_levels, tolerances, max_iterations, num_threads, reduce_model.
   InterpolationOptions defaults;
   std::string where = "interpolate";  // names the source in errors
@@ -43,6 +44,7 @@ void ReadScene(SceneReader& scene, InterpolateSettings* s) {
   ReadMaterial(scene, &s->material, &s->terms);
   ReadFixed(scene, &s->fixed);
   SceneReader solver = scene.Object("solver");
+  ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
   solver.Choice("method", &s->solver, {"newton", "ceres"});
   solver.Choice("hessian", &s->hessian, {"hand", "autodiff"});
   solver.Choice("linear_solver", &s->linear_solver, {"pcg", "cholesky"});
@@ -65,7 +67,8 @@ nlohmann::json WriteScene(const InterpolateSettings& s) {
   scene["steps"] = s.steps;
   WriteMaterial(s.material, s.terms, &scene);
   WriteFixed(s.fixed, &scene);
-  scene["solver"] = {{"method", s.solver},
+  scene["solver"] = {{"accuracy", s.accuracy},
+                     {"method", s.solver},
                      {"hessian", s.hessian},
                      {"linear_solver", s.linear_solver},
                      {"ordering", s.ordering},
@@ -113,6 +116,7 @@ nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, cons
           {"coarse_iterations", report.coarse_iterations},
           {"terms", s.terms},
           {"solver", s.solver},
+          {"accuracy", s.accuracy},
           {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", files}};
   summary.update(ProblemJson(in.topology, options.fixed, material));
@@ -150,9 +154,10 @@ int RunSettings(const InterpolateSettings& settings) {
   InterpolationReport report;
   const Path path = Interpolate(in.topology, in.shapes[0], in.shapes[1], s.steps, material, options, &report);
   std::vector<std::string> files;
-  if (!s.output.dir.empty()) files = WritePathShapes(s.output.dir, path, in.topology.faces, in.extension);
+  const std::string out = OutputFolder(s.output.dir, report.converged, s.output.keep_unconverged);
+  if (!out.empty()) files = WritePathShapes(out, path, in.topology.faces, in.extension);
   const nlohmann::json summary = Summary(s, in, material, options, report, files);
-  if (!s.output.dir.empty()) WriteSummary(s.output.dir, summary);
+  if (!out.empty()) WriteSummary(out, summary);
   if (s.output.json) {
     std::cout << summary.dump() << "\n";
   } else {
@@ -167,12 +172,10 @@ int RunSettings(const InterpolateSettings& settings) {
     }
     if (options.reduce_model && report.modelled.variables < report.full.variables)
       std::printf("model: %s\n", ModelSizeLine(report.modelled, report.full).c_str());
-    if (!s.output.dir.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), s.output.dir.c_str());
+    if (!out.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), out.c_str());
   }
-  if (!report.converged) {
-    std::cerr << "shellspace: error: interpolation did not converge: " << report.message << "\n";
-    return 3;
-  }
+  if (!report.converged)
+    return ReportUnconverged("interpolation", report.message, s.output.dir, s.output.keep_unconverged);
   return 0;
 }
 
@@ -191,6 +194,7 @@ void RegisterInterpolateCommand(CLI::App* app) {
   command->add_option("B", (*ab)[1], "end shape s_K, same connectivity");
   command->add_option("--steps,-K", s->steps, "number of steps K (K + 1 shapes)")->capture_default_str();
   s->material.AddTo(command);
+  AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
   command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
       ->check(CLI::IsMember({"both", "membrane"}))
       ->capture_default_str();
@@ -199,6 +203,7 @@ void RegisterInterpolateCommand(CLI::App* app) {
   command->add_option("--out", s->output.dir, "write DIR/shape_00.EXT .. shape_K.EXT and DIR/summary.json");
   command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
   command->add_flag("--quiet", s->output.quiet, "no per-iteration progress on stderr");
+  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
   command->add_option("--solver", s->solver, "newton (exact Newton) or ceres (trust region, Gauss-Newton)")
       ->check(CLI::IsMember({"newton", "ceres"}))
       ->capture_default_str();

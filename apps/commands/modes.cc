@@ -31,6 +31,7 @@ struct ModesSettings {
   int shoot_steps = 10;           // Exponential steps K
   MaterialOptions material;
   std::string terms = "both";
+  std::string accuracy = "default";  // preset of the eigensolver's and the shot's tolerances
   OutputSettings output;
   std::string save_scene;  // flags only: write these settings as a scene first
 };
@@ -45,6 +46,9 @@ void ReadScene(SceneReader& scene, ModesSettings* s) {
   shoot.Number("amplitude", &s->amplitude);
   shoot.Integer("steps", &s->shoot_steps, 1, 100000);
   shoot.Finish();
+  SceneReader solver = scene.Object("solver");
+  ReadAccuracy(solver, &s->accuracy, nullptr);
+  solver.Finish();
   ReadMaterial(scene, &s->material, &s->terms);
   ReadOutput(scene, &s->output, true);
 }
@@ -56,6 +60,7 @@ nlohmann::json WriteScene(const ModesSettings& s) {
   scene["plain"] = s.plain;
   scene["hessian"] = s.hessian;
   scene["shoot"] = {{"mode", s.shoot_mode}, {"amplitude", s.amplitude}, {"steps", s.shoot_steps}};
+  scene["solver"] = {{"accuracy", s.accuracy}};
   WriteMaterial(s.material, s.terms, &scene);
   WriteOutput(s.output, &scene);
   return scene;
@@ -75,20 +80,33 @@ int RunSettings(const ModesSettings& settings) {
   const InputShapes in = LoadInputShapes(s.shapes);
   if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   EigenmodeOptions options;
+  ApplyAccuracy(ParseAccuracy(s.accuracy), &options);
   options.num_modes = s.modes;
   options.generalized = !s.plain;
   options.hessian = s.hessian == "autodiff" ? HessianSource::kAutodiff : HessianSource::kHandDerived;
   const Eigenmodes e = MetricEigenmodes(in.topology, in.shapes[0], material, options);
+  // The shot first: whether it converged decides whether anything is written (OutputFolder).
+  ShootingReport report;
+  Path path;
+  if (s.shoot_mode >= 0) {
+    ExtrapolationOptions shoot;
+    ApplyAccuracy(ParseAccuracy(s.accuracy), &shoot);
+    shoot.progress = ProgressPrinter(s.output.quiet || s.output.json);
+    path = Exponential(in.topology, in.shapes[0], s.amplitude * e.modes[s.shoot_mode], s.shoot_steps, material, shoot,
+                       &report);
+  }
+  const bool converged = s.shoot_mode < 0 || report.converged;
+  const std::string out = OutputFolder(s.output.dir, converged, s.output.keep_unconverged);
   std::vector<std::string> files;
   nlohmann::json modes = nlohmann::json::array();
   for (int i = 0; i < s.modes; ++i) {
     std::string file;
-    if (!s.output.dir.empty()) {
-      std::filesystem::create_directories(s.output.dir);
+    if (!out.empty()) {
+      std::filesystem::create_directories(out);
       // The mode as a displaced shape, scaled to a max displacement of 10% of the bounding box.
       const double size = (in.shapes[0].colwise().maxCoeff() - in.shapes[0].colwise().minCoeff()).norm();
       const double scale = 0.1 * size / e.modes[i].rowwise().norm().maxCoeff();
-      file = s.output.dir + "/" + PathShapeName("mode", i, s.modes, in.extension);
+      file = out + "/" + PathShapeName("mode", i, s.modes, in.extension);
       WriteMesh(file, in.shapes[0] + scale * e.modes[i], in.topology.faces);
       files.push_back(file);
     }
@@ -100,6 +118,7 @@ int RunSettings(const ModesSettings& settings) {
                             {"problem", s.plain ? "plain: G v = lambda v" : "generalized: G v = lambda M v, lumped areas"},
                             {"metric", "G = 1/2 d_2^2 W[s, s]"},
                             {"hessian", s.hessian},
+                            {"accuracy", s.accuracy},
                             {"shift", e.shift},
                             {"restarts", e.iterations},
                             {"operations", e.operations},
@@ -107,19 +126,13 @@ int RunSettings(const ModesSettings& settings) {
                             {"vertices", in.topology.num_vertices},
                             {"material", {{"mu", material.mu}, {"lambda", material.lambda},
                                           {"bending_weight", material.bending_weight}}}};
-  bool converged = true;
   std::string message;
   if (s.shoot_mode >= 0) {
-    ExtrapolationOptions shoot;
-    shoot.progress = ProgressPrinter(s.output.quiet || s.output.json);
-    ShootingReport report;
-    const Path path = Exponential(in.topology, in.shapes[0], s.amplitude * e.modes[s.shoot_mode], s.shoot_steps,
-                                  material, shoot, &report);
     nlohmann::json steps = nlohmann::json::array();
     steps.push_back(EnergyJson(report.initial_energy));
     for (const ShootingStep& step : report.steps) steps.push_back(EnergyJson(step.energy));
     std::vector<std::string> shot_files;
-    if (!s.output.dir.empty()) shot_files = WritePathShapes(s.output.dir, path, in.topology.faces, in.extension, "shot");
+    if (!out.empty()) shot_files = WritePathShapes(out, path, in.topology.faces, in.extension, "shot");
     summary["shot"] = {{"mode", s.shoot_mode},
                        {"amplitude", s.amplitude},
                        {"steps_K", s.shoot_steps},
@@ -130,11 +143,11 @@ int RunSettings(const ModesSettings& settings) {
                        {"message", report.message},
                        {"seconds", report.seconds},
                        {"files", shot_files}};
-    converged = report.converged;
     message = report.message;
   }
   summary["files"] = files;
-  if (!s.output.dir.empty()) WriteSummary(s.output.dir, summary);
+  summary["converged"] = converged;
+  if (!out.empty()) WriteSummary(out, summary);
   if (s.output.json) {
     std::cout << summary.dump() << "\n";
   } else {
@@ -144,12 +157,9 @@ int RunSettings(const ModesSettings& settings) {
     if (s.shoot_mode >= 0)
       std::printf("shot along mode %d: %s, %.2f s\n", s.shoot_mode, message.c_str(),
                   summary["shot"]["seconds"].get<double>());
-    if (!s.output.dir.empty()) std::printf("wrote the modes and summary.json to %s\n", s.output.dir.c_str());
+    if (!out.empty()) std::printf("wrote the modes and summary.json to %s\n", out.c_str());
   }
-  if (!converged) {
-    std::cerr << "shellspace: error: shooting did not converge: " << message << "\n";
-    return 3;
-  }
+  if (!converged) return ReportUnconverged("shooting", message, s.output.dir, s.output.keep_unconverged);
   return 0;
 }
 
@@ -175,12 +185,14 @@ void RegisterModesCommand(CLI::App* app) {
   command->add_option("--amplitude", s->amplitude, "M-norm of the initial velocity")->capture_default_str();
   command->add_option("--shoot-steps", s->shoot_steps, "steps K of the exponential map")->capture_default_str();
   s->material.AddTo(command);
+  AddAccuracyFlag(command, &s->accuracy, nullptr);
   command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
       ->check(CLI::IsMember({"both", "membrane"}))
       ->capture_default_str();
   command->add_option("--out", s->output.dir, "write the modes, the shot and DIR/summary.json");
   command->add_flag("--json", s->output.json, "print the summary as one JSON object");
   command->add_flag("--quiet", s->output.quiet, "no progress on stderr");
+  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
   command->callback([s]() {
     const int code = RunSettings(*s);

@@ -1,4 +1,5 @@
 #include "commands/commands.h"
+#include "commands/scene.h"
 
 namespace shellspace {
 namespace cli {
@@ -24,6 +25,34 @@ Material MaterialOptions::ToMaterial() const {
   }
   material.Validate();
   return material;
+}
+
+}  // namespace cli
+}  // namespace shellspace
+
+namespace shellspace {
+namespace cli {
+
+void AddAccuracyFlag(CLI::App* command, std::string* accuracy, std::function<void(Accuracy)> apply) {
+  // CLI11 stores options in the order they were added, so the preset is applied before
+  // the explicit --tolerance etc. added after this flag overwrite it.
+  command
+      ->add_option_function<std::string>(
+          "--accuracy",
+          [accuracy, apply](const std::string& value) {
+            *accuracy = value;
+            if (apply) apply(ParseAccuracy(value));
+          },
+          "preset of tolerances and iteration caps: preview (fast, loose), default, or reference (tightest "
+          "certifiable: tolerances 0, stops at the rounding floor); explicit tolerance flags win (docs/study/study.md)")
+      ->check(CLI::IsMember({"preview", "default", "reference"}))
+      ->default_str(*accuracy);
+}
+
+void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::function<void(Accuracy)>& apply) {
+  if (!solver.Has("accuracy")) return;
+  solver.Choice("accuracy", accuracy, {"preview", "default", "reference"});
+  if (apply) apply(ParseAccuracy(*accuracy));
 }
 
 }  // namespace cli

@@ -1,6 +1,7 @@
 // shellspace run SCENE.json: runs the computation a scene file describes
 // (docs/scenes.md), with the same settings, outputs and exit codes as the subcommand
 // of its task.
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,16 +16,17 @@ namespace {
 // Every task a scene can name. A new task adds its SceneTask here.
 std::vector<SceneTask> SceneTasks() {
   return {EnergySceneTask(),  InterpolateSceneTask(), ExtrapolateSceneTask(), TransportSceneTask(),
-          CombineSceneTask(), HolonomySceneTask(),    ModesSceneTask()};
+          CombineSceneTask(), HolonomySceneTask(), TriangleSceneTask(),    ModesSceneTask()};
 }
 
 struct RunArgs {
   std::string scene;
   OutputOverrides overrides;
+  bool check = false;
 };
 
-int RunScene(const RunArgs& args) {
-  SceneReader scene = OpenScene(args.scene);
+// The task the scene names (reads "task" and "description").
+SceneTask SceneTaskOf(SceneReader& scene) {
   std::vector<SceneTask> tasks = SceneTasks();
   std::vector<std::string> names;
   for (const SceneTask& t : tasks) names.push_back(t.name);
@@ -34,11 +36,22 @@ int RunScene(const RunArgs& args) {
   std::string description;  // free text for the reader of the file
   scene.String("description", &description);
   for (const SceneTask& t : tasks)
-    if (t.name == task) return t.run(scene, args.overrides);
-  return 1;  // not reached: Choice checked the name
+    if (t.name == task) return t;
+  scene.Fail("task", "unknown task");  // not reached: Choice checked the name
+}
+
+int RunScene(const RunArgs& args) {
+  SceneReader scene = OpenScene(args.scene);
+  const SceneTask task = SceneTaskOf(scene);
+  if (!args.check) return task.run(scene, args.overrides);
+  task.check(scene);
+  std::printf("%s: a valid %s scene\n", args.scene.c_str(), task.name.c_str());
+  return 0;
 }
 
 }  // namespace
+
+void CheckScene(SceneReader& scene) { SceneTaskOf(scene).check(scene); }
 
 void RegisterRunCommand(CLI::App* app) {
   auto args = std::make_shared<RunArgs>();
@@ -49,6 +62,9 @@ void RegisterRunCommand(CLI::App* app) {
   command->add_option("--out", args->overrides.dir, "write the outputs to DIR (overrides output.dir)");
   command->add_flag("--json", args->overrides.json, "print the summary as one JSON object (sets output.json)");
   command->add_flag("--quiet", args->overrides.quiet, "no progress on stderr (sets output.quiet)");
+  command->add_flag("--keep-unconverged", args->overrides.keep_unconverged,
+                    "write the outputs even if the solve does not converge (sets output.keep_unconverged)");
+  command->add_flag("--check", args->check, "only check the scene (keys, values, shape files exist), run nothing");
   command->callback([args]() {
     const int code = RunScene(*args);
     if (code != 0) throw CommandFailed{code};

@@ -174,18 +174,35 @@ SceneReader OpenScene(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw Error(file + ": cannot open scene file");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string base = std::filesystem::path(file).parent_path().string();
+  return ParseScene(text, file, base.empty() ? "." : base);
+}
+
+SceneReader ParseScene(const std::string& text, const std::string& file, const std::string& base_dir) {
   nlohmann::json scene;
+  // A scene nests a few levels; far deeper input (fuzzing: 1e5 levels) would overflow
+  // the stack in the recursive dump and comparison of nlohmann::json.
+  constexpr int kMaxDepth = 64;
+  const nlohmann::json::parser_callback_t limit_depth = [file](int depth, nlohmann::json::parse_event_t,
+                                                                nlohmann::json&) {
+    if (depth > kMaxDepth) throw Error(file + ": JSON nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    return true;
+  };
   try {
-    scene = nlohmann::json::parse(text);
+    scene = nlohmann::json::parse(text, limit_depth);
   } catch (const nlohmann::json::parse_error& e) {
     // e.what(): "[json.exception.parse_error.101] parse error at line 3, column 7: ..."
     std::string message = e.what();
     const size_t at = message.find("parse error");
     throw Error(file + ": JSON syntax error: " + (at == std::string::npos ? message : message.substr(at)));
+  } catch (const nlohmann::json::exception& e) {
+    // out_of_range.406: a number beyond double (1e999).
+    std::string message = e.what();
+    const size_t at = message.find("] ");
+    throw Error(file + ": JSON error: " + (at == std::string::npos ? message : message.substr(at + 2)));
   }
-  const std::string base = std::filesystem::path(file).parent_path().string();
   if (!scene.is_object()) throw Error(file + ": a scene is a JSON object, got " + Show(scene));
-  return SceneReader(scene, file, "", base.empty() ? "." : base);
+  return SceneReader(scene, file, "", base_dir);
 }
 
 void SaveScene(const std::string& file, const nlohmann::json& scene) {
@@ -342,9 +359,14 @@ void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t cou
   scene.FilePaths("shapes", shapes);
   if (shapes->size() != count)
     scene.Fail("shapes", "expected " + std::to_string(count) + " mesh files, got " + std::to_string(shapes->size()));
-  for (size_t i = 0; i < shapes->size(); ++i)
-    if (!std::filesystem::exists((*shapes)[i]))
-      scene.Fail("shapes[" + std::to_string(i) + "]", (*shapes)[i] + ": no such file");
+  for (size_t i = 0; i < shapes->size(); ++i) {
+    // The error_code overload: a name the file system cannot even look up (a component
+    // beyond NAME_MAX; found by scripts/fuzz.sh) is "not found", not an exception.
+    std::error_code error;
+    if (!std::filesystem::exists((*shapes)[i], error))
+      scene.Fail("shapes[" + std::to_string(i) + "]",
+                 (*shapes)[i] + ": " + (error ? error.message() : std::string("no such file")));
+  }
 }
 
 void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene) {
@@ -439,12 +461,14 @@ void ReadOutput(SceneReader& scene, OutputSettings* output, bool has_dir) {
   if (has_dir) o.FilePath("dir", &output->dir);
   o.Bool("json", &output->json);
   o.Bool("quiet", &output->quiet);
+  if (has_dir) o.Bool("keep_unconverged", &output->keep_unconverged);
   o.Finish();
 }
 
 void WriteOutput(const OutputSettings& output, nlohmann::json* scene) {
   nlohmann::json o = {{"json", output.json}, {"quiet", output.quiet}};
   if (!output.dir.empty()) o["dir"] = AbsolutePath(output.dir);
+  if (output.keep_unconverged) o["keep_unconverged"] = true;
   (*scene)["output"] = o;
 }
 
@@ -465,6 +489,7 @@ void OutputOverrides::ApplyTo(OutputSettings* output) const {
   if (!dir.empty()) output->dir = dir;
   output->json = output->json || json;
   output->quiet = output->quiet || quiet;
+  output->keep_unconverged = output->keep_unconverged || keep_unconverged;
 }
 
 }  // namespace cli

@@ -77,6 +77,9 @@ class SceneReader {
 // Parses FILE as a scene (syntax errors name the file, line and column) and returns
 // the reader of its top-level object.
 SceneReader OpenScene(const std::string& file);
+// The same for scene text already in memory: `file` names it in messages, relative
+// file names resolve against `base_dir`.
+SceneReader ParseScene(const std::string& text, const std::string& file, const std::string& base_dir);
 
 // Writes `scene` to FILE atomically (pretty-printed, full precision).
 void SaveScene(const std::string& file, const nlohmann::json& scene);
@@ -115,6 +118,7 @@ std::vector<int> VertexRing(const Topology& topology, int vertex, int n);
 struct OutputSettings {
   std::string dir;
   bool json = false, quiet = false;
+  bool keep_unconverged = false;  // write dir also when the run did not converge (OutputFolder)
 };
 
 // Which energy terms a computation includes.
@@ -125,6 +129,11 @@ std::string TermsName(Terms terms);
 // unless `allow_bending_only` (it leaves in-plane motions without stiffness).
 Material EffectiveMaterial(const MaterialOptions& material, Terms terms, bool allow_bending_only,
                            const std::string& where);
+
+// The solver section's "accuracy" key (preview|default|reference; absent: unchanged):
+// stores it and calls `apply` with the preset. Read it before the section's explicit
+// tolerances, so that they win. Defined in options.cc next to AddAccuracyFlag.
+void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::function<void(Accuracy)>& apply);
 
 // The shared sections. Read*: from the scene's top-level reader; Write*: into the
 // scene object. Paths are written absolute, so a saved scene runs from anywhere.
@@ -140,7 +149,7 @@ void WriteOutput(const OutputSettings& output, nlohmann::json* scene);
 // --out, --json, --quiet of `run`, which override the scene's output section.
 struct OutputOverrides {
   std::string dir;
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, keep_unconverged = false;
   void ApplyTo(OutputSettings* output) const;
 };
 
@@ -149,6 +158,8 @@ struct OutputOverrides {
 struct SceneTask {
   std::string name;
   std::function<int(SceneReader& scene, const OutputOverrides& overrides)> run;
+  // Reads and checks the settings (Finish() included) without running anything.
+  std::function<void(SceneReader& scene)> check;
 };
 
 // The settings of task `Settings` need: void ReadScene(SceneReader&, Settings*),
@@ -165,8 +176,17 @@ SceneTask MakeSceneTask(const std::string& name) {
             } catch (const Error& e) {
               throw Error(scene.file() + ": " + e.what());
             }
+          },
+          [](SceneReader& scene) {
+            Settings settings;
+            ReadScene(scene, &settings);
+            scene.Finish();
           }};
 }
+
+// Checks a whole scene (task, description and the task's keys; the shape files must
+// exist) without computing: `shellspace run --check`, and the scene fuzzer.
+void CheckScene(SceneReader& scene);  // run.cc
 
 // {"variables", "vertices", "membrane_blocks", "bending_blocks"} and a one-line
 // "modelled of full" comparison for the text output.
@@ -180,6 +200,7 @@ SceneTask ExtrapolateSceneTask();
 SceneTask TransportSceneTask();  // transport.cc
 SceneTask CombineSceneTask();
 SceneTask HolonomySceneTask();
+SceneTask TriangleSceneTask();
 SceneTask ModesSceneTask();  // modes.cc
 
 // The path as given, made absolute (for saved scenes).

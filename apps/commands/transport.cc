@@ -1,6 +1,8 @@
-// shellspace transport / combine / holonomy: Schild's ladder on shells (transport.h).
+// shellspace transport / combine / holonomy / triangle: Schild's ladder on shells and
+// geodesic triangles (transport.h).
 // Each command has one settings struct, filled from its flags or from a scene (tasks
-// "transport", "combine", "holonomy", docs/scenes.md), and a run function taking it.
+// "transport", "combine", "holonomy", "triangle", docs/scenes.md), and a run function
+// taking it.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -44,6 +46,7 @@ struct LadderSettings {
   FixedSettings fixed;     // moved linearly in every geodesic (s_D = s_B + s_C - s_A)
   std::string solver = "newton";  // geodesics: newton or ceres
   std::optional<double> absolute_tolerance;  // geodesics' EL floor (default: TransportOptions')
+  std::string accuracy = "default";  // preset of both solvers' tolerances (accuracy.h)
   bool warm_start = true;
   bool reuse_factorization = false;  // extrapolation steps
   OutputSettings output;
@@ -60,47 +63,59 @@ struct CombineSettings : LadderSettings {  // shapes: s, s', s''
 };
 
 struct HolonomySettings : LadderSettings {
-  // V0, V1, V2, variation. K = 2, eps = 0.1, Ceres (Newton's line search stalls on the
-  // tiny energies of short geodesics on small meshes), whose Gauss-Newton stalls near EL
-  // 3e-9 there: floor 5e-9.
+  // V0, V1, V2, variation. K = 2, eps = 0.1, Newton (Ceres' Gauss-Newton stalls above
+  // 1e-8 on a rung of the example triangle: function tolerance).
   HolonomySettings() {
     steps = 2;
     epsilon = 0.1;
-    solver = "ceres";
-    absolute_tolerance = 5e-9;
   }
   double fraction = 1.0;  // V1, V2 are taken this fraction of the way from V0 (linear blend)
   int edge_steps = 2;
 };
 
-// The keys every ladder task has (docs/scenes.md), `count` shapes.
-void ReadLadder(SceneReader& scene, LadderSettings* s, size_t count) {
+struct TriangleSettings : LadderSettings {  // shapes: V0, V1, V2; steps: K of the spokes
+  TriangleSettings() { steps = 2; }
+  double fraction = 1.0;  // V1, V2 are taken this fraction of the way from V0 (linear blend)
+  int edge_steps = 4;
+};
+
+// The keys every ladder task has (docs/scenes.md), `count` shapes; `ladder` false for
+// the triangle, which has no parallelograms (no epsilon, warm start or extrapolation).
+void ReadLadder(SceneReader& scene, LadderSettings* s, size_t count, bool ladder = true) {
   ReadShapes(scene, &s->shapes, count);
-  scene.Integer("steps", &s->steps, 2, 100000);
-  if (s->steps % 2 != 0)
+  scene.Integer("steps", &s->steps, ladder ? 2 : 1, 100000);
+  if (ladder && s->steps % 2 != 0)
     scene.Fail("steps", "must be even (each half of a diagonal has K/2 steps), got " + std::to_string(s->steps));
-  scene.Number("epsilon", &s->epsilon, 0.0, 1.0, true);
+  if (ladder) scene.Number("epsilon", &s->epsilon, 0.0, 1.0, true);
   ReadMaterial(scene, &s->material, &s->terms);
   ReadFixed(scene, &s->fixed);
   SceneReader solver = scene.Object("solver");
+  ReadAccuracy(solver, &s->accuracy, nullptr);
   solver.Choice("method", &s->solver, {"newton", "ceres"});
   double tolerance = 0.0;
   if (solver.Has("absolute_tolerance")) solver.Number("absolute_tolerance", &tolerance, 0.0), s->absolute_tolerance = tolerance;
   else solver.Number("absolute_tolerance", &tolerance);  // marks the key as known
-  solver.Bool("warm_start", &s->warm_start);
-  solver.Bool("reuse_factorization", &s->reuse_factorization);
+  if (ladder) {
+    solver.Bool("warm_start", &s->warm_start);
+    solver.Bool("reuse_factorization", &s->reuse_factorization);
+  }
   solver.Finish();
   ReadOutput(scene, &s->output, true);
 }
 
-nlohmann::json WriteLadder(const std::string& task, const LadderSettings& s) {
+nlohmann::json WriteLadder(const std::string& task, const LadderSettings& s, bool ladder = true) {
   nlohmann::json scene = {{"task", task}};
   WriteShapes(s.shapes, &scene);
   scene["steps"] = s.steps;
-  scene["epsilon"] = s.epsilon;
+  if (ladder) scene["epsilon"] = s.epsilon;
   WriteMaterial(s.material, s.terms, &scene);
   WriteFixed(s.fixed, &scene);
-  scene["solver"] = {{"method", s.solver}, {"warm_start", s.warm_start}, {"reuse_factorization", s.reuse_factorization}};
+  scene["solver"] = {{"method", s.solver}};
+  if (ladder) {
+    scene["solver"]["warm_start"] = s.warm_start;
+    scene["solver"]["reuse_factorization"] = s.reuse_factorization;
+  }
+  scene["solver"]["accuracy"] = s.accuracy;
   if (s.absolute_tolerance) scene["solver"]["absolute_tolerance"] = *s.absolute_tolerance;
   WriteOutput(s.output, &scene);
   return scene;
@@ -143,6 +158,19 @@ nlohmann::json WriteScene(const HolonomySettings& s) {
   return scene;
 }
 
+void ReadScene(SceneReader& scene, TriangleSettings* s) {
+  ReadLadder(scene, s, 3, false);
+  scene.Number("fraction", &s->fraction, 0.0, std::numeric_limits<double>::infinity(), true);
+  scene.Integer("edge_steps", &s->edge_steps, 1, 100000);
+}
+
+nlohmann::json WriteScene(const TriangleSettings& s) {
+  nlohmann::json scene = WriteLadder("triangle", s, false);
+  scene["fraction"] = s.fraction;
+  scene["edge_steps"] = s.edge_steps;
+  return scene;
+}
+
 // Flags only: no shape given runs the example's; some but not all is an error.
 bool UseExample(LadderSettings* s, const std::vector<std::string>& example, const std::string& names) {
   const size_t given = std::count_if(s->shapes.begin(), s->shapes.end(), [](const std::string& f) { return !f.empty(); });
@@ -176,6 +204,7 @@ LadderRun PrepareLadder(const LadderSettings& s, const std::string& task, double
   if (s.solver != "newton" && s.solver != "ceres") throw Error("--solver must be newton or ceres, got " + s.solver);
   options.interpolation.solver =
       s.solver == "ceres" ? InterpolationSolver::kCeresTrustRegion : InterpolationSolver::kNewton;
+  ApplyAccuracy(ParseAccuracy(s.accuracy), &options);  // before the explicit settings
   if (s.absolute_tolerance) options.interpolation.absolute_tolerance = *s.absolute_tolerance;
   options.extrapolation.reuse_factorization = s.reuse_factorization;
   options.progress = ProgressPrinter(s.output.quiet || s.output.json);
@@ -216,7 +245,8 @@ nlohmann::json LadderJson(const LadderSettings& s, const InputShapes& in, const 
           {"converged", r.converged},
           {"message", r.message},
           {"seconds", r.seconds},
-          {"solver", s.solver}};
+          {"solver", s.solver},
+          {"accuracy", s.accuracy}};
   summary.update(ProblemJson(in.topology, options.fixed, material));
   return summary;
 }
@@ -229,30 +259,35 @@ std::string WriteShape(const std::string& dir, const std::string& name, const Po
   return path;
 }
 
-// Prints or emits the summary, writes it, and turns non-convergence into exit code 3.
-int Finish(const OutputSettings& output, const char* what, const nlohmann::json& summary, bool converged,
-           const std::string& message, const std::string& text) {
-  if (!output.dir.empty()) WriteSummary(output.dir, summary);
+// Prints or emits the summary, writes it into `out` (OutputFolder: empty for none), and
+// turns non-convergence into exit code 3.
+int Finish(const OutputSettings& output, const std::string& out, const char* what, const nlohmann::json& summary,
+           bool converged, const std::string& message, const std::string& text) {
+  if (!out.empty()) WriteSummary(out, summary);
   if (output.json) {
     std::cout << summary.dump() << "\n";
   } else {
     std::printf("%s", text.c_str());
-    if (!output.dir.empty()) std::printf("wrote the shapes and summary.json to %s\n", output.dir.c_str());
+    if (!out.empty()) std::printf("wrote the shapes and summary.json to %s\n", out.c_str());
   }
-  if (!converged) {
-    std::cerr << "shellspace: error: " << what << " did not converge: " << message << "\n";
-    return 3;
-  }
+  if (!converged) return ReportUnconverged(what, message, output.dir, output.keep_unconverged);
   return 0;
 }
 
-void AddLadderFlags(CLI::App* command, LadderSettings* s) {
-  command->add_option("--steps,-K", s->steps, "steps K of each parallelogram's diagonals (even)")
-      ->capture_default_str();
-  command->add_option("--epsilon", s->epsilon,
-                      "scale the variation by this in (0, 1] while it is transported, then back")
-      ->capture_default_str();
+// The flags of every ladder command; `ladder` false for the triangle (no
+// parallelograms: --steps is the spokes' K, no epsilon, warm start or extrapolation).
+void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
+  if (ladder) {
+    command->add_option("--steps,-K", s->steps, "steps K of each parallelogram's diagonals (even)")
+        ->capture_default_str();
+    command->add_option("--epsilon", s->epsilon,
+                        "scale the variation by this in (0, 1] while it is transported, then back")
+        ->capture_default_str();
+  } else {
+    command->add_option("--steps,-K", s->steps, "steps K of the spokes barycenter -> vertex")->capture_default_str();
+  }
   s->material.AddTo(command);
+  AddAccuracyFlag(command, &s->accuracy, nullptr);
   command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
       ->check(CLI::IsMember({"both", "membrane"}))
       ->capture_default_str();
@@ -266,12 +301,15 @@ void AddLadderFlags(CLI::App* command, LadderSettings* s) {
                 s->absolute_tolerance.value_or(TransportOptions().interpolation.absolute_tolerance));
   command->add_option("--absolute-tolerance", s->absolute_tolerance,
                       std::string("absolute floor of the geodesics' EL tolerance (default ") + tolerance + ")");
-  command->add_flag_callback("--no-warm-start", [s]() { s->warm_start = false; },
-                             "solve every rung's geodesics from scratch");
-  command->add_flag("--reuse-factorization", s->reuse_factorization, "extrapolation: keep the LU while cheaper");
+  if (ladder) {
+    command->add_flag_callback("--no-warm-start", [s]() { s->warm_start = false; },
+                               "solve every rung's geodesics from scratch");
+    command->add_flag("--reuse-factorization", s->reuse_factorization, "extrapolation: keep the LU while cheaper");
+  }
   command->add_option("--out", s->output.dir, "write the shapes and DIR/summary.json");
   command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
   command->add_flag("--quiet", s->output.quiet, "no per-rung progress on stderr");
+  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
 }
 
@@ -290,9 +328,11 @@ int RunSettings(const TransportSettings& settings) {
   if (options.progress) options.progress("base geodesic: " + base_report.message);
   const TransportResult r = Transport(in.topology, base, in.shapes[2], run.material, options);
   std::vector<std::string> files;
-  if (!s.output.dir.empty()) {
-    files = WritePathShapes(s.output.dir, base, in.topology.faces, in.extension, "base");
-    files.push_back(WriteShape(s.output.dir, "transported", r.shape, in));
+  const bool converged = base_report.converged && r.converged;
+  const std::string out = OutputFolder(s.output.dir, converged, s.output.keep_unconverged);
+  if (!out.empty()) {
+    files = WritePathShapes(out, base, in.topology.faces, in.extension, "base");
+    files.push_back(WriteShape(out, "transported", r.shape, in));
   }
   nlohmann::json summary = LadderJson(s, in, run.material, options, r, base.back());
   summary["num_rungs"] = s.rungs;
@@ -300,14 +340,14 @@ int RunSettings(const TransportSettings& settings) {
   summary["base_seconds"] = base_report.seconds;
   summary["variation_energy"] = EnergyJson(ElasticEnergy(in.topology, in.shapes[0], in.shapes[2], run.material));
   summary["files"] = files;
-  const bool converged = base_report.converged && r.converged;
+  summary["converged"] = converged;  // the base geodesic's too
   char text[400];
   std::snprintf(text, sizeof(text),
                 "transported along %d rungs (K = %d, eps = %g): W[target, transported] %.12g (variation W %.12g), "
                 "%.2f s (+ %.2f s base geodesic)\n%s\n",
                 s.rungs, s.steps, s.epsilon, summary["transported_energy"]["total"].get<double>(),
                 summary["variation_energy"]["total"].get<double>(), r.seconds, base_report.seconds, r.message.c_str());
-  return Finish(s.output, "transport", summary, converged, base_report.converged ? r.message : base_report.message,
+  return Finish(s.output, out, "transport", summary, converged, base_report.converged ? r.message : base_report.message,
                 text);
 }
 
@@ -338,7 +378,6 @@ int RunSettings(const CombineSettings& settings) {
     const CombineResult r = Combine(in.topology, in.shapes[0], in.shapes[1], in.shapes[2], m.method, s.rungs,
                                     run.material, options);
     nlohmann::json j = LadderJson(s, in, run.material, options, r.transport, r.base.back());
-    j["file"] = WriteShape(s.output.dir, std::string("combined_") + m.name, r.transport.shape, in);
     j["energy_from_s"] = EnergyJson(ElasticEnergy(in.topology, in.shapes[0], r.transport.shape, run.material));
     results[m.name] = j;
     shapes.push_back(r.transport.shape);
@@ -359,9 +398,12 @@ int RunSettings(const CombineSettings& settings) {
       differences[std::string(methods[i].name) + methods[j].name] = d;
       text += std::string("max distance ") + methods[i].name + "-" + methods[j].name + ": " + std::to_string(d) + "\n";
     }
+  const std::string out = OutputFolder(s.output.dir, converged, s.output.keep_unconverged);
+  for (size_t i = 0; i < methods.size(); ++i)
+    results[methods[i].name]["file"] = WriteShape(out, std::string("combined_") + methods[i].name, shapes[i], in);
   const nlohmann::json summary = {{"methods", results}, {"num_rungs", s.rungs}, {"differences", differences},
                                   {"converged", converged}};
-  return Finish(s.output, "combine", summary, converged, message, text);
+  return Finish(s.output, out, "combine", summary, converged, message, text);
 }
 
 int RunSettings(const HolonomySettings& settings) {
@@ -378,9 +420,10 @@ int RunSettings(const HolonomySettings& settings) {
   const HolonomyResult h = Holonomy(in.topology, {in.shapes[0], in.shapes[1], in.shapes[2]}, in.shapes[3],
                                     s.edge_steps, run.material, options);
   std::vector<std::string> files;
-  if (!s.output.dir.empty()) {
-    files = WritePathShapes(s.output.dir, h.loop, in.topology.faces, in.extension, "loop");
-    files.push_back(WriteShape(s.output.dir, "returned", h.returned, in));
+  const std::string out = OutputFolder(s.output.dir, h.transport.converged, s.output.keep_unconverged);
+  if (!out.empty()) {
+    files = WritePathShapes(out, h.loop, in.topology.faces, in.extension, "loop");
+    files.push_back(WriteShape(out, "returned", h.returned, in));
   }
   nlohmann::json summary = LadderJson(s, in, run.material, options, h.transport, in.shapes[0]);
   summary["edge_steps"] = s.edge_steps;
@@ -392,7 +435,63 @@ int RunSettings(const HolonomySettings& settings) {
   std::snprintf(text, sizeof(text), "holonomy: L2 distance %.6e of a variation of L2 norm %.6e (relative %.3e), %.2f s\n%s\n",
                 h.distance, h.variation_norm, h.distance / h.variation_norm, h.transport.seconds,
                 h.transport.message.c_str());
-  return Finish(s.output, "holonomy", summary, h.transport.converged, h.transport.message, text);
+  return Finish(s.output, out, "holonomy", summary, h.transport.converged, h.transport.message, text);
+}
+
+int RunSettings(const TriangleSettings& settings) {
+  TriangleSettings s = settings;
+  if (UseExample(&s, {kPlate, kPlateBent, kPlateRolled}, "V0, V1 and V2")) {
+    s.fraction = kExampleFraction;
+    std::cerr << "shellspace: example: geodesic triangle of the plate, " << kExampleFraction << " of the way to "
+              << kPlateBent << " and to " << kPlateRolled << "\n";
+  }
+  if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
+  if (s.edge_steps < 1) throw Error("--edge-steps must be >= 1, got " + std::to_string(s.edge_steps));
+  // PrepareLadder blends all shapes but the last (a variation elsewhere); V2 is a vertex.
+  LadderRun run = PrepareLadder(s, "triangle", s.fraction);
+  if (s.fraction != 1.0) run.in.shapes[2] = Blend(run.in.shapes[0], run.in.shapes[2], s.fraction);
+  const InputShapes& in = run.in;
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
+  const TriangleResult t = GeodesicTriangle(in.topology, {in.shapes[0], in.shapes[1], in.shapes[2]}, s.edge_steps,
+                                            s.steps, run.material, run.options);
+  std::vector<std::string> files;
+  const std::string out = OutputFolder(s.output.dir, t.converged, s.output.keep_unconverged);
+  if (!out.empty()) {
+    for (int e = 0; e < 3; ++e)
+      for (const auto& [prefix, path] : {std::pair<std::string, const Path*>{"edge", &t.edges[e]}, {"spoke", &t.spokes[e]}}) {
+        const std::vector<std::string> written =
+            WritePathShapes(out, *path, in.topology.faces, in.extension, prefix + std::to_string(e));
+        files.insert(files.end(), written.begin(), written.end());
+      }
+    files.push_back(WriteShape(out, "barycenter", t.barycenter, in));
+  }
+  nlohmann::json points = nlohmann::json::array();
+  int farther = 0;
+  for (const TriangleEdgePoint& p : t.points) {
+    points.push_back({{"edge", p.edge}, {"t", p.t}, {"distance", p.distance}, {"flat", p.flat},
+                      {"excess", p.distance - p.flat}});
+    farther += p.distance > p.flat;
+  }
+  nlohmann::json summary = {{"edge_steps", s.edge_steps},
+                            {"spoke_steps", s.steps},
+                            {"edge_lengths", t.edge_lengths},
+                            {"vertex_distances", t.vertex_distances},
+                            {"objective", t.objective},
+                            {"points", points},
+                            {"converged", t.converged},
+                            {"message", t.message},
+                            {"seconds", t.seconds},
+                            {"solver", s.solver},
+                            {"accuracy", s.accuracy},
+                            {"files", files}};
+  summary.update(ProblemJson(in.topology, run.options.fixed, run.material));
+  char text[400];
+  std::snprintf(text, sizeof(text),
+                "geodesic triangle: edge lengths %.6g %.6g %.6g; barycenter at distances %.6g %.6g %.6g from the "
+                "vertices; %d of %zu edge points farther from it than in the flat comparison triangle; %.2f s\n%s\n",
+                t.edge_lengths[0], t.edge_lengths[1], t.edge_lengths[2], t.vertex_distances[0], t.vertex_distances[1],
+                t.vertex_distances[2], farther, t.points.size(), t.seconds, t.message.c_str());
+  return Finish(s.output, out, "triangle", summary, t.converged, t.message, text);
 }
 
 // The positional mesh arguments {name, help}, filling shapes (flags only).
@@ -402,13 +501,13 @@ using Arguments = std::vector<std::pair<std::string, std::string>>;
 // flags (`add`), the ladder flags, and the run.
 template <typename Settings>
 void AddLadderCommand(CLI::App* app, const std::string& name, const std::string& help, const Arguments& arguments,
-                      const std::function<void(CLI::App*, Settings*)>& add) {
+                      const std::function<void(CLI::App*, Settings*)>& add, bool ladder = true) {
   auto s = std::make_shared<Settings>();
   CLI::App* command = app->add_subcommand(name, help);
   s->shapes.resize(arguments.size());
   for (size_t i = 0; i < arguments.size(); ++i) command->add_option(arguments[i].first, s->shapes[i], arguments[i].second);
   add(command, s.get());
-  AddLadderFlags(command, s.get());
+  AddLadderFlags(command, s.get(), ladder);
   command->callback([s]() {
     const int code = RunSettings(*s);
     if (code != 0) throw CommandFailed{code};
@@ -420,6 +519,7 @@ void AddLadderCommand(CLI::App* app, const std::string& name, const std::string&
 SceneTask TransportSceneTask() { return MakeSceneTask<TransportSettings>("transport"); }
 SceneTask CombineSceneTask() { return MakeSceneTask<CombineSettings>("combine"); }
 SceneTask HolonomySceneTask() { return MakeSceneTask<HolonomySettings>("holonomy"); }
+SceneTask TriangleSceneTask() { return MakeSceneTask<TriangleSettings>("triangle"); }
 
 void RegisterTransportCommands(CLI::App* app) {
   AddLadderCommand<TransportSettings>(
@@ -464,6 +564,20 @@ void RegisterTransportCommands(CLI::App* app) {
         command->add_option("--edge-steps", s->edge_steps, "steps of each edge geodesic (rungs per edge)")
             ->capture_default_str();
       });
+  AddLadderCommand<TriangleSettings>(
+      app, "triangle",
+      "Geodesic triangle V0 V1 V2 and its barycenter M, the shape of least sum of squared geodesic distances to the "
+      "vertices (paper Fig. 10): the edge geodesics, the spokes M -> V_i (K = --steps), and for every inner edge "
+      "point P_t the distance d(M, P_t) against Stewart's flat comparison value (farther: positive curvature). "
+      "Writes DIR/edge{0,1,2}_*.EXT, DIR/spoke{0,1,2}_*.EXT, DIR/barycenter.EXT and summary.json. Without "
+      "arguments: the plate, a quarter of the way to data/plate_bent.obj and to data/plate_rolled.obj.",
+      {{"V0", "first vertex"}, {"V1", "second vertex"}, {"V2", "third vertex"}},
+      [](CLI::App* command, TriangleSettings* s) {
+        command->add_option("--edge-steps", s->edge_steps, "steps of each edge geodesic")->capture_default_str();
+        command->add_option("--fraction", s->fraction, "take V1 and V2 this fraction of the way from V0")
+            ->capture_default_str();
+      },
+      false);
 }
 
 }  // namespace cli
