@@ -38,6 +38,9 @@ struct MaterialOptions {
 // explicit flags win over the preset. (Scenes: ReadAccuracy in scene.h.)
 void AddAccuracyFlag(CLI::App* command, std::string* accuracy, std::function<void(Accuracy)> apply);
 
+// --terms both|membrane of the solving commands (energy also has "bending").
+void AddTermsFlag(CLI::App* command, std::string* terms);
+
 // Thrown by a subcommand that has reported its failure itself (message printed,
 // outputs written or not as OutputFolder says) and only needs main to exit with `exit_code`.
 struct CommandFailed {

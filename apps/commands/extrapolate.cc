@@ -184,9 +184,7 @@ void RegisterExtrapolateCommand(CLI::App* app) {
       ->capture_default_str();
   s->material.AddTo(command);
   AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
-  command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
-      ->check(CLI::IsMember({"both", "membrane"}))
-      ->capture_default_str();
+  AddTermsFlag(command, &s->terms);
   AddFixedFlags(command, &s->fixed,
                 "file of zero-based vertex indices that keep their position of s_1 in every later shape");
   command->add_option("--out", s->output.dir,

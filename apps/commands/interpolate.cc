@@ -195,9 +195,7 @@ void RegisterInterpolateCommand(CLI::App* app) {
   command->add_option("--steps,-K", s->steps, "number of steps K (K + 1 shapes)")->capture_default_str();
   s->material.AddTo(command);
   AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
-  command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
-      ->check(CLI::IsMember({"both", "membrane"}))
-      ->capture_default_str();
+  AddTermsFlag(command, &s->terms);
   AddFixedFlags(command, &s->fixed,
                 "file of zero-based vertex indices held in every shape at their linear blend of A and B");
   command->add_option("--out", s->output.dir, "write DIR/shape_00.EXT .. shape_K.EXT and DIR/summary.json");

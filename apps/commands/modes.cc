@@ -186,9 +186,7 @@ void RegisterModesCommand(CLI::App* app) {
   command->add_option("--shoot-steps", s->shoot_steps, "steps K of the exponential map")->capture_default_str();
   s->material.AddTo(command);
   AddAccuracyFlag(command, &s->accuracy, nullptr);
-  command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
-      ->check(CLI::IsMember({"both", "membrane"}))
-      ->capture_default_str();
+  AddTermsFlag(command, &s->terms);
   command->add_option("--out", s->output.dir, "write the modes, the shot and DIR/summary.json");
   command->add_flag("--json", s->output.json, "print the summary as one JSON object");
   command->add_flag("--quiet", s->output.quiet, "no progress on stderr");

@@ -14,6 +14,12 @@ void MaterialOptions::AddTo(CLI::App* command) {
   eta->excludes(delta);
 }
 
+void AddTermsFlag(CLI::App* command, std::string* terms) {
+  command->add_option("--terms", *terms, "energy terms: both or membrane (eta = 0)")
+      ->check(CLI::IsMember({"both", "membrane"}))
+      ->capture_default_str();
+}
+
 Material MaterialOptions::ToMaterial() const {
   Material material;
   material.mu = mu;

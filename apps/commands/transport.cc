@@ -288,9 +288,7 @@ void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
   }
   s->material.AddTo(command);
   AddAccuracyFlag(command, &s->accuracy, nullptr);
-  command->add_option("--terms", s->terms, "energy terms: both or membrane (eta = 0)")
-      ->check(CLI::IsMember({"both", "membrane"}))
-      ->capture_default_str();
+  AddTermsFlag(command, &s->terms);
   AddFixedFlags(command, &s->fixed,
                 "file of zero-based vertex indices moved linearly in every geodesic (s_D = s_B + s_C - s_A)");
   command->add_option("--solver", s->solver, "geodesics: newton (exact Newton) or ceres (Gauss-Newton)")
