@@ -454,7 +454,8 @@ class NewtonSystem {
  public:
   NewtonSystem(const PathNewtonProblem& problem, NewtonLinearSolver solver, int ordering)
       : problem_(problem), solver_(solver), ordering_(ordering) {
-    if (problem.num_steps() <= 2) solver_ = NewtonLinearSolver::kCholesky;  // one block: the same thing
+    // (K = 2: one block; kBlockPcg then differs from kCholesky only where H is indefinite:
+    // CG on H preconditioned by the Gauss-Newton factorization instead of a Gauss-Newton step.)
   }
 
   // With `allow_shift` false: factorizes H (or its diagonal blocks) as it is and
@@ -625,7 +626,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     // J^T J (positive semi-definite, definite once the gauge is removed, shifted if
     // need be) gives the direction: a shifted indefinite H would only crawl (eta = 1e2
     // on the unit plate: shifts grow to 1.6e3, EL still 3.3 after 200 iterations).
-    // With kBlockPcg and K > 2, J^T J's diagonal blocks only precondition CG on the
+    // With kBlockPcg (any K), J^T J's diagonal blocks only precondition CG on the
     // true H, truncated at negative curvature (at worst the preconditioned steepest
     // descent step, which is the block Gauss-Newton step): the positive-curvature part
     // of H's model is kept (same case: 171 iterations instead of 274).

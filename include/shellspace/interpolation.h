@@ -26,7 +26,7 @@
 // gradient entry and 2 eps max_i sum_j |H_ij| |x_j| (the gradient's change when the
 // unknowns are rounded; it dominates for stiff bending and tiny deformations).
 // Where the Hessian is indefinite, Newton takes its direction from the Gauss-Newton
-// matrix: with kBlockPcg (K > 2) as the preconditioner of CG on the true Hessian,
+// matrix: with kBlockPcg (any K) as the preconditioner of CG on the true Hessian,
 // truncated at negative curvature; with kCholesky by solving with it.
 #ifndef SHELLSPACE_INTERPOLATION_H_
 #define SHELLSPACE_INTERPOLATION_H_
@@ -55,8 +55,11 @@ enum class HessianSource { kHandDerived, kAutodiff };
 // residual that shrinks with the gradient (inexact Newton), truncated at negative
 // curvature. For K >= 3 the joint factorization couples the 3 coordinates of every
 // vertex in K - 1 shapes and fills in ~20x more than the blocks' (faces, K = 4:
-// 2.2e10 flops against 3 x 1.2e9), so kBlockPcg is the default; for K = 2 both are
-// the same.
+// 2.2e10 flops against 3 x 1.2e9), so kBlockPcg is the default. For K = 2 (one
+// block) both solve H d = -g exactly where H is positive definite; where it is not,
+// kBlockPcg runs CG on H preconditioned by the Gauss-Newton factorization and
+// kCholesky takes the Gauss-Newton step (faces at bending weight 1e-6: 129 iterations
+// to converge against no progress, EL stuck at 3e-2 after 111, with kCholesky).
 enum class NewtonLinearSolver { kCholesky, kBlockPcg };
 
 // The fill-reducing ordering of the sparse Cholesky factorizations (CHOLMOD).
