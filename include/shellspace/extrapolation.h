@@ -142,8 +142,9 @@ struct ExtrapolationOptions {
   bool reuse_factorization = false;
   // kQuasiNewton: the fill-reducing ordering of its Cholesky, computed on the vertex
   // graph (each vertex's DOFs kept together) once per shot path. kMetis: METIS nested
-  // dissection (faces: 22% fewer factorization flops than AMD, but ~25 ms to compute);
-  // kAmd: AMD (~4 ms); kNestedDissection: CHOLMOD's constrained nested dissection.
+  // dissection (faces: 22% fewer factorization flops than AMD, but 41-62 ms to compute
+  // against 4-12 ms, loaded machine); kAmd: AMD; kNestedDissection: CHOLMOD's
+  // constrained nested dissection.
   // kAutomatic: AMD for a single ExtrapolateStep, METIS for Shoot and Exponential.
   FillOrdering ordering = FillOrdering::kAutomatic;
   // Threads for the element evaluation and for Ceres.
