@@ -3,8 +3,7 @@
 #include <limits>
 #include <string>
 
-#include "shellspace/bending_cost.h"
-#include "shellspace/membrane_cost.h"
+#include "element_energy.h"
 
 namespace shellspace {
 
@@ -28,30 +27,22 @@ LocalDissipation FaceDissipation(const Topology& topology, const Positions& unde
   }
   const double inf = std::numeric_limits<double>::infinity();
   const int n = topology.num_faces();
-  auto x = [&](int v) { return undeformed.data() + 3 * v; };
-  auto y = [&](int v) { return deformed.data() + 3 * v; };
   LocalDissipation out;
   out.area.resize(n);
   out.membrane.resize(n);
   out.bending = Eigen::VectorXd::Zero(n);
-  // The residual code of ElasticEnergy (elastic_energy.cc), weight 1: 1/2 |r|^2 is
-  // the element's energy.
+  // The element energies of ElasticEnergy (element_energy.h).
   for (int f = 0; f < n; ++f) {
-    const int a = topology.faces(f, 0), b = topology.faces(f, 1), c = topology.faces(f, 2);
-    const MembraneRest<double> rest = ComputeMembraneRest(x(a), x(b), x(c));
-    double r[4];
-    out.area[f] = rest.area;
-    out.membrane[f] = MembraneResiduals(rest, y(a), y(b), y(c), material.mu, material.lambda, 1.0, r)
-                              ? 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3])
-                              : inf;
+    double energy = 0.0;
+    out.membrane[f] = internal::FaceMembraneEnergy(topology, f, undeformed, deformed, material, &energy, &out.area[f])
+                          ? energy
+                          : inf;
   }
   if (material.bending_weight > 0.0) {
     for (const Hinge& h : topology.hinges) {
-      double r;
-      const bool finite = HingeBendingResidual(DihedralAngle(x(h.i), x(h.j), x(h.k), x(h.l)),
-                                               HingeStiffness(x(h.i), x(h.j), x(h.k), x(h.l)), y(h.i),
-                                               y(h.j), y(h.k), y(h.l), material.bending_weight, &r);
-      const double half = finite ? 0.25 * r * r : inf;
+      double energy = 0.0;
+      const double half =
+          internal::HingeBendingEnergy(h, undeformed, deformed, material, &energy) ? 0.5 * energy : inf;
       out.bending[h.face0] += half;
       out.bending[h.face1] += half;
     }

@@ -8,6 +8,7 @@
 #include "shellspace/element_derivatives.h"
 #include "shellspace/embedding.h"
 #include "shellspace/membrane_cost.h"
+#include "element_energy.h"
 
 namespace shellspace {
 namespace {
@@ -71,28 +72,21 @@ EnergySplit ElasticEnergy(const Topology& topology, const Positions& undeformed,
   material.Validate();
   if (!(options.weight > 0.0)) throw Error("elastic energy: weight must be > 0");
   CheckSizes(topology, undeformed.rows(), deformed.rows());
-  const double inf = std::numeric_limits<double>::infinity();
-  auto x = [&](int v) { return undeformed.data() + 3 * v; };
-  auto y = [&](int v) { return deformed.data() + 3 * v; };
   // Residuals are scaled so that 1/2 |r|^2 is the energy (weight 1).
   EnergySplit split;
   for (int f = 0; options.membrane && f < topology.num_faces(); ++f) {
-    const int a = topology.faces(f, 0), b = topology.faces(f, 1), c = topology.faces(f, 2);
-    double r[4];
-    const MembraneRest<double> rest = ComputeMembraneRest(x(a), x(b), x(c));
-    if (!MembraneResiduals(rest, y(a), y(b), y(c), material.mu, material.lambda, 1.0, r)) {
-      split.membrane = inf;
+    double energy = 0.0;
+    if (!internal::FaceMembraneEnergy(topology, f, undeformed, deformed, material, &energy)) {
+      split.membrane = std::numeric_limits<double>::infinity();
       break;
     }
-    split.membrane += 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+    split.membrane += energy;
   }
   if (options.bending && material.bending_weight > 0.0) {
     for (const Hinge& h : topology.hinges) {
-      double r;
-      HingeBendingResidual(DihedralAngle(x(h.i), x(h.j), x(h.k), x(h.l)),
-                           HingeStiffness(x(h.i), x(h.j), x(h.k), x(h.l)), y(h.i), y(h.j), y(h.k),
-                           y(h.l), material.bending_weight, &r);
-      split.bending += 0.5 * r * r;
+      double energy = 0.0;
+      internal::HingeBendingEnergy(h, undeformed, deformed, material, &energy);
+      split.bending += energy;
     }
   }
   split.membrane *= options.weight;

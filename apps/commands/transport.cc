@@ -187,14 +187,16 @@ struct LadderRun {
   TransportOptions options;
 };
 
-// Loads the shapes (`blend`: V_i = V_0 + fraction (V_i - V_0) for i >= 1 but the
-// last), resolves the material and fixed vertices; errors name `task`.
-LadderRun PrepareLadder(const LadderSettings& s, const std::string& task, double fraction = 1.0) {
+// Loads the shapes (V_i = V_0 + fraction (V_i - V_0) for i >= 1, the last one only if
+// `blend_last`: elsewhere it is a variation of V_0), resolves the material and fixed
+// vertices; errors name `task`.
+LadderRun PrepareLadder(const LadderSettings& s, const std::string& task, double fraction = 1.0,
+                        bool blend_last = false) {
   LadderRun run;
   run.material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, task);
   run.in = LoadInputShapes(s.shapes);
   if (fraction != 1.0)
-    for (size_t i = 1; i + 1 < run.in.shapes.size(); ++i)
+    for (size_t i = 1; i + (blend_last ? 0 : 1) < run.in.shapes.size(); ++i)
       run.in.shapes[i] = Blend(run.in.shapes[0], run.in.shapes[i], fraction);
   TransportOptions& options = run.options;
   options.steps = s.steps;
@@ -445,9 +447,7 @@ int RunSettings(const TriangleSettings& settings) {
   }
   if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
   if (s.edge_steps < 1) throw Error("--edge-steps must be >= 1, got " + std::to_string(s.edge_steps));
-  // PrepareLadder blends all shapes but the last (a variation elsewhere); V2 is a vertex.
-  LadderRun run = PrepareLadder(s, "triangle", s.fraction);
-  if (s.fraction != 1.0) run.in.shapes[2] = Blend(run.in.shapes[0], run.in.shapes[2], s.fraction);
+  const LadderRun run = PrepareLadder(s, "triangle", s.fraction, true);  // V1 and V2 are vertices
   const InputShapes& in = run.in;
   if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   const TriangleResult t = GeodesicTriangle(in.topology, {in.shapes[0], in.shapes[1], in.shapes[2]}, s.edge_steps,
