@@ -55,6 +55,11 @@ int main(int argc, char** argv) {
                 n + 1, p.seconds, p.diagonal.seconds, p.diagonal.iterations + p.diagonal.coarse_iterations,
                 p.half.seconds, p.half.iterations + p.half.coarse_iterations, extrapolation,
                 p.converged ? "" : " NOT CONVERGED");
+    for (const InterpolationReport* g : {&p.diagonal, &p.half})
+      std::printf("  %-8s derivatives %.2f s, linear solves %.2f s, line search %.2f s, other %.2f s\n",
+                  g == &p.diagonal ? "diagonal" : "half", g->seconds_derivatives, g->seconds_linear_solves,
+                  g->seconds_line_search,
+                  g->seconds - g->seconds_derivatives - g->seconds_linear_solves - g->seconds_line_search);
   }
   const EnergySplit variation = ElasticEnergy(neutral.topology, neutral.positions, disgust, material);
   const EnergySplit transported = ElasticEnergy(neutral.topology, smile, r.shape, material);

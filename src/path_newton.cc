@@ -31,19 +31,23 @@ struct Element {
   Eigen::Matrix<double, kSize, kSize> hessian;
 };
 
+// `order`: what is computed (kValue: the energy; kGradient: and the gradient;
+// kHessian: and the Hessian). The autodiff source computes the Hessian for kGradient too.
+using reference::ElementOrder;
+
 bool EvaluateMembraneElement(HessianSource source, const Material& m, const double* const x[3],
-                             const double* const y[3], bool derivatives, Element<3>* out) {
+                             const double* const y[3], ElementOrder order, Element<3>* out) {
   if (source == HessianSource::kHandDerived) {
     Eigen::Vector3d xv[3], yv[3];
     for (int i = 0; i < 3; ++i) xv[i] = Eigen::Map<const Eigen::Vector3d>(x[i]), yv[i] = Eigen::Map<const Eigen::Vector3d>(y[i]);
-    const reference::MembraneElement e = reference::MembraneTriangle(
-        xv, yv, m.mu, m.lambda, derivatives ? reference::ElementOrder::kHessian : reference::ElementOrder::kValue);
+    const reference::MembraneElement e = reference::MembraneTriangle(xv, yv, m.mu, m.lambda, order);
     out->energy = e.energy;
-    if (derivatives) out->gradient = e.gradient, out->hessian = e.hessian;
+    if (order != ElementOrder::kValue) out->gradient = e.gradient;
+    if (order == ElementOrder::kHessian) out->hessian = e.hessian;
     return std::isfinite(e.energy);
   }
   const MembraneCost functor(m.mu, m.lambda);
-  if (!derivatives) {
+  if (order == ElementOrder::kValue) {
     double r[4];
     if (!functor(x[0], x[1], x[2], y[0], y[1], y[2], r)) return false;
     out->energy = 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
@@ -56,19 +60,19 @@ bool EvaluateMembraneElement(HessianSource source, const Material& m, const doub
   return d.ok;
 }
 
-bool EvaluateHingeElement(HessianSource source, const double* const x[4], const double* const y[4], bool derivatives,
-                          Element<4>* out) {
+bool EvaluateHingeElement(HessianSource source, const double* const x[4], const double* const y[4],
+                          ElementOrder order, Element<4>* out) {
   if (source == HessianSource::kHandDerived) {
     Eigen::Vector3d xv[4], yv[4];
     for (int i = 0; i < 4; ++i) xv[i] = Eigen::Map<const Eigen::Vector3d>(x[i]), yv[i] = Eigen::Map<const Eigen::Vector3d>(y[i]);
-    const reference::HingeElement e =
-        reference::HingeBending(xv, yv, derivatives ? reference::ElementOrder::kHessian : reference::ElementOrder::kValue);
+    const reference::HingeElement e = reference::HingeBending(xv, yv, order);
     out->energy = e.energy;
-    if (derivatives) out->gradient = e.gradient, out->hessian = e.hessian;
+    if (order != ElementOrder::kValue) out->gradient = e.gradient;
+    if (order == ElementOrder::kHessian) out->hessian = e.hessian;
     return std::isfinite(e.energy);
   }
   const HingeBendingCost functor(1.0);  // unweighted: 1/2 r^2 = W_e
-  if (!derivatives) {
+  if (order == ElementOrder::kValue) {
     double r;
     if (!functor(x[0], x[1], x[2], x[3], y[0], y[1], y[2], y[3], &r)) return false;
     out->energy = 0.5 * r * r;
@@ -261,7 +265,7 @@ double PathNewtonProblem::Energy(const Path& path) const {
       const int v[3] = {topology_.faces(f, 0), topology_.faces(f, 1), topology_.faces(f, 2)};
       const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
       const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
-      if (!EvaluateMembraneElement(source_, material_, xs, ys, false, &face))
+      if (!EvaluateMembraneElement(source_, material_, xs, ys, ElementOrder::kValue, &face))
         return std::numeric_limits<double>::infinity();
       energy += face.energy;
     }
@@ -269,7 +273,7 @@ double PathNewtonProblem::Energy(const Path& path) const {
       const Hinge& h = topology_.hinges[e];
       const double* xs[4] = {x + 3 * h.i, x + 3 * h.j, x + 3 * h.k, x + 3 * h.l};
       const double* ys[4] = {y + 3 * h.i, y + 3 * h.j, y + 3 * h.k, y + 3 * h.l};
-      if (!EvaluateHingeElement(source_, xs, ys, false, &hinge)) return std::numeric_limits<double>::infinity();
+      if (!EvaluateHingeElement(source_, xs, ys, ElementOrder::kValue, &hinge)) return std::numeric_limits<double>::infinity();
       energy += material_.bending_weight * hinge.energy;
     }
   }
@@ -283,6 +287,7 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   const int m = topology_.num_vertices;
   const double K = num_steps_;
   const bool want_hessian = hessian != nullptr;
+  const ElementOrder order = want_hessian ? ElementOrder::kHessian : ElementOrder::kGradient;
   if (want_hessian && hessian->nonZeros() != pattern_.nonZeros()) *hessian = pattern_;
   const Eigen::Index nnz = pattern_.nonZeros();
   const int threads = num_threads_;
@@ -311,11 +316,11 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
         const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
         const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
         const bool ok = gauss_newton ? GaussNewtonElement<4, 6>(membrane, {xs[0], xs[1], xs[2], ys[0], ys[1], ys[2]}, &face)
-                                     : EvaluateMembraneElement(source_, material_, xs, ys, true, &face);
+                                     : EvaluateMembraneElement(source_, material_, xs, ys, order, &face);
         if (!ok) buf.finite = false;
         buf.energy += K * face.energy;
         face.gradient *= K;
-        face.hessian *= K;
+        if (want_hessian) face.hessian *= K;
         Scatter<3>(k, v, face_slots_[i], face.gradient.data(), face.hessian.data(), 18, &buf.full_gradient,
                   &buf.magnitude, values);
       }
@@ -329,11 +334,11 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
         const bool ok =
             gauss_newton
                 ? GaussNewtonElement<1, 8>(bending, {xs[0], xs[1], xs[2], xs[3], ys[0], ys[1], ys[2], ys[3]}, &hinge)
-                : EvaluateHingeElement(source_, xs, ys, true, &hinge);
+                : EvaluateHingeElement(source_, xs, ys, order, &hinge);
         if (!ok) buf.finite = false;
         buf.energy += w * hinge.energy;
         hinge.gradient *= w;
-        hinge.hessian *= w;
+        if (want_hessian) hinge.hessian *= w;
         Scatter<4>(k, v, hinge_slots_[i], hinge.gradient.data(), hinge.hessian.data(), 24, &buf.full_gradient,
                   &buf.magnitude, values);
       }
@@ -442,11 +447,33 @@ class ShiftedCholesky {
     return llt_.info() == Eigen::Success;
   }
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const { return llt_.solve(b); }
+  // The symbolic analysis' counts: flops of a factorization, non-zeros of the factor.
+  double flops() const { return llt_.cholmod().fl; }
+  double factor_nonzeros() const { return llt_.cholmod().lnz; }
 
  private:
-  Cholesky llt_;
+  mutable Cholesky llt_;
   bool analyzed_ = false;
   double shift_ = 0.0;
+};
+
+// The relative price of the linear algebra's flops, for the decisions to reuse a
+// factorization (made on flop counts, not timings, so that runs are reproducible).
+// Factorizations run at several GFlop/s (supernodal, BLAS 3), triangular solves and the
+// sparse Hessian product are memory bound: with a CG flop worth 2 factorization flops
+// one factorization of a K = 4 ladder diagonal's three blocks on the faces is modelled
+// as 37 CG iterations; measured (2 cores): 0.55-0.67 s against 0.020-0.024 s, ~30.
+constexpr double kCgFlopWeight = 2.0;
+// Factors are reused only where a factorization costs at least this many CG
+// iterations (faces: ~20; on a 10 x 10 plate ~2, where reuse saves nothing and only
+// perturbs the hard cases' trajectories).
+constexpr double kMinReuseRatio = 8.0;
+
+// How a CG solve ended.
+struct CgResult {
+  int iterations = 0;
+  bool reached = true;             // the forcing residual was reached
+  bool negative_curvature = false; // truncated at a direction of non-positive curvature
 };
 
 // Solves H d = -g for a Newton direction, H given by its upper triangle.
@@ -463,6 +490,7 @@ class NewtonSystem {
   // needed; returns true. `shift` is the largest shift used.
   bool Factorize(const Eigen::SparseMatrix<double>& hessian, bool allow_shift, double* shift) {
     *shift = 0.0;
+    have_factors_ = false;
     if (solver_ == NewtonLinearSolver::kCholesky) {
       full_.Analyze(hessian, ordering_);
       if (!allow_shift) return full_.TryFactorize(hessian);
@@ -481,17 +509,33 @@ class NewtonSystem {
         *shift = std::max(*shift, blocks_[b]->Factorize(block));
       }
     }
+    have_factors_ = true;
     return true;
   }
 
-  // kBlockPcg with more than one block: Solve runs CG on the matrix it is given,
-  // preconditioned by the blocks of the one factorized.
+  // kBlockPcg: block factors (positive definite, of H or of the Gauss-Newton matrix at
+  // an earlier iterate) are in place and can precondition CG on a later H.
   bool block_preconditioned() const { return solver_ == NewtonLinearSolver::kBlockPcg; }
+  bool has_factors() const { return have_factors_; }
 
-  // With kBlockPcg: CG to a relative residual `forcing`, truncated at negative
-  // curvature. `cg_iterations` counts the CG iterations.
+  // kBlockPcg, in factorization flops: one factorization of the blocks, and one CG
+  // iteration on `hessian` (the triangular solves and the product with H).
+  double FactorizationWork() const {
+    double flops = 0.0;
+    for (const auto& block : blocks_) flops += block->flops();
+    return flops;
+  }
+  double CgIterationWork(const Eigen::SparseMatrix<double>& hessian) const {
+    double flops = 4.0 * static_cast<double>(hessian.nonZeros());
+    for (const auto& block : blocks_) flops += 4.0 * block->factor_nonzeros();
+    return kCgFlopWeight * flops;
+  }
+
+  // kCholesky: the Newton step. kBlockPcg: CG from zero to a relative residual
+  // `forcing`, truncated at negative curvature and after `max_iterations`.
   Eigen::VectorXd Solve(const Eigen::SparseMatrix<double>& hessian, const Eigen::VectorXd& gradient, double forcing,
-                        int* cg_iterations) const {
+                        int max_iterations, CgResult* result) const {
+    *result = CgResult();
     if (solver_ == NewtonLinearSolver::kCholesky) return full_.Solve(-gradient);
     const auto h = hessian.selfadjointView<Eigen::Upper>();
     Eigen::VectorXd x = Eigen::VectorXd::Zero(gradient.size());
@@ -500,18 +544,23 @@ class NewtonSystem {
     Eigen::VectorXd p = z;
     double rz = r.dot(z);
     const double target = forcing * gradient.norm();
-    for (int i = 0; i < 10 * static_cast<int>(gradient.size()); ++i) {
+    result->reached = false;
+    for (int i = 0; i < max_iterations; ++i) {
       const Eigen::VectorXd hp = h * p;
       const double curvature = p.dot(hp);
-      ++*cg_iterations;
+      ++result->iterations;
       if (curvature <= 0.0) {
         if (i == 0) x = z;  // preconditioned steepest descent, a descent direction
+        result->negative_curvature = true;
         break;
       }
       const double alpha = rz / curvature;
       x += alpha * p;
       r -= alpha * hp;
-      if (r.norm() <= target) break;
+      if (r.norm() <= target) {
+        result->reached = true;
+        break;
+      }
       z = Precondition(r);
       const double rz_next = r.dot(z);
       p = z + (rz_next / rz) * p;
@@ -535,6 +584,7 @@ class NewtonSystem {
   int ordering_;
   ShiftedCholesky full_;
   std::vector<std::unique_ptr<ShiftedCholesky>> blocks_;
+  bool have_factors_ = false;
 };
 
 // 2 eps max_i sum_j |H_ij| |x_j| (H given by its upper triangle, x_j the magnitude of
@@ -593,7 +643,11 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
   const double tolerance = std::max(options.tolerance, floor);
   report.tolerance = tolerance;
   const double initial_gradient_norm = gradient.norm();
+  double previous_gradient_norm = 0.0;
   NewtonSystem system(problem, options.linear_solver, options.ordering);
+  double cg_work_since_factorization = 0.0;  // kBlockPcg: CG flops with the current factors
+  bool last_solve_clean = false;             // the last CG solve reached its forcing residual
+  bool factors_of_hessian = false;           // the factors are H's blocks (not Gauss-Newton)
   // Full Newton steps near the tolerance that no longer halve the residual mean it
   // has reached its rounding level; three in a row end the solve.
   double best_el = el;
@@ -630,25 +684,78 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     // true H, truncated at negative curvature (at worst the preconditioned steepest
     // descent step, which is the block Gauss-Newton step): the positive-curvature part
     // of H's model is kept (same case: 171 iterations instead of 274).
-    t = Clock::now();
+    //
+    // kBlockPcg keeps the block factors as long as they precondition well enough: they
+    // are refreshed once the CG work done since they were computed exceeds the work of
+    // computing them (a rent-or-buy rule: at most twice the cheaper choice's cost). A
+    // solve with old factors stops CG at that budget, refactorizes and solves again.
+    // Warm-started solves then factorize once instead of at every iteration (faces,
+    // a transport rung's K = 4 diagonal: 3 CG iterations per solve with fresh factors,
+    // ~0.15 s per block factorization against ~0.01 s per CG iteration per block).
     double shift = 0.0;
-    bool newton = system.Factorize(hessian, false, &shift);
-    report.seconds_factorization += SecondsSince(t);
-    if (!newton) {
+    bool newton = true;
+    auto factorize = [&]() {
       t = Clock::now();
-      problem.Evaluate(*path, &gradient, &el, &gauss_newton_matrix, nullptr, true);
-      report.seconds_derivatives += SecondsSince(t);
-      t = Clock::now();
-      system.Factorize(gauss_newton_matrix, true, &shift);
+      newton = system.Factorize(hessian, false, &shift);
+      factors_of_hessian = newton;
+      ++report.factorizations;
       report.seconds_factorization += SecondsSince(t);
-      ++report.gauss_newton_iterations;
-    }
+      if (!newton) {
+        t = Clock::now();
+        problem.Evaluate(*path, &gradient, &el, &gauss_newton_matrix, nullptr, true);
+        report.seconds_derivatives += SecondsSince(t);
+        t = Clock::now();
+        system.Factorize(gauss_newton_matrix, true, &shift);
+        report.seconds_factorization += SecondsSince(t);
+        ++report.gauss_newton_iterations;
+      }
+      cg_work_since_factorization = 0.0;
+    };
+    const bool pcg = system.block_preconditioned();
+    // Only after a clean solve: one that met negative curvature or its budget asks for
+    // fresh factors (and, if H is indefinite, the Gauss-Newton ones); old factors would
+    // otherwise keep giving truncated, preconditioned steepest-descent steps.
+    const bool reuse = pcg && system.has_factors() && last_solve_clean && factors_of_hessian &&
+                       system.FactorizationWork() >= kMinReuseRatio * system.CgIterationWork(hessian) &&
+                       cg_work_since_factorization < system.FactorizationWork();
+    if (!reuse) factorize();
     t = Clock::now();
     // Inexact Newton forcing term: |r| <= eta |g| with eta -> 0 as |g| does.
-    const double forcing = std::clamp(gradient.norm() / std::max(initial_gradient_norm, 1e-300), 1e-12, 0.1);
-    const bool truncated_newton = !newton && system.block_preconditioned();
-    step = system.Solve(newton || truncated_newton ? hessian : gauss_newton_matrix, gradient, forcing,
-                        &report.cg_iterations);
+    const double gradient_norm = gradient.norm();
+    double forcing = gradient_norm / std::max(initial_gradient_norm, 1e-300);
+    // Old factors: CG stops where it reaches the forcing residual, while fresh ones
+    // overshoot it, so the forcing is tightened to the Eisenstat-Walker choice
+    // (|g_k| / |g_{k-1}|)^2 (without it the faces' K = 4 geodesic ended at EL 3.7e-8
+    // instead of 1.8e-9, one step short of the requested 1.9e-8).
+    if (reuse && previous_gradient_norm > 0.0)
+      forcing = std::min(forcing, std::pow(gradient_norm / previous_gradient_norm, 2));
+    forcing = std::clamp(forcing, 1e-12, 0.1);
+    previous_gradient_norm = gradient_norm;
+    const int unlimited = 10 * static_cast<int>(gradient.size()) + 10;
+    auto budget = [&]() {
+      const double left = system.FactorizationWork() - cg_work_since_factorization;
+      return std::max(1, static_cast<int>(left / system.CgIterationWork(hessian)));
+    };
+    CgResult cg;
+    // With kBlockPcg CG runs on the true H (truncated at negative curvature); kCholesky
+    // solves with H or, where H is indefinite, the Gauss-Newton matrix.
+    step = system.Solve(pcg || newton ? hessian : gauss_newton_matrix, gradient, forcing,
+                        reuse ? budget() : unlimited, &cg);
+    report.cg_iterations += cg.iterations;
+    if (pcg) cg_work_since_factorization += cg.iterations * system.CgIterationWork(hessian);
+    if (reuse && !cg.reached && !cg.negative_curvature) {
+      report.seconds_factorization += SecondsSince(t);
+      factorize();
+      t = Clock::now();
+      step = system.Solve(hessian, gradient, forcing, unlimited, &cg);
+      report.cg_iterations += cg.iterations;
+      cg_work_since_factorization += cg.iterations * system.CgIterationWork(hessian);
+    }
+    // With old factors H's definiteness is not known; the step is a Newton step unless
+    // CG stopped at its first direction (then it is preconditioned steepest descent).
+    // (Negative curvature met later is typically rounding near the solution.)
+    if (reuse && cg.negative_curvature && cg.iterations == 1) newton = false;
+    last_solve_clean = cg.reached && !cg.negative_curvature;
     report.seconds_factorization += SecondsSince(t);
     const double slope = gradient.dot(step);
     // Within the rounding floor (above the requested tolerance) the residual says
@@ -714,16 +821,23 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     ++report.iterations;
     if (!evaluated) {
       t = Clock::now();
-      energy = problem.Evaluate(*path, &gradient, &el, &hessian);
+      // Where quadratic convergence (e_{k+1} = e_k^3 / e_{k-1}^2 from the last two EL
+      // residuals) predicts the tolerance, the gradient comes first and the Hessian only
+      // if it is still needed: the last iteration's Hessian would be wasted.
+      const std::vector<double>& history = report.el_history;
+      const bool predicted = newton && alpha == 1.0 && history.size() >= 2 &&
+                             std::pow(history.back(), 3) <= options.tolerance * std::pow(history[history.size() - 2], 2);
+      energy = problem.Evaluate(*path, &gradient, &el, predicted ? nullptr : &hessian);
+      if (predicted && el > options.tolerance) energy = problem.Evaluate(*path, &gradient, &el, &hessian);
       report.seconds_derivatives += SecondsSince(t);
     }
     const bool near_tolerance = el <= 1e3 * tolerance;
     stalled = newton && alpha == 1.0 && near_tolerance && el > 0.5 * best_el ? stalled + 1 : 0;
     best_el = std::min(best_el, el);
     char buffer[200];
-    std::snprintf(buffer, sizeof(buffer), "%s %3d  E %.12g  EL %.3e  step %.3g  shift %.2g  cg %d  (%.2f s)",
+    std::snprintf(buffer, sizeof(buffer), "%s %3d  E %.12g  EL %.3e  step %.3g  shift %.2g  cg %d  factorizations %d  (%.2f s)",
                   newton ? "newton" : "gauss-newton", report.iterations, energy, el, alpha, shift,
-                  report.cg_iterations, SecondsSince(start));
+                  report.cg_iterations, report.factorizations, SecondsSince(start));
     say(buffer);
   }
   report.el_residual = el;

@@ -55,7 +55,12 @@ enum class HessianSource { kHandDerived, kAutodiff };
 // residual that shrinks with the gradient (inexact Newton), truncated at negative
 // curvature. For K >= 3 the joint factorization couples the 3 coordinates of every
 // vertex in K - 1 shapes and fills in ~20x more than the blocks' (faces, K = 4:
-// 2.2e10 flops against 3 x 1.2e9), so kBlockPcg is the default. For K = 2 (one
+// 2.2e10 flops against 3 x 1.2e9), so kBlockPcg is the default. Its block factors are
+// kept over iterations while they precondition well (until the CG work done with them
+// exceeds a factorization's, and only where a factorization costs >= 8 CG iterations):
+// a warm-started faces geodesic (K = 4) then factorizes once instead of three times
+// (3.7 s against 5.3 s, same run), its last solves' CG tightened to the
+// Eisenstat-Walker forcing. For K = 2 (one
 // block) both solve H d = -g exactly where H is positive definite; where it is not,
 // kBlockPcg runs CG on H preconditioned by the Gauss-Newton factorization and
 // kCholesky takes the Gauss-Newton step (faces at bending weight 1e-6: 129 iterations

@@ -25,6 +25,9 @@
 // and the result scaled back, s_N + (s'_N - s_N) / eps (linear in the displacement, as
 // for the paper's Fig. 11); eps = 1 transports the variation as it is.
 //
+// The parallelogram's geodesics start from the linear blend without coarse to fine
+// (they are short, and the blend is close: faces, first rung's diagonal, 3.7 s against
+// 5.8 s with it).
 // Warm starts: every geodesic of rung n >= 1 starts Newton's method from the same
 // geodesic of rung n - 1, shifted by the linear blend of the change of its end shapes
 // (the ladder moves smoothly), which typically saves the coarse-to-fine and
