@@ -106,10 +106,6 @@ bool GaussNewtonElement(const Functor& functor, const std::array<const double*, 
   return true;
 }
 
-int SlotOf(const std::vector<int>& sorted, int value) {
-  return static_cast<int>(std::lower_bound(sorted.begin(), sorted.end(), value) - sorted.begin());
-}
-
 }  // namespace
 
 PathNewtonProblem::PathNewtonProblem(const Topology& topology, const Material& material, int num_steps,
@@ -160,6 +156,34 @@ void PathNewtonProblem::BuildPattern() {
     std::sort(list.begin(), list.end());
     list.erase(std::unique(list.begin(), list.end()), list.end());
   }
+  // Vertices in breadth-first order over the element adjacency: the unknowns of each
+  // shape, the Hessian's columns and the elements' evaluation order follow it, so that
+  // neighbouring elements write neighbouring columns (meshes come numbered in any
+  // order: the faces' edges join vertices 2000 apart on average, and scattering
+  // their element Hessians was half the evaluation, nearly every write a cache miss).
+  order_.clear();
+  order_.reserve(m);
+  std::vector<char> seen(m, 0);
+  for (int root = 0; root < m; ++root) {
+    if (seen[root]) continue;
+    seen[root] = 1;
+    std::size_t head = order_.size();
+    order_.push_back(root);
+    for (; head < order_.size(); ++head)
+      for (int u : neighbours_[order_[head]])
+        if (!seen[u]) seen[u] = 1, order_.push_back(u);
+  }
+  rank_.assign(m, 0);
+  for (int i = 0; i < m; ++i) rank_[order_[i]] = i;
+  const auto by_rank = [this](int a, int b) { return rank_[a] < rank_[b]; };
+  for (auto& list : neighbours_) std::sort(list.begin(), list.end(), by_rank);
+  for (VertexDofs& d : dofs_) {
+    int offset = 0;
+    for (int v : order_) d.offset[v] = offset, offset += d.dims[v];
+  }
+  const auto SlotOf = [&](const std::vector<int>& list, int value) {
+    return static_cast<int>(std::lower_bound(list.begin(), list.end(), value, by_rank) - list.begin());
+  };
   face_slots_.resize(model_.faces.size());
   for (size_t i = 0; i < model_.faces.size(); ++i) {
     const int f = model_.faces[i];
@@ -182,7 +206,7 @@ void PathNewtonProblem::BuildPattern() {
   for (int k = 1; k < num_steps_; ++k) {
     const VertexDofs& d = dofs_[k - 1];
     position_[k].assign(m, {});
-    for (int v = 0; v < m; ++v) {
+    for (int v : order_) {
       const int slots = static_cast<int>(neighbours_[v].size());
       position_[k][v].assign(2 * slots, {-1, -1, -1});
       for (int j = 0; j < d.dims[v]; ++j) {
@@ -198,7 +222,7 @@ void PathNewtonProblem::BuildPattern() {
         }
         for (int s = 0; s < slots; ++s) {
           const int u = neighbours_[v][s];
-          if (u > v || d.dims[u] == 0) continue;
+          if (rank_[u] > rank_[v] || d.dims[u] == 0) continue;
           position_[k][v][2 * s][j] = static_cast<int>(inner.size());
           const int rows = u == v ? j + 1 : d.dims[u];
           for (int i = 0; i < rows; ++i) inner.push_back(shape_offset_[k] + d.offset[u] + i);
@@ -212,30 +236,73 @@ void PathNewtonProblem::BuildPattern() {
   std::copy(outer.begin(), outer.end(), pattern_.outerIndexPtr());
   std::copy(inner.begin(), inner.end(), pattern_.innerIndexPtr());
   std::fill(pattern_.valuePtr(), pattern_.valuePtr() + inner.size(), 0.0);
+  BuildPartition();
+}
+
+// The breadth-first order (order_) cut into num_threads_ contiguous runs (regions with
+// short boundaries); each thread's elements are those touching one of its vertices,
+// in the order of their first vertex in order_.
+void PathNewtonProblem::BuildPartition() {
+  const int m = topology_.num_vertices;
+  const int threads = std::max(1, std::min(num_threads_, m));
+  const std::vector<int>& order = order_;
+  partition_.owner.assign(m, 0);
+  for (int i = 0; i < m; ++i) partition_.owner[order[i]] = static_cast<int>(static_cast<long long>(i) * threads / m);
+  partition_.faces.assign(threads, {});
+  partition_.hinges.assign(threads, {});
+  auto assign = [&](const int* v, int n, int index, std::vector<std::vector<int>>* lists) {
+    int owners[4];
+    for (int a = 0; a < n; ++a) owners[a] = partition_.owner[v[a]];
+    std::sort(owners, owners + n);
+    for (int a = 0; a < n; ++a)
+      if (a == 0 || owners[a] != owners[a - 1]) (*lists)[owners[a]].push_back(index);
+  };
+  for (std::size_t i = 0; i < model_.faces.size(); ++i)
+    assign(topology_.faces.row(model_.faces[i]).data(), 3, static_cast<int>(i), &partition_.faces);
+  for (std::size_t i = 0; i < model_.hinges.size(); ++i) {
+    const Hinge& h = topology_.hinges[model_.hinges[i]];
+    const int v[4] = {h.i, h.j, h.k, h.l};
+    assign(v, 4, static_cast<int>(i), &partition_.hinges);
+  }
+  auto first_rank = [this](const int* v, int n) { return rank_[*std::min_element(v, v + n, [this](int a, int b) { return rank_[a] < rank_[b]; })]; };
+  std::vector<int> face_rank(model_.faces.size()), hinge_rank(model_.hinges.size());
+  for (std::size_t i = 0; i < model_.faces.size(); ++i) face_rank[i] = first_rank(topology_.faces.row(model_.faces[i]).data(), 3);
+  for (std::size_t i = 0; i < model_.hinges.size(); ++i) {
+    const Hinge& h = topology_.hinges[model_.hinges[i]];
+    const int v[4] = {h.i, h.j, h.k, h.l};
+    hinge_rank[i] = first_rank(v, 4);
+  }
+  for (auto& list : partition_.faces)
+    std::stable_sort(list.begin(), list.end(), [&](int a, int b) { return face_rank[a] < face_rank[b]; });
+  for (auto& list : partition_.hinges)
+    std::stable_sort(list.begin(), list.end(), [&](int a, int b) { return hinge_rank[a] < hinge_rank[b]; });
 }
 
 template <int n>
-void PathNewtonProblem::Scatter(int step, const std::array<int, n>& vertices, const std::array<int, n * n>& slots,
-                                const double* gradient, const double* hessian, int ld, Eigen::VectorXd* full_gradient,
-                                Eigen::VectorXd* gradient_magnitude, double* values) const {
+void PathNewtonProblem::Scatter(int thread, int step, const std::array<int, n>& vertices,
+                                const std::array<int, n * n>& slots, const double* gradient, const double* hessian,
+                                int ld, double* values) const {
   const int m = topology_.num_vertices;
+  const std::vector<int>& owner = partition_.owner;
   // Local node a: shape step - 1 (a < n) or step (a >= n), vertex vertices[a % n].
   auto shape_of = [step](int a) { return a < n ? step - 1 : step; };
   auto inner = [this](int shape) { return shape >= 1 && shape < num_steps_; };
   for (int a = 0; a < 2 * n; ++a) {
     const int sa = shape_of(a), va = vertices[a % n];
     if (!inner(sa)) continue;
-    const Eigen::Index index = 3 * (static_cast<Eigen::Index>(sa - 1) * m + va);
-    double* g = full_gradient->data() + index;
-    double* magnitude = gradient_magnitude->data() + index;
-    for (int c = 0; c < 3; ++c) g[c] += gradient[3 * a + c], magnitude[c] += std::abs(gradient[3 * a + c]);
+    if (owner[va] == thread) {
+      const Eigen::Index index = 3 * (static_cast<Eigen::Index>(sa - 1) * m + va);
+      double* g = full_gradient_.data() + index;
+      double* magnitude = gradient_magnitude_.data() + index;
+      for (int c = 0; c < 3; ++c) g[c] += gradient[3 * a + c], magnitude[c] += std::abs(gradient[3 * a + c]);
+    }
     if (!values) continue;
     const VertexDofs& da = dofs_[sa - 1];
     if (da.dims[va] == 0) continue;
     for (int b = 0; b < 2 * n; ++b) {
       const int sb = shape_of(b), vb = vertices[b % n];
       const int rel = sb - sa;
-      if (!inner(sb) || rel < 0) continue;  // the lower triangle comes from (b, a)
+      if (!inner(sb) || rel < 0 || owner[vb] != thread) continue;  // the lower triangle comes from (b, a)
       const std::array<int, 3>& pos = position_[sb][vb][2 * slots[(b % n) * n + (a % n)] + rel];
       if (pos[0] < 0) continue;
       const VertexDofs& db = dofs_[sb - 1];
@@ -290,43 +357,45 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   const ElementOrder order = want_hessian ? ElementOrder::kHessian : ElementOrder::kGradient;
   if (want_hessian && hessian->nonZeros() != pattern_.nonZeros()) *hessian = pattern_;
   const Eigen::Index nnz = pattern_.nonZeros();
-  const int threads = num_threads_;
-  buffers_.resize(threads);
-  std::vector<EvaluationBuffer>& buffers = buffers_;
+  const int threads = static_cast<int>(partition_.faces.size());
+  double* values = want_hessian ? hessian->valuePtr() : nullptr;
+  full_gradient_.setZero(3 * static_cast<Eigen::Index>(m) * (num_steps_ - 1));
+  gradient_magnitude_.setZero(full_gradient_.size());
+  if (want_hessian) {
+    RunOnThreads(threads, [&](int t) {
+      std::fill(values + nnz * t / threads, values + nnz * (t + 1) / threads, 0.0);
+    });
+  }
+  std::vector<double> energies(threads, 0.0);
+  std::vector<int> finite(threads, 1);
+  // Owner computes: thread t evaluates the elements touching its vertices and writes
+  // only their gradient entries and the Hessian columns of their nodes (race-free,
+  // straight into the output); elements on a partition boundary are evaluated twice.
   auto work = [&](int t) {
-    EvaluationBuffer& buf = buffers[t];  // zeroed by the thread that fills it
-    buf.full_gradient.setZero(3 * static_cast<Eigen::Index>(m) * (num_steps_ - 1));
-    buf.magnitude.setZero(buf.full_gradient.size());
-    buf.energy = 0.0;
-    buf.finite = true;
-    if (want_hessian) buf.values.assign(nnz, 0.0);
-    double* values = want_hessian ? buf.values.data() : nullptr;
+    const std::vector<int>& owner = partition_.owner;
     Element<3> face;
     Element<4> hinge;
     const MembraneCost membrane(material_.mu, material_.lambda);
     const HingeBendingCost bending(1.0);
-    const int num_faces = static_cast<int>(model_.faces.size());
-    const int num_hinges = static_cast<int>(model_.hinges.size());
     for (int k = 1; k <= num_steps_; ++k) {
       const double* x = path[k - 1].data();
       const double* y = path[k].data();
-      for (int i = num_faces * t / threads; i < num_faces * (t + 1) / threads; ++i) {
+      for (int i : partition_.faces[t]) {
         const int f = model_.faces[i];
         const std::array<int, 3> v = {topology_.faces(f, 0), topology_.faces(f, 1), topology_.faces(f, 2)};
         const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
         const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
         const bool ok = gauss_newton ? GaussNewtonElement<4, 6>(membrane, {xs[0], xs[1], xs[2], ys[0], ys[1], ys[2]}, &face)
                                      : EvaluateMembraneElement(source_, material_, xs, ys, order, &face);
-        if (!ok) buf.finite = false;
-        buf.energy += K * face.energy;
+        if (!ok) finite[t] = 0;
+        if (owner[v[0]] == t) energies[t] += K * face.energy;
         face.gradient *= K;
         if (want_hessian) face.hessian *= K;
-        Scatter<3>(k, v, face_slots_[i], face.gradient.data(), face.hessian.data(), 18, &buf.full_gradient,
-                  &buf.magnitude, values);
+        Scatter<3>(t, k, v, face_slots_[i], face.gradient.data(), face.hessian.data(), 18, values);
       }
       if (material_.bending_weight <= 0.0) continue;
       const double w = K * material_.bending_weight;
-      for (int i = num_hinges * t / threads; i < num_hinges * (t + 1) / threads; ++i) {
+      for (int i : partition_.hinges[t]) {
         const Hinge& h = topology_.hinges[model_.hinges[i]];
         const std::array<int, 4> v = {h.i, h.j, h.k, h.l};
         const double* xs[4] = {x + 3 * h.i, x + 3 * h.j, x + 3 * h.k, x + 3 * h.l};
@@ -335,45 +404,29 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
             gauss_newton
                 ? GaussNewtonElement<1, 8>(bending, {xs[0], xs[1], xs[2], xs[3], ys[0], ys[1], ys[2], ys[3]}, &hinge)
                 : EvaluateHingeElement(source_, xs, ys, order, &hinge);
-        if (!ok) buf.finite = false;
-        buf.energy += w * hinge.energy;
+        if (!ok) finite[t] = 0;
+        if (owner[v[0]] == t) energies[t] += w * hinge.energy;
         hinge.gradient *= w;
         if (want_hessian) hinge.hessian *= w;
-        Scatter<4>(k, v, hinge_slots_[i], hinge.gradient.data(), hinge.hessian.data(), 24, &buf.full_gradient,
-                  &buf.magnitude, values);
+        Scatter<4>(t, k, v, hinge_slots_[i], hinge.gradient.data(), hinge.hessian.data(), 24, values);
       }
     }
   };
   RunOnThreads(threads, work);
-  for (int t = 1; t < threads; ++t) {
-    buffers[0].full_gradient += buffers[t].full_gradient;
-    buffers[0].magnitude += buffers[t].magnitude;
-    buffers[0].energy += buffers[t].energy;
-    buffers[0].finite = buffers[0].finite && buffers[t].finite;
-  }
-  if (want_hessian) {
-    // The Hessian values: the sum of the threads' buffers, each thread a range.
-    double* out = hessian->valuePtr();
-    RunOnThreads(threads, [&](int t) {
-      const Eigen::Index begin = nnz * t / threads, end = nnz * (t + 1) / threads;
-      for (Eigen::Index i = begin; i < end; ++i) {
-        double sum = buffers[0].values[i];
-        for (int u = 1; u < threads; ++u) sum += buffers[u].values[i];
-        out[i] = sum;
-      }
-    });
-  }
+  double total_energy = 0.0;
+  bool all_finite = true;
+  for (int t = 0; t < threads; ++t) total_energy += energies[t], all_finite = all_finite && finite[t];
   // Reduce the gradient and take the Euler-Lagrange residual over non-fixed vertices.
   gradient->setZero(num_unknowns_);
   double el = 0.0, scale = 0.0;
-  const Eigen::VectorXd& g = buffers[0].full_gradient;
+  const Eigen::VectorXd& g = full_gradient_;
   for (int k = 1; k < num_steps_; ++k) {
     const VertexDofs& d = dofs_[k - 1];
     for (int v = 0; v < m; ++v) {
       const Eigen::Vector3d gv = g.segment<3>(3 * (static_cast<Eigen::Index>(k - 1) * m + v));
       if (fixed_.empty() || !fixed_[v]) {
         el = std::max(el, gv.cwiseAbs().maxCoeff());
-        scale = std::max(scale, buffers[0].magnitude.segment<3>(3 * (static_cast<Eigen::Index>(k - 1) * m + v)).maxCoeff());
+        scale = std::max(scale, gradient_magnitude_.segment<3>(3 * (static_cast<Eigen::Index>(k - 1) * m + v)).maxCoeff());
       }
       if (d.dims[v] > 0)
         gradient->segment(shape_offset_[k] + d.offset[v], d.dims[v]) = d.basis[v].leftCols(d.dims[v]).transpose() * gv;
@@ -381,7 +434,7 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   }
   *el_residual = el;
   if (gradient_scale) *gradient_scale = scale;
-  return buffers[0].finite ? buffers[0].energy + dropped_energy_ : std::numeric_limits<double>::infinity();
+  return all_finite ? total_energy + dropped_energy_ : std::numeric_limits<double>::infinity();
 }
 
 Eigen::VectorXd PathNewtonProblem::CoordinateMagnitudes(const Path& path) const {
@@ -763,7 +816,13 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     // predicts. Otherwise the floor hides a point that is not a minimum, and accepting
     // it would return it unverified as "converged" (slivers of width 2e-13 in A: floor
     // 3.6e20 above EL 3.9e18 at a blend with E = 3.6e11; tests/test_extremes.cc).
-    if (el <= tolerance) {
+    // While the residual still falls fast (tenfold in the last iteration: Newton's
+    // quadratic phase) one more step is taken even within the floor, which is a worst
+    // case: it usually reaches the requested tolerance (the line search accepts a
+    // full step that lowers EL where E cannot resolve the decrease).
+    const std::vector<double>& history = report.el_history;
+    const bool falling_fast = history.size() >= 2 && el < 0.1 * history[history.size() - 2];
+    if (el <= tolerance && !falling_fast) {
       if (-slope < kUnresolvedDecrease * std::numeric_limits<double>::epsilon() * std::abs(energy)) {
         report.converged = true;
         char buffer[200];

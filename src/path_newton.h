@@ -118,10 +118,13 @@ class PathNewtonProblem {
     int vertex;
   };
   void BuildPattern();
+  void BuildPartition();
+  // Adds one element's gradient (to full_gradient_, gradient_magnitude_) and Hessian
+  // (to `values`, if not null) where `thread` owns the vertex (see partition_).
   template <int kNumVertices>
-  void Scatter(int step, const std::array<int, kNumVertices>& vertices, const std::array<int, kNumVertices * kNumVertices>& slots,
-               const double* gradient, const double* hessian, int ld, Eigen::VectorXd* full_gradient,
-               Eigen::VectorXd* gradient_magnitude, double* values) const;
+  void Scatter(int thread, int step, const std::array<int, kNumVertices>& vertices,
+               const std::array<int, kNumVertices * kNumVertices>& slots, const double* gradient,
+               const double* hessian, int ld, double* values) const;
 
   const Topology& topology_;
   Material material_;
@@ -134,9 +137,12 @@ class PathNewtonProblem {
   double dropped_energy_ = 0.0;   // E of the elements left out
   int num_unknowns_ = 0;
   std::vector<int> shape_offset_;  // reduced offset of inner shape k at [k]
-  // Vertex adjacency through elements (each vertex's neighbours, itself included,
-  // sorted), and per element the slot of vertex b in the neighbour list of vertex a.
-  std::vector<std::vector<int>> neighbours_;
+  // Vertex adjacency through elements (each vertex's neighbours, itself included),
+  // and per element the slot of vertex b in the neighbour list of vertex a.
+  std::vector<std::vector<int>> neighbours_;  // sorted by rank_
+  // A breadth-first vertex order (order_[i]: the vertex of rank i; rank_ its inverse),
+  // the order of each shape's reduced unknowns and of the element evaluation.
+  std::vector<int> order_, rank_;
   std::vector<std::array<int, 9>> face_slots_;
   std::vector<std::array<int, 16>> hinge_slots_;
   // position_[k][v][2 * slot + rel][j]: position in the CSC values of the first row of
@@ -144,16 +150,18 @@ class PathNewtonProblem {
   // block is not stored (lower triangle or no DOFs). rel 0: same shape, 1: previous.
   std::vector<std::vector<std::vector<std::array<int, 3>>>> position_;
   Eigen::SparseMatrix<double> pattern_;
-  // Evaluate's per-thread accumulators, kept between calls: a K-step Hessian's values
-  // are tens of MB per thread (faces, K = 8: ~100 MB), which fresh buffers would
-  // page-fault in and zero at every evaluation.
-  struct EvaluationBuffer {
-    Eigen::VectorXd full_gradient, magnitude;
-    std::vector<double> values;
-    double energy = 0.0;
-    bool finite = true;
+  // Evaluate's threads: thread owner[v] writes the gradient entries of vertex v (all
+  // shapes) and the Hessian columns of its nodes; faces[t] and hinges[t] (indices into
+  // the active model's lists) are the elements touching a vertex of thread t. With
+  // per-thread copies of the Hessian instead (tens of MB each, faces K = 8: ~100 MB),
+  // zeroing and summing them cost as much as the scattering.
+  struct Partition {
+    std::vector<int> owner;
+    std::vector<std::vector<int>> faces, hinges;
   };
-  mutable std::vector<EvaluationBuffer> buffers_;
+  Partition partition_;
+  // Evaluate's full-coordinate gradient and its magnitude (kept between calls).
+  mutable Eigen::VectorXd full_gradient_, gradient_magnitude_;
 };
 
 // Minimizes the path energy by Newton's method from `path` (modified in place).
