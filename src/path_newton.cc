@@ -712,6 +712,15 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
            " but E still decreased along Newton's direction, so no iterate is verified (near-degenerate "
            "triangles: a sliver's Hessian grows like 1 / width^3)";
   };
+  int indefinite_iterations = 0;  // H not positive definite (Gauss-Newton or truncated CG steps)
+  auto indefinite_note = [&]() -> std::string {
+    if (indefinite_iterations < std::max(1, report.iterations / 4)) return "";
+    return "; the Hessian was indefinite at " + std::to_string(indefinite_iterations) + " of " +
+           std::to_string(report.iterations) +
+           " iterations (their steps were Gauss-Newton or truncated at negative curvature): the path energy is "
+           "not convex there, typically a compressed membrane with too little bending stiffness to resist "
+           "wrinkling; a larger bending weight, more iterations or more continuation levels may converge";
+  };
   for (;;) {
     report.el_history.push_back(el);
     if (el <= options.tolerance) {
@@ -808,6 +817,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     // CG stopped at its first direction (then it is preconditioned steepest descent).
     // (Negative curvature met later is typically rounding near the solution.)
     if (reuse && cg.negative_curvature && cg.iterations == 1) newton = false;
+    if (!newton || cg.negative_curvature) ++indefinite_iterations;
     last_solve_clean = cg.reached && !cg.negative_curvature;
     report.seconds_factorization += SecondsSince(t);
     const double slope = gradient.dot(step);
@@ -836,7 +846,8 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
       ++floor_rejections;
     }
     if (report.iterations >= options.max_iterations) {
-      report.message = "reached the iteration limit (" + std::to_string(options.max_iterations) + ")" + floor_note();
+      report.message = "reached the iteration limit (" + std::to_string(options.max_iterations) + ")" + floor_note() +
+                       indefinite_note();
       break;
     }
     if (shift > 0) ++report.shifted_iterations;
@@ -873,7 +884,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     }
     report.seconds_line_search += SecondsSince(t);
     if (alpha < 1e-12) {
-      report.message = "line search failed: no decrease along the Newton direction" + floor_note();
+      report.message = "line search failed: no decrease along the Newton direction" + floor_note() + indefinite_note();
       break;
     }
     *path = std::move(trial);

@@ -116,6 +116,34 @@ TEST(Extremes, BendingWeightFromTinyToHuge) {
   }
 }
 
+// A membrane compressed by 30% with almost no bending stiffness (eta = 1e-10, no
+// continuation) wrinkles: its path energy is not convex and Newton's Hessian is
+// indefinite at many iterates. Given too few iterations the solve must say so, with
+// its residual and why; given enough, it converges (90 iterations measured).
+TEST(Extremes, WrinklingMembraneConvergesOrSaysWhy) {
+  const TriangleMesh plate = MakePlate(10, 10);
+  Positions b = plate.vertices;
+  b.col(0) *= 0.7;
+  for (int v = 0; v < b.rows(); ++v) b(v, 2) += 0.02 * std::sin(7.0 * b(v, 0) + 3.0 * b(v, 1));
+  const Scene s = MakeScene(plate, b);
+  const Material material{1.0, 1.0, 1e-10};
+  InterpolationOptions options;
+  options.continuation_levels = 0;
+  options.max_iterations = 20;
+  InterpolationReport report;
+  Path path = Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
+  EXPECT_FALSE(report.converged);
+  EXPECT_EQ(report.el_residual, PathEulerLagrangeResidual(s.topology, path, material));
+  EXPECT_GT(report.el_residual, 1e-12);
+  EXPECT_NE(report.message.find("iteration limit (20)"), std::string::npos) << report.message;
+  EXPECT_NE(report.message.find("Hessian was indefinite"), std::string::npos) << report.message;
+  ExpectHealthyPath(s.topology, path, material, "20 iterations");
+  options.max_iterations = 200;
+  path = Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
+  ExpectConverged(s, path, 2, material, report, 10.0, "200 iterations");
+  ExpectHealthyPath(s.topology, path, material, "200 iterations");
+}
+
 // ---------------------------------------------------------------------------------
 // Tiny deformations and identical end shapes.
 
