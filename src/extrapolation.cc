@@ -1386,18 +1386,55 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
 
 }  // namespace
 
+namespace {
+// `options`, once the material and the options are checked (throws Error).
+const ExtrapolationOptions& Checked(const Topology& topology, const Material& material,
+                                    const ExtrapolationOptions& options) {
+  material.Validate();
+  CheckOptions(topology, options);
+  return options;
+}
+}  // namespace
+
+struct Extrapolator::Impl {
+  Impl(const Topology& topology, const Material& material, const ExtrapolationOptions& options)
+      : topology(topology),
+        material(material),
+        options(Checked(topology, material, options)),
+        model(ActiveModelOf(topology, material, options.fixed)),
+        structure(topology, model),
+        cholesky(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kMetis : options.ordering) {}
+  const Topology& topology;
+  Material material;
+  ExtrapolationOptions options;
+  internal::ActiveModel model;
+  SystemStructure structure;
+  MetricFactorization cholesky;
+};
+
+Extrapolator::Extrapolator(const Topology& topology, const Material& material, const ExtrapolationOptions& options)
+    : impl_(std::make_unique<Impl>(topology, material, options)) {}
+
+Extrapolator::~Extrapolator() = default;
+
+const ExtrapolationOptions& Extrapolator::options() const { return impl_->options; }
+
+Positions Extrapolator::Step(const Positions& previous, const Positions& current, ExtrapolationReport* report) {
+  CheckShape(impl_->topology, previous, "s_{k-1}");
+  CheckShape(impl_->topology, current, "s_k");
+  ExtrapolationReport local;
+  return shellspace::Step(impl_->topology, impl_->structure, &impl_->cholesky, previous, current, impl_->material,
+                          impl_->options, report ? report : &local);
+}
+
 Positions ExtrapolateStep(const Topology& topology, const Positions& previous, const Positions& current,
                           const Material& material, const ExtrapolationOptions& options,
                           ExtrapolationReport* report) {
-  material.Validate();
-  CheckShape(topology, previous, "s_{k-1}");
-  CheckShape(topology, current, "s_k");
-  CheckOptions(topology, options);
-  const SystemStructure structure(topology, ActiveModelOf(topology, material, options.fixed));
-  ExtrapolationReport local;
   // One step: the ordering is computed for one factorization; AMD's is the cheapest.
-  MetricFactorization cholesky(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kAmd : options.ordering);
-  return Step(topology, structure, &cholesky, previous, current, material, options, report ? report : &local);
+  ExtrapolationOptions single = options;
+  if (single.ordering == FillOrdering::kAutomatic) single.ordering = FillOrdering::kAmd;
+  Extrapolator extrapolator(topology, material, single);
+  return extrapolator.Step(previous, current, report);
 }
 
 Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, int num_steps,
@@ -1414,23 +1451,21 @@ Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, i
   out.initial_energy = ElasticEnergy(topology, s0, s1, material);
   if (!std::isfinite(out.initial_energy.total))
     throw Error("extrapolation: W[s_0, s_1] is not finite (degenerate triangle in s_1)");
+  // Its ordering and analysis serve every step: METIS's fewer flops pay for its cost.
+  Extrapolator extrapolator(topology, material, options);
   const internal::ActiveModel model = ActiveModelOf(topology, material, options.fixed);
   out.modelled = {0, model.num_referenced_vertices, static_cast<long long>(model.faces.size()),
                   static_cast<long long>(model.hinges.size())};
   out.modelled.variables = 3LL * model.num_free_vertices;
   out.full = {3LL * topology.num_vertices, topology.num_vertices, topology.num_faces(),
               material.bending_weight > 0.0 ? static_cast<long long>(topology.hinges.size()) : 0};
-  const SystemStructure structure(topology, model);
-  // Its ordering and analysis serve every step: METIS's fewer flops pay for its cost.
-  MetricFactorization cholesky(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kMetis : options.ordering);
   Path path = {s0, s1};
   out.converged = true;
   out.message = "converged";
   for (int step = 1; step <= num_steps; ++step) {
     ShootingStep record;
     record.shape = step + 1;
-    Positions next =
-        Step(topology, structure, &cholesky, path[step - 1], path[step], material, options, &record.solve);
+    Positions next = extrapolator.Step(path[step - 1], path[step], &record.solve);
     record.energy = ElasticEnergy(topology, path[step], next, material);
     out.steps.push_back(record);
     if (options.progress) {

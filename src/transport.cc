@@ -100,13 +100,24 @@ Path Geodesic(const Topology& topology, const Positions& a, const Positions& b, 
   return Interpolate(topology, a, b, num_steps, material, GeodesicOptions(options), report);
 }
 
-Positions GeodesicParallelogram(const Topology& topology, const Positions& a, const Positions& b, const Positions& c,
-                                const Material& material, const TransportOptions& options,
-                                ParallelogramReport* report_out, ParallelogramPaths* paths_out,
-                                const ParallelogramPaths* guess) {
+namespace {
+
+// The extrapolation options of a parallelogram's step (iv).
+ExtrapolationOptions ParallelogramExtrapolation(const TransportOptions& options) {
+  ExtrapolationOptions extrapolation = options.extrapolation;
+  extrapolation.fixed = options.fixed;
+  extrapolation.fixed_motion = FixedMotion::kLinear;
+  extrapolation.progress = nullptr;
+  return extrapolation;
+}
+
+// GeodesicParallelogram with the extrapolation steps taken by `extrapolator` (built
+// with ParallelogramExtrapolation(options); a transport keeps one for all its rungs).
+Positions Parallelogram(const Topology& topology, const Positions& a, const Positions& b, const Positions& c,
+                        const Material& material, const TransportOptions& options, Extrapolator* extrapolator,
+                        ParallelogramReport* report_out, ParallelogramPaths* paths_out,
+                        const ParallelogramPaths* guess) {
   const Clock::time_point start = Clock::now();
-  material.Validate();
-  CheckOptions(topology, options);
   CheckShape(topology, a, "s_A");
   CheckShape(topology, b, "s_B");
   CheckShape(topology, c, "s_C");
@@ -129,15 +140,11 @@ Positions GeodesicParallelogram(const Topology& topology, const Positions& a, co
   paths.other = SolveGeodesic(topology, a, x, half, material, interpolation, half_guess.empty() ? nullptr : &half_guess,
                               &report.half);
   // (iv): K/2 extrapolation steps continue it through s_x.
-  ExtrapolationOptions extrapolation = options.extrapolation;
-  extrapolation.fixed = options.fixed;
-  extrapolation.fixed_motion = FixedMotion::kLinear;
-  extrapolation.progress = nullptr;
   bool converged = report.diagonal.converged && report.half.converged;
   for (int j = 0; j < half; ++j) {
     ExtrapolationReport step;
     const int k = static_cast<int>(paths.other.size()) - 1;
-    paths.other.push_back(ExtrapolateStep(topology, paths.other[k - 1], paths.other[k], material, extrapolation, &step));
+    paths.other.push_back(extrapolator->Step(paths.other[k - 1], paths.other[k], &step));
     converged = converged && step.converged;
     report.extrapolation.push_back(std::move(step));
   }
@@ -155,6 +162,18 @@ Positions GeodesicParallelogram(const Topology& topology, const Positions& a, co
   if (report_out) *report_out = std::move(report);
   if (paths_out) *paths_out = std::move(paths);
   return d;
+}
+
+}  // namespace
+
+Positions GeodesicParallelogram(const Topology& topology, const Positions& a, const Positions& b, const Positions& c,
+                                const Material& material, const TransportOptions& options,
+                                ParallelogramReport* report, ParallelogramPaths* paths,
+                                const ParallelogramPaths* guess) {
+  material.Validate();
+  CheckOptions(topology, options);
+  Extrapolator extrapolator(topology, material, ParallelogramExtrapolation(options));
+  return Parallelogram(topology, a, b, c, material, options, &extrapolator, report, paths, guess);
 }
 
 TransportResult Transport(const Topology& topology, const Path& path, const Positions& variation_shape,
@@ -175,6 +194,9 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
     ladder.interpolation.absolute_tolerance =
         std::max(options.interpolation.absolute_tolerance, options.interpolation.relative_tolerance * scale);
   }
+  material.Validate();
+  // One extrapolator for every rung's steps: structure, ordering and analysis once.
+  Extrapolator extrapolator(topology, material, ParallelogramExtrapolation(ladder));
   TransportResult result;
   result.converged = true;
   result.ladder.push_back(path[0] + eps * (variation_shape - path[0]));
@@ -183,8 +205,8 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
     ParallelogramReport rung;
     ParallelogramPaths paths;
     const bool warm = options.warm_start && n > 0;
-    result.ladder.push_back(GeodesicParallelogram(topology, path[n], path[n + 1], result.ladder[n], material, ladder,
-                                                  &rung, &paths, warm ? &previous : nullptr));
+    result.ladder.push_back(Parallelogram(topology, path[n], path[n + 1], result.ladder[n], material, ladder,
+                                          &extrapolator, &rung, &paths, warm ? &previous : nullptr));
     if (options.progress) {
       int extrapolation_iterations = 0;
       for (const ExtrapolationReport& step : rung.extrapolation) extrapolation_iterations += step.iterations;

@@ -231,6 +231,31 @@ TEST(Extrapolation, SolversAgree) {
   }
 }
 
+// An Extrapolator keeps the structure, ordering and analysis over its steps: each of
+// its steps equals ExtrapolateStep from the same pair (same solver, another ordering),
+// also where the steps' DOF patterns differ (free mesh: the gauge vertices move).
+TEST(Extrapolation, ExtrapolatorStepsEqualSingleSteps) {
+  const Hexagon hex;
+  for (const bool fix_boundary : {false, true}) {
+    SCOPED_TRACE(fix_boundary ? "boundary fixed" : "free");
+    ExtrapolationOptions options;
+    options.relative_tolerance = 1e-14;
+    if (fix_boundary) options.fixed = VertexMask(BoundaryVertices(hex.topology()), hex.topology().num_vertices);
+    Extrapolator extrapolator(hex.topology(), Material(), options);
+    Path path = {hex.s0(), hex.Toward(0.1)};
+    for (int step = 0; step < 3; ++step) {
+      ExtrapolationReport kept, single;
+      const Positions next = extrapolator.Step(path[step], path[step + 1], &kept);
+      const Positions alone = ExtrapolateStep(hex.topology(), path[step], path[step + 1], Material(), options, &single);
+      EXPECT_TRUE(kept.converged) << kept.message;
+      EXPECT_TRUE(single.converged) << single.message;
+      EXPECT_LT(MaxDistance(next, alone), 1e-12 * Diagonal(alone)) << "step " << step;
+      path.push_back(next);
+    }
+  }
+  EXPECT_THROW(Extrapolator(Hexagon().topology(), Material{1.0, 1.0, -1.0}), Error);
+}
+
 // The metric G = Hess_2 W[s, .] at s from the functors' residual Jacobians (J^T J)
 // equals minus the extrapolation Jacobian at s_{k+1} = s_k from nested Jets, and the
 // hand-derived Hessian of the deformed argument at the rest state; it is symmetric,
