@@ -701,25 +701,10 @@ class ReducedJacobian {
 
   // Q^T M P, times `scale`.
   void Assemble(const SystemEvaluator& evaluator, double scale = 1.0) {
-    const int m = structure_.num_vertices();
-    for (int a = 0; a < m; ++a) {
-      if (rows_.dims[a] == 0) continue;
-      for (int k = structure_.row_start(a); k < structure_.row_start(a + 1); ++k) {
-        const int b = structure_.block_col(k);
-        if (cols_.dims[b] == 0) continue;
-        const double* block = evaluator.block(k);
-        const int* map = map_.data() + 9 * static_cast<std::size_t>(k);
-        if (identity_[a] && identity_[b]) {
-          for (int i = 0; i < 9; ++i) ax_[map[i]] = scale * block[i];
-          continue;
-        }
-        const Eigen::Matrix3d reduced =
-            rows_.basis[a].transpose() * Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block) *
-            cols_.basis[b];
-        for (int ii = 0; ii < rows_.dims[a]; ++ii)
-          for (int jj = 0; jj < cols_.dims[b]; ++jj) ax_[map[3 * ii + jj]] = scale * reduced(ii, jj);
-      }
-    }
+    // Rows in parallel: every block has its own value positions.
+    ParallelFor(evaluator.num_threads(), structure_.num_vertices(), [&](int, int begin, int end) {
+      for (int a = begin; a < end; ++a) AssembleRow(evaluator, scale, a);
+    });
   }
 
   // -Q^T F.
@@ -737,6 +722,25 @@ class ReducedJacobian {
   const std::vector<double>& ax() const { return ax_; }
 
  private:
+  void AssembleRow(const SystemEvaluator& evaluator, double scale, int a) {
+    if (rows_.dims[a] == 0) return;
+    for (int k = structure_.row_start(a); k < structure_.row_start(a + 1); ++k) {
+      const int b = structure_.block_col(k);
+      if (cols_.dims[b] == 0) continue;
+      const double* block = evaluator.block(k);
+      const int* map = map_.data() + 9 * static_cast<std::size_t>(k);
+      if (identity_[a] && identity_[b]) {
+        for (int i = 0; i < 9; ++i) ax_[map[i]] = scale * block[i];
+        continue;
+      }
+      const Eigen::Matrix3d reduced =
+          rows_.basis[a].transpose() * Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block) *
+          cols_.basis[b];
+      for (int ii = 0; ii < rows_.dims[a]; ++ii)
+        for (int jj = 0; jj < cols_.dims[b]; ++jj) ax_[map[3 * ii + jj]] = scale * reduced(ii, jj);
+    }
+  }
+
   const SystemStructure& structure_;
   const VertexDofs& rows_;
   const VertexDofs& cols_;
