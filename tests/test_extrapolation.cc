@@ -200,13 +200,20 @@ TEST(Extrapolation, ConvergesQuadratically) {
 // Newton (one LU per iteration), Newton keeping its factorization (chord steps, fewer
 // factorizations), the default quasi-Newton (one Cholesky of the metric at s_k) and
 // Ceres. Observed differences ~1e-15 of the diagonal (all at the rounding floor).
+// Tolerance 1e-14 relative (solvers stop at their rounding floors), the hexagon's
+// boundary fixed or not.
+ExtrapolationOptions TightOptions(const Hexagon& hex, bool fix_boundary) {
+  ExtrapolationOptions options;
+  options.relative_tolerance = 1e-14;
+  if (fix_boundary) options.fixed = VertexMask(BoundaryVertices(hex.topology()), hex.topology().num_vertices);
+  return options;
+}
+
 TEST(Extrapolation, SolversAgree) {
   const Hexagon hex;
   for (const bool fix_boundary : {false, true}) {
     SCOPED_TRACE(fix_boundary ? "boundary fixed" : "free");
-    ExtrapolationOptions options;
-    options.relative_tolerance = 1e-14;
-    if (fix_boundary) options.fixed = VertexMask(BoundaryVertices(hex.topology()), hex.topology().num_vertices);
+    ExtrapolationOptions options = TightOptions(hex, fix_boundary);
     auto solve = [&](ExtrapolationSolver solver, bool reuse, ExtrapolationReport* report) {
       options.solver = solver;
       options.reuse_factorization = reuse;
@@ -238,9 +245,7 @@ TEST(Extrapolation, ExtrapolatorStepsEqualSingleSteps) {
   const Hexagon hex;
   for (const bool fix_boundary : {false, true}) {
     SCOPED_TRACE(fix_boundary ? "boundary fixed" : "free");
-    ExtrapolationOptions options;
-    options.relative_tolerance = 1e-14;
-    if (fix_boundary) options.fixed = VertexMask(BoundaryVertices(hex.topology()), hex.topology().num_vertices);
+    const ExtrapolationOptions options = TightOptions(hex, fix_boundary);
     Extrapolator extrapolator(hex.topology(), Material(), options);
     Path path = {hex.s0(), hex.Toward(0.1)};
     for (int step = 0; step < 3; ++step) {
