@@ -4,7 +4,9 @@
 // the base geodesic, of every parallelogram and in total, peak memory and the energies of
 // the transported result. Skips (exit 0) when the faces are absent.
 //
-// Usage: bench_transport [N = 4] [epsilon = 1] [--no-warm-start]
+// Usage: bench_transport [N = 4] [epsilon = 1] [--no-warm-start] [--preview | --reference]
+// (--preview, --reference: the accuracy presets of accuracy.h for the base geodesic and
+// the transport)
 #include <sys/resource.h>
 
 #include <chrono>
@@ -14,6 +16,7 @@
 #include <fstream>
 #include <string>
 
+#include "shellspace/accuracy.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/shape.h"
 #include "shellspace/transport.h"
@@ -31,8 +34,11 @@ int main(int argc, char** argv) {
   TransportOptions options;
   options.steps = 4;
   options.epsilon = argc > 2 ? std::atof(argv[2]) : 1.0;
-  for (int i = 1; i < argc; ++i)
+  for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-warm-start") == 0) options.warm_start = false;
+    if (std::strcmp(argv[i], "--preview") == 0) ApplyAccuracy(Accuracy::kPreview, &options);
+    if (std::strcmp(argv[i], "--reference") == 0) ApplyAccuracy(Accuracy::kReference, &options);
+  }
   const auto start = std::chrono::steady_clock::now();
   const Shape neutral = LoadShape(dir + "neutral.ply");
   const Positions smile = LoadCompatiblePositions(dir + "smile.ply", neutral.topology);
