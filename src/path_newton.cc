@@ -751,9 +751,10 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     // are refreshed once the CG work done since they were computed exceeds the work of
     // computing them (a rent-or-buy rule: at most twice the cheaper choice's cost). A
     // solve with old factors stops CG at that budget, refactorizes and solves again.
-    // Warm-started solves then factorize once instead of at every iteration (faces,
-    // a transport rung's K = 4 diagonal: 3 CG iterations per solve with fresh factors,
-    // ~0.15 s per block factorization against ~0.01 s per CG iteration per block).
+    // Solves from a good start then factorize once instead of at every iteration (faces,
+    // a transport rung's K = 4 diagonal: 3 Newton iterations, 1 factorization of the
+    // three blocks, 0.55-0.67 s, and ~20 CG iterations of 0.020-0.024 s, where fresh
+    // factors would need 3 + 3 + 7 CG iterations but three factorizations).
     double shift = 0.0;
     bool newton = true;
     auto factorize = [&]() {

@@ -58,10 +58,11 @@ enum class HessianSource { kHandDerived, kAutodiff };
 // 2.2e10 flops against 3 x 1.2e9), so kBlockPcg is the default. Its block factors are
 // kept over iterations while they precondition well (until the CG work done with them
 // exceeds a factorization's, and only where a factorization costs >= 8 CG iterations):
-// a warm-started faces geodesic (K = 4) then factorizes once instead of three times
-// (3.7 s against 5.3 s, same run), its last solves' CG tightened to the
-// Eisenstat-Walker forcing. For K = 2 (one
-// block) both solve H d = -g exactly where H is positive definite; where it is not,
+// the faces' K = 4 geodesic then factorizes once in its last stage (after coarse to
+// fine) instead of three times (whole solve 3.7 s against 5.3 s without the reuse,
+// consecutive runs), CG with old factors tightened to the Eisenstat-Walker forcing.
+// For K = 2 (one block) both solve H d = -g exactly where H is positive definite
+// (up to the forcing, with old factors); where it is not,
 // kBlockPcg runs CG on H preconditioned by the Gauss-Newton factorization and
 // kCholesky takes the Gauss-Newton step (faces at bending weight 1e-6: 129 iterations
 // to converge against no progress, EL stuck at 3e-2 after 111, with kCholesky).
