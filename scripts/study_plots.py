@@ -56,6 +56,13 @@ COLUMNS = [("value", "value"), ("K", "K"), ("vertices", "vertices"), ("accuracy"
            ("el_residual", "EL residual"), ("t_derivatives", "t deriv."), ("t_linear", "t linear")]
 
 
+def save(fig, out, name):
+    """Lays out, writes OUT/NAME and closes the figure."""
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, name), dpi=110)
+    plt.close(fig)
+
+
 def table(rows, columns=COLUMNS):
     head = "| " + " | ".join(c[1] for c in columns) + " |\n"
     head += "|" + "---|" * len(columns) + "\n"
@@ -223,9 +230,7 @@ def main():
         a.grid(True, which="both", alpha=0.3)
     ax[0].legend(fontsize=7)
     fig.suptitle("error vs time (errors of 0 drawn at 1e-17)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "error_vs_time.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out, "error_vs_time.png")
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
     if lv:
@@ -236,9 +241,7 @@ def main():
     ax.set_title(f"plate, K = 2: time ~ n^{fmt(exp_t)}, memory ~ n^{fmt(exp_m)}")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "time_vs_vertices.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out, "time_vs_vertices.png")
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for key, label in (("K", "plate (441 vertices)"), ("faces-K", "faces (7118 vertices)")):
@@ -250,9 +253,7 @@ def main():
     ax.set_title(f"time vs K (plate: ~K^{fmt(exp_k)})")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "time_vs_K.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out, "time_vs_K.png")
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     for key, a, xkey in (("K", ax[0], "K"), ("faces-K", ax[0], "K"), ("level", ax[1], "vertices")):
@@ -269,9 +270,7 @@ def main():
         a.grid(True, which="both", alpha=0.3)
         a.legend(fontsize=8)
     fig.suptitle("discretization error: time steps K and mesh resolution")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "error_vs_K.png"), dpi=110)
-    plt.close(fig)
+    save(fig, out, "error_vs_K.png")
 
     with open(os.path.join(out, "study.md.tmp"), "w") as f:
         f.write("\n".join(md) + "\n")

@@ -22,20 +22,28 @@ std::string AccuracyName(Accuracy accuracy) {
 
 namespace {
 
-// Interpolation presets relative to a given set of defaults (InterpolationOptions' or
-// TransportOptions' geodesics).
-void ApplyInterpolation(Accuracy accuracy, const InterpolationOptions& defaults, InterpolationOptions* options) {
+// The stopping fields every preset sets, relative to `defaults`: preview loosens the
+// relative tolerance to `preview_relative`; reference sets both tolerances to 0 (Newton
+// then stops at its rounding floor, path_newton.cc and extrapolation.h) and allows
+// twice the iterations.
+template <typename Options>
+void ApplyStopping(Accuracy accuracy, const Options& defaults, double preview_relative, Options* options) {
   options->relative_tolerance = defaults.relative_tolerance;
   options->absolute_tolerance = defaults.absolute_tolerance;
   options->max_iterations = defaults.max_iterations;
   if (accuracy == Accuracy::kPreview) {
-    options->relative_tolerance = 1e-4;
+    options->relative_tolerance = preview_relative;
   } else if (accuracy == Accuracy::kReference) {
-    // Newton stops at its rounding floor (path_newton.cc).
     options->relative_tolerance = 0.0;
     options->absolute_tolerance = 0.0;
     options->max_iterations = 2 * defaults.max_iterations;
   }
+}
+
+// Interpolation presets relative to a given set of defaults (InterpolationOptions' or
+// TransportOptions' geodesics).
+void ApplyInterpolation(Accuracy accuracy, const InterpolationOptions& defaults, InterpolationOptions* options) {
+  ApplyStopping(accuracy, defaults, 1e-4, options);
 }
 
 }  // namespace
@@ -46,18 +54,8 @@ void ApplyAccuracy(Accuracy accuracy, InterpolationOptions* options) {
 
 void ApplyAccuracy(Accuracy accuracy, ExtrapolationOptions* options) {
   const ExtrapolationOptions defaults;
-  options->relative_tolerance = defaults.relative_tolerance;
-  options->absolute_tolerance = defaults.absolute_tolerance;
-  options->max_iterations = defaults.max_iterations;
+  ApplyStopping(accuracy, defaults, 1e-6, options);
   options->max_quasi_newton_iterations = defaults.max_quasi_newton_iterations;
-  if (accuracy == Accuracy::kPreview) {
-    options->relative_tolerance = 1e-6;
-  } else if (accuracy == Accuracy::kReference) {
-    // The rounding floor (extrapolation.h) decides.
-    options->relative_tolerance = 0.0;
-    options->absolute_tolerance = 0.0;
-    options->max_iterations = 2 * defaults.max_iterations;
-  }
 }
 
 void ApplyAccuracy(Accuracy accuracy, EigenmodeOptions* options) {

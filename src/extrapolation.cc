@@ -1423,6 +1423,18 @@ Extrapolator::~Extrapolator() = default;
 
 const ExtrapolationOptions& Extrapolator::options() const { return impl_->options; }
 
+ModelSize Extrapolator::modelled() const {
+  const internal::ActiveModel& model = impl_->model;
+  return {3LL * model.num_free_vertices, model.num_referenced_vertices, static_cast<long long>(model.faces.size()),
+          static_cast<long long>(model.hinges.size())};
+}
+
+ModelSize Extrapolator::full() const {
+  const Topology& topology = impl_->topology;
+  return {3LL * topology.num_vertices, topology.num_vertices, topology.num_faces(),
+          impl_->material.bending_weight > 0.0 ? static_cast<long long>(topology.hinges.size()) : 0};
+}
+
 Positions Extrapolator::Step(const Positions& previous, const Positions& current, ExtrapolationReport* report) {
   CheckShape(impl_->topology, previous, "s_{k-1}");
   CheckShape(impl_->topology, current, "s_k");
@@ -1457,12 +1469,8 @@ Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, i
     throw Error("extrapolation: W[s_0, s_1] is not finite (degenerate triangle in s_1)");
   // Its ordering and analysis serve every step: METIS's fewer flops pay for its cost.
   Extrapolator extrapolator(topology, material, options);
-  const internal::ActiveModel model = ActiveModelOf(topology, material, options.fixed);
-  out.modelled = {0, model.num_referenced_vertices, static_cast<long long>(model.faces.size()),
-                  static_cast<long long>(model.hinges.size())};
-  out.modelled.variables = 3LL * model.num_free_vertices;
-  out.full = {3LL * topology.num_vertices, topology.num_vertices, topology.num_faces(),
-              material.bending_weight > 0.0 ? static_cast<long long>(topology.hinges.size()) : 0};
+  out.modelled = extrapolator.modelled();
+  out.full = extrapolator.full();
   Path path = {s0, s1};
   out.converged = true;
   out.message = "converged";

@@ -245,37 +245,37 @@ void PathNewtonProblem::BuildPattern() {
 void PathNewtonProblem::BuildPartition() {
   const int m = topology_.num_vertices;
   const int threads = std::max(1, std::min(num_threads_, m));
-  const std::vector<int>& order = order_;
   partition_.owner.assign(m, 0);
-  for (int i = 0; i < m; ++i) partition_.owner[order[i]] = static_cast<int>(static_cast<long long>(i) * threads / m);
-  partition_.faces.assign(threads, {});
-  partition_.hinges.assign(threads, {});
-  auto assign = [&](const int* v, int n, int index, std::vector<std::vector<int>>* lists) {
-    int owners[4];
-    for (int a = 0; a < n; ++a) owners[a] = partition_.owner[v[a]];
-    std::sort(owners, owners + n);
-    for (int a = 0; a < n; ++a)
-      if (a == 0 || owners[a] != owners[a - 1]) (*lists)[owners[a]].push_back(index);
+  for (int i = 0; i < m; ++i) partition_.owner[order_[i]] = static_cast<int>(static_cast<long long>(i) * threads / m);
+  // Elements 0 .. count - 1 (n vertices each, vertices_of(i)) to the lists of the
+  // threads owning one of their vertices, each list ordered by the element's first
+  // vertex in order_.
+  auto distribute = [&](int count, int n, const auto& vertices_of, std::vector<std::vector<int>>* lists) {
+    lists->assign(threads, {});
+    std::vector<int> first(count, m);
+    for (int i = 0; i < count; ++i) {
+      const std::array<int, 4> v = vertices_of(i);
+      int owners[4];
+      for (int a = 0; a < n; ++a) owners[a] = partition_.owner[v[a]], first[i] = std::min(first[i], rank_[v[a]]);
+      std::sort(owners, owners + n);
+      for (int a = 0; a < n; ++a)
+        if (a == 0 || owners[a] != owners[a - 1]) (*lists)[owners[a]].push_back(i);
+    }
+    for (auto& list : *lists)
+      std::stable_sort(list.begin(), list.end(), [&first](int a, int b) { return first[a] < first[b]; });
   };
-  for (std::size_t i = 0; i < model_.faces.size(); ++i)
-    assign(topology_.faces.row(model_.faces[i]).data(), 3, static_cast<int>(i), &partition_.faces);
-  for (std::size_t i = 0; i < model_.hinges.size(); ++i) {
-    const Hinge& h = topology_.hinges[model_.hinges[i]];
-    const int v[4] = {h.i, h.j, h.k, h.l};
-    assign(v, 4, static_cast<int>(i), &partition_.hinges);
-  }
-  auto first_rank = [this](const int* v, int n) { return rank_[*std::min_element(v, v + n, [this](int a, int b) { return rank_[a] < rank_[b]; })]; };
-  std::vector<int> face_rank(model_.faces.size()), hinge_rank(model_.hinges.size());
-  for (std::size_t i = 0; i < model_.faces.size(); ++i) face_rank[i] = first_rank(topology_.faces.row(model_.faces[i]).data(), 3);
-  for (std::size_t i = 0; i < model_.hinges.size(); ++i) {
-    const Hinge& h = topology_.hinges[model_.hinges[i]];
-    const int v[4] = {h.i, h.j, h.k, h.l};
-    hinge_rank[i] = first_rank(v, 4);
-  }
-  for (auto& list : partition_.faces)
-    std::stable_sort(list.begin(), list.end(), [&](int a, int b) { return face_rank[a] < face_rank[b]; });
-  for (auto& list : partition_.hinges)
-    std::stable_sort(list.begin(), list.end(), [&](int a, int b) { return hinge_rank[a] < hinge_rank[b]; });
+  distribute(static_cast<int>(model_.faces.size()), 3,
+             [this](int i) {
+               const int f = model_.faces[i];
+               return std::array<int, 4>{topology_.faces(f, 0), topology_.faces(f, 1), topology_.faces(f, 2), -1};
+             },
+             &partition_.faces);
+  distribute(static_cast<int>(model_.hinges.size()), 4,
+             [this](int i) {
+               const Hinge& h = topology_.hinges[model_.hinges[i]];
+               return std::array<int, 4>{h.i, h.j, h.k, h.l};
+             },
+             &partition_.hinges);
 }
 
 template <int n>

@@ -208,6 +208,10 @@ class Extrapolator {
   Positions Step(const Positions& previous, const Positions& current, ExtrapolationReport* report = nullptr);
 
   const ExtrapolationOptions& options() const;
+  // What a step models (with fixed vertices only the elements touching a free vertex;
+  // model_reduction.h) and what the full model would have, for one step.
+  ModelSize modelled() const;
+  ModelSize full() const;
 
  private:
   struct Impl;
