@@ -518,8 +518,9 @@ class ShiftedCholesky {
 // as 37 CG iterations; measured (2 cores): 0.55-0.67 s against 0.020-0.024 s, ~30.
 constexpr double kCgFlopWeight = 2.0;
 // Factors are reused only where a factorization costs at least this many CG
-// iterations (faces: ~20; on a 10 x 10 plate ~2, where reuse saves nothing and only
-// perturbs the hard cases' trajectories).
+// iterations, as modelled (faces: 37 for a K = 4 diagonal, 33 for K = 2; 10 x 10
+// plate: 2.5 to 3.5, where reuse saves nothing and only perturbs the hard cases'
+// trajectories).
 constexpr double kMinReuseRatio = 8.0;
 
 // How a CG solve ended.
