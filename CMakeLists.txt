@@ -29,6 +29,9 @@ endif()
 find_package(Ceres 2.1 REQUIRED)           # brings Eigen3 and glog
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)                 # mesh I/O (OBJ, PLY ascii/binary), header-only here
+# libgomp's API only (no OpenMP pragmas here): CHOLMOD is called with its OpenMP
+# regions serialized (src/serial_openmp.h).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # SuiteSparse (CHOLMOD for the Newton solvers' sparse Cholesky, UMFPACK/KLU for
 # sparse LU), used through Eigen's CholmodSupport/UmfPackSupport/KLUSupport modules.
@@ -68,7 +71,7 @@ target_include_directories(shellspace PUBLIC
 # CGAL is header-only inside the library (no CGAL symbol in libshellspace.a), so the
 # installed package does not export it: consumers need no CGAL.
 target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen shellspace::SuiteSparse
-                      PRIVATE $<BUILD_INTERFACE:CGAL::CGAL>)
+                      PRIVATE $<BUILD_INTERFACE:CGAL::CGAL> OpenMP::OpenMP_CXX)
 # The public headers need C++17 (std::optional, if constexpr): a usage requirement.
 target_compile_features(shellspace PUBLIC cxx_std_17)
 target_compile_options(shellspace PRIVATE -Wall -Wextra)

@@ -9,6 +9,7 @@
 #include <Spectra/SymEigsShiftSolver.h>
 
 #include "parallel.h"
+#include "serial_openmp.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/extrapolation.h"
 #include "shellspace/reference.h"
@@ -31,6 +32,7 @@ class ShiftInvertOperator {
   void set_shift(double sigma) {
     SparseMatrix shifted = g_;
     for (Eigen::Index i = 0; i < shifted.rows(); ++i) shifted.coeffRef(i, i) -= sigma * sqrt_mass_[i] * sqrt_mass_[i];
+    internal::SerialOpenMp serial_openmp;
     llt_.compute(shifted);
     if (llt_.info() != Eigen::Success)
       throw Error("eigenmodes: G - sigma M is not positive definite (sigma " + std::to_string(sigma) +

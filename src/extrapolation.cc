@@ -25,6 +25,7 @@
 #include "shellspace/membrane_cost.h"
 #include "model_reduction.h"
 #include "parallel.h"
+#include "serial_openmp.h"
 
 namespace shellspace {
 namespace {
@@ -1058,6 +1059,7 @@ class MetricFactorization {
     a.dtype = CHOLMOD_DOUBLE;
     a.sorted = 1;
     a.packed = 1;
+    internal::SerialOpenMp serial_openmp;
     if (factor_ == nullptr || dims_ != dofs.dims) {
       if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
       std::vector<int> perm = VertexOrdering(structure, dofs, ordering_, &common_);
@@ -1328,7 +1330,10 @@ void SolveCeres(const std::vector<bool>& fixed, const VertexDofs& dofs, const Ex
   solver_options.callbacks.push_back(&residual_callback);
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
+  {
+    internal::SerialOpenMp serial_openmp;
+    ceres::Solve(solver_options, &problem, &summary);
+  }
   report->iterations = static_cast<int>(summary.iterations.size()) - 1;
   report->linear_solver_seconds = summary.linear_solver_time_in_seconds;
   // Ceres leaves its best (last accepted) point in y.

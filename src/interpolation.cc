@@ -11,6 +11,7 @@
 #include <ceres/ceres.h>
 
 #include "path_newton.h"
+#include "serial_openmp.h"
 
 namespace shellspace {
 namespace {
@@ -191,7 +192,10 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   ElStoppingCallback callback(topology, material, options, tolerance, path);
   solver.callbacks.push_back(&callback);
   ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem, &summary);
+  {
+    internal::SerialOpenMp serial_openmp;
+    ceres::Solve(solver, &problem, &summary);
+  }
   SolveResult result;
   result.el = PathEulerLagrangeResidual(topology, *path, material, options.fixed);
   result.initial_el = callback.initial_el();

@@ -1,5 +1,6 @@
 #include "path_newton.h"
 #include "parallel.h"
+#include "serial_openmp.h"
 
 #include <algorithm>
 #include <chrono>
@@ -478,6 +479,7 @@ class ShiftedCholesky {
       llt_.cholmod().nmethods = 1;
       llt_.cholmod().method[0].ordering = ordering;
     }
+    internal::SerialOpenMp serial_openmp;
     llt_.analyzePattern(a);
   }
   double Factorize(const Eigen::SparseMatrix<double>& a) {
@@ -485,6 +487,7 @@ class ShiftedCholesky {
     for (int i = 0; i < a.outerSize(); ++i) max_diagonal = std::max(max_diagonal, std::abs(a.coeff(i, i)));
     const double min_shift = 1e-7 * max_diagonal;
     shift_ = shift_ >= 10 * min_shift ? shift_ / 10 : 0.0;
+    internal::SerialOpenMp serial_openmp;
     for (int attempt = 0;; ++attempt) {
       llt_.setShift(shift_);
       llt_.factorize(a);
@@ -496,6 +499,7 @@ class ShiftedCholesky {
   // Factorizes A itself; false if it is not positive definite.
   bool TryFactorize(const Eigen::SparseMatrix<double>& a) {
     llt_.setShift(0.0);
+    internal::SerialOpenMp serial_openmp;
     llt_.factorize(a);
     return llt_.info() == Eigen::Success;
   }

@@ -10,6 +10,7 @@
 #include <ceres/ceres.h>
 
 #include "parallel.h"
+#include "serial_openmp.h"
 #include "shellspace/eigenmodes.h"
 #include "shellspace/gauge.h"
 
@@ -320,7 +321,10 @@ TriangleResult GeodesicTriangle(const Topology& topology, const std::array<Posit
   solver.num_threads = options.interpolation.num_threads;
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem, &summary);
+  {
+    internal::SerialOpenMp serial_openmp;
+    ceres::Solve(solver, &problem, &summary);
+  }
   result.converged = summary.termination_type == ceres::CONVERGENCE;
   result.message = "barycenter: " + summary.BriefReport();
   result.objective = summary.final_cost;
