@@ -29,8 +29,10 @@ endif()
 find_package(Ceres 2.1 REQUIRED)           # brings Eigen3 and glog
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)                 # mesh I/O (OBJ, PLY ascii/binary), header-only here
-# libgomp's API only (no OpenMP pragmas here): CHOLMOD is called with its OpenMP
-# regions serialized (src/serial_openmp.h).
+# libgomp's API only, linked without -fopenmp (which would also turn on Eigen's own
+# OpenMP parallelism): CHOLMOD is called with its OpenMP
+# regions serialized, and OpenBLAS (looked up with dlsym) on one thread while the
+# solvers run on theirs (src/serial_threads.h).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # SuiteSparse (CHOLMOD for the Newton solvers' sparse Cholesky, UMFPACK/KLU for
@@ -63,6 +65,7 @@ add_library(shellspace
   src/dissipation.cc
   src/accuracy.cc
   src/subdivision.cc
+  src/serial_threads.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC
@@ -71,7 +74,7 @@ target_include_directories(shellspace PUBLIC
 # CGAL is header-only inside the library (no CGAL symbol in libshellspace.a), so the
 # installed package does not export it: consumers need no CGAL.
 target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen shellspace::SuiteSparse
-                      PRIVATE $<BUILD_INTERFACE:CGAL::CGAL> OpenMP::OpenMP_CXX)
+                      PRIVATE $<BUILD_INTERFACE:CGAL::CGAL> ${OpenMP_CXX_LIBRARIES} ${CMAKE_DL_LIBS})
 # The public headers need C++17 (std::optional, if constexpr): a usage requirement.
 target_compile_features(shellspace PUBLIC cxx_std_17)
 target_compile_options(shellspace PRIVATE -Wall -Wextra)

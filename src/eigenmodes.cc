@@ -9,7 +9,7 @@
 #include <Spectra/SymEigsShiftSolver.h>
 
 #include "parallel.h"
-#include "serial_openmp.h"
+#include "serial_threads.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/extrapolation.h"
 #include "shellspace/reference.h"

@@ -25,7 +25,7 @@
 #include "shellspace/membrane_cost.h"
 #include "model_reduction.h"
 #include "parallel.h"
-#include "serial_openmp.h"
+#include "serial_threads.h"
 
 namespace shellspace {
 namespace {
@@ -1332,6 +1332,7 @@ void SolveCeres(const std::vector<bool>& fixed, const VertexDofs& dofs, const Ex
   ceres::Solver::Summary summary;
   {
     internal::SerialOpenMp serial_openmp;
+    internal::SerialBlas serial_blas(solver_options.num_threads);
     ceres::Solve(solver_options, &problem, &summary);
   }
   report->iterations = static_cast<int>(summary.iterations.size()) - 1;
@@ -1444,6 +1445,7 @@ Positions Extrapolator::Step(const Positions& previous, const Positions& current
   CheckShape(impl_->topology, previous, "s_{k-1}");
   CheckShape(impl_->topology, current, "s_k");
   ExtrapolationReport local;
+  internal::SerialBlas serial_blas(impl_->options.num_threads);
   return shellspace::Step(impl_->topology, impl_->structure, &impl_->cholesky, previous, current, impl_->material,
                           impl_->options, report ? report : &local);
 }

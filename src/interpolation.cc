@@ -11,7 +11,7 @@
 #include <ceres/ceres.h>
 
 #include "path_newton.h"
-#include "serial_openmp.h"
+#include "serial_threads.h"
 
 namespace shellspace {
 namespace {
@@ -194,6 +194,7 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   ceres::Solver::Summary summary;
   {
     internal::SerialOpenMp serial_openmp;
+    internal::SerialBlas serial_blas(solver.num_threads);
     ceres::Solve(solver, &problem, &summary);
   }
   SolveResult result;

@@ -1,6 +1,6 @@
 #include "path_newton.h"
 #include "parallel.h"
-#include "serial_openmp.h"
+#include "serial_threads.h"
 
 #include <algorithm>
 #include <chrono>
@@ -526,6 +526,9 @@ constexpr double kCgFlopWeight = 2.0;
 // plate: 2.5 to 3.5, where reuse saves nothing and only perturbs the hard cases'
 // trajectories).
 constexpr double kMinReuseRatio = 8.0;
+// CG stops at a residual of this fraction of the requested EL tolerance at the latest:
+// a tighter linear solve would only overshoot it.
+constexpr double kToleranceForcing = 0.1;
 
 // How a CG solve ended.
 struct CgResult {
@@ -628,12 +631,18 @@ class NewtonSystem {
   }
 
  private:
+  // The blocks' solves are independent (each factor has its own CHOLMOD workspace) and
+  // run on the problem's threads.
   Eigen::VectorXd Precondition(const Eigen::VectorXd& r) const {
     Eigen::VectorXd z(r.size());
-    for (size_t b = 0; b < blocks_.size(); ++b) {
-      const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
-      z.segment(begin, size) = blocks_[b]->Solve(r.segment(begin, size));
-    }
+    const int num_blocks = static_cast<int>(blocks_.size());
+    const int threads = std::max(1, std::min(problem_.num_threads(), num_blocks));
+    RunOnThreads(threads, [&](int thread) {
+      for (int b = thread; b < num_blocks; b += threads) {
+        const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
+        z.segment(begin, size) = blocks_[b]->Solve(r.segment(begin, size));
+      }
+    });
     return z;
   }
 
@@ -671,6 +680,7 @@ std::string Format(double x) {
 
 NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options) {
   const Clock::time_point start = Clock::now();
+  SerialBlas serial_blas(problem.num_threads());
   NewtonReport report;
   auto say = [&](const std::string& line) {
     if (options.progress) options.progress(line);
@@ -797,6 +807,10 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     // instead of 1.8e-9, one step short of the requested 1.9e-8).
     if (reuse && previous_gradient_norm > 0.0)
       forcing = std::min(forcing, std::pow(gradient_norm / previous_gradient_norm, 2));
+    // No tighter than reaching the requested tolerance needs: the step's linear model
+    // then leaves a residual of a tenth of it (2-norm, above EL's max-norm).
+    if (gradient_norm > 0.0)
+      forcing = std::max(forcing, kToleranceForcing * options.tolerance / gradient_norm);
     forcing = std::clamp(forcing, 1e-12, 0.1);
     previous_gradient_norm = gradient_norm;
     const int unlimited = 10 * static_cast<int>(gradient.size()) + 10;

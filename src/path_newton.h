@@ -74,6 +74,7 @@ class PathNewtonProblem {
                     int num_threads, bool reduce_model = true);
 
   int num_unknowns() const { return num_unknowns_; }
+  int num_threads() const { return num_threads_; }
 
   // Records the energy of the left-out elements at `path` (constant while only the
   // unknowns move), so that Energy and Evaluate return the full E.

@@ -10,7 +10,7 @@
 #include <ceres/ceres.h>
 
 #include "parallel.h"
-#include "serial_openmp.h"
+#include "serial_threads.h"
 #include "shellspace/eigenmodes.h"
 #include "shellspace/gauge.h"
 
@@ -323,6 +323,7 @@ TriangleResult GeodesicTriangle(const Topology& topology, const std::array<Posit
   ceres::Solver::Summary summary;
   {
     internal::SerialOpenMp serial_openmp;
+    internal::SerialBlas serial_blas(solver.num_threads);
     ceres::Solve(solver, &problem, &summary);
   }
   result.converged = summary.termination_type == ceres::CONVERGENCE;

@@ -24,6 +24,10 @@ shellspace_test(test_extrapolation)
 shellspace_test(test_embedding)
 shellspace_test(test_accuracy)
 shellspace_test(test_subdivision)
+# Internal guards (src/serial_threads.h), tested through the library's own header.
+shellspace_test(test_serial_threads)
+target_include_directories(test_serial_threads PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(test_serial_threads PRIVATE ${OpenMP_CXX_LIBRARIES} ${CMAKE_DL_LIBS})
 
 # An outside project builds and runs against the installed package (install into a
 # temporary prefix, find_package(shellspace CONFIG), link shellspace::shellspace).
