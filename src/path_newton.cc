@@ -3,9 +3,11 @@
 #include "serial_threads.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <limits>
 #include <memory>
 
@@ -558,18 +560,36 @@ class NewtonSystem {
       *shift = full_.Factorize(hessian);
       return true;
     }
+    // The blocks are factorized concurrently on the problem's threads (BLAS then runs
+    // single-threaded, SerialBlas). Faces transport (bench_transport 4 1, 2 cores):
+    // 8.2-9.2 s against 9.3-9.9 s with the blocks one after the other.
     const int num_blocks = problem_.num_steps() - 1;
     while (static_cast<int>(blocks_.size()) < num_blocks) blocks_.push_back(std::make_unique<ShiftedCholesky>());
-    for (int b = 0; b < num_blocks; ++b) {
-      const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
-      const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
-      blocks_[b]->Analyze(block, ordering_);
-      if (!allow_shift) {
-        if (!blocks_[b]->TryFactorize(block)) return false;
-      } else {
-        *shift = std::max(*shift, blocks_[b]->Factorize(block));
+    std::vector<double> shifts(num_blocks, 0.0);
+    std::vector<std::exception_ptr> errors(num_blocks);
+    std::atomic<bool> definite(true);
+    const int threads = std::max(1, std::min(problem_.num_threads(), num_blocks));
+    RunOnThreads(threads, [&](int thread) {
+      for (int b = thread; b < num_blocks && definite; b += threads) {
+        try {
+          const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
+          const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
+          blocks_[b]->Analyze(block, ordering_);
+          if (!allow_shift) {
+            if (!blocks_[b]->TryFactorize(block)) definite = false;
+          } else {
+            shifts[b] = blocks_[b]->Factorize(block);
+          }
+        } catch (...) {
+          errors[b] = std::current_exception();
+          definite = false;
+        }
       }
-    }
+    });
+    for (const std::exception_ptr& error : errors)
+      if (error) std::rethrow_exception(error);
+    if (!definite) return false;
+    for (double s : shifts) *shift = std::max(*shift, s);
     have_factors_ = true;
     return true;
   }
