@@ -618,7 +618,6 @@ class NewtonSystem {
                         int max_iterations, CgResult* result) const {
     *result = CgResult();
     if (solver_ == NewtonLinearSolver::kCholesky) return full_.Solve(-gradient);
-    const auto h = hessian.selfadjointView<Eigen::Upper>();
     Eigen::VectorXd x = Eigen::VectorXd::Zero(gradient.size());
     Eigen::VectorXd r = -gradient;
     Eigen::VectorXd z = Precondition(r);
@@ -627,7 +626,7 @@ class NewtonSystem {
     const double target = forcing * gradient.norm();
     result->reached = false;
     for (int i = 0; i < max_iterations; ++i) {
-      const Eigen::VectorXd hp = h * p;
+      const Eigen::VectorXd& hp = Multiply(hessian, p);
       const double curvature = p.dot(hp);
       ++result->iterations;
       if (curvature <= 0.0) {
@@ -651,6 +650,44 @@ class NewtonSystem {
   }
 
  private:
+  // H p for H given by its upper triangle, on the problem's threads: each takes a run of
+  // columns of about equal non-zeros and accumulates into its own vector (the upper
+  // triangle's entries scatter into other threads' rows), summed at the end.
+  const Eigen::VectorXd& Multiply(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& p) const {
+    const int n = static_cast<int>(h.cols());
+    const int threads = std::max(1, std::min(problem_.num_threads(), n / 1024));
+    products_.resize(threads);
+    const int* outer = h.outerIndexPtr();
+    const int* inner = h.innerIndexPtr();
+    const double* values = h.valuePtr();
+    auto first_column = [&](int t) {
+      const int target = static_cast<int>(static_cast<long long>(h.nonZeros()) * t / threads);
+      return static_cast<int>(std::lower_bound(outer, outer + n, target) - outer);
+    };
+    RunOnThreads(threads, [&](int t) {
+      Eigen::VectorXd& y = products_[t];
+      y.setZero(n);
+      const int end = t + 1 == threads ? n : first_column(t + 1);
+      for (int j = first_column(t); j < end; ++j) {
+        const double pj = p[j];
+        double sum = 0.0;
+        for (int k = outer[j]; k < outer[j + 1]; ++k) {
+          const int i = inner[k];
+          const double v = values[k];
+          if (i == j) {
+            sum += v * pj;
+          } else {
+            y[i] += v * pj;
+            sum += v * p[i];
+          }
+        }
+        y[j] += sum;
+      }
+    });
+    for (int t = 1; t < threads; ++t) products_[0] += products_[t];
+    return products_[0];
+  }
+
   // The blocks' solves are independent (each factor has its own CHOLMOD workspace) and
   // run on the problem's threads.
   Eigen::VectorXd Precondition(const Eigen::VectorXd& r) const {
@@ -672,6 +709,7 @@ class NewtonSystem {
   ShiftedCholesky full_;
   std::vector<std::unique_ptr<ShiftedCholesky>> blocks_;
   bool have_factors_ = false;
+  mutable std::vector<Eigen::VectorXd> products_;  // Multiply's per-thread sums
 };
 
 // 2 eps max_i sum_j |H_ij| |x_j| (H given by its upper triangle, x_j the magnitude of
