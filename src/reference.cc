@@ -161,8 +161,9 @@ Eigen::Matrix<double, 18, 6> SquaredLengthJacobianTransposed(const TriangleEdges
 
 // Adds sum_u c_u Hess(u) over the six squared lengths u = a_i, b_i, with
 // Hess(|p_k - p_j|^2) = 2 [[I, -I], [-I, I]] on the vertex blocks (j, k).
-void AddSquaredLengthHessians(const Vector6d& c, MembraneElement* out) {
+void AddSquaredLengthHessians(const Vector6d& c, bool x, bool y, MembraneElement* out) {
   for (int shape = 0; shape < 2; ++shape) {
+    if (!(shape == 0 ? x : y)) continue;
     for (int i = 0; i < 3; ++i) {
       const int j = 9 * shape + 3 * ((i + 1) % 3), k = 9 * shape + 3 * ((i + 2) % 3);
       const double s = 2.0 * c(3 * shape + i);
@@ -177,7 +178,9 @@ void AddSquaredLengthHessians(const Vector6d& c, MembraneElement* out) {
 }
 
 void EvaluateMembrane(const Vector3d x[3], const Vector3d y[3], double mu, double lambda, Order order,
-                      MembraneElement* out) {
+                      ElementVariables variables, MembraneElement* out) {
+  const bool want_x = variables != ElementVariables::kDeformed;
+  const bool want_y = variables != ElementVariables::kUndeformed;
   const TriangleEdges ex = MakeTriangleEdges(x);
   const TriangleEdges ey = MakeTriangleEdges(y);
   const Vector3d& a = ex.squared_length;
@@ -195,8 +198,12 @@ void EvaluateMembrane(const Vector3d x[3], const Vector3d y[3], double mu, doubl
   Vector6d grad_ab;
   grad_ab.head<3>() = 2.0 * f.p * ma + f.q * mb;
   grad_ab.tail<3>() = f.q * ma + 2.0 * f.r * mb;
+  // J^T is block diagonal: the x coordinates move only a, the y coordinates only b.
   const Eigen::Matrix<double, 18, 6> jt = SquaredLengthJacobianTransposed(ex, ey);
-  out->gradient = jt * grad_ab;
+  const auto jt_a = jt.topLeftCorner<9, 3>();
+  const auto jt_b = jt.bottomRightCorner<9, 3>();
+  if (want_x) out->gradient.head<9>().noalias() = jt_a * grad_ab.head<3>();
+  if (want_y) out->gradient.tail<9>().noalias() = jt_b * grad_ab.tail<3>();
   if (!Wants(order, Order::kHessian)) return;
 
   // Hessian in (a, b), with the constant Hessians d2P/da2 = 2M, d2Q/dadb = M,
@@ -204,18 +211,28 @@ void EvaluateMembrane(const Vector3d x[3], const Vector3d y[3], double mu, doubl
   //   d2f/da2  = 4 f_PP Ma Ma^T + 2 f_PQ (Ma Mb^T + Mb Ma^T) + 2 f_P M
   //   d2f/dadb = 2 Ma (f_PQ Ma + 2 f_PR Mb)^T + f_Q M
   //   d2f/db2  = 4 f_RR Mb Mb^T + 2 f_R M
+  // Coordinates: H = J^T (d2f) J + sum_i (df/da_i) Hess(a_i) + sum_i (df/db_i) Hess(b_i),
+  // block by block. (Coefficient-based products: these fixed sizes are too small for
+  // Eigen's GEMM.)
   const Matrix3d m = MatrixM();
-  Matrix6d hess_ab;
-  hess_ab.topLeftCorner<3, 3>() =
-      4.0 * f.pp * ma * ma.transpose() + 2.0 * f.pq * (ma * mb.transpose() + mb * ma.transpose()) + 2.0 * f.p * m;
-  hess_ab.topRightCorner<3, 3>() = 2.0 * ma * (f.pq * ma + 2.0 * f.pr * mb).transpose() + f.q * m;
-  hess_ab.bottomLeftCorner<3, 3>() = hess_ab.topRightCorner<3, 3>().transpose();
-  hess_ab.bottomRightCorner<3, 3>() = 4.0 * f.rr * mb * mb.transpose() + 2.0 * f.r * m;
-  // Coordinates: H = J^T (d2f) J + sum_i (df/da_i) Hess(a_i) + sum_i (df/db_i) Hess(b_i).
-  // (Coefficient-based products: these fixed sizes are too small for Eigen's GEMM.)
-  const Eigen::Matrix<double, 18, 6> jt_hess = jt.lazyProduct(hess_ab);
-  out->hessian.noalias() = jt_hess.lazyProduct(jt.transpose());
-  AddSquaredLengthHessians(grad_ab, out);
+  if (want_x) {
+    const Matrix3d h_aa =
+        4.0 * f.pp * ma * ma.transpose() + 2.0 * f.pq * (ma * mb.transpose() + mb * ma.transpose()) + 2.0 * f.p * m;
+    const Eigen::Matrix<double, 9, 3> left = jt_a.lazyProduct(h_aa);
+    out->hessian.topLeftCorner<9, 9>().noalias() = left.lazyProduct(jt_a.transpose());
+  }
+  if (want_x && want_y) {
+    const Matrix3d h_ab = 2.0 * ma * (f.pq * ma + 2.0 * f.pr * mb).transpose() + f.q * m;
+    const Eigen::Matrix<double, 9, 3> left = jt_a.lazyProduct(h_ab);
+    out->hessian.topRightCorner<9, 9>().noalias() = left.lazyProduct(jt_b.transpose());
+    out->hessian.bottomLeftCorner<9, 9>() = out->hessian.topRightCorner<9, 9>().transpose();
+  }
+  if (want_y) {
+    const Matrix3d h_bb = 4.0 * f.rr * mb * mb.transpose() + 2.0 * f.r * m;
+    const Eigen::Matrix<double, 9, 3> left = jt_b.lazyProduct(h_bb);
+    out->hessian.bottomRightCorner<9, 9>().noalias() = left.lazyProduct(jt_b.transpose());
+  }
+  AddSquaredLengthHessians(grad_ab, want_x, want_y, out);
 }
 
 // ---------------------------------------------------------------------------------
@@ -405,34 +422,44 @@ VertexScalar ToVertices(const FrameScalar& s, Order order) {
   return v;
 }
 
-void EvaluateHinge(const Vector3d x[4], const Vector3d y[4], Order order, HingeElement* out) {
+void EvaluateHinge(const Vector3d x[4], const Vector3d y[4], Order order, ElementVariables variables,
+                   HingeElement* out) {
+  const bool want_x = variables != ElementVariables::kDeformed;
+  const bool want_y = variables != ElementVariables::kUndeformed;
+  // theta(x) and w(x) enter y's derivatives by value only, theta(y) x's.
+  const Order order_x = want_x ? order : Order::kValue, order_y = want_y ? order : Order::kValue;
   const HingeFrame fx = MakeHingeFrame(x), fy = MakeHingeFrame(y);
   FrameScalar frame_theta_x, frame_theta_y, frame_w;
-  AngleInFrame(fx, order, &frame_theta_x);
-  AngleInFrame(fy, order, &frame_theta_y);
-  HingeWeightInFrame(fx, order, &frame_w);
-  const VertexScalar tx = ToVertices(frame_theta_x, order);
-  const VertexScalar ty = ToVertices(frame_theta_y, order);
-  const VertexScalar w = ToVertices(frame_w, order);
+  AngleInFrame(fx, order_x, &frame_theta_x);
+  AngleInFrame(fy, order_y, &frame_theta_y);
+  HingeWeightInFrame(fx, order_x, &frame_w);
+  const VertexScalar tx = ToVertices(frame_theta_x, order_x);
+  const VertexScalar ty = ToVertices(frame_theta_y, order_y);
+  const VertexScalar w = ToVertices(frame_w, order_x);
   // E = w(x) d^2 with d = wrap(theta(x) - theta(y)); d d/dx = g_x, d d/dy = -g_y.
   const double d = WrapAngle(tx.value - ty.value);
   out->energy = w.value * d * d;
   if (!Wants(order, Order::kGradient)) return;
   // grad_x = d^2 grad w + 2 w d g_x,  grad_y = -2 w d g_y.
-  out->gradient.head<12>() = d * d * w.gradient + 2.0 * w.value * d * tx.gradient;
-  out->gradient.tail<12>() = -2.0 * w.value * d * ty.gradient;
+  if (want_x) out->gradient.head<12>() = d * d * w.gradient + 2.0 * w.value * d * tx.gradient;
+  if (want_y) out->gradient.tail<12>() = -2.0 * w.value * d * ty.gradient;
   if (!Wants(order, Order::kHessian)) return;
   // H_xx = d^2 Hess w + 2 d (grad w g_x^T + g_x grad w^T) + 2 w (g_x g_x^T + d Hess theta(x))
   // H_yy = 2 w (g_y g_y^T - d Hess theta(y))
   // H_xy = -2 d grad w g_y^T - 2 w g_x g_y^T
-  const Matrix12d wx = w.gradient * tx.gradient.transpose();
-  out->hessian.topLeftCorner<12, 12>() = d * d * w.hessian + 2.0 * d * (wx + wx.transpose()) +
-                                         2.0 * w.value * (tx.gradient * tx.gradient.transpose() + d * tx.hessian);
-  out->hessian.bottomRightCorner<12, 12>() =
-      2.0 * w.value * (ty.gradient * ty.gradient.transpose() - d * ty.hessian);
-  out->hessian.topRightCorner<12, 12>() =
-      -2.0 * (d * w.gradient + w.value * tx.gradient) * ty.gradient.transpose();
-  out->hessian.bottomLeftCorner<12, 12>() = out->hessian.topRightCorner<12, 12>().transpose();
+  if (want_x) {
+    const Matrix12d wx = w.gradient * tx.gradient.transpose();
+    out->hessian.topLeftCorner<12, 12>() = d * d * w.hessian + 2.0 * d * (wx + wx.transpose()) +
+                                           2.0 * w.value * (tx.gradient * tx.gradient.transpose() + d * tx.hessian);
+  }
+  if (want_y)
+    out->hessian.bottomRightCorner<12, 12>() =
+        2.0 * w.value * (ty.gradient * ty.gradient.transpose() - d * ty.hessian);
+  if (want_x && want_y) {
+    out->hessian.topRightCorner<12, 12>() =
+        -2.0 * (d * w.gradient + w.value * tx.gradient) * ty.gradient.transpose();
+    out->hessian.bottomLeftCorner<12, 12>() = out->hessian.topRightCorner<12, 12>().transpose();
+  }
 }
 
 // ---------------------------------------------------------------------------------
@@ -516,15 +543,16 @@ Vector3d Row(const Positions& s, int v) { return s.row(v).transpose(); }
 }  // namespace
 
 MembraneElement MembraneTriangle(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3], double mu,
-                                 double lambda, ElementOrder order) {
+                                 double lambda, ElementOrder order, ElementVariables variables) {
   MembraneElement element;
-  EvaluateMembrane(x, y, mu, lambda, static_cast<Order>(order), &element);
+  EvaluateMembrane(x, y, mu, lambda, static_cast<Order>(order), variables, &element);
   return element;
 }
 
-HingeElement HingeBending(const Eigen::Vector3d x[4], const Eigen::Vector3d y[4], ElementOrder order) {
+HingeElement HingeBending(const Eigen::Vector3d x[4], const Eigen::Vector3d y[4], ElementOrder order,
+                          ElementVariables variables) {
   HingeElement element;
-  EvaluateHinge(x, y, static_cast<Order>(order), &element);
+  EvaluateHinge(x, y, static_cast<Order>(order), variables, &element);
   return element;
 }
 
@@ -567,7 +595,7 @@ Derivatives ElasticEnergyDerivatives(const Topology& topology, const Positions& 
       const std::array<int, 3> v = {topology.faces(f, 0), topology.faces(f, 1), topology.faces(f, 2)};
       const Vector3d x[3] = {Row(undeformed, v[0]), Row(undeformed, v[1]), Row(undeformed, v[2])};
       const Vector3d y[3] = {Row(deformed, v[0]), Row(deformed, v[1]), Row(deformed, v[2])};
-      EvaluateMembrane(x, y, material.mu, material.lambda, order, &element);
+      EvaluateMembrane(x, y, material.mu, material.lambda, order, ElementVariables::kBoth, &element);
       out.membrane += element.energy;
       if (order != Order::kValue) Scatter<3>(v, 1.0, element, selection, &out, &triplets);
     }
@@ -582,7 +610,7 @@ Derivatives ElasticEnergyDerivatives(const Topology& topology, const Positions& 
       const Vector3d x[4] = {Row(undeformed, v[0]), Row(undeformed, v[1]), Row(undeformed, v[2]),
                              Row(undeformed, v[3])};
       const Vector3d y[4] = {Row(deformed, v[0]), Row(deformed, v[1]), Row(deformed, v[2]), Row(deformed, v[3])};
-      EvaluateHinge(x, y, order, &element);
+      EvaluateHinge(x, y, order, ElementVariables::kBoth, &element);
       bending += element.energy;
       if (order != Order::kValue) Scatter<4>(v, eta, element, selection, &out, &triplets);
     }

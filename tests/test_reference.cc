@@ -405,6 +405,57 @@ TEST(HingeBending, HessianIsSymmetric) {
   }
 }
 
+// One side only (a path's end segments): the energy, that side's gradient half and its
+// Hessian block equal the full evaluation's.
+template <int kHalf, typename Element>
+void ExpectSideMatches(const Element& full, const Element& undeformed, const Element& deformed) {
+  const double g = full.gradient.template lpNorm<Eigen::Infinity>();
+  const double h = full.hessian.template lpNorm<Eigen::Infinity>();
+  EXPECT_EQ(undeformed.energy, full.energy);
+  EXPECT_EQ(deformed.energy, full.energy);
+  EXPECT_LE((undeformed.gradient.template head<kHalf>() - full.gradient.template head<kHalf>())
+                .template lpNorm<Eigen::Infinity>(),
+            1e-14 * g);
+  EXPECT_LE((deformed.gradient.template tail<kHalf>() - full.gradient.template tail<kHalf>())
+                .template lpNorm<Eigen::Infinity>(),
+            1e-14 * g);
+  EXPECT_LE((undeformed.hessian.template topLeftCorner<kHalf, kHalf>() -
+             full.hessian.template topLeftCorner<kHalf, kHalf>())
+                .template lpNorm<Eigen::Infinity>(),
+            1e-14 * h);
+  EXPECT_LE((deformed.hessian.template bottomRightCorner<kHalf, kHalf>() -
+             full.hessian.template bottomRightCorner<kHalf, kHalf>())
+                .template lpNorm<Eigen::Infinity>(),
+            1e-14 * h);
+}
+
+TEST(MembraneTriangle, OneSideEqualsThatSideOfTheFullEvaluation) {
+  using reference::ElementOrder;
+  using reference::ElementVariables;
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 10; ++trial) {
+    Vector3d x[3], y[3];
+    RandomTriangle(&rng, x);
+    RandomDeformation(x, 3, 0.4, &rng, y);
+    ExpectSideMatches<9>(MembraneTriangle(x, y, 1.3, 0.7),
+                         MembraneTriangle(x, y, 1.3, 0.7, ElementOrder::kHessian, ElementVariables::kUndeformed),
+                         MembraneTriangle(x, y, 1.3, 0.7, ElementOrder::kHessian, ElementVariables::kDeformed));
+  }
+}
+
+TEST(HingeBending, OneSideEqualsThatSideOfTheFullEvaluation) {
+  using reference::ElementOrder;
+  using reference::ElementVariables;
+  std::mt19937 rng(29);
+  for (int trial = 0; trial < 10; ++trial) {
+    Vector3d x[4], y[4];
+    for (int i = 0; i < 4; ++i) x[i] = RandomPoint(&rng);
+    RandomDeformation(x, 4, 0.5, &rng, y);
+    ExpectSideMatches<12>(HingeBending(x, y), HingeBending(x, y, ElementOrder::kHessian, ElementVariables::kUndeformed),
+                          HingeBending(x, y, ElementOrder::kHessian, ElementVariables::kDeformed));
+  }
+}
+
 TEST(HingeBending, FoldedUnitHingeMatchesClosedForm) {
   Vector3d flat[4], folded[4];
   FoldedHinge(0.0, flat);

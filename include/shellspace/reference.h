@@ -72,10 +72,16 @@ struct MembraneElement {
 // How much of an element to evaluate: the value, also the gradient, or also the
 // Hessian (what is not evaluated is left unset).
 enum class ElementOrder { kValue = 0, kGradient = 1, kHessian = 2 };
+// With respect to which shapes: both, or only the undeformed x (the deformed shape
+// held fixed: the gradient's x half and the Hessian's x-x block are set) or only the
+// deformed y. A path's first and last segments need one side only (their end shape
+// is fixed), which skips most of an element's second derivatives.
+enum class ElementVariables { kBoth, kUndeformed, kDeformed };
 
 MembraneElement MembraneTriangle(const Eigen::Vector3d x[3], const Eigen::Vector3d y[3],
                                  double mu, double lambda,
-                                 ElementOrder order = ElementOrder::kHessian);
+                                 ElementOrder order = ElementOrder::kHessian,
+                                 ElementVariables variables = ElementVariables::kBoth);
 
 // One hinge, unweighted (no eta): 3 |e|^2 / (A_0 + A_1) * (theta - theta~)^2 with the
 // difference wrapped into (-pi, pi]. Unknown order x_i, x_j, x_k, x_l (undeformed),
@@ -86,7 +92,8 @@ struct HingeElement {
   Eigen::Matrix<double, 24, 24> hessian;
 };
 HingeElement HingeBending(const Eigen::Vector3d x[4], const Eigen::Vector3d y[4],
-                          ElementOrder order = ElementOrder::kHessian);
+                          ElementOrder order = ElementOrder::kHessian,
+                          ElementVariables variables = ElementVariables::kBoth);
 
 // The dihedral angle of the hinge (x_i, x_j, x_k, x_l) in the convention above.
 double DihedralAngle(const Eigen::Vector3d& xi, const Eigen::Vector3d& xj,
