@@ -531,7 +531,11 @@ class ShiftedCholesky {
 // Factorizations run at several GFlop/s (supernodal, BLAS 3), triangular solves and the
 // sparse Hessian product are memory bound: with a CG flop worth 2 factorization flops
 // one factorization of a K = 4 ladder diagonal's three blocks on the faces is modelled
-// as 37 CG iterations; measured (2 cores): 0.55-0.67 s against 0.020-0.024 s, ~30.
+// as 37 CG iterations. Measured (2 cores, blocks factorized concurrently, CG's pieces
+// parallel): 0.115-0.125 s against ~0.015 s, ~8. The weight stays where the solves are
+// fastest: on a transport rung's diagonal, 1 factorization and 23 CG iterations took
+// 1.00-1.05 s; with the weight 9 (3 factorizations, 13 CG iterations) 1.05-1.21 s, with
+// 5 1.37-1.49 s.
 constexpr double kCgFlopWeight = 2.0;
 // Factors are reused only where a factorization costs at least this many CG
 // iterations, as modelled (faces: 37 for a K = 4 diagonal, 33 for K = 2; 10 x 10
@@ -836,8 +840,8 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     // solve with old factors stops CG at that budget, refactorizes and solves again.
     // Solves from a good start then factorize once instead of at every iteration (faces,
     // a transport rung's K = 4 diagonal: 3 Newton iterations, 1 factorization of the
-    // three blocks, 0.55-0.67 s, and ~20 CG iterations of 0.020-0.024 s, where fresh
-    // factors would need 3 + 3 + 7 CG iterations but three factorizations).
+    // three blocks, ~0.12 s, and 23 CG iterations of ~0.015 s, where fresh factors would
+    // need 3 + 3 + 7 CG iterations but three factorizations).
     double shift = 0.0;
     bool newton = true;
     auto factorize = [&]() {
