@@ -194,6 +194,10 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
     const double scale = PathEulerLagrangeResidual(topology, linear, material, options.fixed);
     ladder.interpolation.absolute_tolerance =
         std::max(options.interpolation.absolute_tolerance, options.interpolation.relative_tolerance * scale);
+    // The extrapolation steps continue the half geodesic to a K-step path s_A .. s_D,
+    // whose EL residual at s_k is K |F|: they end at the geodesics' tolerance too.
+    ladder.extrapolation.absolute_tolerance =
+        std::max(options.extrapolation.absolute_tolerance, ladder.interpolation.absolute_tolerance / options.steps);
   }
   material.Validate();
   // One extrapolator for every rung's steps: structure, ordering and analysis once.

@@ -148,7 +148,8 @@ struct ExtrapolationOptions {
   // constrained nested dissection.
   // kAutomatic: AMD for a single ExtrapolateStep, METIS for Shoot and Exponential.
   FillOrdering ordering = FillOrdering::kAutomatic;
-  // Threads for the element evaluation and for Ceres.
+  // Threads for the element evaluation and for Ceres. With more than one, OpenBLAS is
+  // held at one thread during a step, as for interpolation (InterpolationOptions).
   int num_threads = 2;
   // Shooting only: called once per extrapolation step with a one-line message
   // (nullptr: silent).

@@ -126,7 +126,10 @@ struct InterpolationOptions {
   double relative_tolerance = 1e-10;
   double absolute_tolerance = 1e-12;
   int max_iterations = 200;
-  // Linear solver threads (and Jacobian threads for the Ceres solver).
+  // Threads of the Newton solver (element evaluation, the block factorizations, CG) and
+  // of Ceres. With more than one, OpenBLAS (if it is the process's BLAS) is held at one
+  // thread while the solve runs, process-wide, and restored after: its own threads next
+  // to the solver's oversubscribe the cores (README, "Threads").
   int num_threads = 2;
   // Called once per iteration with a one-line progress message (nullptr: silent).
   std::function<void(const std::string&)> progress;

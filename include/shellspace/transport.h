@@ -76,7 +76,10 @@ struct TransportOptions {
   // transport, which does not shrink with eps or the rung length): every rung is then
   // solved to the accuracy of a geodesic along the whole path, not below the residual's
   // rounding level (faces: ~2e-9), where Newton stalls. At most 50 iterations per solve
-  // (warm-started solves take < 10).
+  // (warm-started solves take < 10). The extrapolation steps' absolute tolerance is
+  // raised to that tolerance over K: they continue the half geodesic to a K-step path
+  // whose Euler-Lagrange residual at s_k is K |F|_inf, so each shape of the ladder
+  // satisfies its Euler-Lagrange equation to the same tolerance.
   InterpolationOptions interpolation = [] {
     InterpolationOptions defaults;
     defaults.absolute_tolerance = 1e-10;
