@@ -203,8 +203,11 @@ void EvaluateMembrane(const Vector3d x[3], const Vector3d y[3], double mu, doubl
   const auto jt_a = jt.topLeftCorner<9, 3>();
   const auto jt_b = jt.bottomRightCorner<9, 3>();
   if (want_x) out->gradient.head<9>().noalias() = jt_a * grad_ab.head<3>();
+  else out->gradient.head<9>().setZero();
   if (want_y) out->gradient.tail<9>().noalias() = jt_b * grad_ab.tail<3>();
+  else out->gradient.tail<9>().setZero();
   if (!Wants(order, Order::kHessian)) return;
+  if (!(want_x && want_y)) out->hessian.setZero();
 
   // Hessian in (a, b), with the constant Hessians d2P/da2 = 2M, d2Q/dadb = M,
   // d2R/db2 = 2M and f_QQ = f_QR = 0:
@@ -442,8 +445,11 @@ void EvaluateHinge(const Vector3d x[4], const Vector3d y[4], Order order, Elemen
   if (!Wants(order, Order::kGradient)) return;
   // grad_x = d^2 grad w + 2 w d g_x,  grad_y = -2 w d g_y.
   if (want_x) out->gradient.head<12>() = d * d * w.gradient + 2.0 * w.value * d * tx.gradient;
+  else out->gradient.head<12>().setZero();
   if (want_y) out->gradient.tail<12>() = -2.0 * w.value * d * ty.gradient;
+  else out->gradient.tail<12>().setZero();
   if (!Wants(order, Order::kHessian)) return;
+  if (!(want_x && want_y)) out->hessian.setZero();
   // H_xx = d^2 Hess w + 2 d (grad w g_x^T + g_x grad w^T) + 2 w (g_x g_x^T + d Hess theta(x))
   // H_yy = 2 w (g_y g_y^T - d Hess theta(y))
   // H_xy = -2 d grad w g_y^T - 2 w g_x g_y^T

@@ -73,8 +73,8 @@ struct MembraneElement {
 // Hessian (what is not evaluated is left unset).
 enum class ElementOrder { kValue = 0, kGradient = 1, kHessian = 2 };
 // With respect to which shapes: both, or only the undeformed x (the deformed shape
-// held fixed: the gradient's x half and the Hessian's x-x block are set) or only the
-// deformed y. A path's first and last segments need one side only (their end shape
+// held fixed: the gradient's x half and the Hessian's x-x block are computed, the rest
+// is zero) or only the deformed y. A path's first and last segments need one side only (their end shape
 // is fixed), which skips most of an element's second derivatives.
 enum class ElementVariables { kBoth, kUndeformed, kDeformed };
 
