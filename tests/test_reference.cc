@@ -427,6 +427,15 @@ void ExpectSideMatches(const Element& full, const Element& undeformed, const Ele
              full.hessian.template bottomRightCorner<kHalf, kHalf>())
                 .template lpNorm<Eigen::Infinity>(),
             1e-14 * h);
+  // The other side's derivatives are zero.
+  EXPECT_TRUE(undeformed.gradient.template tail<kHalf>().isZero(0.0));
+  EXPECT_TRUE(deformed.gradient.template head<kHalf>().isZero(0.0));
+  Element masked = undeformed;
+  masked.hessian.template topLeftCorner<kHalf, kHalf>().setZero();
+  EXPECT_TRUE(masked.hessian.isZero(0.0));
+  masked = deformed;
+  masked.hessian.template bottomRightCorner<kHalf, kHalf>().setZero();
+  EXPECT_TRUE(masked.hessian.isZero(0.0));
 }
 
 TEST(MembraneTriangle, OneSideEqualsThatSideOfTheFullEvaluation) {
