@@ -419,8 +419,7 @@ class SystemStructure {
   std::vector<BlockSource> m_source_;
 };
 
-// Evaluates F and the blocks of its Jacobian for one step at a time (SetStep starts the
-// next; the buffers are kept). Owns the element results.
+// Evaluates F and the blocks of its Jacobian for one step. Owns the element results.
 class SystemEvaluator {
  public:
   SystemEvaluator(const SystemStructure* structure, const Material& material, int num_threads)
@@ -433,8 +432,6 @@ class SystemEvaluator {
   // A new step: rest data of s_k = current and the constant term d2 W[previous, current]
   // (the element gradients with respect to the deformed shape, gathered like F).
   void SetStep(const Positions& previous, const Positions& current) {
-    seconds_ = 0.0;
-    jacobian_valid_ = false;
     const auto start = Clock::now();
     const auto& triangles = structure_->triangles();
     const auto& hinges = structure_->hinges();
@@ -508,7 +505,6 @@ class SystemEvaluator {
       structure_->GatherResidual(num_threads_, constant_, element_f_, &residual_);
       if (jacobian) structure_->GatherBlocks(num_threads_, element_m_, &blocks_);
     }
-    if (jacobian) jacobian_valid_ = good;
     seconds_ += SecondsSince(start);
     return good;
   }
@@ -543,7 +539,6 @@ class SystemEvaluator {
     });
     const bool good = std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; });
     if (good) structure_->GatherBlocks(num_threads_, element_m_, &blocks_);
-    jacobian_valid_ = good;
     seconds_ += SecondsSince(start);
     return good;
   }
@@ -553,9 +548,7 @@ class SystemEvaluator {
   // Block b of M, 3 x 3 row-major: dF_a / dy_b for (a, b) = block b's row and column.
   const double* block(int b) const { return blocks_.data() + 9 * static_cast<std::size_t>(b); }
   const std::vector<double>& blocks() const { return blocks_; }
-  // The blocks hold a Jacobian evaluated in this step.
-  bool has_jacobian() const { return jacobian_valid_; }
-  // Evaluation time since SetStep.
+  bool has_jacobian() const { return !blocks_.empty(); }
   double seconds() const { return seconds_; }
   int num_threads() const { return num_threads_; }
 
@@ -567,7 +560,6 @@ class SystemEvaluator {
   std::vector<MembraneRest<MemInner>> triangle_rest_;
   std::vector<HingeRest> hinge_rest_;
   std::vector<double> element_f_, element_m_, blocks_;
-  bool jacobian_valid_ = false;
   double seconds_ = 0.0;
 };
 
@@ -1352,14 +1344,13 @@ void SolveCeres(const std::vector<bool>& fixed, const VertexDofs& dofs, const Ex
   report->message = report->converged ? "converged" : "ceres: " + summary.message;
 }
 
-// One step with a prepared structure and evaluator (kept over an Extrapolator's steps:
-// their buffers, tens of MB on the faces, are not allocated and faulted in again).
-Positions Step(const Topology& topology, SystemEvaluator* evaluator_in, MetricFactorization* cholesky,
-               const Positions& previous, const Positions& current, const ExtrapolationOptions& options,
-               ExtrapolationReport* report) {
+// One step with a prepared structure (shared by shooting).
+Positions Step(const Topology& topology, const SystemStructure& structure, MetricFactorization* cholesky,
+               const Positions& previous, const Positions& current, const Material& material,
+               const ExtrapolationOptions& options, ExtrapolationReport* report) {
   const auto start = Clock::now();
   *report = ExtrapolationReport();
-  SystemEvaluator& evaluator = *evaluator_in;
+  SystemEvaluator evaluator(&structure, material, options.num_threads);
   evaluator.SetStep(previous, current);
 
   // Predictor s_k + beta (s_k - s_{k-1}), fixed vertices where fixed_motion puts them
@@ -1422,14 +1413,12 @@ struct Extrapolator::Impl {
         options(Checked(topology, material, options)),
         model(ActiveModelOf(topology, material, options.fixed)),
         structure(topology, model),
-        evaluator(&structure, material, options.num_threads),
         cholesky(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kMetis : options.ordering) {}
   const Topology& topology;
   Material material;
   ExtrapolationOptions options;
   internal::ActiveModel model;
   SystemStructure structure;
-  SystemEvaluator evaluator;
   MetricFactorization cholesky;
 };
 
@@ -1457,8 +1446,8 @@ Positions Extrapolator::Step(const Positions& previous, const Positions& current
   CheckShape(impl_->topology, current, "s_k");
   ExtrapolationReport local;
   internal::SerialBlas serial_blas(impl_->options.num_threads);
-  return shellspace::Step(impl_->topology, &impl_->evaluator, &impl_->cholesky, previous, current, impl_->options,
-                          report ? report : &local);
+  return shellspace::Step(impl_->topology, impl_->structure, &impl_->cholesky, previous, current, impl_->material,
+                          impl_->options, report ? report : &local);
 }
 
 Positions ExtrapolateStep(const Topology& topology, const Positions& previous, const Positions& current,
