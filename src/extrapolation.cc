@@ -1330,11 +1330,7 @@ void SolveCeres(const std::vector<bool>& fixed, const VertexDofs& dofs, const Ex
   solver_options.callbacks.push_back(&residual_callback);
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  {
-    internal::SerialOpenMp serial_openmp;
-    internal::SerialBlas serial_blas(solver_options.num_threads);
-    ceres::Solve(solver_options, &problem, &summary);
-  }
+  internal::SolveCeres(solver_options, &problem, &summary);
   report->iterations = static_cast<int>(summary.iterations.size()) - 1;
   report->linear_solver_seconds = summary.linear_solver_time_in_seconds;
   // Ceres leaves its best (last accepted) point in y.

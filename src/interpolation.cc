@@ -192,11 +192,7 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   ElStoppingCallback callback(topology, material, options, tolerance, path);
   solver.callbacks.push_back(&callback);
   ceres::Solver::Summary summary;
-  {
-    internal::SerialOpenMp serial_openmp;
-    internal::SerialBlas serial_blas(solver.num_threads);
-    ceres::Solve(solver, &problem, &summary);
-  }
+  internal::SolveCeres(solver, &problem, &summary);
   SolveResult result;
   result.el = PathEulerLagrangeResidual(topology, *path, material, options.fixed);
   result.initial_el = callback.initial_el();

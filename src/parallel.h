@@ -26,6 +26,16 @@ void RunOnThreads(int threads, const Fn& fn) {
   for (std::thread& thread : pool) thread.join();
 }
 
+// Runs fn(i) for i = 0 .. n - 1, dealt round-robin to min(num_threads, n) threads (for a
+// few large independent tasks, such as the blocks of a block-diagonal matrix).
+template <typename Fn>
+void ForEachOnThreads(int num_threads, int n, const Fn& fn) {
+  const int threads = std::max(1, std::min(num_threads, n));
+  RunOnThreads(threads, [&](int t) {
+    for (int i = t; i < n; i += threads) fn(i);
+  });
+}
+
 // Runs fn(thread, begin, end) over [0, n) split into contiguous chunks, one per thread
 // (the calling thread takes the first); fewer threads where chunks would be tiny.
 template <typename Fn>

@@ -582,22 +582,20 @@ class NewtonSystem {
     std::vector<double> shifts(num_blocks, 0.0);
     std::vector<std::exception_ptr> errors(num_blocks);
     std::atomic<bool> definite(true);
-    const int threads = std::max(1, std::min(problem_.num_threads(), num_blocks));
-    RunOnThreads(threads, [&](int thread) {
-      for (int b = thread; b < num_blocks && definite; b += threads) {
-        try {
-          const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
-          const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
-          blocks_[b]->Analyze(block, ordering_);
-          if (!allow_shift) {
-            if (!blocks_[b]->TryFactorize(block)) definite = false;
-          } else {
-            shifts[b] = blocks_[b]->Factorize(block);
-          }
-        } catch (...) {
-          errors[b] = std::current_exception();
-          definite = false;
+    ForEachOnThreads(problem_.num_threads(), num_blocks, [&](int b) {
+      if (!definite) return;
+      try {
+        const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
+        const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
+        blocks_[b]->Analyze(block, ordering_);
+        if (!allow_shift) {
+          if (!blocks_[b]->TryFactorize(block)) definite = false;
+        } else {
+          shifts[b] = blocks_[b]->Factorize(block);
         }
+      } catch (...) {
+        errors[b] = std::current_exception();
+        definite = false;
       }
     });
     for (const std::exception_ptr& error : errors)
@@ -706,13 +704,9 @@ class NewtonSystem {
   // run on the problem's threads.
   Eigen::VectorXd Precondition(const Eigen::VectorXd& r) const {
     Eigen::VectorXd z(r.size());
-    const int num_blocks = static_cast<int>(blocks_.size());
-    const int threads = std::max(1, std::min(problem_.num_threads(), num_blocks));
-    RunOnThreads(threads, [&](int thread) {
-      for (int b = thread; b < num_blocks; b += threads) {
-        const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
-        z.segment(begin, size) = blocks_[b]->Solve(r.segment(begin, size));
-      }
+    ForEachOnThreads(problem_.num_threads(), static_cast<int>(blocks_.size()), [&](int b) {
+      const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
+      z.segment(begin, size) = blocks_[b]->Solve(r.segment(begin, size));
     });
     return z;
   }

@@ -50,5 +50,11 @@ SerialBlas::~SerialBlas() {
   if (--blas.guards == 0 && blas.saved != 1) blas.set(blas.saved);
 }
 
+void SolveCeres(const ceres::Solver::Options& options, ceres::Problem* problem, ceres::Solver::Summary* summary) {
+  SerialOpenMp serial_openmp;
+  SerialBlas serial_blas(options.num_threads);
+  ceres::Solve(options, problem, summary);
+}
+
 }  // namespace internal
 }  // namespace shellspace

@@ -27,6 +27,8 @@
 
 #include <omp.h>
 
+#include <ceres/ceres.h>
+
 namespace shellspace {
 namespace internal {
 
@@ -52,6 +54,10 @@ class SerialBlas {
  private:
   bool active_;
 };
+
+// ceres::Solve with both guards: CHOLMOD's OpenMP serialized, OpenBLAS on one thread if
+// Ceres runs on several (options.num_threads).
+void SolveCeres(const ceres::Solver::Options& options, ceres::Problem* problem, ceres::Solver::Summary* summary);
 
 }  // namespace internal
 }  // namespace shellspace

@@ -325,11 +325,7 @@ TriangleResult GeodesicTriangle(const Topology& topology, const std::array<Posit
   solver.num_threads = options.interpolation.num_threads;
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  {
-    internal::SerialOpenMp serial_openmp;
-    internal::SerialBlas serial_blas(solver.num_threads);
-    ceres::Solve(solver, &problem, &summary);
-  }
+  internal::SolveCeres(solver, &problem, &summary);
   result.converged = summary.termination_type == ceres::CONVERGENCE;
   result.message = "barycenter: " + summary.BriefReport();
   result.objective = summary.final_cost;
