@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <ceres/ceres.h>
 
+#include "interpolation_cache.h"
 #include "path_newton.h"
 #include "serial_threads.h"
 
@@ -98,12 +99,18 @@ struct SolveResult {
 // Minimizes E over the inner shapes of `path` (initial guess, end shapes and fixed
 // vertices in place) with the chosen solver.
 SolveResult SolvePathNewton(const Topology& topology, const Material& material, const InterpolationOptions& options,
-                            double tolerance, Path* path) {
+                            double tolerance, Path* path, internal::PathNewtonCache* cache) {
   const int num_steps = static_cast<int>(path->size()) - 1;
   std::vector<VertexDofs> dofs;
   for (int k = 1; k < num_steps; ++k) dofs.push_back(ChooseVertexDofs(topology, (*path)[k], options.fixed));
-  internal::PathNewtonProblem problem(topology, material, num_steps, std::move(dofs), options.fixed, options.hessian,
-                                      options.num_threads, options.reduce_model);
+  std::unique_ptr<internal::PathNewtonProblem> own;
+  if (!cache)
+    own = std::make_unique<internal::PathNewtonProblem>(topology, material, num_steps, std::move(dofs), options.fixed,
+                                                        options.hessian, options.num_threads, options.reduce_model);
+  internal::PathNewtonProblem& problem =
+      cache ? cache->Problem(topology, material, num_steps, std::move(dofs), options.fixed, options.hessian,
+                             options.num_threads, options.reduce_model)
+            : *own;
   problem.SetDroppedEnergy(*path);
   internal::NewtonOptions newton;
   newton.tolerance = tolerance;
@@ -112,7 +119,8 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   newton.max_iterations = options.max_iterations;
   newton.num_threads = options.num_threads;
   newton.progress = options.progress;
-  const internal::NewtonReport r = internal::MinimizePathEnergyNewton(problem, path, newton);
+  const internal::NewtonReport r =
+      internal::MinimizePathEnergyNewton(problem, path, newton, cache ? cache->solver_state() : nullptr);
   return {r.converged,          r.message,           r.iterations,
           r.initial_el_residual, r.el_residual,       r.tolerance,
           r.seconds_derivatives, r.seconds_factorization, r.seconds_line_search,
@@ -218,12 +226,13 @@ double Tolerance(const Topology& topology, const Material& material, const Inter
   Path linear(num_steps + 1);
   for (int k = 0; k <= num_steps; ++k) linear[k] = Blend(path.front(), path.back(), double(k) / num_steps);
   PlaceFixedVertices(options.fixed, &linear);
-  const double el = PathEulerLagrangeResidual(topology, linear, material, options.fixed);
+  const double el = PathEulerLagrangeResidual(topology, linear, material, options.fixed, options.num_threads);
   return std::max(options.relative_tolerance * el, options.absolute_tolerance);
 }
 
+// `cache` (may be null): kept Newton structure (path_newton.h).
 SolveResult SolvePath(const Topology& topology, const Material& material, const InterpolationOptions& options,
-                      Path* path) {
+                      Path* path, internal::PathNewtonCache* cache = nullptr) {
   if (path->size() < 3) {
     SolveResult result;
     result.converged = true;
@@ -231,8 +240,9 @@ SolveResult SolvePath(const Topology& topology, const Material& material, const 
     return result;
   }
   const double tolerance = Tolerance(topology, material, options, *path);
-  return options.solver == InterpolationSolver::kNewton ? SolvePathNewton(topology, material, options, tolerance, path)
-                                                        : SolvePathCeres(topology, material, options, tolerance, path);
+  return options.solver == InterpolationSolver::kNewton
+             ? SolvePathNewton(topology, material, options, tolerance, path, cache)
+             : SolvePathCeres(topology, material, options, tolerance, path);
 }
 
 // The paper's initial path: A, ..., A, B, then Gauss-Seidel sweeps that replace each
@@ -301,8 +311,11 @@ void ChooseContinuation(const Topology& topology, const Positions& a, const Mate
 
 }  // namespace
 
+namespace internal {
+
 Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
-                 const Material& material, const InterpolationOptions& options_in, InterpolationReport* report) {
+                 const Material& material, const InterpolationOptions& options_in, InterpolationReport* report,
+                 PathNewtonCache* cache) {
   const Clock::time_point start = Clock::now();
   material.Validate();
   CheckInput(topology, a, b, num_steps, options_in);
@@ -334,13 +347,13 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
       std::snprintf(line, sizeof(line), "continuation: solving with bending weight %.3g", stiffer.bending_weight);
       options.progress(line);
     }
-    path = Interpolate(topology, a, b, num_steps, stiffer, stiffer_options, &work);
+    path = shellspace::Interpolate(topology, a, b, num_steps, stiffer, stiffer_options, &work);
     add_work();
   } else if (options.coarse_to_fine && num_steps >= 4 && num_steps % 2 == 0) {
     if (options.progress) options.progress("coarse to fine: solving with K = " + std::to_string(num_steps / 2));
     InterpolationOptions coarse_options = options;
     coarse_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
-    const Path coarse = Interpolate(topology, a, b, num_steps / 2, material, coarse_options, &work);
+    const Path coarse = shellspace::Interpolate(topology, a, b, num_steps / 2, material, coarse_options, &work);
     add_work();
     path = RefineByMidpoints(topology, material, options, coarse, &work);
     if (options.progress) options.progress("coarse to fine: midpoints inserted, solving with K = " + std::to_string(num_steps));
@@ -349,16 +362,16 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     if (options.initial_path == InitialPath::kPaperScheme) PaperScheme(topology, material, options, 2, &path);
   }
   PlaceFixedVertices(options.fixed, &path);
-  const SolveResult result = SolvePath(topology, material, options, &path);
+  const SolveResult result = SolvePath(topology, material, options, &path, cache);
   if (report) {
-    const PathEnergySummary summary = EvaluatePathEnergy(topology, path, material);
+    const PathEnergySummary summary = EvaluatePathEnergy(topology, path, material, options.num_threads);
     report->converged = result.converged;
     report->message = result.message;
     if (!result.converged) report->message += SliverNote(topology, a, b);
     report->iterations = result.iterations;
     report->initial_el_residual = result.initial_el;
     // The defined quantity (the solvers' own assembly agrees to rounding).
-    report->el_residual = PathEulerLagrangeResidual(topology, path, material, options.fixed);
+    report->el_residual = PathEulerLagrangeResidual(topology, path, material, options.fixed, options.num_threads);
     report->path_energy = summary.energy;
     report->length = summary.length;
     report->steps = summary.steps;
@@ -371,6 +384,13 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     report->full = result.full;
   }
   return path;
+}
+
+}  // namespace internal
+
+Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
+                 const Material& material, const InterpolationOptions& options, InterpolationReport* report) {
+  return internal::Interpolate(topology, a, b, num_steps, material, options, report, nullptr);
 }
 
 }  // namespace shellspace

@@ -7,6 +7,7 @@
 #include "shellspace/bending_cost.h"
 #include "shellspace/membrane_cost.h"
 #include "model_reduction.h"
+#include "parallel.h"
 
 namespace shellspace {
 namespace {
@@ -25,7 +26,7 @@ void CheckPath(const Topology& topology, const Path& path, const std::vector<boo
 }  // namespace
 
 double PathEulerLagrangeResidual(const Topology& topology, const Path& path, const Material& material,
-                                 const std::vector<bool>& fixed) {
+                                 const std::vector<bool>& fixed, int num_threads) {
   material.Validate();
   CheckPath(topology, path, fixed);
   const int num_steps = static_cast<int>(path.size()) - 1;
@@ -35,12 +36,13 @@ double PathEulerLagrangeResidual(const Topology& topology, const Path& path, con
       internal::FindActiveModel(topology, fixed, true, material.bending_weight > 0.0);
   const Eigen::Index n = 3 * static_cast<Eigen::Index>(topology.num_vertices);
   std::vector<Eigen::VectorXd> grad_undeformed(num_steps + 1), grad_deformed(num_steps + 1);
-  for (int k = 1; k <= num_steps; ++k) {
+  internal::ForEachOnThreads(num_threads, num_steps, [&](int step) {
+    const int k = step + 1;
     grad_undeformed[k] = Eigen::VectorXd::Zero(n);
     grad_deformed[k] = Eigen::VectorXd::Zero(n);
     internal::AddElementGradients(topology, path[k - 1], path[k], material, model.faces, model.hinges,
                                   &grad_undeformed[k], &grad_deformed[k]);
-  }
+  });
   double residual = 0.0;
   for (int k = 1; k < num_steps; ++k) {
     const Eigen::VectorXd g = num_steps * (grad_deformed[k] + grad_undeformed[k + 1]);
@@ -112,15 +114,19 @@ PathEnergyBlocks AddPathEnergy(ceres::Problem* problem, const Topology& topology
   return blocks;
 }
 
-PathEnergySummary EvaluatePathEnergy(const Topology& topology, const Path& path, const Material& material) {
+PathEnergySummary EvaluatePathEnergy(const Topology& topology, const Path& path, const Material& material,
+                                     int num_threads) {
   CheckPath(topology, path, {});
   PathEnergySummary summary;
   const int num_steps = static_cast<int>(path.size()) - 1;
+  summary.steps.resize(num_steps);
+  internal::ForEachOnThreads(num_threads, num_steps, [&](int step) {
+    summary.steps[step] = ElasticEnergy(topology, path[step], path[step + 1], material);
+  });
   for (int k = 1; k <= num_steps; ++k) {
-    summary.steps.push_back(ElasticEnergy(topology, path[k - 1], path[k], material));
-    summary.energy += num_steps * summary.steps.back().total;
+    summary.energy += num_steps * summary.steps[k - 1].total;
     // W >= 0; rounding can leave -1e-16 where two shapes are congruent.
-    summary.length += std::sqrt(std::max(summary.steps.back().total, 0.0));
+    summary.length += std::sqrt(std::max(summary.steps[k - 1].total, 0.0));
   }
   return summary;
 }

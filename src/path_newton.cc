@@ -125,6 +125,7 @@ PathNewtonProblem::PathNewtonProblem(const Topology& topology, const Material& m
       fixed_(std::move(fixed)),
       source_(source),
       num_threads_(std::max(1, num_threads)),
+      reduce_model_(reduce_model),
       model_(FindActiveModel(topology, fixed_, true, material.bending_weight > 0.0, reduce_model)) {
   if (num_steps_ < 2 || static_cast<int>(dofs_.size()) != num_steps_ - 1)
     throw Error("path Newton: need K >= 2 and DOFs for each of the K - 1 inner shapes");
@@ -134,6 +135,27 @@ PathNewtonProblem::PathNewtonProblem(const Topology& topology, const Material& m
     num_unknowns_ += dofs_[k - 1].num_dofs;
   }
   BuildPattern();
+}
+
+bool PathNewtonProblem::Matches(const Topology& topology, const Material& material, int num_steps,
+                                const std::vector<VertexDofs>& dofs, const std::vector<bool>& fixed,
+                                HessianSource source, int num_threads, bool reduce_model) const {
+  if (&topology != &topology_ || material.mu != material_.mu || material.lambda != material_.lambda ||
+      material.bending_weight != material_.bending_weight || num_steps != num_steps_ || fixed != fixed_ ||
+      source != source_ || std::max(1, num_threads) != num_threads_ || reduce_model != reduce_model_ ||
+      dofs.size() != dofs_.size())
+    return false;
+  for (std::size_t k = 0; k < dofs.size(); ++k)
+    if (dofs[k].dims != dofs_[k].dims) return false;
+  return true;
+}
+
+void PathNewtonProblem::Rebind(const std::vector<VertexDofs>& dofs) {
+  // The offsets stay: they follow this problem's breadth-first order (BuildPattern).
+  for (std::size_t k = 0; k < dofs.size(); ++k) {
+    dofs_[k].basis = dofs[k].basis;
+    dofs_[k].gauge_vertices = dofs[k].gauge_vertices;
+  }
 }
 
 void PathNewtonProblem::SetDroppedEnergy(const Path& path) {
@@ -508,6 +530,8 @@ class ShiftedCholesky {
       shift_ = std::max(10 * shift_, min_shift);
     }
   }
+  // Forgets the shift of earlier calls (the analysis stays).
+  void ResetShift() { shift_ = 0.0; }
   // Factorizes A itself; false if it is not positive definite.
   bool TryFactorize(const Eigen::SparseMatrix<double>& a) {
     llt_.setShift(0.0);
@@ -605,6 +629,17 @@ class NewtonSystem {
     have_factors_ = true;
     return true;
   }
+
+  // A new solve on the same problem: the symbolic analyses stay, factors and shifts
+  // are forgotten.
+  void Reset() {
+    have_factors_ = false;
+    full_.ResetShift();
+    for (auto& block : blocks_) block->ResetShift();
+  }
+  const PathNewtonProblem& problem() const { return problem_; }
+  NewtonLinearSolver solver() const { return solver_; }
+  int ordering() const { return ordering_; }
 
   // kBlockPcg: block factors (positive definite, of H or of the Gauss-Newton matrix at
   // an earlier iterate) are in place and can precondition CG on a later H.
@@ -735,6 +770,37 @@ double HessianRoundingFloor(const Eigen::SparseMatrix<double>& hessian, const Ei
 
 }  // namespace
 
+class NewtonSolverState {
+ public:
+  // The system for `problem` with these settings, fresh or reset (analyses kept).
+  NewtonSystem& System(const PathNewtonProblem& problem, NewtonLinearSolver solver, int ordering) {
+    if (!system_ || &system_->problem() != &problem || system_->solver() != solver || system_->ordering() != ordering)
+      system_ = std::make_unique<NewtonSystem>(problem, solver, ordering);
+    system_->Reset();
+    return *system_;
+  }
+
+ private:
+  std::unique_ptr<NewtonSystem> system_;
+};
+
+PathNewtonCache::PathNewtonCache() : state_(std::make_unique<NewtonSolverState>()) {}
+PathNewtonCache::~PathNewtonCache() = default;
+
+PathNewtonProblem& PathNewtonCache::Problem(const Topology& topology, const Material& material, int num_steps,
+                                            std::vector<VertexDofs> dofs, const std::vector<bool>& fixed,
+                                            HessianSource source, int num_threads, bool reduce_model) {
+  if (problem_ && problem_->Matches(topology, material, num_steps, dofs, fixed, source, num_threads, reduce_model)) {
+    problem_->Rebind(dofs);
+    return *problem_;
+  }
+  state_ = std::make_unique<NewtonSolverState>();  // its analyses belong to the old pattern
+  problem_.reset();
+  problem_ = std::make_unique<PathNewtonProblem>(topology, material, num_steps, std::move(dofs), fixed, source,
+                                                 num_threads, reduce_model);
+  return *problem_;
+}
+
 // A predicted decrease below this many ulps of E is not resolved by E.
 constexpr double kUnresolvedDecrease = 1e3;
 
@@ -744,7 +810,8 @@ std::string Format(double x) {
   return buffer;
 }
 
-NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options) {
+NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options,
+                                      NewtonSolverState* state) {
   const Clock::time_point start = Clock::now();
   SerialBlas serial_blas(problem.num_threads());
   NewtonReport report;
@@ -752,8 +819,9 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     if (options.progress) options.progress(line);
   };
   Eigen::VectorXd gradient, step;
-  Eigen::SparseMatrix<double> hessian = problem.pattern();
-  Eigen::SparseMatrix<double> gauss_newton_matrix = problem.pattern();
+  // (Evaluate gives both matrices the problem's pattern; the Gauss-Newton one only
+  // where H is indefinite.)
+  Eigen::SparseMatrix<double> hessian, gauss_newton_matrix;
   double el = 0.0, scale = 0.0;
   Clock::time_point t = Clock::now();
   double energy = problem.Evaluate(*path, &gradient, &el, &hessian, &scale);
@@ -778,7 +846,9 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
   report.tolerance = tolerance;
   const double initial_gradient_norm = gradient.norm();
   double previous_gradient_norm = 0.0;
-  NewtonSystem system(problem, options.linear_solver, options.ordering);
+  std::unique_ptr<NewtonSystem> own_system;
+  if (!state) own_system = std::make_unique<NewtonSystem>(problem, options.linear_solver, options.ordering);
+  NewtonSystem& system = state ? state->System(problem, options.linear_solver, options.ordering) : *own_system;
   double cg_work_since_factorization = 0.0;  // kBlockPcg: CG flops with the current factors
   bool last_solve_clean = false;             // the last CG solve reached its forcing residual
   bool factors_of_hessian = false;           // the factors are H's blocks (not Gauss-Newton)

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -76,6 +77,15 @@ class PathNewtonProblem {
   int num_unknowns() const { return num_unknowns_; }
   int num_threads() const { return num_threads_; }
 
+  // True if a problem constructed from these arguments would have this one's pattern,
+  // elements and material (`dofs` compared by their per-vertex counts only).
+  bool Matches(const Topology& topology, const Material& material, int num_steps,
+               const std::vector<VertexDofs>& dofs, const std::vector<bool>& fixed, HessianSource source,
+               int num_threads, bool reduce_model) const;
+  // Takes the DOF bases of `dofs` (the gauge of new shapes); their counts must match
+  // (Matches). The pattern, the unknowns' order and everything built on them stay.
+  void Rebind(const std::vector<VertexDofs>& dofs);
+
   // Records the energy of the left-out elements at `path` (constant while only the
   // unknowns move), so that Energy and Evaluate return the full E.
   void SetDroppedEnergy(const Path& path);
@@ -134,6 +144,7 @@ class PathNewtonProblem {
   std::vector<bool> fixed_;
   HessianSource source_;
   int num_threads_;
+  bool reduce_model_;
   ActiveModel model_;             // the elements evaluated (face_slots_, hinge_slots_ follow its order)
   double dropped_energy_ = 0.0;   // E of the elements left out
   int num_unknowns_ = 0;
@@ -165,8 +176,41 @@ class PathNewtonProblem {
   mutable Eigen::VectorXd full_gradient_, gradient_magnitude_;
 };
 
+// The linear solver's state: the factors and their symbolic analyses (path_newton.cc).
+class NewtonSolverState;
+
+// What a sequence of path solves of one structure can share (a Schild's ladder solves
+// a geodesic of the same K, topology and mask on every rung): the problem (pattern,
+// unknowns' order, element partition) and the linear solver's symbolic analyses, the
+// fill-reducing orderings included. Both are rebuilt only when the structure changes;
+// results equal those of fresh objects. Faces, a transport rung's K = 4 diagonal:
+// the problem takes ~35 ms to build and the three blocks' analyses ~70 ms.
+class PathNewtonCache {
+ public:
+  PathNewtonCache();
+  ~PathNewtonCache();
+  PathNewtonCache(const PathNewtonCache&) = delete;
+  PathNewtonCache& operator=(const PathNewtonCache&) = delete;
+
+  // The problem for these arguments (as PathNewtonProblem's constructor): the kept one,
+  // rebound to `dofs`, if it Matches them; otherwise a new one, and the solver state is
+  // dropped.
+  PathNewtonProblem& Problem(const Topology& topology, const Material& material, int num_steps,
+                             std::vector<VertexDofs> dofs, const std::vector<bool>& fixed, HessianSource source,
+                             int num_threads, bool reduce_model);
+  // The solver state for MinimizePathEnergyNewton on Problem()'s problem.
+  NewtonSolverState* solver_state() { return state_.get(); }
+
+ private:
+  std::unique_ptr<PathNewtonProblem> problem_;
+  std::unique_ptr<NewtonSolverState> state_;
+};
+
 // Minimizes the path energy by Newton's method from `path` (modified in place).
-NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options);
+// `state` (optional, PathNewtonCache::solver_state) keeps the linear solver's symbolic
+// analyses for the next solve of the same problem.
+NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options,
+                                      NewtonSolverState* state = nullptr);
 
 }  // namespace internal
 }  // namespace shellspace

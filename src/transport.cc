@@ -9,7 +9,9 @@
 #include <Eigen/SVD>
 #include <ceres/ceres.h>
 
+#include "interpolation_cache.h"
 #include "parallel.h"
+#include "path_newton.h"
 #include "serial_threads.h"
 #include "shellspace/eigenmodes.h"
 #include "shellspace/gauge.h"
@@ -60,16 +62,17 @@ Path ShiftedGuess(const Path& guess, const Positions& first, const Positions& la
 }
 
 // The geodesic first -> last: with Newton from `guess` shifted onto the ends if given
-// (InterpolationOptions::initial_guess), else by Interpolate's own initial path.
+// (InterpolationOptions::initial_guess), else by Interpolate's own initial path; its
+// Newton structure kept in `cache`.
 Path SolveGeodesic(const Topology& topology, const Positions& first, const Positions& last, int num_steps,
                    const Material& material, const InterpolationOptions& options, const Path* guess,
-                   InterpolationReport* report) {
+                   InterpolationReport* report, internal::PathNewtonCache* cache) {
   if (guess && static_cast<int>(guess->size()) == num_steps + 1 && options.solver == InterpolationSolver::kNewton) {
     InterpolationOptions warm = options;
     warm.initial_guess = ShiftedGuess(*guess, first, last);
-    return Interpolate(topology, first, last, num_steps, material, warm, report);
+    return internal::Interpolate(topology, first, last, num_steps, material, warm, report, cache);
   }
-  return Interpolate(topology, first, last, num_steps, material, options, report);
+  return internal::Interpolate(topology, first, last, num_steps, material, options, report, cache);
 }
 
 double WeightedNorm(const Positions& d, const Eigen::VectorXd& weights) {
@@ -112,10 +115,18 @@ ExtrapolationOptions ParallelogramExtrapolation(const TransportOptions& options)
   return extrapolation;
 }
 
-// GeodesicParallelogram with the extrapolation steps taken by `extrapolator` (built
-// with ParallelogramExtrapolation(options); a transport keeps one for all its rungs).
+// The solvers of a parallelogram's steps, with what they keep between solves (structure,
+// orderings, symbolic analyses); a transport keeps one set for all its rungs.
+struct LadderSolvers {
+  LadderSolvers(const Topology& topology, const Material& material, const TransportOptions& options)
+      : extrapolator(topology, material, ParallelogramExtrapolation(options)) {}
+  Extrapolator extrapolator;
+  internal::PathNewtonCache diagonal, half;  // (i) and (iii)
+};
+
+// GeodesicParallelogram with the steps solved by `solvers` (built for `options`).
 Positions Parallelogram(const Topology& topology, const Positions& a, const Positions& b, const Positions& c,
-                        const Material& material, const TransportOptions& options, Extrapolator* extrapolator,
+                        const Material& material, const TransportOptions& options, LadderSolvers* solvers,
                         ParallelogramReport* report_out, ParallelogramPaths* paths_out,
                         const ParallelogramPaths* guess) {
   const Clock::time_point start = Clock::now();
@@ -132,20 +143,20 @@ Positions Parallelogram(const Topology& topology, const Positions& a, const Posi
   ParallelogramPaths paths;
   // (i), (ii): the diagonal s_C -> s_B and its midpoint.
   paths.diagonal = SolveGeodesic(topology, c, b, num_steps, material, interpolation,
-                                 guess ? &guess->diagonal : nullptr, &report.diagonal);
+                                 guess ? &guess->diagonal : nullptr, &report.diagonal, &solvers->diagonal);
   const Positions x = paths.diagonal[half];
   // (iii): s_A -> s_x.
   Path half_guess;
   if (guess && static_cast<int>(guess->other.size()) == num_steps + 1)
     half_guess.assign(guess->other.begin(), guess->other.begin() + half + 1);
   paths.other = SolveGeodesic(topology, a, x, half, material, interpolation, half_guess.empty() ? nullptr : &half_guess,
-                              &report.half);
+                              &report.half, &solvers->half);
   // (iv): K/2 extrapolation steps continue it through s_x.
   bool converged = report.diagonal.converged && report.half.converged;
   for (int j = 0; j < half; ++j) {
     ExtrapolationReport step;
     const int k = static_cast<int>(paths.other.size()) - 1;
-    paths.other.push_back(extrapolator->Step(paths.other[k - 1], paths.other[k], &step));
+    paths.other.push_back(solvers->extrapolator.Step(paths.other[k - 1], paths.other[k], &step));
     converged = converged && step.converged;
     report.extrapolation.push_back(std::move(step));
   }
@@ -173,8 +184,8 @@ Positions GeodesicParallelogram(const Topology& topology, const Positions& a, co
                                 const ParallelogramPaths* guess) {
   material.Validate();
   CheckOptions(topology, options);
-  Extrapolator extrapolator(topology, material, ParallelogramExtrapolation(options));
-  return Parallelogram(topology, a, b, c, material, options, &extrapolator, report, paths, guess);
+  LadderSolvers solvers(topology, material, options);
+  return Parallelogram(topology, a, b, c, material, options, &solvers, report, paths, guess);
 }
 
 TransportResult Transport(const Topology& topology, const Path& path, const Positions& variation_shape,
@@ -191,7 +202,8 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
     // The tolerance scale of the whole transport (see TransportOptions::interpolation).
     Path linear(options.steps + 1);
     for (int k = 0; k <= options.steps; ++k) linear[k] = Blend(path.front(), path.back(), double(k) / options.steps);
-    const double scale = PathEulerLagrangeResidual(topology, linear, material, options.fixed);
+    const double scale =
+        PathEulerLagrangeResidual(topology, linear, material, options.fixed, options.interpolation.num_threads);
     ladder.interpolation.absolute_tolerance =
         std::max(options.interpolation.absolute_tolerance, options.interpolation.relative_tolerance * scale);
     // The extrapolation steps continue the half geodesic to a K-step path s_A .. s_D,
@@ -200,8 +212,8 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
         std::max(options.extrapolation.absolute_tolerance, ladder.interpolation.absolute_tolerance / options.steps);
   }
   material.Validate();
-  // One extrapolator for every rung's steps: structure, ordering and analysis once.
-  Extrapolator extrapolator(topology, material, ParallelogramExtrapolation(ladder));
+  // One set of solvers for every rung: structures, orderings and analyses once.
+  LadderSolvers solvers(topology, material, ladder);
   TransportResult result;
   result.converged = true;
   result.ladder.push_back(path[0] + eps * (variation_shape - path[0]));
@@ -211,7 +223,7 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
     ParallelogramPaths paths;
     const bool warm = options.warm_start && n > 0;
     result.ladder.push_back(Parallelogram(topology, path[n], path[n + 1], result.ladder[n], material, ladder,
-                                          &extrapolator, &rung, &paths, warm ? &previous : nullptr));
+                                          &solvers, &rung, &paths, warm ? &previous : nullptr));
     if (options.progress) {
       int extrapolation_iterations = 0;
       for (const ExtrapolationReport& step : rung.extrapolation) extrapolation_iterations += step.iterations;

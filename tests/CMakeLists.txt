@@ -28,6 +28,9 @@ shellspace_test(test_subdivision)
 shellspace_test(test_serial_threads)
 target_include_directories(test_serial_threads PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_serial_threads PRIVATE ${OpenMP_CXX_LIBRARIES} ${CMAKE_DL_LIBS})
+# The Newton structure kept between path solves (src/path_newton.h), internal too.
+shellspace_test(test_path_newton_cache)
+target_include_directories(test_path_newton_cache PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # An outside project builds and runs against the installed package (install into a
 # temporary prefix, find_package(shellspace CONFIG), link shellspace::shellspace).

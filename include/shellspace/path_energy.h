@@ -78,7 +78,9 @@ struct PathEnergySummary {
   double length = 0.0;
   std::vector<EnergySplit> steps;
 };
-PathEnergySummary EvaluatePathEnergy(const Topology& topology, const Path& path, const Material& material);
+// The steps are evaluated on up to `num_threads` threads (results do not depend on it).
+PathEnergySummary EvaluatePathEnergy(const Topology& topology, const Path& path, const Material& material,
+                                     int num_threads = 1);
 
 // The Euler-Lagrange residual of a path: the max-norm of dE with respect to every
 // coordinate of the non-fixed vertices of the inner shapes, from the hand-derived
@@ -86,9 +88,11 @@ PathEnergySummary EvaluatePathEnergy(const Topology& topology, const Path& path,
 //     dE/ds_k = K (d2 W[s_{k-1}, s_k] + d1 W[s_k, s_{k+1}]),  k = 1 .. K - 1.
 // Zero exactly at a discrete geodesic (also in the gauge-pinned directions, since E is
 // invariant under rigid motions of each inner shape). 0 for K = 1. Only the elements
-// that touch a non-fixed vertex are evaluated (the others do not enter).
+// that touch a non-fixed vertex are evaluated (the others do not enter). The steps'
+// gradients are computed on up to `num_threads` threads (the result does not depend
+// on it).
 double PathEulerLagrangeResidual(const Topology& topology, const Path& path, const Material& material,
-                                 const std::vector<bool>& fixed = {});
+                                 const std::vector<bool>& fixed = {}, int num_threads = 1);
 
 // The linear blend (1 - t) a + t b.
 Positions Blend(const Positions& a, const Positions& b, double t);

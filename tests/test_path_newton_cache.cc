@@ -1,0 +1,107 @@
+// The Newton structure kept between path solves (src/path_newton.h PathNewtonCache,
+// src/interpolation_cache.h): what is reused and when it is rebuilt, and that solves
+// through the cache return exactly what fresh solves return.
+#include "interpolation_cache.h"
+#include "path_newton.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "shellspace/gauge.h"
+#include "shellspace/interpolation.h"
+#include "shellspace/procedural.h"
+#include "shellspace/vertex_selection.h"
+
+namespace shellspace {
+namespace {
+
+double MaxDifference(const Path& p, const Path& q) {
+  double d = 0.0;
+  for (std::size_t k = 0; k < p.size(); ++k) d = std::max(d, (p[k] - q[k]).cwiseAbs().maxCoeff());
+  return d;
+}
+
+struct Plate {
+  Topology topology;
+  Positions flat;
+};
+
+Plate MakeTestPlate() {
+  const TriangleMesh plate = MakePlate(8, 8);
+  return {Topology::FromFaces(plate.faces, plate.vertices.rows()), plate.vertices};
+}
+
+std::vector<VertexDofs> InnerDofs(const Topology& topology, const Path& path, const std::vector<bool>& fixed) {
+  std::vector<VertexDofs> dofs;
+  for (std::size_t k = 1; k + 1 < path.size(); ++k) dofs.push_back(ChooseVertexDofs(topology, path[k], fixed));
+  return dofs;
+}
+
+TEST(PathNewtonCache, ReusesTheProblemForTheSameStructureAndRebuildsOtherwise) {
+  const Plate s = MakeTestPlate();
+  const Material material{1.0, 1.0, 1e-2};
+  const Path path = {s.flat, RollPlate(s.flat, 0.3), RollPlate(s.flat, 0.6)};
+  internal::PathNewtonCache cache;
+  auto problem = [&](const Material& m, const Path& p, const std::vector<bool>& fixed) {
+    return &cache.Problem(s.topology, m, static_cast<int>(p.size()) - 1, InnerDofs(s.topology, p, fixed), fixed,
+                          HessianSource::kHandDerived, 2, true);
+  };
+  const internal::PathNewtonProblem* first = problem(material, path, {});
+  const internal::NewtonSolverState* state = cache.solver_state();
+  // Other shapes (another gauge basis, the same DOF counts): reused.
+  const Path other = {s.flat, RollPlate(s.flat, 0.5), BendPlate(s.flat, 0.4)};
+  EXPECT_EQ(problem(material, other, {}), first);
+  EXPECT_EQ(cache.solver_state(), state);
+  // Another bending weight, K or mask: rebuilt, with a fresh solver state.
+  Material stiffer = material;
+  stiffer.bending_weight *= 10;
+  EXPECT_NE(problem(stiffer, path, {}), nullptr);
+  EXPECT_NE(cache.solver_state(), state);
+  // (Each call may free the problem the previous one returned.)
+  EXPECT_EQ(problem(material, {s.flat, path[1], path[1], path[2]}, {})->num_steps(), 3);
+  const int free_unknowns = problem(material, path, {})->num_unknowns();
+  EXPECT_EQ(free_unknowns, 3 * 81 - 6);  // one inner shape, the gauge removed
+  const std::vector<bool> fixed = VertexMask(BoundaryVertices(s.topology), s.topology.num_vertices);
+  EXPECT_EQ(problem(material, path, fixed)->num_unknowns(), 3 * 49);  // the 32 boundary vertices fixed
+}
+
+// A sequence of solves through one cache, as a Schild's ladder makes: free plates (the
+// gauge's bases change between the solves), then with the boundary fixed, then a K
+// that evicts the kept structure, then the first K again.
+TEST(PathNewtonCache, SolvesEqualFreshSolvesExactly) {
+  const Plate s = MakeTestPlate();
+  const Material material{1.0, 1.0, 1e-2};
+  const std::vector<bool> boundary = VertexMask(BoundaryVertices(s.topology), s.topology.num_vertices);
+  struct Solve {
+    Positions b;
+    int num_steps;
+    std::vector<bool> fixed;
+  };
+  const std::vector<Solve> solves = {
+      {RollPlate(s.flat, 0.8), 4, {}},       {BendPlate(s.flat, 0.7, 0.3), 4, {}}, {RollPlate(s.flat, 0.5), 4, {}},
+      {BendPlate(s.flat, 0.6), 4, boundary}, {BendPlate(s.flat, 0.9), 4, boundary}, {RollPlate(s.flat, 0.8), 2, {}},
+      {BendPlate(s.flat, 0.5, 0.5), 4, {}},
+  };
+  internal::PathNewtonCache cache;
+  for (std::size_t i = 0; i < solves.size(); ++i) {
+    SCOPED_TRACE("solve " + std::to_string(i));
+    InterpolationOptions options;
+    options.fixed = solves[i].fixed;
+    options.coarse_to_fine = false;
+    InterpolationReport fresh_report, cached_report;
+    const Path fresh = Interpolate(s.topology, s.flat, solves[i].b, solves[i].num_steps, material, options,
+                                   &fresh_report);
+    const Path cached = internal::Interpolate(s.topology, s.flat, solves[i].b, solves[i].num_steps, material,
+                                              options, &cached_report, &cache);
+    ASSERT_TRUE(fresh_report.converged) << fresh_report.message;
+    EXPECT_GT(fresh_report.iterations, 1);
+    EXPECT_EQ(cached_report.iterations, fresh_report.iterations);
+    EXPECT_EQ(cached_report.el_residual, fresh_report.el_residual);
+    EXPECT_EQ(MaxDifference(cached, fresh), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace shellspace
