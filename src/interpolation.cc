@@ -268,8 +268,9 @@ void PaperScheme(const Topology& topology, const Material& material, const Inter
 
 // The initial path of a K-step solve from the K/2-step geodesic: its shapes at the even
 // indices and, between them, the geodesic midpoints of each pair of neighbours.
+// `cache`: the midpoint solves' Newton structure (they share it, 1 inner shape each).
 Path RefineByMidpoints(const Topology& topology, const Material& material, const InterpolationOptions& options,
-                       const Path& coarse, InterpolationReport* work) {
+                       const Path& coarse, InterpolationReport* work, internal::PathNewtonCache* cache) {
   const int coarse_steps = static_cast<int>(coarse.size()) - 1;
   Path path(2 * coarse_steps + 1);
   InterpolationOptions local = options;
@@ -280,7 +281,7 @@ Path RefineByMidpoints(const Topology& topology, const Material& material, const
   for (int j = 0; j <= coarse_steps; ++j) path[2 * j] = coarse[j];
   for (int j = 0; j < coarse_steps; ++j) {
     Path triple = {coarse[j], Blend(coarse[j], coarse[j + 1], 0.5), coarse[j + 1]};
-    const SolveResult r = SolvePath(topology, material, local, &triple);
+    const SolveResult r = SolvePath(topology, material, local, &triple, cache);
     work->coarse_iterations += r.iterations;
     work->seconds_derivatives += r.seconds_derivatives;
     work->seconds_linear_solves += r.seconds_linear_solves;
@@ -353,9 +354,12 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     if (options.progress) options.progress("coarse to fine: solving with K = " + std::to_string(num_steps / 2));
     InterpolationOptions coarse_options = options;
     coarse_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
-    const Path coarse = shellspace::Interpolate(topology, a, b, num_steps / 2, material, coarse_options, &work);
+    // For K = 4 the coarse solve and the midpoints all have one inner shape: one
+    // Newton structure serves them.
+    PathNewtonCache coarse_cache;
+    const Path coarse = Interpolate(topology, a, b, num_steps / 2, material, coarse_options, &work, &coarse_cache);
     add_work();
-    path = RefineByMidpoints(topology, material, options, coarse, &work);
+    path = RefineByMidpoints(topology, material, options, coarse, &work, &coarse_cache);
     if (options.progress) options.progress("coarse to fine: midpoints inserted, solving with K = " + std::to_string(num_steps));
   } else {
     for (int k = 0; k <= num_steps; ++k) path[k] = Blend(a, b, double(k) / num_steps);
