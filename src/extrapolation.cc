@@ -32,6 +32,7 @@ namespace {
 
 using internal::Clock;
 using internal::ParallelFor;
+using internal::RunOnThreads;
 using internal::SecondsSince;
 
 // ---------------------------------------------------------------------------------
@@ -317,11 +318,10 @@ class SystemStructure {
     // (each pair's block looked up once).
     f_start_.assign(num_vertices_ + 1, 0);
     m_start_.assign(num_blocks() + 1, 0);
-    std::vector<int> pair_block;
-    pair_block.reserve(9 * triangles_.size() + 16 * hinges_.size());
+    pair_block_.reserve(9 * triangles_.size() + 16 * hinges_.size());
     ForEachElementVertex([this](int a, std::size_t) { ++f_start_[a + 1]; });
     ForEachElementPair([&](int block, std::size_t, int) {
-      pair_block.push_back(block);
+      pair_block_.push_back(block);
       ++m_start_[block + 1];
     });
     for (int a = 0; a < num_vertices_; ++a) f_start_[a + 1] += f_start_[a];
@@ -332,7 +332,7 @@ class SystemStructure {
     ForEachElementVertex([&](int a, std::size_t f_offset) { f_source_[f_fill[a]++] = f_offset; });
     size_t pair = 0;
     ForEachElementPair(
-        [&](int, std::size_t offset, int stride) { m_source_[m_fill[pair_block[pair++]]++] = {offset, stride}; },
+        [&](int, std::size_t offset, int stride) { m_source_[m_fill[pair_block_[pair++]]++] = {offset, stride}; },
         false);
   }
 
@@ -345,6 +345,10 @@ class SystemStructure {
   std::size_t hinge_f_base() const { return hinge_f_base_; }
   std::size_t hinge_m_base() const { return hinge_m_base_; }
   int row_start(int a) const { return row_start_[a]; }
+  // The block of element vertex pair (i, j) (i: row, undeformed; j: column, deformed)
+  // of triangle e or hinge e.
+  int triangle_block(std::size_t e, int i, int j) const { return pair_block_[9 * e + 3 * i + j]; }
+  int hinge_block(std::size_t e, int i, int j) const { return pair_block_[9 * triangles_.size() + 16 * e + 4 * i + j]; }
   int block_col(int block) const { return block_col_[block]; }
   // The index of block (a, b), or -1 if a and b share no element.
   int BlockIndex(int a, int b) const {
@@ -414,6 +418,7 @@ class SystemStructure {
   std::vector<std::array<int, 4>> hinges_;
   std::size_t hinge_f_base_ = 0, hinge_m_base_ = 0;
   std::vector<int> row_start_, block_col_;
+  std::vector<int> pair_block_;  // per element vertex pair, as ForEachElementPair visits them
   std::vector<int> f_start_, m_start_;
   std::vector<std::size_t> f_source_;
   std::vector<BlockSource> m_source_;
@@ -512,35 +517,51 @@ class SystemEvaluator {
   // The Jacobian blocks at s_{k+1} = `shape` = s_k (the shape of SetStep's
   // `current`): M(s_k) = -G_k, from the metric kernels (first-order Jets). Leaves the
   // residual unchanged. False if not finite.
+  // Owner computes, straight into the blocks: thread t adds the element blocks of the
+  // rows of its vertices, in element order, which is GatherBlocks' order (same sums,
+  // bit for bit, for any number of threads). An element straddling two threads is
+  // evaluated by both; the element buffer (33 MB on the faces, fresh pages on every
+  // step: 27 ms against 7 ms when recycled) is not needed.
   bool EvaluateJacobianAtRest(const Positions& shape) {
     const auto start = Clock::now();
-    if (element_m_.size() != structure_->element_m_size()) {
-      element_m_.resize(structure_->element_m_size());
-      blocks_.resize(9 * static_cast<std::size_t>(structure_->num_blocks()));
-    }
-    const auto& triangles = structure_->triangles();
-    const auto& hinges = structure_->hinges();
+    const SystemStructure& s = *structure_;
+    blocks_.assign(9 * static_cast<std::size_t>(s.num_blocks()), 0.0);
+    const int m = s.num_vertices();
+    const int threads = std::max(1, std::min(num_threads_, m / 128));
     auto p = [&shape](int v) { return shape.data() + 3 * v; };
-    std::vector<int> ok(num_threads_, 1);
-    ParallelFor(num_threads_, static_cast<int>(triangles.size()), [&](int thread, int begin, int end) {
-      for (int e = begin; e < end; ++e) {
-        const auto& t = triangles[e];
-        ok[thread] &= TriangleMetric({p(t[0]), p(t[1]), p(t[2])}, material_.mu, material_.lambda,
-                                     element_m_.data() + kTriangleM * static_cast<std::size_t>(e));
+    std::vector<int> ok(threads, 1);
+    RunOnThreads(threads, [&](int t) {
+      const int begin = static_cast<int>(static_cast<long long>(m) * t / threads);
+      const int end = static_cast<int>(static_cast<long long>(m) * (t + 1) / threads);
+      auto owned = [begin, end](int v) { return v >= begin && v < end; };
+      // Adds rows 3i.. of the (3 kV)^2 element matrix, column vertex j, to their block.
+      auto add = [this](int block, const double* m, int stride) {
+        double* b = blocks_.data() + 9 * static_cast<std::size_t>(block);
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) b[3 * r + c] += m[r * stride + c];
+      };
+      double element[kHingeM];
+      const auto& triangles = s.triangles();
+      for (std::size_t e = 0; e < triangles.size(); ++e) {
+        const auto& v = triangles[e];
+        if (!owned(v[0]) && !owned(v[1]) && !owned(v[2])) continue;
+        ok[t] &= TriangleMetric({p(v[0]), p(v[1]), p(v[2])}, material_.mu, material_.lambda, element);
+        for (int i = 0; i < 3; ++i)
+          if (owned(v[i]))
+            for (int j = 0; j < 3; ++j) add(s.triangle_block(e, i, j), element + 3 * i * 9 + 3 * j, 9);
+      }
+      const auto& hinges = s.hinges();
+      for (std::size_t e = 0; e < hinges.size(); ++e) {
+        const auto& v = hinges[e];
+        if (!owned(v[0]) && !owned(v[1]) && !owned(v[2]) && !owned(v[3])) continue;
+        ok[t] &= HingeMetric({p(v[0]), p(v[1]), p(v[2]), p(v[3])}, material_.bending_weight, element);
+        for (int i = 0; i < 4; ++i)
+          if (owned(v[i]))
+            for (int j = 0; j < 4; ++j) add(s.hinge_block(e, i, j), element + 3 * i * 12 + 3 * j, 12);
       }
     });
-    ParallelFor(num_threads_, static_cast<int>(hinges.size()), [&](int thread, int begin, int end) {
-      for (int e = begin; e < end; ++e) {
-        const auto& h = hinges[e];
-        ok[thread] &= HingeMetric({p(h[0]), p(h[1]), p(h[2]), p(h[3])}, material_.bending_weight,
-                                  element_m_.data() + structure_->hinge_m_base() +
-                                      kHingeM * static_cast<std::size_t>(e));
-      }
-    });
-    const bool good = std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; });
-    if (good) structure_->GatherBlocks(num_threads_, element_m_, &blocks_);
     seconds_ += SecondsSince(start);
-    return good;
+    return std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; });
   }
 
   const SystemStructure& structure() const { return *structure_; }
