@@ -801,6 +801,12 @@ PathNewtonProblem& PathNewtonCache::Problem(const Topology& topology, const Mate
   return *problem_;
 }
 
+// The EL reduction of the last step above which the next one may reuse its Hessian
+// (a chord step, see MinimizePathEnergyNewton).
+constexpr double kChordReduction = 1e-2;
+// The margin by which a chord step's predicted EL must meet the tolerance.
+constexpr double kChordSafety = 2.0;
+
 // A predicted decrease below this many ulps of E is not resolved by E.
 constexpr double kUnresolvedDecrease = 1e3;
 
@@ -864,6 +870,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
            "triangles: a sliver's Hessian grows like 1 / width^3)";
   };
   int indefinite_iterations = 0;  // H not positive definite (Gauss-Newton or truncated CG steps)
+  bool chord_step = false;        // `hessian` is the previous iterate's (see below)
   auto indefinite_note = [&]() -> std::string {
     if (indefinite_iterations < std::max(1, report.iterations / 4)) return "";
     return "; the Hessian was indefinite at " + std::to_string(indefinite_iterations) + " of " +
@@ -873,6 +880,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
            "wrinkling; a larger bending weight, more iterations or more continuation levels may converge";
   };
   for (;;) {
+    const bool chord_now = chord_step;  // this iteration steps on the previous iterate's H
     report.el_history.push_back(el);
     if (el <= options.tolerance) {
       report.converged = true;
@@ -1050,19 +1058,38 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
       // Where quadratic convergence (e_{k+1} = e_k^3 / e_{k-1}^2 from the last two EL
       // residuals) predicts the tolerance, the gradient comes first and the Hessian only
       // if it is still needed: the last iteration's Hessian would be wasted.
+      // Where EL now falls at least kChordReduction-fold per step (the quadratic phase,
+      // the iterates close), the next step may be a chord step: CG on the previous
+      // iterate's H, still in `hessian`, instead of a new one. It converges linearly,
+      // at about the rate of the last step, so it is taken (the gradient comes first
+      // here too) if EL fell that much again and that rate predicts the tolerance with
+      // a margin of kChordSafety. Its EL decides as always; never two chord steps in a
+      // row. Faces, a transport rung's K = 4 diagonal: EL 0.62, 2.7e-3, 7.1e-7, then
+      // 6.6e-10 from the chord step (1.4e-9 from Newton's).
       const std::vector<double>& history = report.el_history;
-      const bool predicted = newton && alpha == 1.0 && history.size() >= 2 &&
-                             std::pow(history.back(), 3) <= options.tolerance * std::pow(history[history.size() - 2], 2);
-      energy = problem.Evaluate(*path, &gradient, &el, predicted ? nullptr : &hessian);
-      if (predicted && el > options.tolerance) energy = problem.Evaluate(*path, &gradient, &el, &hessian);
+      const bool quadratic = newton && alpha == 1.0 && history.size() >= 2;
+      const double last = history.back(), before = quadratic ? history[history.size() - 2] : 0.0;
+      const bool predicted = quadratic && std::pow(last, 3) <= options.tolerance * std::pow(before, 2);
+      const bool chord_possible =
+          quadratic && system.block_preconditioned() && !chord_step && last <= kChordReduction * before;
+      const bool gradient_first = predicted || chord_possible;
+      energy = problem.Evaluate(*path, &gradient, &el, gradient_first ? nullptr : &hessian);
+      const bool chord = chord_possible && el > options.tolerance && el <= kChordReduction * last &&
+                         el * (el / last) <= options.tolerance / kChordSafety;
+      if (gradient_first && el > options.tolerance && !chord)
+        energy = problem.Evaluate(*path, &gradient, &el, &hessian);
+      chord_step = chord;
+      report.chord_iterations += chord;
       report.seconds_derivatives += SecondsSince(t);
+    } else {
+      chord_step = false;
     }
     const bool near_tolerance = el <= 1e3 * tolerance;
     stalled = newton && alpha == 1.0 && near_tolerance && el > 0.5 * best_el ? stalled + 1 : 0;
     best_el = std::min(best_el, el);
     char buffer[200];
     std::snprintf(buffer, sizeof(buffer), "%s %3d  E %.12g  EL %.3e  step %.3g  shift %.2g  cg %d  factorizations %d  (%.2f s)",
-                  newton ? "newton" : "gauss-newton", report.iterations, energy, el, alpha, shift,
+                  chord_now ? "chord " : newton ? "newton" : "gauss-newton", report.iterations, energy, el, alpha, shift,
                   report.cg_iterations, report.factorizations, SecondsSince(start));
     say(buffer);
   }

@@ -49,6 +49,7 @@ struct NewtonReport {
   int shifted_iterations = 0;  // iterations whose Hessian needed a diagonal shift
   int gauss_newton_iterations = 0;  // iterations whose H was indefinite (J^T J used; see the .cc)
   int cg_iterations = 0;       // in total, with kBlockPcg
+  int chord_iterations = 0;    // steps on the previous iterate's Hessian (kBlockPcg)
   int factorizations = 0;      // of H (or its blocks), not counting the Gauss-Newton ones
   double initial_el_residual = 0.0;
   double el_residual = 0.0;
