@@ -11,7 +11,9 @@
 
 #include "shellspace/gauge.h"
 #include "shellspace/interpolation.h"
+#include "shellspace/path_energy.h"
 #include "shellspace/procedural.h"
+#include "shellspace/transport.h"
 #include "shellspace/vertex_selection.h"
 
 namespace shellspace {
@@ -101,6 +103,49 @@ TEST(PathNewtonCache, SolvesEqualFreshSolvesExactly) {
     EXPECT_EQ(cached_report.el_residual, fresh_report.el_residual);
     EXPECT_EQ(MaxDifference(cached, fresh), 0.0);
   }
+}
+
+
+// Warm-started solves, as a ladder's rungs make: the geodesic to a nearby end shape,
+// started from the previous geodesic moved onto the new ends. Where Newton takes a
+// chord step (CG on the previous iterate's Hessian) it still ends within the
+// tolerance (1e-9 here; the chord steps go from ~2e-9 to ~2e-11), at the geodesic a
+// cold solve to a tight tolerance finds.
+TEST(PathNewton, ChordStepsOfWarmStartsMeetTheTolerance) {
+  const Plate s = MakeTestPlate();
+  const Material material{1.0, 1.0, 1e-2};
+  const int num_steps = 4;
+  int chord_iterations = 0;
+  InterpolationOptions tight;
+  tight.coarse_to_fine = false;
+  tight.relative_tolerance = 1e-13;
+  Path previous = Interpolate(s.topology, s.flat, RollPlate(s.flat, 1.0), num_steps, material, tight);
+  for (double angle : {1.01, 1.02, 1.04, 1.07}) {
+    SCOPED_TRACE("angle " + std::to_string(angle));
+    const Positions b = RollPlate(s.flat, angle);
+    Path path = previous;
+    for (int k = 0; k <= num_steps; ++k) path[k] += double(k) / num_steps * (b - previous.back());
+    std::vector<VertexDofs> dofs = InnerDofs(s.topology, path, {});
+    internal::PathNewtonProblem problem(s.topology, material, num_steps, std::move(dofs), {},
+                                        HessianSource::kHandDerived, 2);
+    problem.SetDroppedEnergy(path);
+    internal::NewtonOptions newton;
+    newton.tolerance = 1e-9;
+    const internal::NewtonReport report = internal::MinimizePathEnergyNewton(problem, &path, newton);
+    ASSERT_TRUE(report.converged) << report.message;
+    EXPECT_LE(report.el_residual, newton.tolerance);
+    EXPECT_LE(PathEulerLagrangeResidual(s.topology, path, material), newton.tolerance);
+    chord_iterations += report.chord_iterations;
+    const Path reference = Interpolate(s.topology, s.flat, b, num_steps, material, tight);
+    // Each inner shape is determined up to a rigid motion (the gauge vertices differ
+    // with the starting paths): compared rigidly aligned.
+    double difference = 0.0;
+    for (int k = 1; k < num_steps; ++k)
+      difference = std::max(difference, (RigidlyAligned(path[k], reference[k]) - reference[k]).cwiseAbs().maxCoeff());
+    EXPECT_LT(difference, 1e-10);  // measured ~1e-12 (plate of size 1)
+    previous = path;
+  }
+  EXPECT_GE(chord_iterations, 1);  // the case this test is about occurred
 }
 
 }  // namespace
