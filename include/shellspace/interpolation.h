@@ -27,7 +27,10 @@
 // unknowns are rounded; it dominates for stiff bending and tiny deformations).
 // Where the Hessian is indefinite, Newton takes its direction from the Gauss-Newton
 // matrix: with kBlockPcg (any K) as the preconditioner of CG on the true Hessian,
-// truncated at negative curvature; with kCholesky by solving with it.
+// truncated at negative curvature; with kCholesky by solving with it. With kBlockPcg,
+// where the residual already falls a hundredfold per step and that rate predicts the
+// tolerance (margin 2), the last step is a chord step on the previous iterate's
+// Hessian; the residual at the new iterate decides convergence as always.
 #ifndef SHELLSPACE_INTERPOLATION_H_
 #define SHELLSPACE_INTERPOLATION_H_
 

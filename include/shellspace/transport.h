@@ -35,6 +35,10 @@
 // solver runs Interpolate from scratch. Newton's line search on E cannot resolve the
 // tiny energies of very short geodesics on small meshes, where it stalls above the
 // tolerance; the Ceres solver, on the exact least-squares form, does not.)
+// A transport keeps what its rungs' solves share: the K-step and K/2-step geodesics'
+// Newton problems (pattern, unknowns' order) with their block factorizations'
+// orderings and symbolic analyses, and the extrapolation's structure and ordering
+// (faces: ~0.1 s per rung; results unchanged, ~30 MB more peak memory).
 //
 // Distances: the geodesic distance d(a, b) is approximated by the discrete length
 // L = sum_k sqrt(W[s_{k-1}, s_k]) of the K-step discrete geodesic; d^2 ~ E = K sum_k W
