@@ -497,7 +497,50 @@ void PathNewtonProblem::Step(const Eigen::VectorXd& step, double alpha, Path* pa
 
 namespace {
 
-using Cholesky = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Upper>;
+// Eigen's supernodal LLT, with its solves through CHOLMOD's cholmod_solve2 into kept
+// workspaces (Eigen's solve allocates the result and CHOLMOD's workspaces on every
+// call) and in halves: Forward y = L^{-1} P b and Backward x = P^T L^{-T} y, A + shift
+// I = P^T L L^T P. A whole solve is Backward(Forward(b)), the same operations whichever
+// thread runs each half.
+class Cholesky : public Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Upper> {
+ public:
+  Cholesky() = default;
+  Cholesky(const Cholesky&) = delete;
+  Cholesky& operator=(const Cholesky&) = delete;
+  ~Cholesky() {
+    for (cholmod_dense** w : {&x_, &y_, &e_, &p_}) cholmod_free_dense(w, &cholmod());
+  }
+  // v <- L^{-1} P v.
+  void Forward(double* v) const {
+    Apply(CHOLMOD_P, v);
+    Apply(CHOLMOD_L, v);
+  }
+  // v <- P^T L^{-T} v.
+  void Backward(double* v) const {
+    Apply(CHOLMOD_Lt, v);
+    Apply(CHOLMOD_Pt, v);
+  }
+
+ private:
+  void Apply(int system, double* v) const {
+    const std::size_t n = m_cholmodFactor->n;
+    cholmod_dense b{};
+    b.nrow = b.d = b.nzmax = n;
+    b.ncol = 1;
+    b.x = v;
+    b.xtype = CHOLMOD_REAL;
+    b.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense** out = system == CHOLMOD_P || system == CHOLMOD_Pt ? &p_ : &x_;
+    // (It fails only without memory for its workspaces; NaN then ends the solve as a
+    // non-finite step.)
+    cholmod_common* common = &const_cast<Cholesky*>(this)->cholmod();
+    if (!cholmod_solve2(system, m_cholmodFactor, &b, nullptr, out, nullptr, &y_, &e_, common))
+      std::fill_n(v, n, std::numeric_limits<double>::quiet_NaN());
+    else
+      std::copy_n(static_cast<const double*>((*out)->x), n, v);
+  }
+  mutable cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr, *p_ = nullptr;
+};
 
 // A Cholesky factorization of A + shift I, the shift (0 if possible) chosen for A to
 // be positive definite: it starts from a tenth of the previous call's and grows
@@ -539,7 +582,14 @@ class ShiftedCholesky {
     llt_.factorize(a);
     return llt_.info() == Eigen::Success;
   }
-  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const { return llt_.solve(b); }
+  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const {
+    Eigen::VectorXd x = b;
+    llt_.Forward(x.data());
+    llt_.Backward(x.data());
+    return x;
+  }
+  void Forward(double* v) const { llt_.Forward(v); }
+  void Backward(double* v) const { llt_.Backward(v); }
   // The symbolic analysis' counts: flops of a factorization, non-zeros of the factor.
   double flops() const { return llt_.cholmod().fl; }
   double factor_nonzeros() const { return llt_.cholmod().lnz; }
@@ -736,12 +786,34 @@ class NewtonSystem {
   }
 
   // The blocks' solves are independent (each factor has its own CHOLMOD workspace) and
-  // run on the problem's threads.
+  // run on the problem's threads, whole blocks dealt round-robin. Where the blocks do
+  // not divide evenly (K = 4: three blocks on two threads), each of the last B mod T
+  // blocks is solved in halves on two threads, its forward half first on one and its
+  // backward half last on another: two threads then do 1.5 solves each instead of 2 and
+  // 1 (faces, K = 4: the preconditioner 10.5 ms against 13.5 ms).
   Eigen::VectorXd Precondition(const Eigen::VectorXd& r) const {
-    Eigen::VectorXd z(r.size());
-    ForEachOnThreads(problem_.num_threads(), static_cast<int>(blocks_.size()), [&](int b) {
-      const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
-      z.segment(begin, size) = blocks_[b]->Solve(r.segment(begin, size));
+    Eigen::VectorXd z = r;
+    const int num_blocks = static_cast<int>(blocks_.size());
+    const int threads = std::max(1, std::min(problem_.num_threads(), num_blocks));
+    const int whole = num_blocks - num_blocks % threads;  // blocks [0, whole) solved whole
+    std::vector<std::atomic<bool>> forward_done(num_blocks);
+    for (auto& flag : forward_done) flag = false;
+    auto data = [&](int b) { return z.data() + problem_.shape_offset(b + 1); };
+    RunOnThreads(threads, [&](int t) {
+      for (int b = whole; b < num_blocks; ++b)  // forward halves first
+        if ((threads - 1 - (b - whole)) % threads == t) {
+          blocks_[b]->Forward(data(b));
+          forward_done[b] = true;
+        }
+      for (int b = t; b < whole; b += threads) {
+        blocks_[b]->Forward(data(b));
+        blocks_[b]->Backward(data(b));
+      }
+      for (int b = whole; b < num_blocks; ++b)  // backward halves last
+        if ((b - whole) % threads == t) {
+          while (!forward_done[b]) std::this_thread::yield();
+          blocks_[b]->Backward(data(b));
+        }
     });
     return z;
   }
