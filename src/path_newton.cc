@@ -790,7 +790,9 @@ class NewtonSystem {
   // not divide evenly (K = 4: three blocks on two threads), each of the last B mod T
   // blocks is solved in halves on two threads, its forward half first on one and its
   // backward half last on another: two threads then do 1.5 solves each instead of 2 and
-  // 1 (faces, K = 4: the preconditioner 10.5 ms against 13.5 ms).
+  // 1. Faces transport, rungs 2-4, the K = 4 diagonals' linear solves (one block
+  // factorization and ~20 CG iterations each): 0.36-0.56 s against 0.37-0.61 s in 3
+  // alternating runs (with the kept workspaces).
   Eigen::VectorXd Precondition(const Eigen::VectorXd& r) const {
     Eigen::VectorXd z = r;
     const int num_blocks = static_cast<int>(blocks_.size());
