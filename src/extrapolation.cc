@@ -535,10 +535,10 @@ class SystemEvaluator {
       const int end = static_cast<int>(static_cast<long long>(m) * (t + 1) / threads);
       auto owned = [begin, end](int v) { return v >= begin && v < end; };
       // Adds rows 3i.. of the (3 kV)^2 element matrix, column vertex j, to their block.
-      auto add = [this](int block, const double* m, int stride) {
+      auto add = [this](int block, const double* source, int stride) {
         double* b = blocks_.data() + 9 * static_cast<std::size_t>(block);
         for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) b[3 * r + c] += m[r * stride + c];
+          for (int c = 0; c < 3; ++c) b[3 * r + c] += source[r * stride + c];
       };
       double element[kHingeM];
       const auto& triangles = s.triangles();

@@ -103,14 +103,10 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   const int num_steps = static_cast<int>(path->size()) - 1;
   std::vector<VertexDofs> dofs;
   for (int k = 1; k < num_steps; ++k) dofs.push_back(ChooseVertexDofs(topology, (*path)[k], options.fixed));
-  std::unique_ptr<internal::PathNewtonProblem> own;
-  if (!cache)
-    own = std::make_unique<internal::PathNewtonProblem>(topology, material, num_steps, std::move(dofs), options.fixed,
+  internal::PathNewtonCache local;  // for this solve only, without a cache
+  if (!cache) cache = &local;
+  internal::PathNewtonProblem& problem = cache->Problem(topology, material, num_steps, std::move(dofs), options.fixed,
                                                         options.hessian, options.num_threads, options.reduce_model);
-  internal::PathNewtonProblem& problem =
-      cache ? cache->Problem(topology, material, num_steps, std::move(dofs), options.fixed, options.hessian,
-                             options.num_threads, options.reduce_model)
-            : *own;
   problem.SetDroppedEnergy(*path);
   internal::NewtonOptions newton;
   newton.tolerance = tolerance;
@@ -120,7 +116,7 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   newton.num_threads = options.num_threads;
   newton.progress = options.progress;
   const internal::NewtonReport r =
-      internal::MinimizePathEnergyNewton(problem, path, newton, cache ? cache->solver_state() : nullptr);
+      internal::MinimizePathEnergyNewton(problem, path, newton, cache->solver_state());
   return {r.converged,          r.message,           r.iterations,
           r.initial_el_residual, r.el_residual,       r.tolerance,
           r.seconds_derivatives, r.seconds_factorization, r.seconds_line_search,

@@ -59,7 +59,11 @@ TEST(PathNewtonCache, ReusesTheProblemForTheSameStructureAndRebuildsOtherwise) {
   // Another bending weight, K or mask: rebuilt, with a fresh solver state.
   Material stiffer = material;
   stiffer.bending_weight *= 10;
-  EXPECT_NE(problem(stiffer, path, {}), nullptr);
+  const internal::PathNewtonProblem* rebuilt = problem(stiffer, path, {});
+  EXPECT_TRUE(rebuilt->Matches(s.topology, stiffer, 2, InnerDofs(s.topology, path, {}), {},
+                               HessianSource::kHandDerived, 2, true));
+  EXPECT_FALSE(rebuilt->Matches(s.topology, material, 2, InnerDofs(s.topology, path, {}), {},
+                                HessianSource::kHandDerived, 2, true));
   EXPECT_NE(cache.solver_state(), state);
   // (Each call may free the problem the previous one returned.)
   EXPECT_EQ(problem(material, {s.flat, path[1], path[1], path[2]}, {})->num_steps(), 3);
