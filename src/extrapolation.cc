@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <deque>
 #include <numeric>
@@ -19,6 +20,9 @@
 #include <ceres/ceres.h>
 #include <cholmod.h>
 #include <umfpack.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "shellspace/bending_cost.h"
 #include "shellspace/gauge.h"
@@ -81,13 +85,6 @@ void SeedDeformedOuter(const std::array<const double*, kVertices>& vertices, Out
   for (int c = 0; c < 3; ++c) y[0][c] = Outer(Inner(vertices[0][c]));
   for (int i = 1; i < kVertices; ++i)
     for (int c = 0; c < 3; ++c) y[i][c] = Outer(Inner(vertices[i][c]), 3 * (i - 1) + c);
-}
-
-// Seeds y as constants of a first-order Jet type.
-template <typename J, int kVertices>
-void SeedDeformedConstant(const std::array<const double*, kVertices>& vertices, J (*y)[3]) {
-  for (int i = 0; i < kVertices; ++i)
-    for (int c = 0; c < 3; ++c) y[i][c] = J(vertices[i][c]);
 }
 
 // The gradient of an element cost with respect to the kV vertices of the seeded shape
@@ -178,10 +175,9 @@ HingeRest HingeRestOf(const std::array<const double*, 4>& x) {
 SHELLSPACE_FLATTEN bool TriangleElement(const MembraneRest<MemInner>& rest,
                                               const std::array<const double*, 3>& y, double mu, double lambda,
                                               double* f, double* m) {
-  if (m == nullptr) {
-    MemInner yj[3][3], r[4];
-    SeedDeformedConstant<MemInner, 3>(y, yj);
-    if (!MembraneResiduals(rest, yj[0], yj[1], yj[2], mu, lambda, 1.0, r)) return false;
+  if (m == nullptr) {  // the deformed triangle in double (it does not vary)
+    MemInner r[4];
+    if (!MembraneResiduals(rest, y[0], y[1], y[2], mu, lambda, 1.0, r)) return false;
     const MemInner cost = internal::Constant<MemInner>(0.5) * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
     return ExpandGradient<3>(cost.v, f);
   }
@@ -197,10 +193,9 @@ SHELLSPACE_FLATTEN bool TriangleElement(const MembraneRest<MemInner>& rest,
 // The hinge element's d1 (eta W_e) (12) and, if m != nullptr, its mixed Hessian (144).
 SHELLSPACE_FLATTEN bool HingeElement(const HingeRest& rest, const std::array<const double*, 4>& y,
                                            double eta, double* f, double* m) {
-  if (m == nullptr) {
-    HingeInner yj[4][3], r;
-    SeedDeformedConstant<HingeInner, 4>(y, yj);
-    if (!HingeBendingResidual(rest.angle, rest.stiffness, yj[0], yj[1], yj[2], yj[3], eta, &r)) return false;
+  if (m == nullptr) {  // the deformed hinge in double (it does not vary)
+    HingeInner r;
+    if (!HingeBendingResidual(rest.angle, rest.stiffness, y[0], y[1], y[2], y[3], eta, &r)) return false;
     const HingeInner cost = internal::Constant<HingeInner>(0.5) * (r * r);
     return ExpandGradient<4>(cost.v, f);
   }
@@ -265,11 +260,6 @@ SHELLSPACE_FLATTEN bool HingeMetric(const std::array<const double*, 4>& x, doubl
 // ordered pair of vertices (a, b) that share a triangle or (if bending) a hinge, and
 // the lists that gather F and the blocks from the stored element results.
 
-struct BlockSource {
-  std::size_t offset;  // of the 3 x 3 sub-block in the element results
-  int stride;          // row stride of the element matrix
-};
-
 class SystemStructure {
  public:
   // The elements of `model` (model_reduction.h): with fixed vertices only those that
@@ -314,26 +304,21 @@ class SystemStructure {
       row_start_[a + 1] = static_cast<int>(block_col_.size());
     }
 
-    // Gather lists, by counting sort: F sources per vertex, block sources per block
-    // (each pair's block looked up once).
+    // The F gather list, by counting sort (sources per vertex, in element order), and
+    // the block of every element vertex pair.
     f_start_.assign(num_vertices_ + 1, 0);
-    m_start_.assign(num_blocks() + 1, 0);
-    pair_block_.reserve(9 * triangles_.size() + 16 * hinges_.size());
     ForEachElementVertex([this](int a, std::size_t) { ++f_start_[a + 1]; });
-    ForEachElementPair([&](int block, std::size_t, int) {
-      pair_block_.push_back(block);
-      ++m_start_[block + 1];
-    });
     for (int a = 0; a < num_vertices_; ++a) f_start_[a + 1] += f_start_[a];
-    for (int b = 0; b < num_blocks(); ++b) m_start_[b + 1] += m_start_[b];
     f_source_.resize(f_start_.back());
-    m_source_.resize(m_start_.back());
-    std::vector<int> f_fill(f_start_.begin(), f_start_.end() - 1), m_fill(m_start_.begin(), m_start_.end() - 1);
+    std::vector<int> f_fill(f_start_.begin(), f_start_.end() - 1);
     ForEachElementVertex([&](int a, std::size_t f_offset) { f_source_[f_fill[a]++] = f_offset; });
-    size_t pair = 0;
-    ForEachElementPair(
-        [&](int, std::size_t offset, int stride) { m_source_[m_fill[pair_block_[pair++]]++] = {offset, stride}; },
-        false);
+    pair_block_.reserve(9 * triangles_.size() + 16 * hinges_.size());
+    for (const auto& t : triangles_)
+      for (int i : t)
+        for (int j : t) pair_block_.push_back(BlockIndex(i, j));
+    for (const auto& h : hinges_)
+      for (int i : h)
+        for (int j : h) pair_block_.push_back(BlockIndex(i, j));
   }
 
   int num_vertices() const { return num_vertices_; }
@@ -372,18 +357,45 @@ class SystemStructure {
     });
   }
 
-  // The 3 x 3 blocks of M (row-major, 9 per block) from the element matrices.
-  void GatherBlocks(int num_threads, const std::vector<double>& element_m, std::vector<double>* blocks) const {
-    ParallelFor(num_threads, num_blocks(), [&](int, int begin, int end) {
-      for (int b = begin; b < end; ++b) {
-        double sum[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-        for (int s = m_start_[b]; s < m_start_[b + 1]; ++s) {
-          const double* m = element_m.data() + m_source_[s].offset;
-          const int stride = m_source_[s].stride;
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) sum[3 * r + c] += m[r * stride + c];
-        }
-        std::copy(sum, sum + 9, blocks->data() + 9 * static_cast<std::size_t>(b));
+  // Adds element matrices to the 3 x 3 blocks of M (row-major, 9 per block), owner
+  // computes: thread t of min(num_threads, m / 128) owns the rows of vertices
+  // [m t / T, m (t + 1) / T) and adds, in element order, the owned rows of every
+  // element with an owned vertex. The sums are thus the same, bit for bit, for any
+  // number of threads. triangle(t, e, buffer) and hinge(t, e, buffer) give the element's
+  // (3 kV)^2 row-major matrix (row i: undeformed vertex i; column j: deformed vertex j),
+  // stored or computed into `buffer` (kHingeM doubles); an element straddling two
+  // threads is asked for by both.
+  template <typename TriangleMatrix, typename HingeMatrix>
+  void AddElementBlocks(int num_threads, const TriangleMatrix& triangle, const HingeMatrix& hinge,
+                        std::vector<double>* blocks) const {
+    const int m = num_vertices_;
+    const int threads = std::max(1, std::min(num_threads, m / 128));
+    RunOnThreads(threads, [&](int t) {
+      const int begin = static_cast<int>(static_cast<long long>(m) * t / threads);
+      const int end = static_cast<int>(static_cast<long long>(m) * (t + 1) / threads);
+      auto owned = [begin, end](int v) { return v >= begin && v < end; };
+      // Adds rows 3i.. of the element matrix, column vertex j, to their block.
+      auto add = [blocks](int block, const double* source, int stride) {
+        double* b = blocks->data() + 9 * static_cast<std::size_t>(block);
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) b[3 * r + c] += source[r * stride + c];
+      };
+      double buffer[kHingeM];
+      for (std::size_t e = 0; e < triangles_.size(); ++e) {
+        const auto& v = triangles_[e];
+        if (!owned(v[0]) && !owned(v[1]) && !owned(v[2])) continue;
+        const double* element = triangle(t, e, buffer);
+        for (int i = 0; i < 3; ++i)
+          if (owned(v[i]))
+            for (int j = 0; j < 3; ++j) add(triangle_block(e, i, j), element + 3 * i * 9 + 3 * j, 9);
+      }
+      for (std::size_t e = 0; e < hinges_.size(); ++e) {
+        const auto& v = hinges_[e];
+        if (!owned(v[0]) && !owned(v[1]) && !owned(v[2]) && !owned(v[3])) continue;
+        const double* element = hinge(t, e, buffer);
+        for (int i = 0; i < 4; ++i)
+          if (owned(v[i]))
+            for (int j = 0; j < 4; ++j) add(hinge_block(e, i, j), element + 3 * i * 12 + 3 * j, 12);
       }
     });
   }
@@ -397,31 +409,14 @@ class SystemStructure {
     for (std::size_t e = 0; e < hinges_.size(); ++e)
       for (int i = 0; i < 4; ++i) fn(hinges_[e][i], hinge_f_base_ + kHingeF * e + 3 * i);
   }
-  // fn(block, offset, stride) for every ordered vertex pair (i, j) of every element:
-  // row i (undeformed), column j (deformed).
-  // With `lookup` false, block is -1 (the caller knows it from an earlier pass).
-  template <typename Fn>
-  void ForEachElementPair(const Fn& fn, bool lookup = true) const {
-    for (std::size_t e = 0; e < triangles_.size(); ++e)
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-          fn(lookup ? BlockIndex(triangles_[e][i], triangles_[e][j]) : -1, kTriangleM * e + 3 * i * 9 + 3 * j, 9);
-    for (std::size_t e = 0; e < hinges_.size(); ++e)
-      for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j)
-          fn(lookup ? BlockIndex(hinges_[e][i], hinges_[e][j]) : -1, hinge_m_base_ + kHingeM * e + 3 * i * 12 + 3 * j,
-             12);
-  }
-
   int num_vertices_;
   std::vector<std::array<int, 3>> triangles_;
   std::vector<std::array<int, 4>> hinges_;
   std::size_t hinge_f_base_ = 0, hinge_m_base_ = 0;
   std::vector<int> row_start_, block_col_;
-  std::vector<int> pair_block_;  // per element vertex pair, as ForEachElementPair visits them
-  std::vector<int> f_start_, m_start_;
+  std::vector<int> pair_block_;  // per element vertex pair (i, j): triangles, then hinges
+  std::vector<int> f_start_;
   std::vector<std::size_t> f_source_;
-  std::vector<BlockSource> m_source_;
 };
 
 // Evaluates F and the blocks of its Jacobian for one step. Owns the element results.
@@ -508,7 +503,15 @@ class SystemEvaluator {
     const bool good = std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; });
     if (good) {
       structure_->GatherResidual(num_threads_, constant_, element_f_, &residual_);
-      if (jacobian) structure_->GatherBlocks(num_threads_, element_m_, &blocks_);
+      if (jacobian) {
+        std::fill(blocks_.begin(), blocks_.end(), 0.0);
+        structure_->AddElementBlocks(
+            num_threads_, [this](int, std::size_t e, double*) { return element_m_.data() + kTriangleM * e; },
+            [this](int, std::size_t e, double*) {
+              return element_m_.data() + structure_->hinge_m_base() + kHingeM * e;
+            },
+            &blocks_);
+      }
     }
     seconds_ += SecondsSince(start);
     return good;
@@ -517,49 +520,28 @@ class SystemEvaluator {
   // The Jacobian blocks at s_{k+1} = `shape` = s_k (the shape of SetStep's
   // `current`): M(s_k) = -G_k, from the metric kernels (first-order Jets). Leaves the
   // residual unchanged. False if not finite.
-  // Owner computes, straight into the blocks: thread t adds the element blocks of the
-  // rows of its vertices, in element order, which is GatherBlocks' order (same sums,
-  // bit for bit, for any number of threads). An element straddling two threads is
-  // evaluated by both; the element buffer (33 MB on the faces, fresh pages on every
-  // step: 27 ms against 7 ms when recycled) is not needed.
+  // Computed straight into the blocks by SystemStructure::AddElementBlocks (an element
+  // straddling two threads is evaluated by both): the element buffer (33 MB on the
+  // faces, fresh pages on every step: 27 ms against 7 ms when recycled) is not needed.
   bool EvaluateJacobianAtRest(const Positions& shape) {
     const auto start = Clock::now();
     const SystemStructure& s = *structure_;
     blocks_.assign(9 * static_cast<std::size_t>(s.num_blocks()), 0.0);
-    const int m = s.num_vertices();
-    const int threads = std::max(1, std::min(num_threads_, m / 128));
     auto p = [&shape](int v) { return shape.data() + 3 * v; };
-    std::vector<int> ok(threads, 1);
-    RunOnThreads(threads, [&](int t) {
-      const int begin = static_cast<int>(static_cast<long long>(m) * t / threads);
-      const int end = static_cast<int>(static_cast<long long>(m) * (t + 1) / threads);
-      auto owned = [begin, end](int v) { return v >= begin && v < end; };
-      // Adds rows 3i.. of the (3 kV)^2 element matrix, column vertex j, to their block.
-      auto add = [this](int block, const double* source, int stride) {
-        double* b = blocks_.data() + 9 * static_cast<std::size_t>(block);
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) b[3 * r + c] += source[r * stride + c];
-      };
-      double element[kHingeM];
-      const auto& triangles = s.triangles();
-      for (std::size_t e = 0; e < triangles.size(); ++e) {
-        const auto& v = triangles[e];
-        if (!owned(v[0]) && !owned(v[1]) && !owned(v[2])) continue;
-        ok[t] &= TriangleMetric({p(v[0]), p(v[1]), p(v[2])}, material_.mu, material_.lambda, element);
-        for (int i = 0; i < 3; ++i)
-          if (owned(v[i]))
-            for (int j = 0; j < 3; ++j) add(s.triangle_block(e, i, j), element + 3 * i * 9 + 3 * j, 9);
-      }
-      const auto& hinges = s.hinges();
-      for (std::size_t e = 0; e < hinges.size(); ++e) {
-        const auto& v = hinges[e];
-        if (!owned(v[0]) && !owned(v[1]) && !owned(v[2]) && !owned(v[3])) continue;
-        ok[t] &= HingeMetric({p(v[0]), p(v[1]), p(v[2]), p(v[3])}, material_.bending_weight, element);
-        for (int i = 0; i < 4; ++i)
-          if (owned(v[i]))
-            for (int j = 0; j < 4; ++j) add(s.hinge_block(e, i, j), element + 3 * i * 12 + 3 * j, 12);
-      }
-    });
+    std::vector<int> ok(num_threads_, 1);
+    s.AddElementBlocks(
+        num_threads_,
+        [&](int t, std::size_t e, double* buffer) {
+          const auto& v = s.triangles()[e];
+          ok[t] &= TriangleMetric({p(v[0]), p(v[1]), p(v[2])}, material_.mu, material_.lambda, buffer);
+          return buffer;
+        },
+        [&](int t, std::size_t e, double* buffer) {
+          const auto& v = s.hinges()[e];
+          ok[t] &= HingeMetric({p(v[0]), p(v[1]), p(v[2]), p(v[3])}, material_.bending_weight, buffer);
+          return buffer;
+        },
+        &blocks_);
     seconds_ += SecondsSince(start);
     return std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; });
   }
@@ -685,6 +667,16 @@ class UmfpackLu {
   void* numeric_ = nullptr;
 };
 
+// -Q^T F for the DOFs `rows` (Q their bases).
+Eigen::VectorXd NegativeReducedResidual(const VertexDofs& rows, const Eigen::VectorXd& f) {
+  Eigen::VectorXd rhs(rows.num_dofs);
+  for (int a = 0; a < static_cast<int>(rows.dims.size()); ++a) {
+    const Eigen::Vector3d fa = f.segment<3>(3 * a);
+    for (int ii = 0; ii < rows.dims[a]; ++ii) rhs[rows.offset[a] + ii] = -rows.basis[a].col(ii).dot(fa);
+  }
+  return rhs;
+}
+
 // The reduced Jacobian Q^T M P in compressed-column form, pattern built once per step.
 class ReducedJacobian {
  public:
@@ -731,12 +723,7 @@ class ReducedJacobian {
 
   // -Q^T F.
   Eigen::VectorXd NegativeReducedResidual(const Eigen::VectorXd& f) const {
-    Eigen::VectorXd rhs(n_);
-    for (int a = 0; a < structure_.num_vertices(); ++a) {
-      const Eigen::Vector3d fa = f.segment<3>(3 * a);
-      for (int ii = 0; ii < rows_.dims[a]; ++ii) rhs[rows_.offset[a] + ii] = -rows_.basis[a].col(ii).dot(fa);
-    }
-    return rhs;
+    return shellspace::NegativeReducedResidual(rows_, f);
   }
 
   const std::vector<int>& ap() const { return ap_; }
@@ -994,12 +981,13 @@ constexpr int kAndersonPatience = 4;
 constexpr double kAndersonProgress = 0.9;
 constexpr double kAndersonDivergence = 1e3;
 
-// A fill-reducing ordering of the reduced unknowns computed on the vertex graph (the
-// block pattern of M, 9x smaller than the scalar one), each vertex's DOFs kept
-// together: CHOLMOD's AMD or METIS nested dissection on that graph. On the faces
-// METIS needs ~17% fewer factorization flops than AMD on the scalar pattern.
-std::vector<int> VertexOrdering(const SystemStructure& structure, const VertexDofs& dofs, FillOrdering ordering,
-                                cholmod_common* common) {
+// A fill-reducing order of the vertices with DOFs (their indices, first pivot first),
+// computed on the vertex graph (the block pattern of M, 9x smaller than the scalar
+// one): CHOLMOD's AMD, METIS or constrained nested dissection on that graph, each
+// vertex's DOFs then kept together. On the faces METIS needs ~17% fewer factorization
+// flops than AMD on the scalar pattern.
+std::vector<int> FillReducingVertexOrder(const SystemStructure& structure, const VertexDofs& dofs,
+                                         FillOrdering ordering, cholmod_common* common) {
   const int m = structure.num_vertices();
   std::vector<int> vertex(m, -1), original;  // compact index of vertices with DOFs
   for (int v = 0; v < m; ++v)
@@ -1037,17 +1025,77 @@ std::vector<int> VertexOrdering(const SystemStructure& structure, const VertexDo
     ok = cholmod_metis(&graph, nullptr, 0, 0, order.data(), common) != 0;
   }
   if (!ok) std::iota(order.begin(), order.end(), 0);
-  std::vector<int> perm;
-  perm.reserve(dofs.num_dofs);
-  for (int c : order)
-    for (int d = 0; d < dofs.dims[original[c]]; ++d) perm.push_back(dofs.offset[original[c]] + d);
-  return perm;
+  for (int& c : order) c = original[c];
+  return order;
 }
 
-// The CHOLMOD supernodal Cholesky of P^T G_k P (given as the CSC arrays of a
-// ReducedJacobian holding -M = G_k), its ordering and symbolic analysis kept over the
-// steps of a shot path while the DOF pattern (gauge vertices, fixed vertices) stays
-// the same.
+// `order` (vertices) rearranged into a postorder of the elimination tree of the vertex
+// graph in that order. Each vertex's DOFs form a dense diagonal block, so the scalar
+// elimination tree is the vertex tree with every vertex a chain: the expanded order is
+// postordered too, as CHOLMOD's supernodal analysis needs (it would otherwise postorder
+// itself and permute the matrix on every factorization).
+std::vector<int> Postordered(const SystemStructure& structure, const std::vector<int>& order,
+                             cholmod_common* common) {
+  const int n = static_cast<int>(order.size());
+  std::vector<int> position(structure.num_vertices(), -1);
+  for (int k = 0; k < n; ++k) position[order[k]] = k;
+  // The upper triangle in the new order: column k lists the rows j < k, ascending.
+  std::vector<int> p(n + 1, 0), i;
+  i.reserve(structure.num_blocks() / 2);
+  for (int k = 0; k < n; ++k) {
+    const int v = order[k];
+    const std::size_t first = i.size();
+    for (int b = structure.row_start(v); b < structure.row_start(v + 1); ++b) {
+      const int j = position[structure.block_col(b)];
+      if (j >= 0 && j < k) i.push_back(j);
+    }
+    std::sort(i.begin() + first, i.end());
+    p[k + 1] = static_cast<int>(i.size());
+  }
+  cholmod_sparse upper{};
+  upper.nrow = upper.ncol = n;
+  upper.nzmax = std::max<std::size_t>(1, i.size());
+  i.resize(upper.nzmax);
+  upper.p = p.data();
+  upper.i = i.data();
+  upper.stype = 1;
+  upper.itype = CHOLMOD_INT;
+  upper.xtype = CHOLMOD_PATTERN;
+  upper.dtype = CHOLMOD_DOUBLE;
+  upper.sorted = 1;
+  upper.packed = 1;
+  std::vector<int> parent(n), post(n);
+  if (n == 0 || !cholmod_etree(&upper, parent.data(), common) ||
+      cholmod_postorder(parent.data(), n, nullptr, post.data(), common) != n)
+    return order;
+  std::vector<int> result(n);
+  for (int k = 0; k < n; ++k) result[k] = order[post[k]];
+  return result;
+}
+
+// Asks the kernel to back [data, data + bytes) with transparent huge pages where it
+// allows them (Linux: THP "madvise" mode). For large buffers filled once and then read
+// (the Cholesky factor, 34 MB on the faces): a fault per 2 MB instead of per 4 kB page.
+// Only the 2 MB-aligned interior is advised; a no-op elsewhere.
+void AdviseHugePages(void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+// The CHOLMOD supernodal Cholesky of P^T G_k P (G_k = -M(s_k, s_k), from the
+// evaluator's blocks), its ordering and symbolic analysis kept over the steps of a shot
+// path while the DOF pattern (gauge vertices, fixed vertices) stays the same.
+// The matrix is assembled straight into the factor's order (a postordered fill-reducing
+// vertex order, see Postordered), lower triangle only, which CHOLMOD factorizes as it
+// stands: no permuted transposes of the matrix at the analysis or per factorization.
+// Right-hand sides and solutions are in the DOF order of `dofs`.
 class MetricFactorization {
  public:
   explicit MetricFactorization(FillOrdering ordering = FillOrdering::kAutomatic) : ordering_(ordering) {
@@ -1056,6 +1104,9 @@ class MetricFactorization {
     common_.error_handler = nullptr;
     common_.supernodal = CHOLMOD_SUPERNODAL;
     common_.final_asis = 1;
+    common_.nmethods = 1;
+    common_.method[0].ordering = CHOLMOD_NATURAL;  // the matrix comes in its order
+    common_.postorder = 0;                         // and postordered
   }
   MetricFactorization(const MetricFactorization&) = delete;
   MetricFactorization& operator=(const MetricFactorization&) = delete;
@@ -1067,52 +1118,157 @@ class MetricFactorization {
     cholmod_finish(&common_);
   }
 
-  bool Factorize(const SystemStructure& structure, const VertexDofs& dofs, const ReducedJacobian& metric) {
+  bool Factorize(const SystemStructure& structure, const VertexDofs& dofs, const SystemEvaluator& evaluator) {
+    internal::SerialOpenMp serial_openmp;
+    if (factor_ == nullptr || dims_ != dofs.dims) {
+      if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
+      BuildPattern(structure, dofs);
+      cholmod_sparse a = Matrix();
+      factor_ = cholmod_analyze(&a, &common_);
+      if (factor_ == nullptr) return false;
+      // The numeric factor allocated now (CHOLMOD leaves it uninitialized) and advised
+      // huge pages before the factorization first writes it.
+      if (!cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, factor_, &common_)) return false;
+      AdviseHugePages(factor_->x, factor_->xsize * sizeof(double));
+      dims_ = dofs.dims;
+    }
+    AssembleValues(structure, dofs, evaluator);
+    cholmod_sparse a = Matrix();
+    return cholmod_factorize(&a, factor_, &common_) != 0 && common_.status == CHOLMOD_OK &&
+           factor_->minor == factor_->n;
+  }
+
+  // (P^T G_k P)^{-1} b.
+  Eigen::VectorXd Solve(const Eigen::VectorXd& b) {
+    const int n = static_cast<int>(perm_.size());
+    for (int k = 0; k < n; ++k) permuted_[k] = b[perm_[k]];
+    cholmod_dense rhs{};
+    rhs.nrow = rhs.d = rhs.nzmax = n;
+    rhs.ncol = 1;
+    rhs.x = permuted_.data();
+    rhs.xtype = CHOLMOD_REAL;
+    rhs.dtype = CHOLMOD_DOUBLE;
+    Eigen::VectorXd x(n);
+    if (!cholmod_solve2(CHOLMOD_A, factor_, &rhs, nullptr, &x_, nullptr, &y_, &e_, &common_))
+      return Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+    const double* solution = static_cast<const double*>(x_->x);
+    for (int k = 0; k < n; ++k) x[perm_[k]] = solution[k];
+    return x;
+  }
+
+ private:
+  // The lower triangle's pattern in the factor's order. Column j of vertex v (its
+  // DOFs d >= j first, then the vertices after v adjacent to it, in order) takes its
+  // values from the blocks listed for v: entry_block_ (the structure's block (u, v)),
+  // entry_vertex_ (u) and entry_row_ (the offset of u's first row below the diagonal
+  // block).
+  void BuildPattern(const SystemStructure& structure, const VertexDofs& dofs) {
+    const std::vector<int> order =
+        Postordered(structure, FillReducingVertexOrder(structure, dofs, ordering_, &common_), &common_);
+    const int m = structure.num_vertices();
+    std::vector<int> position(m, -1);
+    for (int k = 0; k < static_cast<int>(order.size()); ++k) position[order[k]] = k;
+    order_ = order;
+    first_dof_.assign(m, -1);
+    perm_.clear();
+    for (int v : order) {
+      first_dof_[v] = static_cast<int>(perm_.size());
+      for (int d = 0; d < dofs.dims[v]; ++d) perm_.push_back(dofs.offset[v] + d);
+    }
+    permuted_.resize(perm_.size());
+    entry_start_.assign(order.size() + 1, 0);
+    entry_block_.clear();
+    entry_vertex_.clear();
+    entry_row_.clear();
+    std::vector<std::pair<int, int>> below;  // (position, block)
+    for (int k = 0; k < static_cast<int>(order.size()); ++k) {
+      const int v = order[k];
+      below.clear();
+      int diagonal = -1;
+      for (int b = structure.row_start(v); b < structure.row_start(v + 1); ++b) {
+        const int u = structure.block_col(b);
+        if (u == v) diagonal = structure.BlockIndex(v, v);
+        if (position[u] > k) below.push_back({position[u], structure.BlockIndex(u, v)});
+      }
+      std::sort(below.begin(), below.end());
+      entry_block_.push_back(diagonal);
+      entry_vertex_.push_back(v);
+      entry_row_.push_back(0);
+      int row = 0;
+      for (const auto& [pos, block] : below) {
+        entry_block_.push_back(block);
+        entry_vertex_.push_back(order[pos]);
+        entry_row_.push_back(row);
+        row += dofs.dims[order[pos]];
+      }
+      entry_start_[k + 1] = static_cast<int>(entry_block_.size());
+    }
+    // Column pointers and row indices.
+    lp_.assign(perm_.size() + 1, 0);
+    li_.clear();
+    for (int k = 0; k < static_cast<int>(order.size()); ++k) {
+      const int v = order[k];
+      for (int j = 0; j < dofs.dims[v]; ++j) {
+        for (int d = j; d < dofs.dims[v]; ++d) li_.push_back(first_dof_[v] + d);
+        for (int e = entry_start_[k] + 1; e < entry_start_[k + 1]; ++e)
+          for (int d = 0; d < dofs.dims[entry_vertex_[e]]; ++d) li_.push_back(first_dof_[entry_vertex_[e]] + d);
+        lp_[first_dof_[v] + j + 1] = static_cast<int>(li_.size());
+      }
+    }
+    lx_.assign(li_.size(), 0.0);
+  }
+
+  // lx_ = the lower triangle of P^T G_k P = -P^T M P, columns in parallel.
+  void AssembleValues(const SystemStructure& structure, const VertexDofs& dofs, const SystemEvaluator& evaluator) {
+    (void)structure;
+    using Block = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
+    ParallelFor(evaluator.num_threads(), static_cast<int>(order_.size()), [&](int, int begin, int end) {
+      for (int k = begin; k < end; ++k) {
+        const int v = order_[k], dv = dofs.dims[v];
+        const Eigen::Matrix3d& pv = dofs.basis[v];
+        for (int e = entry_start_[k]; e < entry_start_[k + 1]; ++e) {
+          const int u = entry_vertex_[e], du = dofs.dims[u];
+          // Block (u, v) of -M, reduced: rows u's DOFs, columns v's.
+          const Eigen::Matrix3d reduced = -(dofs.basis[u].transpose() * Block(evaluator.block(entry_block_[e])) * pv);
+          for (int j = 0; j < dv; ++j) {
+            double* column = lx_.data() + lp_[first_dof_[v] + j];
+            if (e == entry_start_[k]) {
+              for (int d = j; d < dv; ++d) column[d - j] = reduced(d, j);
+            } else {
+              double* rows = column + (dv - j) + entry_row_[e];
+              for (int d = 0; d < du; ++d) rows[d] = reduced(d, j);
+            }
+          }
+        }
+      }
+    });
+  }
+
+  cholmod_sparse Matrix() {
     cholmod_sparse a{};
-    a.nrow = a.ncol = metric.size();
-    a.nzmax = metric.ax().size();
-    a.p = const_cast<int*>(metric.ap().data());
-    a.i = const_cast<int*>(metric.ai().data());
-    a.x = const_cast<double*>(metric.ax().data());
-    a.stype = -1;  // both triangles stored: CHOLMOD reads the lower one
+    a.nrow = a.ncol = perm_.size();
+    a.nzmax = li_.size();
+    a.p = lp_.data();
+    a.i = li_.data();
+    a.x = lx_.data();
+    a.stype = -1;  // the lower triangle
     a.itype = CHOLMOD_INT;
     a.xtype = CHOLMOD_REAL;
     a.dtype = CHOLMOD_DOUBLE;
     a.sorted = 1;
     a.packed = 1;
-    internal::SerialOpenMp serial_openmp;
-    if (factor_ == nullptr || dims_ != dofs.dims) {
-      if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
-      std::vector<int> perm = VertexOrdering(structure, dofs, ordering_, &common_);
-      common_.nmethods = 1;
-      common_.method[0].ordering = CHOLMOD_GIVEN;
-      common_.postorder = 1;
-      factor_ = cholmod_analyze_p(&a, perm.data(), nullptr, 0, &common_);
-      if (factor_ == nullptr) return false;
-      dims_ = dofs.dims;
-    }
-    return cholmod_factorize(&a, factor_, &common_) != 0 && common_.status == CHOLMOD_OK &&
-           factor_->minor == factor_->n;
+    return a;
   }
 
-  Eigen::VectorXd Solve(const Eigen::VectorXd& b) {
-    cholmod_dense rhs{};
-    rhs.nrow = rhs.d = rhs.nzmax = b.size();
-    rhs.ncol = 1;
-    rhs.x = const_cast<double*>(b.data());
-    rhs.xtype = CHOLMOD_REAL;
-    rhs.dtype = CHOLMOD_DOUBLE;
-    if (!cholmod_solve2(CHOLMOD_A, factor_, &rhs, nullptr, &x_, nullptr, &y_, &e_, &common_))
-      return Eigen::VectorXd::Constant(b.size(), std::numeric_limits<double>::quiet_NaN());
-    return Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(x_->x), b.size());
-  }
-
- private:
   FillOrdering ordering_;
   cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
   cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;  // solve workspaces, reused
   std::vector<int> dims_;
+  std::vector<int> order_, first_dof_, perm_;  // vertices in pivot order; DOF k's index in dofs
+  std::vector<int> entry_start_, entry_block_, entry_vertex_, entry_row_;
+  std::vector<int> lp_, li_;
+  std::vector<double> lx_, permuted_;
 };
 
 // Returns true if it converged; otherwise y is its best iterate and Newton takes over.
@@ -1131,10 +1287,8 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   report->rounding_floor = RoundingFloor(*evaluator, y->data(), fixed);
   report->tolerance = std::max(report->tolerance, report->rounding_floor);
   const auto factor_start = Clock::now();
-  ReducedJacobian jacobian(evaluator->structure(), dofs, dofs);
-  jacobian.Assemble(*evaluator, -1.0);  // P^T G_k P = -P^T M(s_k, s_k) P
-  const int n = jacobian.size();
-  const bool factorized = cholesky->Factorize(evaluator->structure(), dofs, jacobian);
+  const int n = dofs.num_dofs;
+  const bool factorized = cholesky->Factorize(evaluator->structure(), dofs, *evaluator);
   ++report->factorizations;
   report->linear_solver_seconds += SecondsSince(factor_start);
   if (!factorized) {
@@ -1149,9 +1303,8 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   int stalled = 0;
   for (int iteration = 1; iteration <= options.max_quasi_newton_iterations; ++iteration) {
     const auto linear_start = Clock::now();
-    // g = -(P^T G_k P)^{-1} (-P^T F) ... the chord step of M ~ -G_k: B dz = -P^T F.
-    // (jacobian holds -M, so its NegativeReducedResidual is -P^T F as for M.)
-    const Eigen::VectorXd g = -cholesky->Solve(jacobian.NegativeReducedResidual(evaluator->residual()));
+    // The chord step of M ~ -G_k (M g = -F): g = -(P^T G_k P)^{-1} (-P^T F).
+    const Eigen::VectorXd g = -cholesky->Solve(NegativeReducedResidual(dofs, evaluator->residual()));
     Eigen::VectorXd dz = g;
     if (previous_g.size() > 0) {
       g_history.push_back(g - previous_g);

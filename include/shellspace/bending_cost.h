@@ -72,14 +72,18 @@ T WrapAngle(const T& angle) {
 }
 
 // The scaled residual sqrt(2 weight stiffness) * wrap(theta_rest - theta(y)), with
-// the rest angle and stiffness of type T or double. Returns false if not finite.
-template <typename T, typename R>
-bool HingeBendingResidual(const R& rest_angle, const R& rest_stiffness, const T* yi,
-                          const T* yj, const T* yk, const T* yl, double weight,
+// the rest angle and stiffness of type T or double, and the deformed vertices of type
+// T or double (where only the rest data vary: theta(y) is then computed in double,
+// with the same value). Returns false if not finite.
+template <typename T, typename R, typename Y>
+bool HingeBendingResidual(const R& rest_angle, const R& rest_stiffness, const Y* yi,
+                          const Y* yj, const Y* yk, const Y* yl, double weight,
                           T* residual) {
   using std::sqrt;
+  static_assert(std::is_same_v<Y, T> || std::is_same_v<Y, double>, "deformed vertices: T or double");
   const T stiffness = internal::Promote<T>(rest_stiffness);
-  const T difference = WrapAngle(internal::Promote<T>(rest_angle) - DihedralAngle(yi, yj, yk, yl));
+  const T difference = WrapAngle(internal::Promote<T>(rest_angle) -
+                                 internal::Promote<T>(DihedralAngle(yi, yj, yk, yl)));
   residual[0] = sqrt(internal::Constant<T>(2.0 * weight) * stiffness) * difference;
   return std::isfinite(internal::ScalarValue(residual[0]));
 }

@@ -85,17 +85,22 @@ T MembraneRho(const T& x) {
 
 // The four scaled residuals of the deformed triangle (y0, y1, y2) against `rest`
 // (rest data of type T, or double when precomputed): 1/2 |r|^2 = weight * A * Wd(G).
+// The deformed vertices are of type T too, or double where only the rest data vary
+// (the derivative with respect to the undeformed triangle at a fixed deformed one):
+// the deformed edges and normal are then computed in double, with the same values.
 // Returns false if a residual is not finite (degenerate triangle).
-template <typename T, typename R>
-bool MembraneResiduals(const MembraneRest<R>& rest, const T* y0, const T* y1, const T* y2,
+template <typename T, typename R, typename Y>
+bool MembraneResiduals(const MembraneRest<R>& rest, const Y* y0, const Y* y1, const Y* y2,
                        double mu, double lambda, double weight, T* residuals) {
   using internal::Constant;
   using std::sqrt;
+  static_assert(std::is_same_v<Y, T> || std::is_same_v<Y, double>, "deformed vertices: T or double");
   const T l11 = internal::Promote<T>(rest.l11);
   const T l12 = internal::Promote<T>(rest.l12);
   const T l22 = internal::Promote<T>(rest.l22);
   const T area = internal::Promote<T>(rest.area);
-  T f1[3], f2[3], e1[3], e2[3], n[3];
+  T f1[3], f2[3];
+  Y e1[3], e2[3], n[3];
   internal::Sub3(y1, y0, e1);
   internal::Sub3(y2, y0, e2);
   // Columns of the deformation gradient F = [e1~ e2~] L.
@@ -111,7 +116,7 @@ bool MembraneResiduals(const MembraneRest<R>& rest, const T* y0, const T* y1, co
   // sqrt(det S) = |f1 x f2| = deformed area / undeformed area, without the
   // cancellation of S11 S22 - S12^2.
   internal::Cross3(e1, e2, n);
-  const T sqrt_d = sqrt(internal::Dot3(n, n)) / (Constant<T>(2.0) * area);
+  const T sqrt_d = internal::Promote<T>(Y(sqrt(internal::Dot3(n, n)))) / (Constant<T>(2.0) * area);
   const T k = sqrt(Constant<T>(2.0 * weight) * area);  // sqrt(2 weight A)
   const T shear = k * sqrt(Constant<T>(mu) / (s + sqrt_d));
   residuals[0] = shear * p;
