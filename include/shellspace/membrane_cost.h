@@ -26,6 +26,7 @@
 #ifndef SHELLSPACE_MEMBRANE_COST_H_
 #define SHELLSPACE_MEMBRANE_COST_H_
 
+#include <algorithm>
 #include <cmath>
 
 #include <ceres/autodiff_cost_function.h>
@@ -71,10 +72,17 @@ T MembraneRho(const T& x) {
   const T t = x - internal::Constant<T>(1.0);
   const double tv = internal::ScalarValue(t);
   if (std::abs(tv) < 0.05) {
-    // phi(1 + t) / t^2 = sum_{n >= 2} (-1)^n t^(n-2) / n, by Horner up to n = 18:
-    // the truncation error is below 0.05^17 / 19, far under the rounding of 1/2.
-    T series = internal::Constant<T>(1.0 / 18.0);
-    for (int n = 17; n >= 2; --n) {
+    // phi(1 + t) / t^2 = sum_{n >= 2} (-1)^n t^(n-2) / n, by Horner up to n = 18 at
+    // most (|t| near 0.05: the truncation error is below 0.05^17 / 19, far under the
+    // rounding of the leading 1/2), or to the first n whose omitted term t^(n-1) is
+    // below 1e-17, plus two (so that the first and second derivatives of the omitted
+    // terms, ~t^(n-2) and ~t^(n-3), are that small too). Strains of 1e-3 take n = 9
+    // instead of 18: the Horner loop was half of a membrane element's gradient.
+    int top = 2;
+    for (double power = std::abs(tv); top < 18 && power >= 1e-17; power *= std::abs(tv)) ++top;
+    top = std::min(18, top + 2);
+    T series = internal::Constant<T>((top % 2 == 0 ? 1.0 : -1.0) / top);
+    for (int n = top - 1; n >= 2; --n) {
       series = internal::Constant<T>((n % 2 == 0 ? 1.0 : -1.0) / n) + t * series;
     }
     return t * sqrt(series);
