@@ -142,7 +142,10 @@ struct ExtrapolationOptions {
   // more (cheap) iterations and far fewer factorizations (faces: 1 instead of 4).
   bool reuse_factorization = false;
   // kQuasiNewton: the fill-reducing ordering of its Cholesky, computed on the vertex
-  // graph (each vertex's DOFs kept together) once per shot path. kMetis: METIS nested
+  // graph (each vertex's DOFs kept together) once per shot path, then rearranged into
+  // a postorder of its elimination tree; the metric is assembled straight into that
+  // order, lower triangle only, which CHOLMOD factorizes as it stands (no permuted
+  // copies of the matrix at the analysis or per factorization). kMetis: METIS nested
   // dissection (faces: 22% fewer factorization flops than AMD, but 41-62 ms to compute
   // against 4-12 ms, loaded machine); kAmd: AMD; kNestedDissection: CHOLMOD's
   // constrained nested dissection.
