@@ -619,6 +619,8 @@ constexpr double kMinReuseRatio = 8.0;
 // CG stops at a residual of this fraction of the requested EL tolerance at the latest:
 // a tighter linear solve would only overshoot it.
 constexpr double kToleranceForcing = 0.1;
+// The forcing of CG once a loose step has been taken back (MinimizePathEnergyNewton).
+constexpr double kTightForcing = 1e-12;
 
 // How a CG solve ended.
 struct CgResult {
@@ -935,6 +937,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
   // Full Newton steps near the tolerance that no longer halve the residual mean it
   // has reached its rounding level; three in a row end the solve.
   double best_el = el;
+  bool tight_forcing = false;  // CG forced to kTightForcing (after a loose step was taken back)
   int stalled = 0;
   int floor_rejections = 0;  // iterates within the floor that E showed not to be minima
   auto floor_note = [&]() -> std::string {
@@ -1029,7 +1032,9 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     // then leaves a residual of a tenth of it (2-norm, above EL's max-norm).
     if (gradient_norm > 0.0)
       forcing = std::max(forcing, kToleranceForcing * options.tolerance / gradient_norm);
-    forcing = std::clamp(forcing, 1e-12, 0.1);
+    forcing = std::clamp(forcing, kTightForcing, 0.1);
+    if (tight_forcing) forcing = kTightForcing;
+    const double step_forcing = forcing;
     previous_gradient_norm = gradient_norm;
     const int unlimited = 10 * static_cast<int>(gradient.size()) + 10;
     auto budget = [&]() {
@@ -1125,6 +1130,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
       report.message = "line search failed: no decrease along the Newton direction" + floor_note() + indefinite_note();
       break;
     }
+    Path previous = std::move(*path);  // kept for a loose step that is taken back
     *path = std::move(trial);
     ++report.iterations;
     if (!evaluated) {
@@ -1157,6 +1163,33 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
       report.seconds_derivatives += SecondsSince(t);
     } else {
       chord_step = false;
+    }
+    // A Newton step from near the tolerance (1e3, as for the stall) solved to a loose
+    // forcing that does not halve EL is taken back, and the rest of the solve forces CG
+    // to kTightForcing. Where H is ill-conditioned (small bending weights: the soft
+    // near-isometries), the error H^{-1} r of an inexact step lands in the soft modes
+    // and moves the iterate far along them; from there even exact Newton steps are cut
+    // by the line search, so tightening only from the iterate reached does not help.
+    // Plate bent by 0.6, K = 4, eta = 1e-10 (tests/test_extremes.cc), the last solve
+    // from EL 3.7e-10 (tolerance 1e-12) with forcing 0.1 (|g| / |g_0|, the loosest in a
+    // warm start): a full step to EL 3.68e-10, then every step cut to 1e-7..1e-11 and
+    // EL stuck at 1.2e-10 for 200 iterations. With the step taken back: EL 7.2e-14
+    // after 3 iterations. Costs one evaluation, at most once per solve; not taken on the
+    // faces' geodesic (same iterates and EL).
+    if (pcg && newton && !cg.negative_curvature && !tight_forcing && step_forcing > kTightForcing &&
+        report.el_history.back() <= 1e3 * tolerance && el > options.tolerance && el > 0.5 * report.el_history.back()) {
+      char buffer[200];
+      std::snprintf(buffer, sizeof(buffer), "taken back %3d  EL %.3e  (forcing %.3g, step %.3g): CG forced to %.0e",
+                    report.iterations, el, step_forcing, alpha, kTightForcing);
+      say(buffer);
+      tight_forcing = true;
+      *path = std::move(previous);
+      t = Clock::now();
+      energy = problem.Evaluate(*path, &gradient, &el, &hessian);
+      report.seconds_derivatives += SecondsSince(t);
+      last_solve_clean = false;  // fresh factors of this H
+      chord_step = false;
+      continue;
     }
     const bool near_tolerance = el <= 1e3 * tolerance;
     stalled = newton && alpha == 1.0 && near_tolerance && el > 0.5 * best_el ? stalled + 1 : 0;

@@ -128,7 +128,11 @@ struct InterpolationOptions {
   bool reduce_model = true;
   double relative_tolerance = 1e-10;
   double absolute_tolerance = 1e-12;
-  int max_iterations = 200;
+  // Per Newton solve (each continuation level, coarse level and the last solve). The
+  // plate bent by 0.6 at eta = 1e2 (tests/test_extremes.cc), its last continuation
+  // level: 190 iterations on one machine, 215-216 on another (FMA libm; 205 of them
+  // Gauss-Newton, H indefinite until near the minimum); 300 leaves a margin.
+  int max_iterations = 300;
   // Threads of the Newton solver (element evaluation, the block factorizations, CG) and
   // of Ceres. With more than one, OpenBLAS (if it is the process's BLAS) is held at one
   // thread while the solve runs, process-wide, and restored after: its own threads next
