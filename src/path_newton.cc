@@ -1192,7 +1192,12 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
       continue;
     }
     const bool near_tolerance = el <= 1e3 * tolerance;
-    stalled = newton && alpha == 1.0 && near_tolerance && el > 0.5 * best_el ? stalled + 1 : 0;
+    // Steps the line search shortened count too: near the tolerance, a Newton step
+    // that must be cut while EL does not halve has met the rounding of E and EL, or an
+    // ill-conditioned valley no step resolves better (plate bent by 0.6, K = 4,
+    // eta = 1e-7 on an AMD EPYC: EL 4.47e-12 against a tolerance of 1e-12 while steps
+    // were cut to 1e-11 for 190 iterations).
+    stalled = newton && near_tolerance && el > 0.5 * best_el ? stalled + 1 : 0;
     best_el = std::min(best_el, el);
     char buffer[200];
     std::snprintf(buffer, sizeof(buffer), "%s %3d  E %.12g  EL %.3e  step %.3g  shift %.2g  cg %d  factorizations %d  (%.2f s)",

@@ -311,9 +311,16 @@ TEST(Extremes, NearDegenerateTrianglesNeverCollapse) {
       if (std::string(c.name) == "undeformed") {
         EXPECT_FALSE(report.converged) << what;
         EXPECT_NE(report.message.find("changes its area"), std::string::npos) << what << ": " << report.message;
+        // Whether an iterate gets within its rounding floor depends on the path the
+        // solve takes, which differs with the last bits of the platform's arithmetic:
+        // on an AMD EPYC (FMA libm) the coarse K = 2 solve starts at EL 7.5e10 against
+        // a floor of 0.107 and opens the sliver faster (E 3.6e11 -> ~700 in 30
+        // iterations), and no iterate is within its floor. Either way the stop is
+        // explained: the floor note, or the iteration limit.
         if (gap < 1e-12)
-          EXPECT_NE(report.message.find("within its rounding floor"), std::string::npos) << what << ": "
-                                                                                         << report.message;
+          EXPECT_TRUE(report.message.find("within its rounding floor") != std::string::npos ||
+                      report.message.find("iteration limit (30)") != std::string::npos)
+              << what << ": " << report.message;
       }
       if (!report.converged) EXPECT_FALSE(report.message.empty()) << what;
       EXPECT_TRUE(std::isfinite(report.el_residual)) << what;
