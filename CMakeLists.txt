@@ -66,6 +66,7 @@ add_library(shellspace
   src/accuracy.cc
   src/subdivision.cc
   src/serial_threads.cc
+  src/supernodal_solve.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC

@@ -31,6 +31,9 @@ target_link_libraries(test_serial_threads PRIVATE ${OpenMP_CXX_LIBRARIES} ${CMAK
 # The Newton structure kept between path solves (src/path_newton.h), internal too.
 shellspace_test(test_path_newton_cache)
 target_include_directories(test_path_newton_cache PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The parallel supernodal triangular solve (src/supernodal_solve.h), against cholmod_solve2.
+shellspace_test(test_supernodal_solve)
+target_include_directories(test_supernodal_solve PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # An outside project builds and runs against the installed package (install into a
 # temporary prefix, find_package(shellspace CONFIG), link shellspace::shellspace).
