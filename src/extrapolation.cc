@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <deque>
-#include <exception>
 #include <numeric>
 #include <limits>
 #include <memory>
@@ -548,7 +547,7 @@ class SystemEvaluator {
           return buffer;
         },
         &blocks_);
-    metric_seconds_ += SecondsSince(start);  // (may run beside SetStep and Evaluate: its own sum)
+    seconds_ += SecondsSince(start);
     return std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; });
   }
 
@@ -558,7 +557,7 @@ class SystemEvaluator {
   const double* block(int b) const { return blocks_.data() + 9 * static_cast<std::size_t>(b); }
   const std::vector<double>& blocks() const { return blocks_; }
   bool has_jacobian() const { return !blocks_.empty(); }
-  double seconds() const { return seconds_ + metric_seconds_; }
+  double seconds() const { return seconds_; }
   int num_threads() const { return num_threads_; }
 
  private:
@@ -569,7 +568,7 @@ class SystemEvaluator {
   std::vector<MembraneRest<MemInner>> triangle_rest_;
   std::vector<HingeRest> hinge_rest_;
   std::vector<double> element_f_, element_m_, blocks_;
-  double seconds_ = 0.0, metric_seconds_ = 0.0;
+  double seconds_ = 0.0;
 };
 
 // ---------------------------------------------------------------------------------
@@ -1275,49 +1274,26 @@ class MetricFactorization {
 };
 
 // Returns true if it converged; otherwise y is its best iterate and Newton takes over.
-// The quasi-Newton's metric G_k at s_k and its Cholesky for `dofs`: what only s_k and
-// the DOFs decide, so that it can run beside SetStep and the predictor (Step).
-struct MetricStage {
-  bool done = false;        // computed (for these DOFs)
-  bool finite = false;      // the metric at s_k is finite
-  bool factorized = false;  // ... and P^T G_k P positive definite
-  double factor_seconds = 0.0;
-};
-
-MetricStage PrepareMetric(const Positions& current, const VertexDofs& dofs, SystemEvaluator* evaluator,
-                          MetricFactorization* cholesky) {
-  MetricStage stage;
-  stage.done = true;
-  stage.finite = evaluator->EvaluateJacobianAtRest(current);
-  if (!stage.finite) return stage;
-  const auto factor_start = Clock::now();
-  stage.factorized = cholesky->Factorize(evaluator->structure(), dofs, *evaluator);
-  stage.factor_seconds = SecondsSince(factor_start);
-  return stage;
-}
-
-// `stage`: PrepareMetric's result for `dofs` if it was computed already (otherwise it
-// is computed here).
 bool SolveMetricAnderson(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
                          const VertexDofs& dofs, const ExtrapolationOptions& options, SystemEvaluator* evaluator,
-                         MetricFactorization* cholesky, MetricStage stage, Positions* y,
-                         ExtrapolationReport* report) {
+                         MetricFactorization* cholesky, Positions* y, ExtrapolationReport* report) {
   // P^T G_k P is symmetric only with the same DOFs as equations and unknowns.
   if (GaugeEquivalence(topology, current, fixed, dofs) <= 1e-6) {
     report->message = "gauge of the predictor rotated against s_k's";
     return false;
   }
-  if (!stage.done) stage = PrepareMetric(current, dofs, evaluator, cholesky);
-  if (!stage.finite) {
+  if (!evaluator->EvaluateJacobianAtRest(current)) {
     report->message = "the metric at s_k is not finite";
     return false;
   }
   report->rounding_floor = RoundingFloor(*evaluator, y->data(), fixed);
   report->tolerance = std::max(report->tolerance, report->rounding_floor);
+  const auto factor_start = Clock::now();
   const int n = dofs.num_dofs;
+  const bool factorized = cholesky->Factorize(evaluator->structure(), dofs, *evaluator);
   ++report->factorizations;
-  report->linear_solver_seconds += stage.factor_seconds;
-  if (!stage.factorized) {
+  report->linear_solver_seconds += SecondsSince(factor_start);
+  if (!factorized) {
     report->message = "the metric at s_k is not positive definite";
     return false;
   }
@@ -1547,77 +1523,35 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
   const auto start = Clock::now();
   *report = ExtrapolationReport();
   SystemEvaluator evaluator(&structure, material, options.num_threads);
+  evaluator.SetStep(previous, current);
+
   // Predictor s_k + beta (s_k - s_{k-1}), fixed vertices where fixed_motion puts them
   // (s_k or 2 s_k - s_{k-1}, whatever beta); beta halved while F is not finite there
   // (a degenerate triangle).
-  auto predictor = [&](double beta) {
-    Positions p = current + beta * (current - previous);
-    for (int v = 0; v < topology.num_vertices; ++v)
-      if (IsFixed(options.fixed, v)) {
-        p.row(v) = current.row(v);
-        if (options.fixed_motion == FixedMotion::kLinear) p.row(v) += current.row(v) - previous.row(v);
-      }
-    return p;
-  };
-  Positions y = predictor(1.0);
-  // The quasi-Newton's metric and Cholesky need only s_k and the DOFs, which the full
-  // predictor decides: they run on a thread of their own while SetStep and the
-  // predictor's F run on the others (the numeric factorization is single-threaded:
-  // ~125 ms of a ~0.35 s step on the faces). Discarded if the predictor is shortened.
-  VertexDofs dofs;
-  bool early_dofs = false;  // dofs are the full predictor's
-  if (options.solver == ExtrapolationSolver::kQuasiNewton) {
-    try {
-      dofs = ChooseVertexDofs(topology, y, options.fixed);
-      early_dofs = true;
-    } catch (const Error&) {
-      // (the full predictor may be degenerate where a shortened one is not: decided below)
-    }
-  }
-  MetricStage stage;
-  std::thread metric_thread;
-  std::exception_ptr metric_error;
-  if (early_dofs && GaugeEquivalence(topology, current, options.fixed, dofs) > 1e-6) {
-    metric_thread = std::thread([&] {
-      try {
-        stage = PrepareMetric(current, dofs, &evaluator, cholesky);
-      } catch (...) {
-        metric_error = std::current_exception();
-      }
-    });
-  }
-  struct Joiner {
-    std::thread* thread;
-    ~Joiner() {
-      if (thread->joinable()) thread->join();
-    }
-  } joiner{&metric_thread};
-
-  evaluator.SetStep(previous, current);
   constexpr int kMaxPredictorHalvings = 20;
+  Positions y;
   double beta = 1.0;
   for (int halving = 0;; ++halving, beta *= 0.5) {
     if (halving > kMaxPredictorHalvings) beta = 0.0;
-    if (halving > 0) y = predictor(beta);
+    y = current + beta * (current - previous);
+    for (int v = 0; v < topology.num_vertices; ++v)
+      if (IsFixed(options.fixed, v)) {
+        y.row(v) = current.row(v);
+        if (options.fixed_motion == FixedMotion::kLinear) y.row(v) += current.row(v) - previous.row(v);
+      }
     if (evaluator.Evaluate(y.data(), false)) break;
     if (beta == 0.0) throw Error("extrapolation: F is not finite at s_k");
-  }
-  if (metric_thread.joinable()) metric_thread.join();
-  if (metric_error) std::rethrow_exception(metric_error);
-  if (beta != 1.0 || !early_dofs) {
-    dofs = ChooseVertexDofs(topology, y, options.fixed);
-    stage = MetricStage();  // for the full predictor's DOFs, if any: redone for these
   }
   report->predictor_scale = beta;
   report->initial_residual = report->residual = ResidualNorm(evaluator.residual(), options.fixed);
   report->residual_history.push_back(report->residual);
   report->tolerance = std::max(options.relative_tolerance * report->initial_residual, options.absolute_tolerance);
+  const VertexDofs dofs = ChooseVertexDofs(topology, y, options.fixed);
   if (report->residual <= report->tolerance) {
     report->converged = true;
     report->message = "converged (at the predictor)";
   } else if (options.solver == ExtrapolationSolver::kQuasiNewton) {
-    if (!SolveMetricAnderson(topology, current, options.fixed, dofs, options, &evaluator, cholesky, stage, &y,
-                             report)) {
+    if (!SolveMetricAnderson(topology, current, options.fixed, dofs, options, &evaluator, cholesky, &y, report)) {
       report->fallback = report->message;
       report->message.clear();
       SolveNewtonLu(topology, current, options.fixed, dofs, options, &evaluator, &y, report);
