@@ -986,6 +986,25 @@ constexpr int kAndersonPatience = 4;
 constexpr double kAndersonProgress = 0.9;
 constexpr double kAndersonDivergence = 1e3;
 
+// A CHOLMOD view (no copy) of a sorted, packed compressed-column matrix: n x n, column
+// pointers p (n + 1), row indices i, values x (nullptr: a pattern), stype as CHOLMOD's
+// (1: the upper triangle is read, -1: the lower one).
+cholmod_sparse CholmodView(int n, const std::vector<int>& p, const std::vector<int>& i, const double* x, int stype) {
+  cholmod_sparse a{};
+  a.nrow = a.ncol = n;
+  a.nzmax = std::max<std::size_t>(1, i.size());
+  a.p = const_cast<int*>(p.data());
+  a.i = const_cast<int*>(i.data());
+  a.x = const_cast<double*>(x);
+  a.stype = stype;
+  a.itype = CHOLMOD_INT;
+  a.xtype = x != nullptr ? CHOLMOD_REAL : CHOLMOD_PATTERN;
+  a.dtype = CHOLMOD_DOUBLE;
+  a.sorted = 1;
+  a.packed = 1;
+  return a;
+}
+
 // A fill-reducing order of the vertices with DOFs (their indices, first pivot first),
 // computed on the vertex graph (the block pattern of M, 9x smaller than the scalar
 // one): CHOLMOD's AMD, METIS or constrained nested dissection on that graph, each
@@ -1008,17 +1027,9 @@ std::vector<int> FillReducingVertexOrder(const SystemStructure& structure, const
     }
     p[c + 1] = static_cast<int>(i.size());
   }
-  cholmod_sparse graph{};
-  graph.nrow = graph.ncol = n;
-  graph.nzmax = i.size();
-  graph.p = p.data();
-  graph.i = i.data();
-  graph.stype = 1;  // symmetric, both triangles stored: CHOLMOD reads the upper one
-  graph.itype = CHOLMOD_INT;
-  graph.xtype = CHOLMOD_PATTERN;
-  graph.dtype = CHOLMOD_DOUBLE;
-  graph.sorted = 1;
-  graph.packed = 1;
+  i.reserve(1);  // (a view of an empty graph still points at storage)
+  // Symmetric, both triangles stored: CHOLMOD reads the upper one.
+  cholmod_sparse graph = CholmodView(n, p, i, nullptr, 1);
   std::vector<int> order(n);
   bool ok = false;
   if (ordering == FillOrdering::kAmd) {
@@ -1057,18 +1068,8 @@ std::vector<int> Postordered(const SystemStructure& structure, const std::vector
     std::sort(i.begin() + first, i.end());
     p[k + 1] = static_cast<int>(i.size());
   }
-  cholmod_sparse upper{};
-  upper.nrow = upper.ncol = n;
-  upper.nzmax = std::max<std::size_t>(1, i.size());
-  i.resize(upper.nzmax);
-  upper.p = p.data();
-  upper.i = i.data();
-  upper.stype = 1;
-  upper.itype = CHOLMOD_INT;
-  upper.xtype = CHOLMOD_PATTERN;
-  upper.dtype = CHOLMOD_DOUBLE;
-  upper.sorted = 1;
-  upper.packed = 1;
+  i.reserve(1);
+  cholmod_sparse upper = CholmodView(n, p, i, nullptr, 1);
   std::vector<int> parent(n), post(n);
   if (n == 0 || !cholmod_etree(&upper, parent.data(), common) ||
       cholmod_postorder(parent.data(), n, nullptr, post.data(), common) != n)
@@ -1136,7 +1137,7 @@ class MetricFactorization {
       AdviseHugePages(factor_->x, factor_->xsize * sizeof(double));
       dims_ = dofs.dims;
     }
-    AssembleValues(structure, dofs, evaluator);
+    AssembleValues(dofs, evaluator);
     cholmod_sparse a = Matrix();
     const bool ok = cholmod_factorize(&a, factor_, &common_) != 0 && common_.status == CHOLMOD_OK &&
                     factor_->minor == factor_->n;
@@ -1221,8 +1222,7 @@ class MetricFactorization {
   }
 
   // lx_ = the lower triangle of P^T G_k P = -P^T M P, columns in parallel.
-  void AssembleValues(const SystemStructure& structure, const VertexDofs& dofs, const SystemEvaluator& evaluator) {
-    (void)structure;
+  void AssembleValues(const VertexDofs& dofs, const SystemEvaluator& evaluator) {
     using Block = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
     ParallelFor(evaluator.num_threads(), static_cast<int>(order_.size()), [&](int, int begin, int end) {
       for (int k = begin; k < end; ++k) {
@@ -1246,21 +1246,7 @@ class MetricFactorization {
     });
   }
 
-  cholmod_sparse Matrix() {
-    cholmod_sparse a{};
-    a.nrow = a.ncol = perm_.size();
-    a.nzmax = li_.size();
-    a.p = lp_.data();
-    a.i = li_.data();
-    a.x = lx_.data();
-    a.stype = -1;  // the lower triangle
-    a.itype = CHOLMOD_INT;
-    a.xtype = CHOLMOD_REAL;
-    a.dtype = CHOLMOD_DOUBLE;
-    a.sorted = 1;
-    a.packed = 1;
-    return a;
-  }
+  cholmod_sparse Matrix() { return CholmodView(static_cast<int>(perm_.size()), lp_, li_, lx_.data(), -1); }
 
   FillOrdering ordering_;
   cholmod_common common_;
