@@ -134,6 +134,62 @@ TEST_F(FunctorTest, MembraneRhoIsSmoothAcrossTheSeriesBranch) {
   EXPECT_NEAR(MembraneRho(J(1.0, 0)).v[0], 1.0 / std::sqrt(2.0), 1e-15);
 }
 
+// The series branch stops where its omitted terms fall below 1e-17 (value, first and
+// second derivatives): against all 18 terms, with second-order Jets.
+TEST_F(FunctorTest, MembraneRhoTruncatedSeriesMatchesTheFullOne) {
+  using J1 = ceres::Jet<double, 1>;
+  using J2 = ceres::Jet<J1, 1>;
+  auto full = [](const J2& x) {
+    const J2 t = x - internal::Constant<J2>(1.0);
+    J2 series = internal::Constant<J2>(1.0 / 18.0);
+    for (int n = 17; n >= 2; --n) series = internal::Constant<J2>((n % 2 == 0 ? 1.0 : -1.0) / n) + t * series;
+    return t * sqrt(series);
+  };
+  for (double t : {-0.049, -1e-2, -1e-3, -1e-6, 0.0, 1e-9, 1e-6, 1e-4, 1e-3, 1e-2, 0.049}) {
+    const J2 x(J1(1.0 + t, 0), 0);
+    J2 seeded = x;
+    seeded.v[0].a = 1.0;  // d/dx in the outer part too
+    const J2 ours = MembraneRho(seeded), reference = full(seeded);
+    EXPECT_NEAR(ours.a.a, reference.a.a, 1e-16 * std::abs(reference.a.a) + 1e-300) << t;
+    EXPECT_NEAR(ours.a.v[0], reference.a.v[0], 1e-15 * std::abs(reference.a.v[0])) << t;
+    EXPECT_NEAR(ours.v[0].v[0], reference.v[0].v[0], 1e-13 * std::abs(reference.v[0].v[0])) << t;
+  }
+}
+
+// The residuals' derivatives with respect to the undeformed element at a fixed
+// deformed one: deformed vertices in double give the same membrane values, bit for
+// bit, as deformed vertices seeded as constant Jets, and the same hinge values to
+// rounding (the dihedral angle's division: a Jet divides by multiplying with the
+// reciprocal).
+TEST_F(FunctorTest, DoubleDeformedVerticesEqualConstantJets) {
+  using J = ceres::Jet<double, 9>;
+  for (int trial = 0; trial < 20; ++trial) {
+    Vec3 x[4], y[4];
+    for (int i = 0; i < 4; ++i) x[i] = RandomVec(), y[i] = x[i] + RandomVec(0.2);
+    J xj[4][3], yj[4][3];
+    for (int i = 0; i < 4; ++i)
+      for (int c = 0; c < 3; ++c) xj[i][c] = J(x[i][c], (3 * i + c) % 9), yj[i][c] = J(y[i][c]);
+    const MembraneRest<J> rest = ComputeMembraneRest(xj[0], xj[1], xj[2]);
+    J r_jet[4], r_double[4];
+    ASSERT_TRUE(MembraneResiduals(rest, yj[0], yj[1], yj[2], 1.3, 0.7, 1.0, r_jet));
+    ASSERT_TRUE(MembraneResiduals(rest, y[0].data(), y[1].data(), y[2].data(), 1.3, 0.7, 1.0, r_double));
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(r_jet[k].a, r_double[k].a) << trial;
+      for (int d = 0; d < 9; ++d) EXPECT_EQ(r_jet[k].v[d], r_double[k].v[d]) << trial;
+    }
+    const J angle = DihedralAngle(xj[0], xj[1], xj[2], xj[3]), stiffness = HingeStiffness(xj[0], xj[1], xj[2], xj[3]);
+    J h_jet, h_double;
+    ASSERT_TRUE(HingeBendingResidual(angle, stiffness, yj[0], yj[1], yj[2], yj[3], 0.3, &h_jet));
+    ASSERT_TRUE(HingeBendingResidual(angle, stiffness, y[0].data(), y[1].data(), y[2].data(), y[3].data(), 0.3,
+                                     &h_double));
+    // (The residual is sqrt(2 w stiffness) times an angle difference: rounding of the
+    // angle, ~1e-16 rad, scaled by that factor.)
+    const double per_radian = std::sqrt(2 * 0.3 * stiffness.a);
+    EXPECT_NEAR(h_jet.a, h_double.a, 1e-14 * per_radian) << trial;
+    for (int d = 0; d < 9; ++d) EXPECT_NEAR(h_jet.v[d], h_double.v[d], 1e-13 * (h_jet.v.norm() + per_radian)) << trial;
+  }
+}
+
 TEST_F(FunctorTest, MembraneBarrierAtDegenerateDeformedTriangle) {
   std::unique_ptr<ceres::CostFunction> cost(MembraneCost::Create(1.0, 1.0));
   const Vec3 x[3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};

@@ -74,7 +74,8 @@ T WrapAngle(const T& angle) {
 // The scaled residual sqrt(2 weight stiffness) * wrap(theta_rest - theta(y)), with
 // the rest angle and stiffness of type T or double, and the deformed vertices of type
 // T or double (where only the rest data vary: theta(y) is then computed in double,
-// with the same value). Returns false if not finite.
+// equal to rounding: a Jet divides by multiplying with the reciprocal). Returns false
+// if not finite.
 template <typename T, typename R, typename Y>
 bool HingeBendingResidual(const R& rest_angle, const R& rest_stiffness, const Y* yi,
                           const Y* yj, const Y* yk, const Y* yl, double weight,
