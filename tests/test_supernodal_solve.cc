@@ -75,6 +75,23 @@ Sparse Grid(int nx, int ny, unsigned seed) {
   return FromEntries(3 * nx * ny, entries);
 }
 
+// A CHOLMOD view (no copy) of a, both triangles stored: CHOLMOD reads the lower one.
+cholmod_sparse View(const Sparse& a) {
+  cholmod_sparse view{};
+  view.nrow = view.ncol = a.rows();
+  view.nzmax = a.nonZeros();
+  view.p = const_cast<int*>(a.outerIndexPtr());
+  view.i = const_cast<int*>(a.innerIndexPtr());
+  view.x = const_cast<double*>(a.valuePtr());
+  view.stype = -1;
+  view.itype = CHOLMOD_INT;
+  view.xtype = CHOLMOD_REAL;
+  view.dtype = CHOLMOD_DOUBLE;
+  view.sorted = 1;
+  view.packed = 1;
+  return view;
+}
+
 // CHOLMOD's supernodal LL^T with one ordering method, kept for the test's solves.
 class Cholesky {
  public:
@@ -123,22 +140,6 @@ class Cholesky {
   const cholmod_factor* factor() const { return factor_; }
 
  private:
-  static cholmod_sparse View(const Sparse& a) {
-    cholmod_sparse view{};
-    view.nrow = view.ncol = a.rows();
-    view.nzmax = a.nonZeros();
-    view.p = const_cast<int*>(a.outerIndexPtr());
-    view.i = const_cast<int*>(a.innerIndexPtr());
-    view.x = const_cast<double*>(a.valuePtr());
-    view.stype = -1;  // both triangles stored: CHOLMOD reads the lower one
-    view.itype = CHOLMOD_INT;
-    view.xtype = CHOLMOD_REAL;
-    view.dtype = CHOLMOD_DOUBLE;
-    view.sorted = 1;
-    view.packed = 1;
-    return view;
-  }
-
   cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
   cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
@@ -304,18 +305,7 @@ TEST(SupernodalSolve, RejectsASimplicialFactor) {
   cholmod_start(&common);
   common.print = 0;
   common.supernodal = CHOLMOD_SIMPLICIAL;
-  cholmod_sparse view{};
-  view.nrow = view.ncol = a.rows();
-  view.nzmax = a.nonZeros();
-  view.p = const_cast<int*>(a.outerIndexPtr());
-  view.i = const_cast<int*>(a.innerIndexPtr());
-  view.x = const_cast<double*>(a.valuePtr());
-  view.stype = -1;
-  view.itype = CHOLMOD_INT;
-  view.xtype = CHOLMOD_REAL;
-  view.dtype = CHOLMOD_DOUBLE;
-  view.sorted = 1;
-  view.packed = 1;
+  cholmod_sparse view = View(a);
   cholmod_factor* factor = cholmod_analyze(&view, &common);
   ASSERT_NE(factor, nullptr);
   ASSERT_TRUE(cholmod_factorize(&view, factor, &common));
