@@ -32,7 +32,7 @@ find_package(CGAL REQUIRED)                 # mesh I/O (OBJ, PLY ascii/binary), 
 # libgomp's API only, linked without -fopenmp (which would also turn on Eigen's own
 # OpenMP parallelism): CHOLMOD is called with its OpenMP
 # regions serialized, and OpenBLAS (looked up with dlsym) on one thread while the
-# solvers run on theirs (src/serial_threads.h).
+# solvers run on theirs (src/linalg/serial_threads.h).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # SuiteSparse (CHOLMOD for the Newton solvers' sparse Cholesky, UMFPACK/KLU for
@@ -45,33 +45,35 @@ if(NOT SHELLSPACE_SUITESPARSE_FOUND)
 endif()
 
 add_library(shellspace
-  src/mesh_io.cc
-  src/topology.cc
-  src/shape.cc
-  src/elastic_energy.cc
-  src/embedding.cc
-  src/reference.cc
-  src/procedural.cc
-  src/gauge.cc
-  src/vertex_selection.cc
-  src/path_io.cc
-  src/path_energy.cc
-  src/path_newton.cc
-  src/interpolation.cc
-  src/model_reduction.cc
-  src/extrapolation.cc
-  src/transport.cc
-  src/eigenmodes.cc
-  src/dissipation.cc
-  src/accuracy.cc
-  src/subdivision.cc
-  src/serial_threads.cc
-  src/supernodal_solve.cc
+  src/io/mesh_io.cc
+  src/core/topology.cc
+  src/core/shape.cc
+  src/energy/elastic_energy.cc
+  src/energy/embedding.cc
+  src/derivatives/reference.cc
+  src/core/procedural.cc
+  src/model/gauge.cc
+  src/core/vertex_selection.cc
+  src/io/path_io.cc
+  src/energy/path_energy.cc
+  src/solvers/path_newton.cc
+  src/calculus/interpolation.cc
+  src/model/model_reduction.cc
+  src/calculus/extrapolation.cc
+  src/calculus/transport.cc
+  src/calculus/eigenmodes.cc
+  src/energy/dissipation.cc
+  src/calculus/accuracy.cc
+  src/core/subdivision.cc
+  src/linalg/serial_threads.cc
+  src/linalg/supernodal_solve.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# Internal headers are included by their layer: "linalg/serial_threads.h".
+target_include_directories(shellspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # CGAL is header-only inside the library (no CGAL symbol in libshellspace.a), so the
 # installed package does not export it: consumers need no CGAL.
 target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen shellspace::SuiteSparse

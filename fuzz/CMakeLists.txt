@@ -5,7 +5,7 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 set(SHELLSPACE_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
 # The readers and the topology checks, instrumented.
-add_library(shellspace_fuzz_io STATIC ../src/mesh_io.cc ../src/topology.cc)
+add_library(shellspace_fuzz_io STATIC ../src/io/mesh_io.cc ../src/core/topology.cc)
 target_include_directories(shellspace_fuzz_io PUBLIC ../include)
 target_link_libraries(shellspace_fuzz_io PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL)
 target_compile_options(shellspace_fuzz_io PRIVATE -fsanitize=fuzzer-no-link,address,undefined -g -O1)

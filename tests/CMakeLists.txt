@@ -24,14 +24,14 @@ shellspace_test(test_extrapolation)
 shellspace_test(test_embedding)
 shellspace_test(test_accuracy)
 shellspace_test(test_subdivision)
-# Internal guards (src/serial_threads.h), tested through the library's own header.
+# Internal guards (src/linalg/serial_threads.h), tested through the library's own header.
 shellspace_test(test_serial_threads)
 target_include_directories(test_serial_threads PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_serial_threads PRIVATE ${OpenMP_CXX_LIBRARIES} ${CMAKE_DL_LIBS})
-# The Newton structure kept between path solves (src/path_newton.h), internal too.
+# The Newton structure kept between path solves (src/solvers/path_newton.h), internal too.
 shellspace_test(test_path_newton_cache)
 target_include_directories(test_path_newton_cache PRIVATE ${PROJECT_SOURCE_DIR}/src)
-# The parallel supernodal triangular solve (src/supernodal_solve.h), against cholmod_solve2.
+# The parallel supernodal triangular solve (src/linalg/supernodal_solve.h), against cholmod_solve2.
 shellspace_test(test_supernodal_solve)
 target_include_directories(test_supernodal_solve PRIVATE ${PROJECT_SOURCE_DIR}/src)
 

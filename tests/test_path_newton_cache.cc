@@ -1,8 +1,8 @@
-// The Newton structure kept between path solves (src/path_newton.h PathNewtonCache,
-// src/interpolation_cache.h): what is reused and when it is rebuilt, and that solves
+// The Newton structure kept between path solves (src/solvers/path_newton.h PathNewtonCache,
+// src/calculus/interpolation_cache.h): what is reused and when it is rebuilt, and that solves
 // through the cache return exactly what fresh solves return.
-#include "interpolation_cache.h"
-#include "path_newton.h"
+#include "calculus/interpolation_cache.h"
+#include "solvers/path_newton.h"
 
 #include <cmath>
 #include <vector>

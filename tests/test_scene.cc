@@ -1,4 +1,4 @@
-// Modelling only what a computation needs (src/model_reduction.h): with a large
+// Modelling only what a computation needs (src/model/model_reduction.h): with a large
 // fixed region the reduced model has fewer variables and blocks, exactly those that
 // touch a free vertex, and gives the full model's path; terms that are off or have
 // weight 0 add no blocks; the reduced Euler-Lagrange residual and the term-selected

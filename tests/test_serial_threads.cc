@@ -1,7 +1,7 @@
 // The guards that keep CHOLMOD's OpenMP and OpenBLAS's threads out of the solvers'
-// way (src/serial_threads.h): what they set, that they restore it, and that CHOLMOD's
+// way (src/linalg/serial_threads.h): what they set, that they restore it, and that CHOLMOD's
 // factors do not change under them.
-#include "serial_threads.h"
+#include "linalg/serial_threads.h"
 
 #include <dlfcn.h>
 #include <gtest/gtest.h>

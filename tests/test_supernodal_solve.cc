@@ -1,8 +1,8 @@
-// The parallel supernodal triangular solve (src/supernodal_solve.h): against
+// The parallel supernodal triangular solve (src/linalg/supernodal_solve.h): against
 // cholmod_solve2(CHOLMOD_A) and the residual, for AMD, METIS and natural orderings,
 // several trees, trivial and single-supernode factors, a refactorization after
 // construction, and the library's rest Hessian; the same bits for any thread count.
-#include "supernodal_solve.h"
+#include "linalg/supernodal_solve.h"
 
 #include <algorithm>
 #include <cmath>

@@ -8,8 +8,8 @@
 #include <Eigen/Geometry>
 #include <Spectra/SymEigsShiftSolver.h>
 
-#include "parallel.h"
-#include "serial_threads.h"
+#include "core/parallel.h"
+#include "linalg/serial_threads.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/extrapolation.h"
 #include "shellspace/reference.h"

@@ -10,7 +10,7 @@
 
 #include "shellspace/bending_cost.h"
 #include "shellspace/membrane_cost.h"
-#include "model_reduction.h"
+#include "model/model_reduction.h"
 
 namespace shellspace {
 namespace {

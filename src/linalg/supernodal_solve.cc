@@ -1,4 +1,4 @@
-#include "supernodal_solve.h"
+#include "linalg/supernodal_solve.h"
 
 #include <algorithm>
 #include <cstddef>
@@ -7,7 +7,7 @@
 #include <string>
 
 #include "shellspace/types.h"
-#include "parallel.h"
+#include "core/parallel.h"
 
 namespace shellspace {
 namespace internal {

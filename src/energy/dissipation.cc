@@ -3,7 +3,7 @@
 #include <limits>
 #include <string>
 
-#include "element_energy.h"
+#include "energy/element_energy.h"
 
 namespace shellspace {
 

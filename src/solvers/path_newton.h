@@ -23,7 +23,7 @@
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/topology.h"
-#include "model_reduction.h"
+#include "model/model_reduction.h"
 
 namespace shellspace {
 namespace internal {

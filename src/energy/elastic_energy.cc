@@ -8,7 +8,7 @@
 #include "shellspace/element_derivatives.h"
 #include "shellspace/embedding.h"
 #include "shellspace/membrane_cost.h"
-#include "element_energy.h"
+#include "energy/element_energy.h"
 
 namespace shellspace {
 namespace {

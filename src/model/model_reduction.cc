@@ -1,4 +1,4 @@
-#include "model_reduction.h"
+#include "model/model_reduction.h"
 
 #include <string>
 

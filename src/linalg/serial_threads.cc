@@ -1,4 +1,4 @@
-#include "serial_threads.h"
+#include "linalg/serial_threads.h"
 
 #include <dlfcn.h>
 

@@ -28,10 +28,10 @@
 #include "shellspace/bending_cost.h"
 #include "shellspace/gauge.h"
 #include "shellspace/membrane_cost.h"
-#include "model_reduction.h"
-#include "parallel.h"
-#include "serial_threads.h"
-#include "supernodal_solve.h"
+#include "model/model_reduction.h"
+#include "core/parallel.h"
+#include "linalg/serial_threads.h"
+#include "linalg/supernodal_solve.h"
 
 namespace shellspace {
 namespace {
@@ -1146,7 +1146,7 @@ class MetricFactorization {
     return ok;
   }
 
-  // (P^T G_k P)^{-1} b, by the triangular solves of src/supernodal_solve.h (the
+  // (P^T G_k P)^{-1} b, by the triangular solves of src/linalg/supernodal_solve.h (the
   // elimination tree's subtrees on the evaluator's threads; bitwise the same result
   // for any number of threads). On the faces (34.7 MB factor) 15 solves on 2 threads
   // took 0.51 to 0.59 of the time of 15 cholmod_solve2.

@@ -10,9 +10,9 @@
 #include <Eigen/Geometry>
 #include <ceres/ceres.h>
 
-#include "interpolation_cache.h"
-#include "path_newton.h"
-#include "serial_threads.h"
+#include "calculus/interpolation_cache.h"
+#include "solvers/path_newton.h"
+#include "linalg/serial_threads.h"
 
 namespace shellspace {
 namespace {

@@ -1,6 +1,6 @@
-#include "path_newton.h"
-#include "parallel.h"
-#include "serial_threads.h"
+#include "solvers/path_newton.h"
+#include "core/parallel.h"
+#include "linalg/serial_threads.h"
 
 #include <algorithm>
 #include <atomic>

@@ -9,10 +9,10 @@
 #include <Eigen/SVD>
 #include <ceres/ceres.h>
 
-#include "interpolation_cache.h"
-#include "parallel.h"
-#include "path_newton.h"
-#include "serial_threads.h"
+#include "calculus/interpolation_cache.h"
+#include "core/parallel.h"
+#include "solvers/path_newton.h"
+#include "linalg/serial_threads.h"
 #include "shellspace/eigenmodes.h"
 #include "shellspace/gauge.h"
 

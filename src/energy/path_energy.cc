@@ -6,8 +6,8 @@
 
 #include "shellspace/bending_cost.h"
 #include "shellspace/membrane_cost.h"
-#include "model_reduction.h"
-#include "parallel.h"
+#include "model/model_reduction.h"
+#include "core/parallel.h"
 
 namespace shellspace {
 namespace {
