@@ -1,6 +1,6 @@
 // Writes the procedural meshes that shellspace ships under data/ (and that tests and
-// demos use): flat plate and hexagon, cylinder and sphere, and deformed versions with
-// the same connectivity. Deterministic: running it again reproduces the files.
+// demos use): flat plate and hexagon, cylinder and sphere, a face-like relief, and
+// deformed versions with the same connectivity. Deterministic: running it again reproduces the files.
 //
 //   shellspace_make_data [--out DIR]     (default: data)
 #include <cmath>
@@ -49,6 +49,12 @@ int main(int argc, char** argv) {
     write("cylinder_twisted.obj", TwistCylinder(cylinder.vertices, M_PI / 2), cylinder.faces);
     const TriangleMesh sphere = MakeSphere(3);
     write("sphere.obj", sphere.vertices, sphere.faces);
+    // At the scale of the third-party face meshes (edges of about 3 units), so that the
+    // same material is a membrane-dominated shell with the same stiffness ratio
+    // eta / edge^2 as there.
+    const TriangleMesh face = MakeFace(12, 40.0);
+    write("face.obj", face.vertices, face.faces);
+    write("face_smile.obj", Smile(face.vertices), face.faces);
   } catch (const Error& e) {
     std::cerr << "shellspace_make_data: error: " << e.what() << "\n";
     return 1;

@@ -158,7 +158,8 @@ TEST(Cli, ShippedDataIsWhatTheGeneratorWrites) {
   const std::string dir = testing::TempDir();
   ASSERT_EQ(std::system((std::string(SHELLSPACE_MAKE_DATA) + " --out " + dir + " > /dev/null").c_str()), 0);
   for (const char* name : {"plate.obj", "plate_rolled.obj", "plate_bent.obj", "plate_bump.obj", "hexagon.obj",
-                           "hexagon_bump.obj", "cylinder.obj", "cylinder_twisted.obj", "sphere.obj"}) {
+                           "hexagon_bump.obj", "cylinder.obj", "cylinder_twisted.obj", "sphere.obj", "face.obj",
+                           "face_smile.obj"}) {
     std::ifstream a(dir + "/" + name), b(testing::DataPath(name));
     ASSERT_TRUE(a && b) << name;
     EXPECT_TRUE(std::equal(std::istreambuf_iterator<char>(a), {}, std::istreambuf_iterator<char>(b))) << name;

@@ -279,10 +279,10 @@ TEST(ElasticEnergy, MetricKernelIsExactlyTheRigidMotions) {
   }
 }
 
-TEST(ElasticEnergy, FacesFromSharedDataIfPresent) {
-  const std::string neutral = testing::SharedDataPath("faces/neutral.ply");
-  const std::string smile = testing::SharedDataPath("faces/smile.ply");
-  if (neutral.empty() || smile.empty()) GTEST_SKIP() << "../shared/data/faces absent: skipping the face meshes";
+// The faces' regression, on the third-party faces and on the shipped face alike: the
+// energy of the Ceres functors against the hand-derived reference, Ceres' gradients
+// against the reference's. Returns the energy.
+EnergySplit ExpectFaceEnergyMatchesReference(const std::string& neutral, const std::string& smile) {
   const Shape shape = LoadShape(neutral);
   const Positions y = LoadCompatiblePositions(smile, shape.topology);
   const Material material{1.0, 1.0, 1.0 / 3.0};
@@ -295,6 +295,51 @@ TEST(ElasticEnergy, FacesFromSharedDataIfPresent) {
   CeresGradient(scene, material, &gu, &gd);
   EXPECT_LT(MaxRelativeError(gd, ref.grad_deformed), 1e-10);
   EXPECT_LT(MaxRelativeError(gu, ref.grad_undeformed), 1e-10);
+  return split;
+}
+
+TEST(ElasticEnergy, FacesFromSharedDataIfPresent) {
+  const std::string neutral = testing::SharedDataPath("faces/neutral.ply");
+  const std::string smile = testing::SharedDataPath("faces/smile.ply");
+  if (neutral.empty() || smile.empty()) GTEST_SKIP() << "../shared/data/faces absent: skipping the face meshes";
+  ExpectFaceEnergyMatchesReference(neutral, smile);
+}
+
+TEST(ElasticEnergy, ShippedFaceMatchesReferenceValues) {
+  // The faces' regression on the project's own face (data/face.obj, face_smile.obj),
+  // which a clean clone has. The recorded values are what
+  //   build/shellspace energy data/face.obj data/face_smile.obj --bending-weight 0.33333333333333331 --json
+  // prints (17 significant digits). The energy is a fixed sum of element terms (only
+  // its order of summation may change, with the threads), so they hold to 1e-12.
+  const std::string neutral = testing::DataPath("face.obj"), smile = testing::DataPath("face_smile.obj");
+  const EnergySplit split = ExpectFaceEnergyMatchesReference(neutral, smile);
+  EXPECT_NEAR(split.membrane, 63.43991425056637, 1e-12 * 63.43991425056637);
+  EXPECT_NEAR(split.bending, 1.5405154417209868, 1e-12 * 1.5405154417209868);
+  EXPECT_NEAR(split.total, 64.98042969228736, 1e-12 * 64.98042969228736);
+  // Both gradients against central differences of the functors' energy along random
+  // directions (a full difference Jacobian of 2 x 1407 coordinates is slower and
+  // checks nothing more on a smooth energy).
+  const Shape shape = LoadShape(neutral);
+  const Positions y = LoadCompatiblePositions(smile, shape.topology);
+  const Material material{1.0, 1.0, 1.0 / 3.0};
+  const reference::Derivatives ref =
+      reference::ElasticEnergyDerivatives(shape.topology, shape.positions, y, material, {true, true, true, false});
+  std::mt19937 rng(19);
+  for (int trial = 0; trial < 4; ++trial) {
+    const Positions direction = testing::Perturb(Positions::Zero(y.rows(), 3), 1.0, &rng);
+    const VectorXd d = Eigen::Map<const VectorXd>(direction.data(), direction.size());
+    auto energy = [&](double t, bool of_deformed) {
+      const Positions x_t = of_deformed ? shape.positions : Positions(shape.positions + t * direction);
+      const Positions y_t = of_deformed ? Positions(y + t * direction) : y;
+      return ElasticEnergy(shape.topology, x_t, y_t, material).total;
+    };
+    const double h = 1e-4;  // of edges about 3: truncation and rounding errors below 1e-9
+    for (bool of_deformed : {false, true}) {
+      const double fd = (energy(h, of_deformed) - energy(-h, of_deformed)) / (2 * h);
+      const VectorXd& g = of_deformed ? ref.grad_deformed : ref.grad_undeformed;
+      EXPECT_NEAR(fd, g.dot(d), 1e-8 * g.norm() * d.norm()) << "trial " << trial << (of_deformed ? " deformed" : " undeformed");
+    }
+  }
 }
 
 }  // namespace

@@ -245,24 +245,93 @@ TEST(Interpolation, ConvergesForSmallAndLargeBendingWeights) {
   }
 }
 
+// The faces' regression, on the third-party faces and on the shipped face alike:
+// neutral -> smile, K = 4, eta = 1/3 (GOAST's beta = 1), the outer boundary loop (the
+// one through `loop_vertex`, `num_fixed` vertices) fixed; converged at least as far as
+// a Newton solver stopping at a gradient 2-norm of 1e-8.
+void InterpolateFaces(const std::string& neutral, const std::string& smile, int loop_vertex, int num_fixed,
+                      Topology* topology, InterpolationOptions* options, Path* path, InterpolationReport* report) {
+  const Shape shape = LoadShape(neutral);
+  const Positions b = LoadCompatiblePositions(smile, shape.topology);
+  *topology = shape.topology;
+  options->fixed = VertexMask(BoundaryVertices(shape.topology, loop_vertex), shape.topology.num_vertices);
+  ASSERT_EQ(std::count(options->fixed.begin(), options->fixed.end(), true), num_fixed);
+  *path = Interpolate(shape.topology, shape.positions, b, 4, Material{1.0, 1.0, 1.0 / 3.0}, *options, report);
+  ASSERT_TRUE(report->converged) << report->message;
+  EXPECT_LT(report->el_residual, 1e-8);
+}
+
 TEST(Interpolation, FacesMatchTheReferenceImplementation) {
-  // Issue 3's benchmark scene: neutral -> smile, K = 4, eta = 1/3 (GOAST's beta = 1),
-  // the outer boundary loop fixed. A reference implementation (hand-derived Newton)
+  // The faces benchmark scene. A reference implementation (hand-derived Newton)
   // reaches a path energy of 1518.4957.
   const std::string neutral = testing::SharedDataPath("faces/neutral.ply");
   const std::string smile = testing::SharedDataPath("faces/smile.ply");
   if (neutral.empty() || smile.empty()) GTEST_SKIP() << "../shared/data/faces absent: skipping the face meshes";
-  const Shape shape = LoadShape(neutral);
-  const Positions b = LoadCompatiblePositions(smile, shape.topology);
+  Topology topology;
   InterpolationOptions options;
-  options.fixed = VertexMask(BoundaryVertices(shape.topology, 6137), shape.topology.num_vertices);
-  ASSERT_EQ(std::count(options.fixed.begin(), options.fixed.end(), true), 145);
+  Path path;
   InterpolationReport report;
-  Interpolate(shape.topology, shape.positions, b, 4, Material{1.0, 1.0, 1.0 / 3.0}, options, &report);
-  ASSERT_TRUE(report.converged) << report.message;
+  InterpolateFaces(neutral, smile, 6137, 145, &topology, &options, &path, &report);
+  if (HasFatalFailure()) return;
   EXPECT_NEAR(report.path_energy, 1518.4957, 5e-5);
-  // At least as converged as a Newton solver stopping at a gradient 2-norm of 1e-8.
-  EXPECT_LT(report.el_residual, 1e-8);
+}
+
+TEST(Interpolation, ShippedFaceMatchesReferenceValues) {
+  // The faces' regression on the project's own face (data/face.obj, face_smile.obj),
+  // which a clean clone has. The recorded path energy is what
+  //   build/shellspace interpolate data/face.obj data/face_smile.obj -K 4 \
+  //     --bending-weight 0.33333333333333331 --fixed-boundary --json
+  // prints (17 significant digits). At a minimum the energy is second order in the
+  // path's error, so every solver and Hessian source agrees on it to 1e-10 relative
+  // (SolversAndHessianSourcesAgree): the tolerance here.
+  Topology topology;
+  InterpolationOptions options;
+  Path path;
+  InterpolationReport report;
+  InterpolateFaces(testing::DataPath("face.obj"), testing::DataPath("face_smile.obj"), 0, 72, &topology, &options,
+                   &path, &report);
+  if (HasFatalFailure()) return;
+  EXPECT_NEAR(report.path_energy, 64.4878625169423, 1e-10 * 64.4878625169423);
+  // Independent of the solver's bookkeeping: K sum_k W[s_{k-1}, s_k] of the returned
+  // path from the hand-derived reference, and lower than the linear blend's.
+  const Material material{1.0, 1.0, 1.0 / 3.0};
+  const int K = 4;
+  double energy = 0.0;
+  for (int k = 1; k <= K; ++k)
+    energy += K * reference::ElasticEnergyDerivatives(topology, path[k - 1], path[k], material,
+                                                      {true, true, false, false}).total;
+  EXPECT_NEAR(energy, report.path_energy, 1e-12 * energy);
+  Path linear = path;
+  for (int k = 1; k < K; ++k) linear[k] = Blend(path[0], path[K], double(k) / K);
+  const double linear_energy = EvaluatePathEnergy(topology, linear, material).energy;
+  EXPECT_LT(report.path_energy, linear_energy);
+  // Stationary: central differences of E (the functors) along random moves of the free
+  // vertices of the inner shapes vanish, against their size at the linear blend; and
+  // such moves raise E.
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 4; ++trial) {
+    std::vector<Positions> direction(K + 1, Positions::Zero(topology.num_vertices, 3));
+    for (int k = 1; k < K; ++k) {
+      direction[k] = testing::Perturb(direction[k], 1.0, &rng);
+      for (int v = 0; v < topology.num_vertices; ++v)
+        if (options.fixed[v]) direction[k].row(v).setZero();
+    }
+    auto energy_along = [&](const Path& base, double t) {
+      Path moved = base;
+      for (int k = 1; k < K; ++k) moved[k] += t * direction[k];
+      return EvaluatePathEnergy(topology, moved, material).energy;
+    };
+    // Central differences at h and h / 2, extrapolated (Richardson): error O(h^4).
+    auto slope_at = [&](const Path& base) {
+      const double h = 1e-3;
+      auto central = [&](double step) { return (energy_along(base, step) - energy_along(base, -step)) / (2 * step); };
+      return (4 * central(h / 2) - central(h)) / 3;
+    };
+    const double slope = slope_at(path), linear_slope = slope_at(linear);
+    EXPECT_LT(std::abs(slope), 1e-7 * std::abs(linear_slope)) << "trial " << trial;
+    EXPECT_GT(energy_along(path, 1e-3), report.path_energy) << "trial " << trial;
+    EXPECT_GT(energy_along(path, -1e-3), report.path_energy) << "trial " << trial;
+  }
 }
 
 TEST(Interpolation, OneStepAndBadInput) {

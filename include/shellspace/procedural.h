@@ -28,6 +28,12 @@ TriangleMesh MakeCylinder(int n_around, int n_along, double radius = 0.5, double
 // Closed icosphere of radius `radius`: the icosahedron subdivided `subdivisions` times.
 TriangleMesh MakeSphere(int subdivisions, double radius = 1.0);
 
+// A face-like open surface: the hexagon of MakeHexagon(rings, radius) turned so that a
+// corner points up (+y), narrowed to 0.85 of its width, and lifted in +z to a smooth
+// relief of Gaussian bumps (a dome with nose, brows, eye sockets, lips and chin; the
+// narrowest is about two edges wide at rings = 12). One boundary loop, normals +z-ish.
+TriangleMesh MakeFace(int rings, double radius = 1.0);
+
 // Deformations (same connectivity, new positions).
 //
 // Rolls a plate from MakePlate about an axis parallel to y so that the x-extent
@@ -40,6 +46,11 @@ Positions BendPlate(const Positions& plate, double angle, double angle_y = 0.0);
 Positions TwistCylinder(const Positions& cylinder, double angle);
 // Adds a smooth bump of height `height` and radius `width` in z at the origin.
 Positions AddBump(const Positions& flat, double height, double width);
+// An expression of a face from MakeFace: the corners of the mouth pulled up, out and
+// forward, the cheeks raised. `amount` scales the displacement (1: at most about 8% of
+// the radius, which is half the face's height); it is localized at the mouth and the
+// cheeks (on the boundary below 0.3% of its maximum).
+Positions Smile(const Positions& face, double amount = 1.0);
 
 }  // namespace shellspace
 

@@ -41,6 +41,12 @@ std::pair<double, double> Arc(double u, double u_mid, double length, double angl
   return {u_mid + radius * std::sin(phi), radius * (1.0 - std::cos(phi))};
 }
 
+// exp(-((u - cu) / su)^2 - ((v - cv) / sv)^2): the bumps of the face and its smile.
+double Gaussian(double u, double v, double cu, double cv, double su, double sv) {
+  const double du = (u - cu) / su, dv = (v - cv) / sv;
+  return std::exp(-du * du - dv * dv);
+}
+
 }  // namespace
 
 TriangleMesh MakePlate(int nx, int ny, double width, double height) {
@@ -143,6 +149,26 @@ TriangleMesh MakeSphere(int subdivisions, double radius) {
   return mesh;
 }
 
+TriangleMesh MakeFace(int rings, double radius) {
+  TriangleMesh mesh = MakeHexagon(rings, radius);
+  for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v) {
+    // A quarter turn (a proper rotation keeps the faces counter-clockwise), then
+    // narrowed; u, v are the coordinates in units of the radius.
+    const double x = -0.85 * mesh.vertices(v, 1), y = mesh.vertices(v, 0);
+    const double u = x / radius, w = y / radius;
+    double z = 0.35 * (1.0 - 1.2 * u * u - 0.5 * w * w);  // dome
+    z += 0.15 * Gaussian(u, w, 0.0, 0.02, 0.12, 0.22);    // nose
+    z += 0.05 * Gaussian(u, w, 0.0, -0.42, 0.22, 0.10);   // lips
+    z += 0.05 * Gaussian(u, w, 0.0, -0.72, 0.20, 0.14);   // chin
+    for (double side : {-1.0, 1.0}) {
+      z -= 0.06 * Gaussian(u, w, side * 0.28, 0.28, 0.14, 0.11);  // eye socket
+      z += 0.04 * Gaussian(u, w, side * 0.28, 0.46, 0.18, 0.10);  // brow
+    }
+    mesh.vertices.row(v) << x, y, radius * z;
+  }
+  return mesh;
+}
+
 Positions RollPlate(const Positions& plate, double angle) {
   Require(angle > 0.0, "roll: angle must be > 0");
   const double x0 = plate.col(0).minCoeff(), width = plate.col(0).maxCoeff() - x0;
@@ -187,6 +213,22 @@ Positions AddBump(const Positions& flat, double height, double width) {
   for (Eigen::Index v = 0; v < flat.rows(); ++v) {
     const double r2 = (flat(v, 0) * flat(v, 0) + flat(v, 1) * flat(v, 1)) / (width * width);
     out(v, 2) += height * std::exp(-r2);
+  }
+  return out;
+}
+
+Positions Smile(const Positions& face, double amount) {
+  const double radius = 0.5 * (face.col(1).maxCoeff() - face.col(1).minCoeff());
+  Require(radius > 0.0, "smile: the face has no height");
+  Positions out = face;
+  for (Eigen::Index v = 0; v < face.rows(); ++v) {
+    const double u = face(v, 0) / radius, w = face(v, 1) / radius;
+    Eigen::RowVector3d d = Eigen::RowVector3d::Zero();
+    for (double side : {-1.0, 1.0}) {
+      d += Gaussian(u, w, side * 0.22, -0.42, 0.16, 0.14) * Eigen::RowVector3d(side * 0.04, 0.07, 0.02);  // mouth corner
+      d += Gaussian(u, w, side * 0.32, -0.12, 0.18, 0.16) * Eigen::RowVector3d(0.0, 0.03, 0.04);  // cheek
+    }
+    out.row(v) += amount * radius * d;
   }
   return out;
 }
