@@ -7,6 +7,11 @@ add_executable(bench_extrapolation bench_extrapolation.cc)
 target_link_libraries(bench_extrapolation PRIVATE shellspace benchmark::benchmark)
 target_compile_definitions(bench_extrapolation PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
+add_executable(bench_mesh_io bench_mesh_io.cc)
+target_link_libraries(bench_mesh_io PRIVATE shellspace benchmark::benchmark)
+target_compile_definitions(bench_mesh_io PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                                 SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
 add_executable(bench_interpolation bench_interpolation.cc)
 target_link_libraries(bench_interpolation PRIVATE shellspace)
 target_compile_definitions(bench_interpolation PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -90,6 +90,15 @@ void BM_AutodiffJacobianDeformedOnly(benchmark::State& state) {
   }
 }
 
+void BM_ReferenceEnergyOnly(benchmark::State& state) {
+  const Scene& s = GetScene();
+  for (auto _ : state) {
+    const auto d = reference::ElasticEnergyDerivatives(s.topology, s.undeformed, s.deformed, s.material,
+                                                       {true, true, false, false});
+    benchmark::DoNotOptimize(d.total);
+  }
+}
+
 void BM_ReferenceGradient(benchmark::State& state) {
   const Scene& s = GetScene();
   for (auto _ : state) {
@@ -101,10 +110,13 @@ void BM_ReferenceGradient(benchmark::State& state) {
 
 void BM_ReferenceGradientAndHessians(benchmark::State& state) {
   const Scene& s = GetScene();
+  Eigen::Index nonzeros = 0;
   for (auto _ : state) {
     const auto d = reference::ElasticEnergyDerivatives(s.topology, s.undeformed, s.deformed, s.material);
-    benchmark::DoNotOptimize(d.hess_deformed.nonZeros());
+    nonzeros = d.hess_deformed.nonZeros();
+    benchmark::DoNotOptimize(nonzeros);
   }
+  state.counters["hessian_nonzeros"] = static_cast<double>(nonzeros);
 }
 
 void BM_NestedJetGradientAndHessians(benchmark::State& state) {
@@ -118,6 +130,7 @@ void BM_NestedJetGradientAndHessians(benchmark::State& state) {
 BENCHMARK(BM_AutodiffGradientBothShapes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AutodiffGradientDeformedOnly)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AutodiffJacobianDeformedOnly)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReferenceEnergyOnly)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceGradient)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReferenceGradientAndHessians)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NestedJetGradientAndHessians)->Unit(benchmark::kMillisecond);

@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
-#include <iostream>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -668,10 +667,7 @@ TEST(MeshIo, MeshExtension) {
 TEST(MeshIoSharedData, ReadsNeutralFace) {
   const std::string path = testing::SharedDataPath("faces/neutral.ply");
   if (path.empty()) GTEST_SKIP() << "../shared/data absent: faces/neutral.ply not found";
-  const auto start = std::chrono::steady_clock::now();
-  const MeshData mesh = ReadMesh(path);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "ReadMesh(" << path << "): " << 1e3 * seconds << " ms\n";
+  const MeshData mesh = ReadMesh(path);  // its reading time: bench/bench_mesh_io
   EXPECT_EQ(mesh.vertices.rows(), 7118);
   EXPECT_EQ(mesh.faces.rows(), 14037);
   EXPECT_TRUE(mesh.notes.empty());

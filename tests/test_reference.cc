@@ -1,7 +1,7 @@
 // Tests of the hand-derived reference energy (shellspace/reference.h): closed-form
 // values, the identities the derivation rests on, derivatives against central finite
 // differences, symmetry, invariances, the metric's kernel (paper, Theorem 2), angle
-// wrapping, input checks, and a timing on the ~7k-vertex face meshes.
+// wrapping, input checks, and the selections on the ~7k-vertex face meshes.
 //
 // Finite differences: central, step h = 1e-6 times the length scale (coordinates and
 // edges are O(1) here). Truncation error is O(h^2) ~ 1e-12 and round-off
@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -778,7 +777,9 @@ TEST(ElasticEnergyDerivatives, RejectsBadInput) {
   EXPECT_THROW(ElasticEnergyDerivatives(p.topology, p.undeformed, p.deformed, negative), Error);
 }
 
-TEST(ElasticEnergyDerivatives, TimingOnFaceMeshes) {
+TEST(ElasticEnergyDerivatives, SelectionsAgreeOnFaceMeshes) {
+  // The energy-only, gradient and full evaluations of the ~7k-vertex faces agree and are
+  // finite (their timings are bench/bench_energy's BM_Reference*).
   const std::string neutral_path = testing::SharedDataPath("faces/neutral.ply");
   const std::string smile_path = testing::SharedDataPath("faces/smile.ply");
   if (neutral_path.empty() || smile_path.empty()) GTEST_SKIP() << "../shared/data/faces/ is absent";
@@ -786,26 +787,12 @@ TEST(ElasticEnergyDerivatives, TimingOnFaceMeshes) {
   ASSERT_EQ(neutral.faces, smile.faces);
   const Topology t = Topology::FromFaces(neutral.faces, static_cast<int>(neutral.vertices.rows()));
   const Material material;
-  auto best_of = [&](const Selection& s, Derivatives* result) {
-    double best = 1e300;
-    for (int rep = 0; rep < 5; ++rep) {
-      const auto start = std::chrono::steady_clock::now();
-      *result = ElasticEnergyDerivatives(t, neutral.vertices, smile.vertices, material, s);
-      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    }
-    return best;
-  };
   Selection energy, gradient, hessian;
   energy.gradients = energy.hessians = false;
   gradient.hessians = false;
-  Derivatives e, g, h;
-  const double t_energy = best_of(energy, &e);
-  const double t_gradient = best_of(gradient, &g);
-  const double t_hessian = best_of(hessian, &h);
-  std::printf("  face mesh: %d vertices, %d faces, %zu hinges\n", t.num_vertices, t.num_faces(), t.hinges.size());
-  std::printf(
-      "  energy only %.2f ms, energy+gradients %.2f ms, energy+gradients+3 Hessians %.1f ms (nnz %ld each)\n",
-      1e3 * t_energy, 1e3 * t_gradient, 1e3 * t_hessian, static_cast<long>(h.hess_deformed.nonZeros()));
+  const Derivatives e = ElasticEnergyDerivatives(t, neutral.vertices, smile.vertices, material, energy);
+  const Derivatives g = ElasticEnergyDerivatives(t, neutral.vertices, smile.vertices, material, gradient);
+  const Derivatives h = ElasticEnergyDerivatives(t, neutral.vertices, smile.vertices, material, hessian);
   EXPECT_TRUE(std::isfinite(h.total) && h.total > 0);
   EXPECT_EQ(e.total, h.total);
   EXPECT_TRUE(g.grad_undeformed.allFinite() && g.grad_deformed.allFinite());
