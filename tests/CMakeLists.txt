@@ -15,6 +15,7 @@ endfunction()
 
 shellspace_test(test_mesh_io)
 shellspace_test(test_topology)
+shellspace_test(test_vertex_selection)
 shellspace_test(test_reference)
 shellspace_test(test_functors)
 shellspace_test(test_energy)

@@ -219,26 +219,6 @@ bool VertexSelection::empty() const {
   return indices.empty() && files.empty() && !boundary && loops_through.empty() && rings.empty() && boxes.empty();
 }
 
-std::vector<int> VertexRing(const Topology& topology, int vertex, int n) {
-  const int m = topology.num_vertices;
-  if (vertex < 0 || vertex >= m)
-    throw Error("ring: vertex " + std::to_string(vertex) + " out of range [0, " + std::to_string(m) + ")");
-  std::vector<std::vector<int>> adjacent(m);
-  for (const auto& [u, v] : topology.edges) adjacent[u].push_back(v), adjacent[v].push_back(u);
-  std::vector<int> distance(m, -1);
-  std::vector<int> frontier = {vertex}, ring = {vertex};
-  distance[vertex] = 0;
-  for (int d = 1; d <= n && !frontier.empty(); ++d) {
-    std::vector<int> next;
-    for (int u : frontier)
-      for (int w : adjacent[u])
-        if (distance[w] < 0) distance[w] = d, next.push_back(w), ring.push_back(w);
-    frontier = std::move(next);
-  }
-  std::sort(ring.begin(), ring.end());
-  return ring;
-}
-
 namespace {
 
 void AddSelection(const VertexSelection& s, const Topology& topology, const Positions& first, const std::string& where,
@@ -274,11 +254,7 @@ void AddSelection(const VertexSelection& s, const Topology& topology, const Posi
     }
   }
   for (const auto& box : s.boxes)
-    for (int v = 0; v < m; ++v) {
-      bool inside = true;
-      for (int c = 0; c < 3; ++c) inside = inside && first(v, c) >= box[c] && first(v, c) <= box[3 + c];
-      if (inside) (*mask)[v] = true;
-    }
+    add(VerticesInBox(first, Eigen::Vector3d(box[0], box[1], box[2]), Eigen::Vector3d(box[3], box[4], box[5])));
 }
 
 }  // namespace

@@ -111,9 +111,6 @@ void AddFixedFlags(CLI::App* command, FixedSettings* settings, const std::string
 std::vector<bool> ResolveFixedMask(const FixedSettings& settings, const Topology& topology, const Positions& first,
                                    const std::string& where, bool require_free = true);
 
-// The vertices within n edges of `vertex` (n = 0: the vertex itself), sorted.
-std::vector<int> VertexRing(const Topology& topology, int vertex, int n);
-
 // Output of a run: folder of files (empty: none), JSON on stdout, progress.
 struct OutputSettings {
   std::string dir;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
@@ -65,6 +66,36 @@ std::vector<int> BoundaryVertices(const Topology& topology, int on_loop_with) {
   if (!found) throw Error("vertex " + std::to_string(on_loop_with) + " is on no boundary loop");
   std::sort(vertices.begin(), vertices.end());
   return vertices;
+}
+
+std::vector<int> VertexRing(const Topology& topology, int vertex, int n) {
+  const int m = topology.num_vertices;
+  if (vertex < 0 || vertex >= m)
+    throw Error("ring: vertex " + std::to_string(vertex) + " out of range [0, " + std::to_string(m) + ")");
+  std::vector<std::vector<int>> adjacent(m);
+  for (const auto& [u, v] : topology.edges) adjacent[u].push_back(v), adjacent[v].push_back(u);
+  std::vector<int> distance(m, -1);
+  std::vector<int> frontier = {vertex}, ring = {vertex};
+  distance[vertex] = 0;
+  for (int d = 1; d <= n && !frontier.empty(); ++d) {
+    std::vector<int> next;
+    for (int u : frontier)
+      for (int w : adjacent[u])
+        if (distance[w] < 0) distance[w] = d, next.push_back(w), ring.push_back(w);
+    frontier = std::move(next);
+  }
+  std::sort(ring.begin(), ring.end());
+  return ring;
+}
+
+std::vector<int> VerticesInBox(const Positions& positions, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
+  std::vector<int> inside;
+  for (Eigen::Index v = 0; v < positions.rows(); ++v) {
+    bool in = true;
+    for (int c = 0; c < 3; ++c) in = in && positions(v, c) >= min[c] && positions(v, c) <= max[c];
+    if (in) inside.push_back(static_cast<int>(v));
+  }
+  return inside;
 }
 
 }  // namespace shellspace
