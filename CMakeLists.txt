@@ -57,6 +57,7 @@ add_library(shellspace
   src/io/path_io.cc
   src/energy/path_energy.cc
   src/solvers/path_newton.cc
+  src/model/element_graph.cc
   src/calculus/interpolation.cc
   src/model/model_reduction.cc
   src/calculus/extrapolation.cc

@@ -31,6 +31,9 @@ target_link_libraries(test_serial_threads PRIVATE ${OpenMP_CXX_LIBRARIES} ${CMAK
 # The Newton structure kept between path solves (src/solvers/path_newton.h), internal too.
 shellspace_test(test_path_newton_cache)
 target_include_directories(test_path_newton_cache PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The element graph (src/model/element_graph.h), internal too.
+shellspace_test(test_element_graph)
+target_include_directories(test_element_graph PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # The parallel supernodal triangular solve (src/linalg/supernodal_solve.h), against cholmod_solve2.
 shellspace_test(test_supernodal_solve)
 target_include_directories(test_supernodal_solve PRIVATE ${PROJECT_SOURCE_DIR}/src)
