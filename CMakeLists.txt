@@ -57,7 +57,11 @@ add_library(shellspace
   src/io/path_io.cc
   src/energy/path_energy.cc
   src/solvers/path_newton.cc
+  src/solvers/newton_system.cc
   src/model/element_graph.cc
+  src/derivatives/element_evaluation.cc
+  src/derivatives/path_hessian_assembly.cc
+  src/linalg/block_pcg.cc
   src/calculus/interpolation.cc
   src/model/model_reduction.cc
   src/calculus/extrapolation.cc

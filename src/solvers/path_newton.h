@@ -23,6 +23,8 @@
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/topology.h"
+#include "derivatives/path_hessian_assembly.h"
+#include "model/element_graph.h"
 #include "model/model_reduction.h"
 
 namespace shellspace {
@@ -111,7 +113,7 @@ class PathNewtonProblem {
                   bool gauss_newton = false) const;
 
   // The pattern (values zero) the Hessian is assembled into.
-  const Eigen::SparseMatrix<double>& pattern() const { return pattern_; }
+  const Eigen::SparseMatrix<double>& pattern() const { return assembly_.pattern(); }
 
   // The reduced unknowns of inner shape k: [shape_offset(k), shape_offset(k + 1)).
   int shape_offset(int k) const { return k < num_steps_ ? shape_offset_[k] : num_unknowns_; }
@@ -125,18 +127,9 @@ class PathNewtonProblem {
   void Step(const Eigen::VectorXd& step, double alpha, Path* path) const;
 
  private:
-  struct Node {
-    int shape;   // inner shape index 1 .. K - 1
-    int vertex;
-  };
-  void BuildPattern();
-  void BuildPartition();
-  // Adds one element's gradient (to full_gradient_, gradient_magnitude_) and Hessian
-  // (to `values`, if not null) where `thread` owns the vertex (see partition_).
-  template <int kNumVertices>
-  void Scatter(int thread, int step, const std::array<int, kNumVertices>& vertices,
-               const std::array<int, kNumVertices * kNumVertices>& slots, const double* gradient,
-               const double* hessian, int ld, double* values) const;
+  // Checks the arguments, numbers each shape's unknowns in the graph's order and builds
+  // the Hessian's pattern on it.
+  PathHessianAssembly MakeAssembly();
 
   const Topology& topology_;
   Material material_;
@@ -146,33 +139,18 @@ class PathNewtonProblem {
   HessianSource source_;
   int num_threads_;
   bool reduce_model_;
-  ActiveModel model_;             // the elements evaluated (face_slots_, hinge_slots_ follow its order)
+  ActiveModel model_;             // the elements evaluated (the graph's elements follow its order)
+  // The elements' vertex graph in breadth-first order: the order of each shape's
+  // reduced unknowns, of the Hessian's columns and of the element evaluation.
+  ElementGraph graph_;
   double dropped_energy_ = 0.0;   // E of the elements left out
   int num_unknowns_ = 0;
   std::vector<int> shape_offset_;  // reduced offset of inner shape k at [k]
-  // Vertex adjacency through elements (each vertex's neighbours, itself included),
-  // and per element the slot of vertex b in the neighbour list of vertex a.
-  std::vector<std::vector<int>> neighbours_;  // sorted by rank_
-  // A breadth-first vertex order (order_[i]: the vertex of rank i; rank_ its inverse),
-  // the order of each shape's reduced unknowns and of the element evaluation.
-  std::vector<int> order_, rank_;
-  std::vector<std::array<int, 9>> face_slots_;
-  std::vector<std::array<int, 16>> hinge_slots_;
-  // position_[k][v][2 * slot + rel][j]: position in the CSC values of the first row of
-  // node (k - rel, neighbours_[v][slot]) in column j of node (k, v), or -1 if that
-  // block is not stored (lower triangle or no DOFs). rel 0: same shape, 1: previous.
-  std::vector<std::vector<std::vector<std::array<int, 3>>>> position_;
-  Eigen::SparseMatrix<double> pattern_;
+  PathHessianAssembly assembly_;
   // Evaluate's threads: thread owner[v] writes the gradient entries of vertex v (all
-  // shapes) and the Hessian columns of its nodes; faces[t] and hinges[t] (indices into
-  // the active model's lists) are the elements touching a vertex of thread t. With
-  // per-thread copies of the Hessian instead (tens of MB each, faces K = 8: ~100 MB),
-  // zeroing and summing them cost as much as the scattering.
-  struct Partition {
-    std::vector<int> owner;
-    std::vector<std::vector<int>> faces, hinges;
-  };
-  Partition partition_;
+  // shapes) and the Hessian columns of its nodes. Per-thread copies of the Hessian
+  // instead (tens of MB each) would cost as much to zero and sum as the scattering.
+  ElementPartition partition_;
   // Evaluate's full-coordinate gradient and its magnitude (kept between calls).
   mutable Eigen::VectorXd full_gradient_, gradient_magnitude_;
 };

@@ -1,0 +1,119 @@
+#include "linalg/block_pcg.h"
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+
+#include "core/parallel.h"
+
+namespace shellspace {
+namespace internal {
+
+BlockPcg::BlockPcg(std::vector<int> offsets, int num_threads)
+    : offsets_(std::move(offsets)), num_threads_(num_threads) {}
+
+Eigen::VectorXd BlockPcg::Solve(const Eigen::SparseMatrix<double>& upper, const Eigen::VectorXd& b, double forcing,
+                                int max_iterations, const HalfSolve& forward, const HalfSolve& backward,
+                                CgResult* result) const {
+  *result = CgResult();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size());
+  Eigen::VectorXd r = b;
+  Eigen::VectorXd z = Precondition(r, forward, backward);
+  Eigen::VectorXd p = z;
+  double rz = r.dot(z);
+  const double target = forcing * b.norm();
+  result->reached = false;
+  for (int i = 0; i < max_iterations; ++i) {
+    const Eigen::VectorXd& ap = Multiply(upper, p);
+    const double curvature = p.dot(ap);
+    ++result->iterations;
+    if (curvature <= 0.0) {
+      if (i == 0) x = z;  // preconditioned steepest descent, a descent direction
+      result->negative_curvature = true;
+      break;
+    }
+    const double alpha = rz / curvature;
+    x += alpha * p;
+    r -= alpha * ap;
+    if (r.norm() <= target) {
+      result->reached = true;
+      break;
+    }
+    z = Precondition(r, forward, backward);
+    const double rz_next = r.dot(z);
+    p = z + (rz_next / rz) * p;
+    rz = rz_next;
+  }
+  return x;
+}
+
+const Eigen::VectorXd& BlockPcg::Multiply(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& p) const {
+  const int n = static_cast<int>(h.cols());
+  const int threads = std::max(1, std::min(num_threads_, n / 1024));
+  products_.resize(threads);
+  const int* outer = h.outerIndexPtr();
+  const int* inner = h.innerIndexPtr();
+  const double* values = h.valuePtr();
+  auto first_column = [&](int t) {
+    const int target = static_cast<int>(static_cast<long long>(h.nonZeros()) * t / threads);
+    return static_cast<int>(std::lower_bound(outer, outer + n, target) - outer);
+  };
+  RunOnThreads(threads, [&](int t) {
+    Eigen::VectorXd& y = products_[t];
+    y.setZero(n);
+    const int end = t + 1 == threads ? n : first_column(t + 1);
+    for (int j = first_column(t); j < end; ++j) {
+      const double pj = p[j];
+      double sum = 0.0;
+      for (int k = outer[j]; k < outer[j + 1]; ++k) {
+        const int i = inner[k];
+        const double v = values[k];
+        if (i == j) {
+          sum += v * pj;
+        } else {
+          y[i] += v * pj;
+          sum += v * p[i];
+        }
+      }
+      y[j] += sum;
+    }
+  });
+  for (int t = 1; t < threads; ++t) products_[0] += products_[t];
+  return products_[0];
+}
+
+// The blocks' solves are independent and run on the threads, whole blocks dealt
+// round-robin. Where the blocks do not divide evenly (three blocks on two threads),
+// each of the last B mod T blocks is solved in halves on two threads, its forward half
+// first on one and its backward half last on another: two threads then do 1.5 solves
+// each instead of 2 and 1.
+Eigen::VectorXd BlockPcg::Precondition(const Eigen::VectorXd& r, const HalfSolve& forward,
+                                       const HalfSolve& backward) const {
+  Eigen::VectorXd z = r;
+  const int blocks = num_blocks();
+  const int threads = std::max(1, std::min(num_threads_, blocks));
+  const int whole = blocks - blocks % threads;  // blocks [0, whole) solved whole
+  std::vector<std::atomic<bool>> forward_done(blocks);
+  for (auto& flag : forward_done) flag = false;
+  auto data = [&](int b) { return z.data() + offsets_[b]; };
+  RunOnThreads(threads, [&](int t) {
+    for (int b = whole; b < blocks; ++b)  // forward halves first
+      if ((threads - 1 - (b - whole)) % threads == t) {
+        forward(b, data(b));
+        forward_done[b] = true;
+      }
+    for (int b = t; b < whole; b += threads) {
+      forward(b, data(b));
+      backward(b, data(b));
+    }
+    for (int b = whole; b < blocks; ++b)  // backward halves last
+      if ((b - whole) % threads == t) {
+        while (!forward_done[b]) std::this_thread::yield();
+        backward(b, data(b));
+      }
+  });
+  return z;
+}
+
+}  // namespace internal
+}  // namespace shellspace

@@ -1,0 +1,84 @@
+// Internal: the linear solves of the path energy's Newton method, H d = -g with H the
+// reduced Hessian's upper triangle (path_newton.h).
+//
+// kCholesky factorizes H (CHOLMOD supernodal, symbolic analysis once), shifted where
+// it is not positive definite. kBlockPcg factorizes the diagonal blocks (one per inner
+// shape, concurrently) and runs conjugate gradients on H preconditioned by them
+// (linalg/block_pcg.h); the factors may be kept for later iterations, and the work
+// model below (in factorization flops, not timings, so that runs are reproducible)
+// decides when.
+#ifndef SHELLSPACE_SRC_SOLVERS_NEWTON_SYSTEM_H_
+#define SHELLSPACE_SRC_SOLVERS_NEWTON_SYSTEM_H_
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "shellspace/interpolation.h"
+#include "linalg/block_pcg.h"
+#include "solvers/path_newton.h"
+
+namespace shellspace {
+namespace internal {
+
+class ShiftedCholesky;
+
+// The relative price of the linear algebra's flops: factorizations run at several
+// GFlop/s (supernodal, BLAS 3), triangular solves and the sparse Hessian product are
+// memory bound, so a CG flop is worth about 2 factorization flops.
+constexpr double kCgFlopWeight = 2.0;
+// Factors are reused only where a factorization costs at least this many CG
+// iterations, as modelled; where it costs fewer, reuse saves nothing and only perturbs
+// the hard cases' trajectories.
+constexpr double kMinReuseRatio = 8.0;
+
+class NewtonSystem {
+ public:
+  NewtonSystem(const PathNewtonProblem& problem, NewtonLinearSolver solver, int ordering);
+  ~NewtonSystem();
+  NewtonSystem(const NewtonSystem&) = delete;
+  NewtonSystem& operator=(const NewtonSystem&) = delete;
+
+  // With `allow_shift` false: factorizes H (or its diagonal blocks) as it is and
+  // returns false if that is not positive definite. With `allow_shift`: shifts as
+  // needed; returns true. `shift` is the largest shift used.
+  bool Factorize(const Eigen::SparseMatrix<double>& hessian, bool allow_shift, double* shift);
+
+  // A new solve on the same problem: the symbolic analyses stay, factors and shifts
+  // are forgotten.
+  void Reset();
+  const PathNewtonProblem& problem() const { return problem_; }
+  NewtonLinearSolver solver() const { return solver_; }
+  int ordering() const { return ordering_; }
+
+  // kBlockPcg: block factors (positive definite, of H or of the Gauss-Newton matrix at
+  // an earlier iterate) are in place and can precondition CG on a later H.
+  bool block_preconditioned() const { return solver_ == NewtonLinearSolver::kBlockPcg; }
+  bool has_factors() const { return have_factors_; }
+
+  // kBlockPcg, in factorization flops: one factorization of the blocks, and one CG
+  // iteration on `hessian` (the triangular solves and the product with H).
+  double FactorizationWork() const;
+  double CgIterationWork(const Eigen::SparseMatrix<double>& hessian) const;
+
+  // kCholesky: the Newton step. kBlockPcg: CG from zero to a relative residual
+  // `forcing`, truncated at negative curvature and after `max_iterations`.
+  Eigen::VectorXd Solve(const Eigen::SparseMatrix<double>& hessian, const Eigen::VectorXd& gradient, double forcing,
+                        int max_iterations, CgResult* result) const;
+
+ private:
+  const PathNewtonProblem& problem_;
+  NewtonLinearSolver solver_;
+  int ordering_;
+  std::unique_ptr<ShiftedCholesky> full_;
+  std::vector<std::unique_ptr<ShiftedCholesky>> blocks_;
+  BlockPcg pcg_;
+  bool have_factors_ = false;
+};
+
+}  // namespace internal
+}  // namespace shellspace
+
+#endif  // SHELLSPACE_SRC_SOLVERS_NEWTON_SYSTEM_H_
