@@ -146,7 +146,7 @@ TEST(PathNewton, ChordStepsOfWarmStartsMeetTheTolerance) {
     double difference = 0.0;
     for (int k = 1; k < num_steps; ++k)
       difference = std::max(difference, (RigidlyAligned(path[k], reference[k]) - reference[k]).cwiseAbs().maxCoeff());
-    EXPECT_LT(difference, 1e-10);  // measured ~1e-12 (plate of size 1)
+    EXPECT_LT(difference, 1e-10);  // the solves agree to ~1e-12 (plate of size 1)
     previous = path;
   }
   EXPECT_GE(chord_iterations, 1);  // the case this test is about occurred

@@ -162,9 +162,9 @@ class NewtonSolverState;
 // a geodesic of the same K, topology and mask on every rung): the problem (pattern,
 // unknowns' order, element partition) and the linear solver's symbolic analyses, the
 // fill-reducing orderings included. Both are rebuilt only when the structure changes;
-// results equal those of fresh objects. Faces, a transport: a problem took 33 ms on
-// average to build (K = 2 and 4), and a K = 4 diagonal's first factorization 185-197
-// ms against 119 ms for a later one (the three blocks' analyses).
+// results equal those of fresh objects. A ladder's solves take few iterations, so the
+// problem's construction and the analyses (each a good part of one factorization)
+// would otherwise weigh on every rung.
 class PathNewtonCache {
  public:
   PathNewtonCache();
