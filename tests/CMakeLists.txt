@@ -37,6 +37,9 @@ target_include_directories(test_element_graph PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Block-preconditioned CG and the line search (src/linalg/block_pcg.h, src/solvers/line_search.h).
 shellspace_test(test_block_pcg)
 target_include_directories(test_block_pcg PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The reduced unknowns' maps (src/model/vertex_dofs.h).
+shellspace_test(test_vertex_dofs)
+target_include_directories(test_vertex_dofs PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # The parallel supernodal triangular solve (src/linalg/supernodal_solve.h), against cholmod_solve2.
 shellspace_test(test_supernodal_solve)
 target_include_directories(test_supernodal_solve PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -13,6 +13,7 @@
 #include "core/parallel.h"
 #include "derivatives/element_evaluation.h"
 #include "linalg/serial_threads.h"
+#include "model/vertex_dofs.h"
 #include "solvers/line_search.h"
 #include "solvers/newton_system.h"
 #include "solvers/rounding_floor.h"
@@ -182,16 +183,14 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   double el = 0.0, scale = 0.0;
   const Eigen::VectorXd& g = full_gradient_;
   for (int k = 1; k < num_steps_; ++k) {
-    const VertexDofs& d = dofs_[k - 1];
+    const Eigen::Index shape = 3 * static_cast<Eigen::Index>(k - 1) * m;
     for (int v = 0; v < m; ++v) {
-      const Eigen::Vector3d gv = g.segment<3>(3 * (static_cast<Eigen::Index>(k - 1) * m + v));
       if (fixed_.empty() || !fixed_[v]) {
-        el = std::max(el, gv.cwiseAbs().maxCoeff());
-        scale = std::max(scale, gradient_magnitude_.segment<3>(3 * (static_cast<Eigen::Index>(k - 1) * m + v)).maxCoeff());
+        el = std::max(el, g.segment<3>(shape + 3 * v).cwiseAbs().maxCoeff());
+        scale = std::max(scale, gradient_magnitude_.segment<3>(shape + 3 * v).maxCoeff());
       }
-      if (d.dims[v] > 0)
-        gradient->segment(shape_offset_[k] + d.offset[v], d.dims[v]) = d.basis[v].leftCols(d.dims[v]).transpose() * gv;
     }
+    Restrict(dofs_[k - 1], g.data() + shape, gradient->data() + shape_offset_[k]);
   }
   *el_residual = el;
   if (gradient_scale) *gradient_scale = scale;
@@ -200,26 +199,14 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
 
 Eigen::VectorXd PathNewtonProblem::CoordinateMagnitudes(const Path& path) const {
   Eigen::VectorXd magnitude(num_unknowns_);
-  for (int k = 1; k < num_steps_; ++k) {
-    const VertexDofs& d = dofs_[k - 1];
-    for (int v = 0; v < topology_.num_vertices; ++v)
-      if (d.dims[v] > 0)
-        magnitude.segment(shape_offset_[k] + d.offset[v], d.dims[v]).setConstant(path[k].row(v).cwiseAbs().maxCoeff());
-  }
+  for (int k = 1; k < num_steps_; ++k) RestrictMagnitudes(dofs_[k - 1], path[k], magnitude.data() + shape_offset_[k]);
   return magnitude;
 }
 
 void PathNewtonProblem::Step(const Eigen::VectorXd& step, double alpha, Path* path) const {
-  for (int k = 1; k < num_steps_; ++k) {
-    const VertexDofs& d = dofs_[k - 1];
-    for (int v = 0; v < topology_.num_vertices; ++v) {
-      if (d.dims[v] == 0) continue;
-      const Eigen::Vector3d delta =
-          d.basis[v].leftCols(d.dims[v]) * step.segment(shape_offset_[k] + d.offset[v], d.dims[v]);
-      (*path)[k].row(v) += alpha * delta.transpose();
-    }
-  }
+  for (int k = 1; k < num_steps_; ++k) Prolong(dofs_[k - 1], step.data() + shape_offset_[k], alpha, &(*path)[k]);
 }
+
 class NewtonSolverState {
  public:
   // The system for `problem` with these settings, fresh or reset (analyses kept).
