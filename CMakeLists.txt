@@ -67,6 +67,10 @@ add_library(shellspace
   src/core/subdivision.cc
   src/linalg/serial_threads.cc
   src/linalg/supernodal_solve.cc
+  src/linalg/cholmod_context.cc
+  src/linalg/cholmod_views.cc
+  src/linalg/fill_ordering.cc
+  src/linalg/supernodal_cholesky.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC

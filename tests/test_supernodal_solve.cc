@@ -2,7 +2,11 @@
 // cholmod_solve2(CHOLMOD_A) and the residual, for AMD, METIS and natural orderings,
 // several trees, trivial and single-supernode factors, a refactorization after
 // construction, and the library's rest Hessian; the same bits for any thread count.
+// The factorization layer around it (src/linalg/supernodal_cholesky.h,
+// fill_ordering.h): solves in halves, shifts, indefinite matrices, refactorizations on
+// a kept analysis, and a matrix put in a postordered fill-reducing order by the caller.
 #include "linalg/supernodal_solve.h"
+#include "linalg/supernodal_cholesky.h"
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +28,12 @@ namespace shellspace {
 namespace {
 
 using Sparse = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+using internal::CholeskyOrdering;
+using internal::CholmodOrdering;
+using internal::StoredTriangle;
+using internal::SupernodalCholesky;
 using internal::SupernodalSolver;
+using internal::SymmetricView;
 
 // A symmetric matrix on a grid of nx x ny nodes (3 unknowns each, 8-neighbour coupling):
 // off-diagonal blocks -B with B random SPD, diagonal blocks random SPD plus the row's
@@ -75,74 +84,35 @@ Sparse Grid(int nx, int ny, unsigned seed) {
   return FromEntries(3 * nx * ny, entries);
 }
 
-// A CHOLMOD view (no copy) of a, both triangles stored: CHOLMOD reads the lower one.
-cholmod_sparse View(const Sparse& a) {
-  cholmod_sparse view{};
-  view.nrow = view.ncol = a.rows();
-  view.nzmax = a.nonZeros();
-  view.p = const_cast<int*>(a.outerIndexPtr());
-  view.i = const_cast<int*>(a.innerIndexPtr());
-  view.x = const_cast<double*>(a.valuePtr());
-  view.stype = -1;
-  view.itype = CHOLMOD_INT;
-  view.xtype = CHOLMOD_REAL;
-  view.dtype = CHOLMOD_DOUBLE;
-  view.sorted = 1;
-  view.packed = 1;
-  return view;
-}
-
-// CHOLMOD's supernodal LL^T with one ordering method, kept for the test's solves.
+// The layer's supernodal LL^T (linalg/supernodal_cholesky.h) with one ordering method,
+// kept for the test's solves; a viewed with both triangles stored, the lower one read.
 class Cholesky {
  public:
-  Cholesky(int ordering, bool postorder) {
-    cholmod_start(&common_);
-    common_.print = 0;
-    common_.supernodal = CHOLMOD_SUPERNODAL;
-    common_.final_asis = 1;
-    common_.nmethods = 1;
-    common_.method[0].ordering = ordering;
-    common_.postorder = postorder;
-  }
-  Cholesky(const Cholesky&) = delete;
-  Cholesky& operator=(const Cholesky&) = delete;
-  ~Cholesky() {
-    cholmod_free_dense(&x_, &common_);
-    cholmod_free_dense(&y_, &common_);
-    cholmod_free_dense(&e_, &common_);
-    if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
-    cholmod_finish(&common_);
-  }
+  Cholesky(CholeskyOrdering ordering, bool postorder) : cholesky_({ordering, postorder}) {}
 
   // Analyses (the first time) and factorizes a.
   void Factorize(const Sparse& a) {
-    cholmod_sparse view = View(a);
-    if (factor_ == nullptr) factor_ = cholmod_analyze(&view, &common_);
-    ASSERT_NE(factor_, nullptr);
-    ASSERT_TRUE(cholmod_factorize(&view, factor_, &common_));
-    ASSERT_EQ(common_.status, CHOLMOD_OK);
-    ASSERT_EQ(factor_->minor, factor_->n);
-    ASSERT_TRUE(factor_->is_super);
+    const cholmod_sparse view = SymmetricView(a, StoredTriangle::kLower);
+    if (!cholesky_.analyzed()) ASSERT_TRUE(cholesky_.Analyze(view));
+    ASSERT_NE(factor(), nullptr);
+    ASSERT_TRUE(cholesky_.Factorize(view));
+    ASSERT_EQ(cholesky_.context()->get()->status, CHOLMOD_OK);
+    ASSERT_EQ(factor()->minor, factor()->n);
+    ASSERT_TRUE(factor()->is_super);
   }
 
   // cholmod_solve2(CHOLMOD_A), its workspaces kept.
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) {
-    cholmod_dense rhs{};
-    rhs.nrow = rhs.d = rhs.nzmax = b.size();
-    rhs.ncol = 1;
-    rhs.x = const_cast<double*>(b.data());
-    rhs.xtype = CHOLMOD_REAL;
-    rhs.dtype = CHOLMOD_DOUBLE;
-    EXPECT_TRUE(cholmod_solve2(CHOLMOD_A, factor_, &rhs, nullptr, &x_, nullptr, &y_, &e_, &common_));
-    return Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(x_->x), b.size());
+    Eigen::VectorXd x(b.size());
+    cholesky_.Solve(b.data(), x.data());
+    return x;
   }
 
-  const cholmod_factor* factor() const { return factor_; }
+  const cholmod_factor* factor() const { return cholesky_.factor(); }
+  SupernodalCholesky& layer() { return cholesky_; }
 
  private:
-  cholmod_common common_;
-  cholmod_factor* factor_ = nullptr;
-  cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
+  SupernodalCholesky cholesky_;
 };
 
 Eigen::VectorXd RandomVector(int n, unsigned seed) {
@@ -186,12 +156,12 @@ int ExpectSolvesMatch(const Sparse& a, Cholesky* cholesky, unsigned seed) {
 }
 
 struct Ordering {
-  int method;
+  CholeskyOrdering method;
   bool postorder;
 };
 
 void PrintTo(const Ordering& o, std::ostream* os) {
-  *os << "method " << o.method << (o.postorder ? ", postordered" : ", not postordered");
+  *os << "method " << CholmodOrdering(o.method) << (o.postorder ? ", postordered" : ", not postordered");
 }
 
 class SupernodalSolveOrdering : public ::testing::TestWithParam<Ordering> {};
@@ -200,18 +170,20 @@ TEST_P(SupernodalSolveOrdering, GridMatchesCholmodForAnyThreadCount) {
   const Sparse a = Grid(26, 21, 1);
   Cholesky cholesky(GetParam().method, GetParam().postorder);
   cholesky.Factorize(a);
-  const bool postordered = GetParam().method == CHOLMOD_NATURAL && GetParam().postorder;
-  ASSERT_EQ(cholesky.factor()->ordering, postordered ? CHOLMOD_POSTORDERED : GetParam().method);
+  const bool postordered = GetParam().method == CholeskyOrdering::kNatural && GetParam().postorder;
+  ASSERT_EQ(cholesky.factor()->ordering, postordered ? CHOLMOD_POSTORDERED : CholmodOrdering(GetParam().method));
   EXPECT_GT(cholesky.factor()->nsuper, 50u);
   const int threads = ExpectSolvesMatch(a, &cholesky, 2);
   // Fill-reducing orderings give a tree that splits.
-  if (GetParam().method != CHOLMOD_NATURAL) EXPECT_GE(threads, 2);
+  if (GetParam().method != CholeskyOrdering::kNatural) EXPECT_GE(threads, 2);
 }
 
 INSTANTIATE_TEST_SUITE_P(Orderings, SupernodalSolveOrdering,
-                         ::testing::Values(Ordering{CHOLMOD_AMD, true}, Ordering{CHOLMOD_METIS, true},
-                                           Ordering{CHOLMOD_NESDIS, true}, Ordering{CHOLMOD_NATURAL, true},
-                                           Ordering{CHOLMOD_NATURAL, false}, Ordering{CHOLMOD_AMD, false}));
+                         ::testing::Values(Ordering{CholeskyOrdering::kAmd, true}, Ordering{CholeskyOrdering::kMetis, true},
+                                           Ordering{CholeskyOrdering::kNestedDissection, true},
+                                           Ordering{CholeskyOrdering::kNatural, true},
+                                           Ordering{CholeskyOrdering::kNatural, false},
+                                           Ordering{CholeskyOrdering::kAmd, false}));
 
 TEST(SupernodalSolve, BlockDiagonalMatrixHasSeveralTrees) {
   std::mt19937 rng(3);
@@ -222,7 +194,7 @@ TEST(SupernodalSolve, BlockDiagonalMatrixHasSeveralTrees) {
     offset += nx * ny;
   }
   const Sparse a = FromEntries(3 * offset, entries);
-  for (const int method : {CHOLMOD_AMD, CHOLMOD_NATURAL}) {
+  for (const CholeskyOrdering method : {CholeskyOrdering::kAmd, CholeskyOrdering::kNatural}) {
     Cholesky cholesky(method, true);
     cholesky.Factorize(a);
     EXPECT_GE(ExpectSolvesMatch(a, &cholesky, 4), 2);
@@ -237,7 +209,7 @@ TEST(SupernodalSolve, InterleavedTreesInNaturalOrder) {
   AddGrid(14, 3, [](int i, int j) { return 2 * (i * 3 + j); }, &rng, &entries);
   AddGrid(14, 3, [](int i, int j) { return 2 * (i * 3 + j) + 1; }, &rng, &entries);
   const Sparse a = FromEntries(3 * 2 * 14 * 3, entries);
-  Cholesky cholesky(CHOLMOD_NATURAL, false);
+  Cholesky cholesky(CholeskyOrdering::kNatural, false);
   cholesky.Factorize(a);
   EXPECT_GE(ExpectSolvesMatch(a, &cholesky, 6), 2);
 }
@@ -246,7 +218,7 @@ TEST(SupernodalSolve, OneByOne) {
   Sparse a(1, 1);
   a.insert(0, 0) = 4.0;
   a.makeCompressed();
-  Cholesky cholesky(CHOLMOD_NATURAL, true);
+  Cholesky cholesky(CholeskyOrdering::kNatural, true);
   cholesky.Factorize(a);
   for (int threads = 1; threads <= 3; ++threads) {
     SupernodalSolver solver(cholesky.factor(), threads);
@@ -263,7 +235,7 @@ TEST(SupernodalSolve, DenseMatrixIsOneSupernode) {
   const Eigen::MatrixXd m = Eigen::MatrixXd(RandomVector(n * n, 7).reshaped(n, n));
   const Eigen::MatrixXd dense = m * m.transpose() + n * Eigen::MatrixXd::Identity(n, n);
   const Sparse a = dense.sparseView();
-  for (const int method : {CHOLMOD_AMD, CHOLMOD_NATURAL}) {
+  for (const CholeskyOrdering method : {CholeskyOrdering::kAmd, CholeskyOrdering::kNatural}) {
     Cholesky cholesky(method, true);
     cholesky.Factorize(a);
     ASSERT_EQ(cholesky.factor()->nsuper, 1u);
@@ -273,7 +245,7 @@ TEST(SupernodalSolve, DenseMatrixIsOneSupernode) {
 
 TEST(SupernodalSolve, RefactorizationAfterConstructionIsHonored) {
   const Sparse a = Grid(20, 20, 9), other = Grid(20, 20, 10);  // the same pattern
-  Cholesky cholesky(CHOLMOD_METIS, true);
+  Cholesky cholesky(CholeskyOrdering::kMetis, true);
   cholesky.Factorize(a);
   SupernodalSolver serial(cholesky.factor(), 1), parallel(cholesky.factor(), 2);
   ASSERT_EQ(parallel.split().threads, 2);
@@ -290,7 +262,7 @@ TEST(SupernodalSolve, RefactorizationAfterConstructionIsHonored) {
 
 TEST(SupernodalSolve, SolutionMayOverwriteTheRightHandSide) {
   const Sparse a = Grid(15, 12, 12);
-  Cholesky cholesky(CHOLMOD_AMD, true);
+  Cholesky cholesky(CholeskyOrdering::kAmd, true);
   cholesky.Factorize(a);
   SupernodalSolver solver(cholesky.factor(), 2);
   const Eigen::VectorXd b = RandomVector(a.rows(), 13);
@@ -301,17 +273,14 @@ TEST(SupernodalSolve, SolutionMayOverwriteTheRightHandSide) {
 
 TEST(SupernodalSolve, RejectsASimplicialFactor) {
   const Sparse a = Grid(5, 5, 14);
-  cholmod_common common;
-  cholmod_start(&common);
-  common.print = 0;
-  common.supernodal = CHOLMOD_SIMPLICIAL;
-  cholmod_sparse view = View(a);
-  cholmod_factor* factor = cholmod_analyze(&view, &common);
+  internal::CholmodContext context;
+  context->supernodal = CHOLMOD_SIMPLICIAL;
+  cholmod_sparse view = SymmetricView(a, StoredTriangle::kLower);
+  cholmod_factor* factor = cholmod_analyze(&view, context.get());
   ASSERT_NE(factor, nullptr);
-  ASSERT_TRUE(cholmod_factorize(&view, factor, &common));
+  ASSERT_TRUE(cholmod_factorize(&view, factor, context.get()));
   EXPECT_THROW(SupernodalSolver(factor, 2), Error);
-  cholmod_free_factor(&factor, &common);
-  cholmod_finish(&common);
+  cholmod_free_factor(&factor, context.get());
 }
 
 // The library's metric (RestHessian, singular on the rigid motions, regularized) of a
@@ -328,7 +297,7 @@ TEST(SupernodalSolve, RegularizedRestHessianOfAPlate) {
   a = a + 1e-3 * max_diagonal * identity;
   a.makeCompressed();
   ASSERT_LE((Sparse(a.transpose()) - a).norm(), 1e-12 * a.norm());
-  for (const int method : {CHOLMOD_AMD, CHOLMOD_METIS}) {
+  for (const CholeskyOrdering method : {CholeskyOrdering::kAmd, CholeskyOrdering::kMetis}) {
     Cholesky cholesky(method, true);
     cholesky.Factorize(a);
     const Eigen::VectorXd b = RandomVector(a.rows(), 15);
@@ -341,6 +310,100 @@ TEST(SupernodalSolve, RegularizedRestHessianOfAPlate) {
       if (threads == 2) EXPECT_EQ(solver.split().threads, 2);
     }
   }
+}
+
+TEST(SupernodalCholesky, HalvesAndThreadsAgreeWithTheSolve) {
+  const Sparse a = Grid(18, 16, 21);
+  SupernodalCholesky cholesky({CholeskyOrdering::kMetis, true, false, 2});
+  const cholmod_sparse view = SymmetricView(a, StoredTriangle::kLower);
+  ASSERT_TRUE(cholesky.Analyze(view));
+  ASSERT_TRUE(cholesky.Factorize(view));
+  EXPECT_EQ(cholesky.size(), a.rows());
+  EXPECT_GT(cholesky.flops(), 0.0);
+  EXPECT_GE(cholesky.factor_nonzeros(), 0.5 * (a.nonZeros() + a.rows()));
+  const Eigen::VectorXd b = RandomVector(a.rows(), 22);
+  Eigen::VectorXd x(b.size());
+  cholesky.Solve(b.data(), x.data());
+  EXPECT_LE((a * x - b).norm(), 1e-12 * b.norm());
+  Eigen::VectorXd halves = b;
+  cholesky.Forward(halves.data());
+  cholesky.Backward(halves.data());
+  EXPECT_EQ((halves - x).cwiseAbs().maxCoeff(), 0.0);
+  Eigen::VectorXd in_place = b;  // the solution over the right-hand side
+  cholesky.Solve(in_place.data(), in_place.data());
+  EXPECT_EQ((in_place - x).cwiseAbs().maxCoeff(), 0.0);
+  Eigen::VectorXd threaded(b.size());
+  cholesky.SolveOnThreads(b.data(), threaded.data());
+  EXPECT_LE((threaded - x).norm(), 1e-13 * x.norm());
+}
+
+TEST(SupernodalCholesky, ShiftsIndefiniteMatricesAndRefactorizations) {
+  const Sparse a = Grid(12, 10, 23);
+  const int n = static_cast<int>(a.rows());
+  Sparse identity(n, n);
+  identity.setIdentity();
+  double max_diagonal = 0.0;
+  for (int k = 0; k < n; ++k) max_diagonal = std::max(max_diagonal, a.coeff(k, k));
+  const Sparse indefinite = Sparse(a - 2.0 * max_diagonal * identity);
+  SupernodalCholesky cholesky;  // CHOLMOD's default ordering
+  ASSERT_TRUE(cholesky.Analyze(SymmetricView(a, StoredTriangle::kLower)));
+  EXPECT_FALSE(cholesky.Factorize(SymmetricView(indefinite, StoredTriangle::kLower)));
+  // The same analysis, shifted back to positive definite: A - 2 d I + 3 d I.
+  ASSERT_TRUE(cholesky.Factorize(SymmetricView(indefinite, StoredTriangle::kLower), 3.0 * max_diagonal));
+  const Eigen::VectorXd b = RandomVector(n, 24);
+  Eigen::VectorXd x(n);
+  cholesky.Solve(b.data(), x.data());
+  const Sparse shifted = Sparse(a + max_diagonal * identity);
+  EXPECT_LE((shifted * x - b).norm(), 1e-12 * b.norm());
+  ASSERT_TRUE(cholesky.Factorize(SymmetricView(a, StoredTriangle::kLower)));
+  cholesky.Solve(b.data(), x.data());
+  EXPECT_LE((a * x - b).norm(), 1e-12 * b.norm());
+}
+
+// The caller's own order: a fill-reducing order, postordered, applied to the matrix,
+// then factorized as it stands (natural ordering, no postorder, huge pages advised).
+TEST(SupernodalCholesky, MatrixInTheCallersPostorderedOrder) {
+  const Sparse a = Grid(16, 14, 25);
+  const int n = static_cast<int>(a.rows());
+  internal::CholmodContext context;
+  std::vector<int> order(n), post(n);
+  for (const CholeskyOrdering ordering :
+       {CholeskyOrdering::kAmd, CholeskyOrdering::kMetis, CholeskyOrdering::kNestedDissection}) {
+    ASSERT_TRUE(internal::FillReducingOrder(SymmetricView(a, StoredTriangle::kUpper), ordering, &context, order.data()));
+    std::vector<int> sorted = order;
+    std::sort(sorted.begin(), sorted.end());
+    for (int k = 0; k < n; ++k) ASSERT_EQ(sorted[k], k);
+  }
+  EXPECT_FALSE(internal::FillReducingOrder(SymmetricView(a, StoredTriangle::kUpper),
+                                           CholeskyOrdering::kCholmodDefault, &context, order.data()));
+  for (int k = 0; k < n; ++k) ASSERT_EQ(order[k], k);  // the identity when not ordered
+  ASSERT_TRUE(internal::FillReducingOrder(SymmetricView(a, StoredTriangle::kUpper), CholeskyOrdering::kAmd,
+                                          &context, order.data()));
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> to_order(n);  // row order[k] -> k
+  for (int k = 0; k < n; ++k) to_order.indices()[order[k]] = k;
+  const Sparse ordered = to_order * a * to_order.transpose();
+  Sparse upper = ordered.triangularView<Eigen::Upper>();
+  upper.makeCompressed();
+  ASSERT_TRUE(internal::EliminationTreePostorder(SymmetricView(upper, StoredTriangle::kUpper), &context, post.data()));
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> to_post(n);
+  for (int k = 0; k < n; ++k) to_post.indices()[order[post[k]]] = k;
+  const Sparse permuted = to_post * a * to_post.transpose();
+  SupernodalCholesky natural({CholeskyOrdering::kNatural, false, true, 1});
+  const cholmod_sparse view = SymmetricView(permuted, StoredTriangle::kLower);
+  ASSERT_TRUE(natural.Analyze(view));
+  EXPECT_EQ(natural.factor()->ordering, CHOLMOD_NATURAL);
+  ASSERT_TRUE(natural.Factorize(view));
+  const Eigen::VectorXd b = RandomVector(n, 26);
+  const Eigen::VectorXd pb = to_post * b;
+  Eigen::VectorXd px(n);
+  natural.Solve(pb.data(), px.data());
+  const Eigen::VectorXd x = to_post.inverse() * px;
+  EXPECT_LE((a * x - b).norm(), 1e-12 * b.norm());
+  // A postordered matrix needs no further postorder: the same fill as CHOLMOD's own
+  // AMD with postorder.
+  SupernodalCholesky amd({CholeskyOrdering::kAmd, true});
+  ASSERT_TRUE(amd.Analyze(SymmetricView(a, StoredTriangle::kLower)));
+  EXPECT_EQ(natural.factor_nonzeros(), amd.factor_nonzeros());
 }
 
 }  // namespace

@@ -4,12 +4,11 @@
 #include <cmath>
 #include <string>
 
-#include <Eigen/CholmodSupport>
 #include <Eigen/Geometry>
 #include <Spectra/SymEigsShiftSolver.h>
 
 #include "core/parallel.h"
-#include "linalg/serial_threads.h"
+#include "linalg/supernodal_cholesky.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/extrapolation.h"
 #include "shellspace/reference.h"
@@ -20,27 +19,27 @@ namespace {
 using SparseMatrix = Eigen::SparseMatrix<double>;
 
 // y = M^{1/2} (G - sigma M)^{-1} M^{1/2} x: the shift-invert operator of the standard
-// problem M^{-1/2} G M^{-1/2} in Spectra's interface. One factorization per shift.
+// problem M^{-1/2} G M^{-1/2} in Spectra's interface. One factorization per shift, on
+// the symbolic analysis of the first.
 class ShiftInvertOperator {
  public:
   using Scalar = double;
-  ShiftInvertOperator(const SparseMatrix& g, const Eigen::VectorXd& mass) : g_(g), sqrt_mass_(mass.cwiseSqrt()) {
-    llt_.cholmod().print = 0;
-  }
+  ShiftInvertOperator(const SparseMatrix& g, const Eigen::VectorXd& mass) : g_(g), sqrt_mass_(mass.cwiseSqrt()) {}
   Eigen::Index rows() const { return g_.rows(); }
   Eigen::Index cols() const { return g_.cols(); }
   void set_shift(double sigma) {
-    SparseMatrix shifted = g_;
-    for (Eigen::Index i = 0; i < shifted.rows(); ++i) shifted.coeffRef(i, i) -= sigma * sqrt_mass_[i] * sqrt_mass_[i];
-    internal::SerialOpenMp serial_openmp;
-    llt_.compute(shifted);
-    if (llt_.info() != Eigen::Success)
+    shifted_ = g_;
+    for (Eigen::Index i = 0; i < shifted_.rows(); ++i) shifted_.coeffRef(i, i) -= sigma * sqrt_mass_[i] * sqrt_mass_[i];
+    const cholmod_sparse a = internal::SymmetricView(shifted_, internal::StoredTriangle::kLower);
+    if ((!cholesky_.analyzed() && !cholesky_.Analyze(a)) || !cholesky_.Factorize(a))
       throw Error("eigenmodes: G - sigma M is not positive definite (sigma " + std::to_string(sigma) +
                   "; a degenerate triangle?)");
   }
   void perform_op(const double* x_in, double* y_out) const {
-    const Eigen::VectorXd x = sqrt_mass_.cwiseProduct(Eigen::Map<const Eigen::VectorXd>(x_in, rows()));
-    Eigen::Map<Eigen::VectorXd>(y_out, rows()) = sqrt_mass_.cwiseProduct(llt_.solve(x));
+    Eigen::Map<Eigen::VectorXd> y(y_out, rows());
+    y = sqrt_mass_.cwiseProduct(Eigen::Map<const Eigen::VectorXd>(x_in, rows()));
+    cholesky_.Solve(y.data(), y.data());
+    y = sqrt_mass_.cwiseProduct(y);
     ++operations_;
   }
   int operations() const { return operations_; }
@@ -48,7 +47,8 @@ class ShiftInvertOperator {
  private:
   const SparseMatrix& g_;
   Eigen::VectorXd sqrt_mass_;
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt_;
+  SparseMatrix shifted_;  // G - sigma M, viewed by the factorization
+  internal::SupernodalCholesky cholesky_;
   mutable int operations_ = 0;
 };
 

@@ -14,24 +14,22 @@
 #include <thread>
 #include <vector>
 
-#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
 #include <Eigen/Geometry>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <ceres/ceres.h>
-#include <cholmod.h>
 #include <umfpack.h>
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 
 #include "shellspace/bending_cost.h"
 #include "shellspace/gauge.h"
 #include "shellspace/membrane_cost.h"
 #include "model/model_reduction.h"
 #include "core/parallel.h"
+#include "linalg/cholmod_views.h"
+#include "linalg/fill_ordering.h"
 #include "linalg/serial_threads.h"
-#include "linalg/supernodal_solve.h"
+#include "linalg/supernodal_cholesky.h"
 
 namespace shellspace {
 namespace {
@@ -986,32 +984,14 @@ constexpr int kAndersonPatience = 4;
 constexpr double kAndersonProgress = 0.9;
 constexpr double kAndersonDivergence = 1e3;
 
-// A CHOLMOD view (no copy) of a sorted, packed compressed-column matrix: n x n, column
-// pointers p (n + 1), row indices i, values x (nullptr: a pattern), stype as CHOLMOD's
-// (1: the upper triangle is read, -1: the lower one).
-cholmod_sparse CholmodView(int n, const std::vector<int>& p, const std::vector<int>& i, const double* x, int stype) {
-  cholmod_sparse a{};
-  a.nrow = a.ncol = n;
-  a.nzmax = std::max<std::size_t>(1, i.size());
-  a.p = const_cast<int*>(p.data());
-  a.i = const_cast<int*>(i.data());
-  a.x = const_cast<double*>(x);
-  a.stype = stype;
-  a.itype = CHOLMOD_INT;
-  a.xtype = x != nullptr ? CHOLMOD_REAL : CHOLMOD_PATTERN;
-  a.dtype = CHOLMOD_DOUBLE;
-  a.sorted = 1;
-  a.packed = 1;
-  return a;
-}
-
 // A fill-reducing order of the vertices with DOFs (their indices, first pivot first),
 // computed on the vertex graph (the block pattern of M, 9x smaller than the scalar
 // one): CHOLMOD's AMD, METIS or constrained nested dissection on that graph, each
 // vertex's DOFs then kept together. On the faces METIS needs ~17% fewer factorization
 // flops than AMD on the scalar pattern.
 std::vector<int> FillReducingVertexOrder(const SystemStructure& structure, const VertexDofs& dofs,
-                                         FillOrdering ordering, cholmod_common* common) {
+                                         internal::CholeskyOrdering ordering,
+                                         internal::CholmodContext* context) {
   const int m = structure.num_vertices();
   std::vector<int> vertex(m, -1), original;  // compact index of vertices with DOFs
   for (int v = 0; v < m; ++v)
@@ -1029,18 +1009,9 @@ std::vector<int> FillReducingVertexOrder(const SystemStructure& structure, const
   }
   i.reserve(1);  // (a view of an empty graph still points at storage)
   // Symmetric, both triangles stored: CHOLMOD reads the upper one.
-  cholmod_sparse graph = CholmodView(n, p, i, nullptr, 1);
   std::vector<int> order(n);
-  bool ok = false;
-  if (ordering == FillOrdering::kAmd) {
-    ok = cholmod_amd(&graph, nullptr, 0, order.data(), common) != 0;
-  } else if (ordering == FillOrdering::kNestedDissection) {
-    std::vector<int> cparent(n), cmember(n);
-    ok = cholmod_nested_dissection(&graph, nullptr, 0, order.data(), cparent.data(), cmember.data(), common) >= 0;
-  } else {
-    ok = cholmod_metis(&graph, nullptr, 0, 0, order.data(), common) != 0;
-  }
-  if (!ok) std::iota(order.begin(), order.end(), 0);
+  internal::FillReducingOrder(internal::SymmetricView(n, p.data(), i.data(), nullptr, internal::StoredTriangle::kUpper),
+                              ordering, context, order.data());
   for (int& c : order) c = original[c];
   return order;
 }
@@ -1051,7 +1022,7 @@ std::vector<int> FillReducingVertexOrder(const SystemStructure& structure, const
 // postordered too, as CHOLMOD's supernodal analysis needs (it would otherwise postorder
 // itself and permute the matrix on every factorization).
 std::vector<int> Postordered(const SystemStructure& structure, const std::vector<int>& order,
-                             cholmod_common* common) {
+                             internal::CholmodContext* context) {
   const int n = static_cast<int>(order.size());
   std::vector<int> position(structure.num_vertices(), -1);
   for (int k = 0; k < n; ++k) position[order[k]] = k;
@@ -1069,30 +1040,14 @@ std::vector<int> Postordered(const SystemStructure& structure, const std::vector
     p[k + 1] = static_cast<int>(i.size());
   }
   i.reserve(1);
-  cholmod_sparse upper = CholmodView(n, p, i, nullptr, 1);
-  std::vector<int> parent(n), post(n);
-  if (n == 0 || !cholmod_etree(&upper, parent.data(), common) ||
-      cholmod_postorder(parent.data(), n, nullptr, post.data(), common) != n)
+  std::vector<int> post(n);
+  if (!internal::EliminationTreePostorder(
+          internal::SymmetricView(n, p.data(), i.data(), nullptr, internal::StoredTriangle::kUpper), context,
+          post.data()))
     return order;
   std::vector<int> result(n);
   for (int k = 0; k < n; ++k) result[k] = order[post[k]];
   return result;
-}
-
-// Asks the kernel to back [data, data + bytes) with transparent huge pages where it
-// allows them (Linux: THP "madvise" mode). For large buffers filled once and then read
-// (the Cholesky factor, 34 MB on the faces): a fault per 2 MB instead of per 4 kB page.
-// Only the 2 MB-aligned interior is advised; a no-op elsewhere.
-void AdviseHugePages(void* data, std::size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)data;
-  (void)bytes;
-#endif
 }
 
 // The CHOLMOD supernodal Cholesky of P^T G_k P (G_k = -M(s_k, s_k), from the
@@ -1104,56 +1059,28 @@ void AdviseHugePages(void* data, std::size_t bytes) {
 // Right-hand sides and solutions are in the DOF order of `dofs`.
 class MetricFactorization {
  public:
-  explicit MetricFactorization(FillOrdering ordering = FillOrdering::kAutomatic) : ordering_(ordering) {
-    cholmod_start(&common_);
-    common_.print = 0;  // failures are handled
-    common_.error_handler = nullptr;
-    common_.supernodal = CHOLMOD_SUPERNODAL;
-    common_.final_asis = 1;
-    common_.nmethods = 1;
-    common_.method[0].ordering = CHOLMOD_NATURAL;  // the matrix comes in its order
-    common_.postorder = 0;                         // and postordered
-  }
-  MetricFactorization(const MetricFactorization&) = delete;
-  MetricFactorization& operator=(const MetricFactorization&) = delete;
-  ~MetricFactorization() {
-    solver_.reset();
-    if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
-    cholmod_finish(&common_);
-  }
+  // `ordering`: the fill-reducing order of the vertex graph (kAmd, kMetis or
+  // kNestedDissection); `num_threads`: the solves' threads.
+  MetricFactorization(internal::CholeskyOrdering ordering, int num_threads)
+      : ordering_(ordering), cholesky_({internal::CholeskyOrdering::kNatural, false, true, num_threads}) {}
 
   bool Factorize(const SystemStructure& structure, const VertexDofs& dofs, const SystemEvaluator& evaluator) {
-    internal::SerialOpenMp serial_openmp;
-    if (factor_ == nullptr || dims_ != dofs.dims) {
-      solver_.reset();
-      if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
+    if (!cholesky_.analyzed() || dims_ != dofs.dims) {
       BuildPattern(structure, dofs);
-      cholmod_sparse a = Matrix();
-      factor_ = cholmod_analyze(&a, &common_);
-      if (factor_ == nullptr) return false;
-      // The numeric factor allocated now (CHOLMOD leaves it uninitialized) and advised
-      // huge pages before the factorization first writes it.
-      if (!cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, factor_, &common_)) return false;
-      AdviseHugePages(factor_->x, factor_->xsize * sizeof(double));
+      if (!cholesky_.Analyze(Matrix())) return false;
       dims_ = dofs.dims;
     }
     AssembleValues(dofs, evaluator);
-    cholmod_sparse a = Matrix();
-    const bool ok = cholmod_factorize(&a, factor_, &common_) != 0 && common_.status == CHOLMOD_OK &&
-                    factor_->minor == factor_->n;
-    if (ok && solver_ == nullptr)
-      solver_ = std::make_unique<internal::SupernodalSolver>(factor_, evaluator.num_threads());
-    return ok;
+    return cholesky_.Factorize(Matrix());
   }
 
-  // (P^T G_k P)^{-1} b, by the triangular solves of src/linalg/supernodal_solve.h (the
+  // (P^T G_k P)^{-1} b, by the triangular solves of linalg/supernodal_solve.h (the
   // elimination tree's subtrees on the evaluator's threads; bitwise the same result
-  // for any number of threads). On the faces (34.7 MB factor) 15 solves on 2 threads
-  // took 0.51 to 0.59 of the time of 15 cholmod_solve2.
+  // for any number of threads).
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) {
     const int n = static_cast<int>(perm_.size());
     for (int k = 0; k < n; ++k) permuted_[k] = b[perm_[k]];
-    solver_->Solve(permuted_.data(), permuted_.data());
+    cholesky_.SolveOnThreads(permuted_.data(), permuted_.data());
     Eigen::VectorXd x(n);
     for (int k = 0; k < n; ++k) x[perm_[k]] = permuted_[k];
     return x;
@@ -1167,7 +1094,8 @@ class MetricFactorization {
   // block).
   void BuildPattern(const SystemStructure& structure, const VertexDofs& dofs) {
     const std::vector<int> order =
-        Postordered(structure, FillReducingVertexOrder(structure, dofs, ordering_, &common_), &common_);
+        Postordered(structure, FillReducingVertexOrder(structure, dofs, ordering_, cholesky_.context()),
+                    cholesky_.context());
     const int m = structure.num_vertices();
     std::vector<int> position(m, -1);
     for (int k = 0; k < static_cast<int>(order.size()); ++k) position[order[k]] = k;
@@ -1246,12 +1174,13 @@ class MetricFactorization {
     });
   }
 
-  cholmod_sparse Matrix() { return CholmodView(static_cast<int>(perm_.size()), lp_, li_, lx_.data(), -1); }
+  cholmod_sparse Matrix() const {
+    return internal::SymmetricView(static_cast<int>(perm_.size()), lp_.data(), li_.data(), lx_.data(),
+                                   internal::StoredTriangle::kLower);
+  }
 
-  FillOrdering ordering_;
-  cholmod_common common_;
-  cholmod_factor* factor_ = nullptr;
-  std::unique_ptr<internal::SupernodalSolver> solver_;  // for factor_'s analysis
+  internal::CholeskyOrdering ordering_;
+  internal::SupernodalCholesky cholesky_;
   std::vector<int> dims_;
   std::vector<int> order_, first_dof_, perm_;  // vertices in pivot order; DOF k's index in dofs
   std::vector<int> entry_start_, entry_block_, entry_vertex_, entry_row_;
@@ -1571,7 +1500,9 @@ struct Extrapolator::Impl {
         options(Checked(topology, material, options)),
         model(ActiveModelOf(topology, material, options.fixed)),
         structure(topology, model),
-        cholesky(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kMetis : options.ordering) {}
+        cholesky(internal::CholeskyOrderingOf(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kMetis
+                                                                                         : options.ordering),
+                 options.num_threads) {}
   const Topology& topology;
   Material material;
   ExtrapolationOptions options;

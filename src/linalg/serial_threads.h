@@ -5,23 +5,23 @@
 // regions of a fixed 4 threads (CHOLMOD_OMP_NUM_THREADS, compiled in) to copy and
 // clear supernodes between the dense BLAS calls that do the work. The OpenMP workers,
 // spin-waiting between regions, take the cores from the BLAS threads, and each
-// threaded dense call waits for its slowest thread. Measured on the 2-core machine, one
-// numeric factorization of the faces' extrapolation metric (20 k unknowns, 1.1 GFlop):
-// 52 ms with the regions serialized against 114 ms as shipped (100 ms with
-// OMP_WAIT_POLICY=passive). The regions only move data: results are unchanged. The
-// guard sets the calling thread's OpenMP max-active-levels to 0 (every parallel region
-// then runs on the encountering thread alone) and restores it; other threads, and the
-// caller's OpenMP code outside the guard, are not affected.
+// threaded dense call waits for its slowest thread: a factorization then takes about
+// twice as long. The regions only move data: results are unchanged. The guard sets
+// the calling thread's OpenMP max-active-levels to 0 (every parallel region then runs
+// on the encountering thread alone) and restores it; other threads, and the caller's
+// OpenMP code outside the guard, are not affected.
 //
 // SerialBlas, around a solver that runs on several threads of its own. OpenBLAS
 // (Debian's default BLAS) runs each large dense call on all cores, and its idle
 // workers spin; next to the solver's threads (parallel element evaluation, the block
-// preconditioner's concurrent triangular solves) they oversubscribe the cores. The
-// faces' transport (bench_transport 4 1): 8.5-8.7 s with one BLAS thread against
-// 11.2-11.8 s with OpenBLAS's two. OpenBLAS's thread count is process-wide: the first
-// guard in sets it to 1 and the last one out restores it (guards on several threads
-// share that). A BLAS other than OpenBLAS (no openblas_set_num_threads in the process)
-// is left as it is. Results are unchanged up to the rounding of the dense kernels.
+// preconditioner's concurrent triangular solves) they oversubscribe the cores.
+// OpenBLAS's thread count is process-wide: the first guard in sets it to 1 and the
+// last one out restores it (guards on several threads share that). A BLAS other than
+// OpenBLAS (no openblas_set_num_threads in the process) is left as it is. Results are
+// unchanged up to the rounding of the dense kernels.
+//
+// CHOLMOD is called through linalg/cholmod_context.h's CholmodContext::Serial, which
+// applies both.
 #ifndef SHELLSPACE_SRC_SERIAL_THREADS_H_
 #define SHELLSPACE_SRC_SERIAL_THREADS_H_
 

@@ -23,29 +23,18 @@
 // updates in the same order as in the serial solve. Backward: the top part in
 // decreasing order, then the subtrees in parallel (they read only their ancestors'
 // values). One thread, or a tree that does not split usefully: everything is top (the
-// serial path, the same code). Threads are started per Solve (RunOnThreads, twice), so
-// small factors (well under a millisecond per solve) are better solved on one thread.
+// serial path, the same code).
 //
 // Dense kernels (supernodal_solve.cc): a supernode's columns in blocks of four, read
 // once, with element-wise vector arithmetic (AVX2 where the CPU has it, else SSE2; no
 // fused multiply-add, so both give the same bits). The result is bitwise the same for
 // any thread count and either instruction set, and agrees with cholmod_solve2 to
-// rounding (5e-16 relative on the faces' metric below).
+// rounding.
 //
-// Measured on the faces' extrapolation metric (RestHessian of neutral.ply with
-// Material{1, 1, 1e-3 / 3} plus 1e-3 max-diagonal times the identity; 21354 unknowns;
-// CHOLMOD supernodal, 1519 supernodes and 34.7 MB with AMD, 1463 and 31.4 MB with METIS),
-// 15 solves against 15 cholmod_solve2(CHOLMOD_A) with OpenBLAS on one thread,
-// interleaved, 5 runs of 8-10 rounds on the 2-core machine while it was otherwise idle
-// (medians of the per-round ratios): one thread 0.83-0.90 of cholmod_solve2's time, two
-// threads 0.51-0.59 (AMD: 3 subtrees, top 6.6% of the work; METIS: 6 subtrees, top 11%;
-// both balanced within 2%); cholmod_solve2 took 9-11 ms per solve in those runs. The
-// same scheme with these kernels forced to SSE2: 1.10-1.17 and 0.70-0.76; with Eigen's
-// (triangularView, products; SSE2): 1.14-1.29 and 0.75-0.80; with BLAS (dtrsv, dgemv from
-// OpenBLAS, as cholmod_solve2): 0.99-1.02 and 0.64-0.72. Two threads take ~0.62 of one
-// thread's time where the split's measured per-supernode times give ~0.55: each thread
-// slows by 10-30% next to the other (shared memory bandwidth), and each Solve starts
-// threads twice (RunOnThreads, 35-70 us per start).
+// Cost: one pass over the factor forward and one backward (memory bound), as
+// cholmod_solve2; on two threads the subtrees run concurrently. Threads are started
+// per Solve (twice), so small factors (well under a millisecond per solve) are better
+// solved on one thread.
 #ifndef SHELLSPACE_SRC_SUPERNODAL_SOLVE_H_
 #define SHELLSPACE_SRC_SUPERNODAL_SOLVE_H_
 

@@ -1,0 +1,104 @@
+#include "linalg/supernodal_cholesky.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace shellspace {
+namespace internal {
+namespace {
+
+// Asks the kernel to back [data, data + bytes) with transparent huge pages where it
+// allows them (Linux: THP "madvise" mode). Only the 2 MB-aligned interior is advised;
+// a no-op elsewhere.
+void AdviseHugePages(void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+}  // namespace
+
+SupernodalCholesky::SupernodalCholesky(const SupernodalCholeskyOptions& options) : options_(options) {
+  context_->supernodal = CHOLMOD_SUPERNODAL;
+  context_->final_asis = 1;  // the factor stays supernodal LL^T
+  if (options_.ordering != CholeskyOrdering::kCholmodDefault) {
+    context_->nmethods = 1;
+    context_->method[0].ordering = CholmodOrdering(options_.ordering);
+  }
+  context_->postorder = options_.postorder ? 1 : 0;
+}
+
+SupernodalCholesky::~SupernodalCholesky() {
+  solver_.reset();
+  for (cholmod_dense** w : {&x_, &p_, &y_, &e_}) cholmod_free_dense(w, context_.get());
+  if (factor_ != nullptr) cholmod_free_factor(&factor_, context_.get());
+}
+
+bool SupernodalCholesky::Analyze(const cholmod_sparse& a) {
+  CholmodContext::Serial serial(options_.num_threads);
+  solver_.reset();
+  if (factor_ != nullptr) cholmod_free_factor(&factor_, context_.get());
+  factor_ = cholmod_analyze(const_cast<cholmod_sparse*>(&a), context_.get());
+  if (factor_ == nullptr) return false;
+  if (options_.advise_huge_pages) {
+    // The numeric factor allocated now (CHOLMOD leaves it uninitialized) and advised
+    // before the factorization first writes it.
+    if (!cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, factor_, context_.get())) {
+      cholmod_free_factor(&factor_, context_.get());
+      return false;
+    }
+    AdviseHugePages(factor_->x, factor_->xsize * sizeof(double));
+  }
+  return true;
+}
+
+bool SupernodalCholesky::Factorize(const cholmod_sparse& a, double shift) {
+  CholmodContext::Serial serial(options_.num_threads);
+  double beta[2] = {shift, 0.0};
+  return cholmod_factorize_p(const_cast<cholmod_sparse*>(&a), beta, nullptr, 0, factor_, context_.get()) != 0 &&
+         context_->status == CHOLMOD_OK && factor_->minor == factor_->n;
+}
+
+void SupernodalCholesky::Apply(int system, double* v, cholmod_dense** out) const {
+  const int n = size();
+  cholmod_dense b = DenseView(v, n);
+  if (!cholmod_solve2(system, factor_, &b, nullptr, out, nullptr, &y_, &e_, context_.get()))
+    std::fill_n(v, n, std::numeric_limits<double>::quiet_NaN());
+  else
+    std::copy_n(static_cast<const double*>((*out)->x), n, v);
+}
+
+void SupernodalCholesky::Solve(const double* b, double* x) const {
+  if (x != b) std::copy_n(b, size(), x);
+  Apply(CHOLMOD_A, x, &x_);
+}
+
+void SupernodalCholesky::Forward(double* v) const {
+  Apply(CHOLMOD_P, v, &p_);
+  Apply(CHOLMOD_L, v, &x_);
+}
+
+void SupernodalCholesky::Backward(double* v) const {
+  Apply(CHOLMOD_Lt, v, &x_);
+  Apply(CHOLMOD_Pt, v, &p_);
+}
+
+void SupernodalCholesky::SolveOnThreads(const double* b, double* x) {
+  if (solver_ == nullptr) solver_ = std::make_unique<SupernodalSolver>(factor_, options_.num_threads);
+  solver_->Solve(b, x);
+}
+
+}  // namespace internal
+}  // namespace shellspace
