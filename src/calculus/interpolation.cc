@@ -111,7 +111,7 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   internal::NewtonOptions newton;
   newton.tolerance = tolerance;
   newton.linear_solver = options.linear_solver;
-  newton.ordering = static_cast<int>(options.ordering);
+  newton.ordering = internal::CholeskyOrderingOf(options.ordering);
   newton.max_iterations = options.max_iterations;
   newton.num_threads = options.num_threads;
   newton.progress = options.progress;

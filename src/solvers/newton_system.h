@@ -1,7 +1,7 @@
 // Internal: the linear solves of the path energy's Newton method, H d = -g with H the
 // reduced Hessian's upper triangle (path_newton.h).
 //
-// kCholesky factorizes H (CHOLMOD supernodal, symbolic analysis once), shifted where
+// kCholesky factorizes H (linalg/supernodal_cholesky.h, symbolic analysis once), shifted where
 // it is not positive definite. kBlockPcg factorizes the diagonal blocks (one per inner
 // shape, concurrently) and runs conjugate gradients on H preconditioned by them
 // (linalg/block_pcg.h); the factors may be kept for later iterations, and the work
@@ -18,6 +18,7 @@
 
 #include "shellspace/interpolation.h"
 #include "linalg/block_pcg.h"
+#include "linalg/fill_ordering.h"
 #include "solvers/path_newton.h"
 
 namespace shellspace {
@@ -36,7 +37,7 @@ constexpr double kMinReuseRatio = 8.0;
 
 class NewtonSystem {
  public:
-  NewtonSystem(const PathNewtonProblem& problem, NewtonLinearSolver solver, int ordering);
+  NewtonSystem(const PathNewtonProblem& problem, NewtonLinearSolver solver, CholeskyOrdering ordering);
   ~NewtonSystem();
   NewtonSystem(const NewtonSystem&) = delete;
   NewtonSystem& operator=(const NewtonSystem&) = delete;
@@ -51,7 +52,7 @@ class NewtonSystem {
   void Reset();
   const PathNewtonProblem& problem() const { return problem_; }
   NewtonLinearSolver solver() const { return solver_; }
-  int ordering() const { return ordering_; }
+  CholeskyOrdering ordering() const { return ordering_; }
 
   // kBlockPcg: block factors (positive definite, of H or of the Gauss-Newton matrix at
   // an earlier iterate) are in place and can precondition CG on a later H.
@@ -71,7 +72,7 @@ class NewtonSystem {
  private:
   const PathNewtonProblem& problem_;
   NewtonLinearSolver solver_;
-  int ordering_;
+  CholeskyOrdering ordering_;
   std::unique_ptr<ShiftedCholesky> full_;
   std::vector<std::unique_ptr<ShiftedCholesky>> blocks_;
   BlockPcg pcg_;

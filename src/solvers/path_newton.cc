@@ -210,7 +210,7 @@ void PathNewtonProblem::Step(const Eigen::VectorXd& step, double alpha, Path* pa
 class NewtonSolverState {
  public:
   // The system for `problem` with these settings, fresh or reset (analyses kept).
-  NewtonSystem& System(const PathNewtonProblem& problem, NewtonLinearSolver solver, int ordering) {
+  NewtonSystem& System(const PathNewtonProblem& problem, NewtonLinearSolver solver, CholeskyOrdering ordering) {
     if (!system_ || &system_->problem() != &problem || system_->solver() != solver || system_->ordering() != ordering)
       system_ = std::make_unique<NewtonSystem>(problem, solver, ordering);
     system_->Reset();

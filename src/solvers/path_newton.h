@@ -24,6 +24,7 @@
 #include "shellspace/path_energy.h"
 #include "shellspace/topology.h"
 #include "derivatives/path_hessian_assembly.h"
+#include "linalg/fill_ordering.h"
 #include "model/element_graph.h"
 #include "model/model_reduction.h"
 
@@ -38,7 +39,7 @@ struct NewtonOptions {
   // contributions to one gradient entry and 2 eps max_i sum_j |H_ij| |x_j| at the
   // initial path (below it the residual is noise).
   double tolerance = 1e-12;
-  int ordering = -1;  // CHOLMOD ordering (CHOLMOD_AMD, ...), -1: CHOLMOD's default
+  CholeskyOrdering ordering = CholeskyOrdering::kCholmodDefault;  // of every factorization
   int max_iterations = 200;
   int num_threads = 2;
   std::function<void(const std::string&)> progress;
