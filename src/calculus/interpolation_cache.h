@@ -1,6 +1,6 @@
 // Internal: Interpolate with its final Newton solve's structure kept between calls.
-#ifndef SHELLSPACE_SRC_INTERPOLATION_CACHE_H_
-#define SHELLSPACE_SRC_INTERPOLATION_CACHE_H_
+#ifndef SHELLSPACE_SRC_CALCULUS_INTERPOLATION_CACHE_H_
+#define SHELLSPACE_SRC_CALCULUS_INTERPOLATION_CACHE_H_
 
 #include "shellspace/interpolation.h"
 
@@ -20,4 +20,4 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
 }  // namespace internal
 }  // namespace shellspace
 
-#endif  // SHELLSPACE_SRC_INTERPOLATION_CACHE_H_
+#endif  // SHELLSPACE_SRC_CALCULUS_INTERPOLATION_CACHE_H_

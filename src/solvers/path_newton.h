@@ -4,10 +4,13 @@
 //
 // The Hessian is assembled into a sparsity pattern built once from the topology (a
 // block-tridiagonal matrix over the inner shapes, each block with the vertex
-// adjacency of the elements), upper triangle only, and factorized by CHOLMOD's
-// supernodal Cholesky with the symbolic analysis done once.
-#ifndef SHELLSPACE_SRC_PATH_NEWTON_H_
-#define SHELLSPACE_SRC_PATH_NEWTON_H_
+// adjacency of the elements; derivatives/path_hessian_assembly.h), upper triangle
+// only, and solved by a supernodal Cholesky of the whole or by CG preconditioned by
+// the factors of its diagonal blocks (newton_system.h), the symbolic analyses done
+// once. Each iteration costs one evaluation of the elements (O(elements K)) and one
+// linear solve; the line search evaluates E only.
+#ifndef SHELLSPACE_SRC_SOLVERS_PATH_NEWTON_H_
+#define SHELLSPACE_SRC_SOLVERS_PATH_NEWTON_H_
 
 #include <array>
 #include <functional>
@@ -35,9 +38,9 @@ namespace internal {
 struct NewtonOptions {
   NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
   // Stop when the Euler-Lagrange residual is <= max(tolerance, the rounding floor),
-  // the floor being the larger of 1e3 eps times the largest sum of absolute element
-  // contributions to one gradient entry and 2 eps max_i sum_j |H_ij| |x_j| at the
-  // initial path (below it the residual is noise).
+  // the floor (rounding_floor.h) being the larger of 1e3 eps times the largest sum of
+  // absolute element contributions to one gradient entry and 2 eps max_i sum_j |H_ij|
+  // |x_j| at the initial path (below it the residual is noise).
   double tolerance = 1e-12;
   CholeskyOrdering ordering = CholeskyOrdering::kCholmodDefault;  // of every factorization
   int max_iterations = 200;
@@ -50,7 +53,7 @@ struct NewtonReport {
   std::string message;
   int iterations = 0;
   int shifted_iterations = 0;  // iterations whose Hessian needed a diagonal shift
-  int gauss_newton_iterations = 0;  // iterations whose H was indefinite (J^T J used; see the .cc)
+  int gauss_newton_iterations = 0;  // iterations whose H was indefinite (J^T J factorized instead)
   int cg_iterations = 0;       // in total, with kBlockPcg
   int chord_iterations = 0;    // steps on the previous iterate's Hessian (kBlockPcg)
   int factorizations = 0;      // of H (or its blocks), not counting the Gauss-Newton ones
@@ -196,4 +199,4 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
 }  // namespace internal
 }  // namespace shellspace
 
-#endif  // SHELLSPACE_SRC_PATH_NEWTON_H_
+#endif  // SHELLSPACE_SRC_SOLVERS_PATH_NEWTON_H_
