@@ -57,6 +57,11 @@ add_library(shellspace
   src/io/path_io.cc
   src/energy/path_energy.cc
   src/solvers/path_newton.cc
+  src/solvers/newton_system.cc
+  src/model/element_graph.cc
+  src/derivatives/element_evaluation.cc
+  src/derivatives/path_hessian_assembly.cc
+  src/linalg/block_pcg.cc
   src/calculus/interpolation.cc
   src/model/model_reduction.cc
   src/calculus/extrapolation.cc
@@ -67,6 +72,10 @@ add_library(shellspace
   src/core/subdivision.cc
   src/linalg/serial_threads.cc
   src/linalg/supernodal_solve.cc
+  src/linalg/cholmod_context.cc
+  src/linalg/cholmod_views.cc
+  src/linalg/fill_ordering.cc
+  src/linalg/supernodal_cholesky.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC

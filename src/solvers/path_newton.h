@@ -4,10 +4,13 @@
 //
 // The Hessian is assembled into a sparsity pattern built once from the topology (a
 // block-tridiagonal matrix over the inner shapes, each block with the vertex
-// adjacency of the elements), upper triangle only, and factorized by CHOLMOD's
-// supernodal Cholesky with the symbolic analysis done once.
-#ifndef SHELLSPACE_SRC_PATH_NEWTON_H_
-#define SHELLSPACE_SRC_PATH_NEWTON_H_
+// adjacency of the elements; derivatives/path_hessian_assembly.h), upper triangle
+// only, and solved by a supernodal Cholesky of the whole or by CG preconditioned by
+// the factors of its diagonal blocks (newton_system.h), the symbolic analyses done
+// once. Each iteration costs one evaluation of the elements (O(elements K)) and one
+// linear solve; the line search evaluates E only.
+#ifndef SHELLSPACE_SRC_SOLVERS_PATH_NEWTON_H_
+#define SHELLSPACE_SRC_SOLVERS_PATH_NEWTON_H_
 
 #include <array>
 #include <functional>
@@ -23,6 +26,9 @@
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/topology.h"
+#include "derivatives/path_hessian_assembly.h"
+#include "linalg/fill_ordering.h"
+#include "model/element_graph.h"
 #include "model/model_reduction.h"
 
 namespace shellspace {
@@ -32,11 +38,11 @@ namespace internal {
 struct NewtonOptions {
   NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
   // Stop when the Euler-Lagrange residual is <= max(tolerance, the rounding floor),
-  // the floor being the larger of 1e3 eps times the largest sum of absolute element
-  // contributions to one gradient entry and 2 eps max_i sum_j |H_ij| |x_j| at the
-  // initial path (below it the residual is noise).
+  // the floor (rounding_floor.h) being the larger of 1e3 eps times the largest sum of
+  // absolute element contributions to one gradient entry and 2 eps max_i sum_j |H_ij|
+  // |x_j| at the initial path (below it the residual is noise).
   double tolerance = 1e-12;
-  int ordering = -1;  // CHOLMOD ordering (CHOLMOD_AMD, ...), -1: CHOLMOD's default
+  CholeskyOrdering ordering = CholeskyOrdering::kCholmodDefault;  // of every factorization
   int max_iterations = 200;
   int num_threads = 2;
   std::function<void(const std::string&)> progress;
@@ -47,7 +53,7 @@ struct NewtonReport {
   std::string message;
   int iterations = 0;
   int shifted_iterations = 0;  // iterations whose Hessian needed a diagonal shift
-  int gauss_newton_iterations = 0;  // iterations whose H was indefinite (J^T J used; see the .cc)
+  int gauss_newton_iterations = 0;  // iterations whose H was indefinite (J^T J factorized instead)
   int cg_iterations = 0;       // in total, with kBlockPcg
   int chord_iterations = 0;    // steps on the previous iterate's Hessian (kBlockPcg)
   int factorizations = 0;      // of H (or its blocks), not counting the Gauss-Newton ones
@@ -111,7 +117,7 @@ class PathNewtonProblem {
                   bool gauss_newton = false) const;
 
   // The pattern (values zero) the Hessian is assembled into.
-  const Eigen::SparseMatrix<double>& pattern() const { return pattern_; }
+  const Eigen::SparseMatrix<double>& pattern() const { return assembly_.pattern(); }
 
   // The reduced unknowns of inner shape k: [shape_offset(k), shape_offset(k + 1)).
   int shape_offset(int k) const { return k < num_steps_ ? shape_offset_[k] : num_unknowns_; }
@@ -125,18 +131,9 @@ class PathNewtonProblem {
   void Step(const Eigen::VectorXd& step, double alpha, Path* path) const;
 
  private:
-  struct Node {
-    int shape;   // inner shape index 1 .. K - 1
-    int vertex;
-  };
-  void BuildPattern();
-  void BuildPartition();
-  // Adds one element's gradient (to full_gradient_, gradient_magnitude_) and Hessian
-  // (to `values`, if not null) where `thread` owns the vertex (see partition_).
-  template <int kNumVertices>
-  void Scatter(int thread, int step, const std::array<int, kNumVertices>& vertices,
-               const std::array<int, kNumVertices * kNumVertices>& slots, const double* gradient,
-               const double* hessian, int ld, double* values) const;
+  // Checks the arguments, numbers each shape's unknowns in the graph's order and builds
+  // the Hessian's pattern on it.
+  PathHessianAssembly MakeAssembly();
 
   const Topology& topology_;
   Material material_;
@@ -146,33 +143,18 @@ class PathNewtonProblem {
   HessianSource source_;
   int num_threads_;
   bool reduce_model_;
-  ActiveModel model_;             // the elements evaluated (face_slots_, hinge_slots_ follow its order)
+  ActiveModel model_;             // the elements evaluated (the graph's elements follow its order)
+  // The elements' vertex graph in breadth-first order: the order of each shape's
+  // reduced unknowns, of the Hessian's columns and of the element evaluation.
+  ElementGraph graph_;
   double dropped_energy_ = 0.0;   // E of the elements left out
   int num_unknowns_ = 0;
   std::vector<int> shape_offset_;  // reduced offset of inner shape k at [k]
-  // Vertex adjacency through elements (each vertex's neighbours, itself included),
-  // and per element the slot of vertex b in the neighbour list of vertex a.
-  std::vector<std::vector<int>> neighbours_;  // sorted by rank_
-  // A breadth-first vertex order (order_[i]: the vertex of rank i; rank_ its inverse),
-  // the order of each shape's reduced unknowns and of the element evaluation.
-  std::vector<int> order_, rank_;
-  std::vector<std::array<int, 9>> face_slots_;
-  std::vector<std::array<int, 16>> hinge_slots_;
-  // position_[k][v][2 * slot + rel][j]: position in the CSC values of the first row of
-  // node (k - rel, neighbours_[v][slot]) in column j of node (k, v), or -1 if that
-  // block is not stored (lower triangle or no DOFs). rel 0: same shape, 1: previous.
-  std::vector<std::vector<std::vector<std::array<int, 3>>>> position_;
-  Eigen::SparseMatrix<double> pattern_;
+  PathHessianAssembly assembly_;
   // Evaluate's threads: thread owner[v] writes the gradient entries of vertex v (all
-  // shapes) and the Hessian columns of its nodes; faces[t] and hinges[t] (indices into
-  // the active model's lists) are the elements touching a vertex of thread t. With
-  // per-thread copies of the Hessian instead (tens of MB each, faces K = 8: ~100 MB),
-  // zeroing and summing them cost as much as the scattering.
-  struct Partition {
-    std::vector<int> owner;
-    std::vector<std::vector<int>> faces, hinges;
-  };
-  Partition partition_;
+  // shapes) and the Hessian columns of its nodes. Per-thread copies of the Hessian
+  // instead (tens of MB each) would cost as much to zero and sum as the scattering.
+  ElementPartition partition_;
   // Evaluate's full-coordinate gradient and its magnitude (kept between calls).
   mutable Eigen::VectorXd full_gradient_, gradient_magnitude_;
 };
@@ -184,9 +166,9 @@ class NewtonSolverState;
 // a geodesic of the same K, topology and mask on every rung): the problem (pattern,
 // unknowns' order, element partition) and the linear solver's symbolic analyses, the
 // fill-reducing orderings included. Both are rebuilt only when the structure changes;
-// results equal those of fresh objects. Faces, a transport: a problem took 33 ms on
-// average to build (K = 2 and 4), and a K = 4 diagonal's first factorization 185-197
-// ms against 119 ms for a later one (the three blocks' analyses).
+// results equal those of fresh objects. A ladder's solves take few iterations, so the
+// problem's construction and the analyses (each a good part of one factorization)
+// would otherwise weigh on every rung.
 class PathNewtonCache {
  public:
   PathNewtonCache();
@@ -217,4 +199,4 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
 }  // namespace internal
 }  // namespace shellspace
 
-#endif  // SHELLSPACE_SRC_PATH_NEWTON_H_
+#endif  // SHELLSPACE_SRC_SOLVERS_PATH_NEWTON_H_

@@ -1,0 +1,160 @@
+#include "solvers/newton_system.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <limits>
+
+#include "core/parallel.h"
+#include "linalg/cholmod_views.h"
+#include "linalg/supernodal_cholesky.h"
+
+namespace shellspace {
+namespace internal {
+// A Cholesky factorization of A + shift I, the shift (0 if possible) chosen for A to
+// be positive definite: it starts from a tenth of the previous call's and grows
+// tenfold from 1e-7 of the largest diagonal entry until the factorization succeeds.
+// A is given by its upper triangle.
+class ShiftedCholesky {
+ public:
+  ShiftedCholesky(CholeskyOrdering ordering, int num_threads) : llt_(Options(ordering, num_threads)) {}
+
+  // The symbolic analysis, once: every matrix passed later has a's pattern.
+  void Analyze(const Eigen::SparseMatrix<double>& a) {
+    if (llt_.analyzed()) return;
+    if (!llt_.Analyze(SymmetricView(a, StoredTriangle::kUpper)))
+      throw Error("Newton: the symbolic analysis of the Hessian failed (out of memory?)");
+  }
+  double Factorize(const Eigen::SparseMatrix<double>& a) {
+    double max_diagonal = 0.0;
+    for (int i = 0; i < a.outerSize(); ++i) max_diagonal = std::max(max_diagonal, std::abs(a.coeff(i, i)));
+    const double min_shift = 1e-7 * max_diagonal;
+    shift_ = shift_ >= 10 * min_shift ? shift_ / 10 : 0.0;
+    const cholmod_sparse view = SymmetricView(a, StoredTriangle::kUpper);
+    for (int attempt = 0;; ++attempt) {
+      if (llt_.Factorize(view, shift_)) return shift_;
+      if (attempt > 40) throw Error("Newton: cannot factorize the Hessian even with a large shift");
+      shift_ = std::max(10 * shift_, min_shift);
+    }
+  }
+  // Forgets the shift of earlier calls (the analysis stays).
+  void ResetShift() { shift_ = 0.0; }
+  // Factorizes A itself; false if it is not positive definite.
+  bool TryFactorize(const Eigen::SparseMatrix<double>& a) {
+    return llt_.Factorize(SymmetricView(a, StoredTriangle::kUpper));
+  }
+  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const {
+    Eigen::VectorXd x = b;
+    llt_.Forward(x.data());
+    llt_.Backward(x.data());
+    return x;
+  }
+  void Forward(double* v) const { llt_.Forward(v); }
+  void Backward(double* v) const { llt_.Backward(v); }
+  // The symbolic analysis' counts: flops of a factorization, non-zeros of the factor.
+  double flops() const { return llt_.flops(); }
+  double factor_nonzeros() const { return llt_.factor_nonzeros(); }
+
+ private:
+  static SupernodalCholeskyOptions Options(CholeskyOrdering ordering, int num_threads) {
+    SupernodalCholeskyOptions options;
+    options.ordering = ordering;
+    options.num_threads = num_threads;
+    return options;
+  }
+  SupernodalCholesky llt_;
+  double shift_ = 0.0;
+};
+
+namespace {
+
+// The diagonal blocks' first unknowns, the last entry the number of unknowns.
+std::vector<int> BlockOffsets(const PathNewtonProblem& problem) {
+  std::vector<int> offsets;
+  for (int k = 1; k <= problem.num_steps(); ++k) offsets.push_back(problem.shape_offset(k));
+  return offsets;
+}
+
+}  // namespace
+
+// (K = 2: one block; kBlockPcg then differs from kCholesky only where H is indefinite:
+// CG on H preconditioned by the Gauss-Newton factorization instead of a Gauss-Newton step.)
+NewtonSystem::NewtonSystem(const PathNewtonProblem& problem, NewtonLinearSolver solver, CholeskyOrdering ordering)
+    : problem_(problem),
+      solver_(solver),
+      ordering_(ordering),
+      full_(std::make_unique<ShiftedCholesky>(ordering, problem.num_threads())),
+      pcg_(BlockOffsets(problem), problem.num_threads()) {}
+
+NewtonSystem::~NewtonSystem() = default;
+
+bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool allow_shift, double* shift) {
+  *shift = 0.0;
+  have_factors_ = false;
+  if (solver_ == NewtonLinearSolver::kCholesky) {
+    full_->Analyze(hessian);
+    if (!allow_shift) return full_->TryFactorize(hessian);
+    *shift = full_->Factorize(hessian);
+    return true;
+  }
+  // The blocks are factorized concurrently on the problem's threads (BLAS then runs
+  // single-threaded, SerialBlas).
+  const int num_blocks = problem_.num_steps() - 1;
+  while (static_cast<int>(blocks_.size()) < num_blocks) blocks_.push_back(std::make_unique<ShiftedCholesky>(ordering_, problem_.num_threads()));
+  std::vector<double> shifts(num_blocks, 0.0);
+  std::vector<std::exception_ptr> errors(num_blocks);
+  std::atomic<bool> definite(true);
+  ForEachOnThreads(problem_.num_threads(), num_blocks, [&](int b) {
+    if (!definite) return;
+    try {
+      const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
+      const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
+      blocks_[b]->Analyze(block);
+      if (!allow_shift) {
+        if (!blocks_[b]->TryFactorize(block)) definite = false;
+      } else {
+        shifts[b] = blocks_[b]->Factorize(block);
+      }
+    } catch (...) {
+      errors[b] = std::current_exception();
+      definite = false;
+    }
+  });
+  for (const std::exception_ptr& error : errors)
+    if (error) std::rethrow_exception(error);
+  if (!definite) return false;
+  for (double s : shifts) *shift = std::max(*shift, s);
+  have_factors_ = true;
+  return true;
+}
+
+void NewtonSystem::Reset() {
+  have_factors_ = false;
+  full_->ResetShift();
+  for (auto& block : blocks_) block->ResetShift();
+}
+
+double NewtonSystem::FactorizationWork() const {
+  double flops = 0.0;
+  for (const auto& block : blocks_) flops += block->flops();
+  return flops;
+}
+
+double NewtonSystem::CgIterationWork(const Eigen::SparseMatrix<double>& hessian) const {
+  double flops = 4.0 * static_cast<double>(hessian.nonZeros());
+  for (const auto& block : blocks_) flops += 4.0 * block->factor_nonzeros();
+  return kCgFlopWeight * flops;
+}
+
+Eigen::VectorXd NewtonSystem::Solve(const Eigen::SparseMatrix<double>& hessian, const Eigen::VectorXd& gradient,
+                                    double forcing, int max_iterations, CgResult* result) const {
+  *result = CgResult();
+  if (solver_ == NewtonLinearSolver::kCholesky) return full_->Solve(-gradient);
+  return pcg_.Solve(
+      hessian, -gradient, forcing, max_iterations, [this](int b, double* v) { blocks_[b]->Forward(v); },
+      [this](int b, double* v) { blocks_[b]->Backward(v); }, result);
+}
+
+}  // namespace internal
+}  // namespace shellspace
