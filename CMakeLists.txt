@@ -71,6 +71,7 @@ add_library(shellspace
   src/linalg/cholmod_views.cc
   src/linalg/fill_ordering.cc
   src/linalg/supernodal_cholesky.cc
+  src/linalg/umfpack_lu.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC

@@ -19,7 +19,6 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <ceres/ceres.h>
-#include <umfpack.h>
 
 #include "shellspace/bending_cost.h"
 #include "shellspace/gauge.h"
@@ -30,6 +29,7 @@
 #include "linalg/fill_ordering.h"
 #include "linalg/serial_threads.h"
 #include "linalg/supernodal_cholesky.h"
+#include "linalg/umfpack_lu.h"
 
 namespace shellspace {
 namespace {
@@ -622,53 +622,8 @@ std::string Format(const char* format, double value) {
 }
 
 // ---------------------------------------------------------------------------------
-// Newton with a sparse LU of the reduced system Q^T M P.
-
-class UmfpackLu {
- public:
-  // UMFPACK chooses its symmetric strategy for the structurally symmetric P^T M P.
-  // METIS ordering: 25% fewer flops than AMD on the faces (1.75e9 vs 2.34e9). No
-  // iterative refinement: Newton corrects the solve's error in its next iteration.
-  UmfpackLu() {
-    umfpack_di_defaults(control_);
-    control_[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
-    control_[UMFPACK_IRSTEP] = 0;
-  }
-  ~UmfpackLu() {
-    if (numeric_) umfpack_di_free_numeric(&numeric_);
-    if (symbolic_) umfpack_di_free_symbolic(&symbolic_);
-  }
-  UmfpackLu(const UmfpackLu&) = delete;
-  UmfpackLu& operator=(const UmfpackLu&) = delete;
-
-  // Symbolic analysis on the first call, numeric factorization on every call.
-  bool Factorize(int n, const std::vector<int>& ap, const std::vector<int>& ai, const std::vector<double>& ax) {
-    if (!symbolic_ && umfpack_di_symbolic(n, n, ap.data(), ai.data(), ax.data(), &symbolic_, control_, info_) !=
-                          UMFPACK_OK) {
-      // UMFPACK built without METIS: fall back to AMD.
-      control_[UMFPACK_ORDERING] = UMFPACK_ORDERING_AMD;
-      if (symbolic_) umfpack_di_free_symbolic(&symbolic_);
-      if (umfpack_di_symbolic(n, n, ap.data(), ai.data(), ax.data(), &symbolic_, control_, info_) != UMFPACK_OK)
-        return false;
-    }
-    if (numeric_) umfpack_di_free_numeric(&numeric_);
-    const int status = umfpack_di_numeric(ap.data(), ai.data(), ax.data(), symbolic_, &numeric_, control_, info_);
-    return status == UMFPACK_OK;  // UMFPACK_WARNING_singular_matrix is not OK
-  }
-  bool Solve(const std::vector<int>& ap, const std::vector<int>& ai, const std::vector<double>& ax,
-             const Eigen::VectorXd& b, Eigen::VectorXd* x) {
-    x->resize(b.size());
-    return umfpack_di_solve(UMFPACK_A, ap.data(), ai.data(), ax.data(), x->data(), b.data(), numeric_, control_,
-                            info_) == UMFPACK_OK;
-  }
-  double rcond() const { return info_[UMFPACK_RCOND]; }
-
- private:
-  double control_[UMFPACK_CONTROL];
-  double info_[UMFPACK_INFO];
-  void* symbolic_ = nullptr;
-  void* numeric_ = nullptr;
-};
+// Newton with a sparse LU of the reduced system Q^T M P (UMFPACK: its symmetric
+// strategy for the structurally symmetric P^T M P, METIS ordering).
 
 // -Q^T F for the DOFs `rows` (Q their bases).
 Eigen::VectorXd NegativeReducedResidual(const VertexDofs& rows, const Eigen::VectorXd& f) {
@@ -882,7 +837,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
   if (equations.num_dofs != dofs.num_dofs)
     throw Error("extrapolation: internal error: gauge of s_k and of the predictor differ in size");
   ReducedJacobian jacobian(evaluator->structure(), equations, dofs);
-  UmfpackLu lu;
+  internal::UmfpackLu lu;
   const int first_iteration = report->iterations;  // after a quasi-Newton attempt
   constexpr double kArmijo = 1e-4;
   constexpr int kMaxHalvings = 20;  // alpha >= 2^-20 ~ 1e-6
@@ -909,13 +864,11 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
     bool solved = true;
     if (refresh) {
       jacobian.Assemble(*evaluator);
-      solved = lu.Factorize(jacobian.size(), jacobian.ap(), jacobian.ai(), jacobian.ax());
+      solved = lu.Factorize(jacobian.size(), jacobian.ap().data(), jacobian.ai().data(), jacobian.ax().data());
       ++report->factorizations;
     }
     Eigen::VectorXd dz;
-    solved = solved && lu.Solve(jacobian.ap(), jacobian.ai(), jacobian.ax(),
-                                jacobian.NegativeReducedResidual(evaluator->residual()), &dz) &&
-             dz.allFinite();
+    solved = solved && lu.Solve(jacobian.NegativeReducedResidual(evaluator->residual()), &dz) && dz.allFinite();
     report->linear_solver_seconds += SecondsSince(linear_start);
     report->iterations = first_iteration + iteration;
     if (!solved) {
