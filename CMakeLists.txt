@@ -60,6 +60,14 @@ add_library(shellspace
   src/calculus/interpolation.cc
   src/model/model_reduction.cc
   src/calculus/extrapolation.cc
+  src/calculus/extrapolation_ceres.cc
+  src/derivatives/mixed_derivatives.cc
+  src/model/system_structure.cc
+  src/model/system_evaluator.cc
+  src/solvers/reduced_system.cc
+  src/solvers/newton_lu.cc
+  src/solvers/metric_cholesky.cc
+  src/solvers/anderson.cc
   src/calculus/transport.cc
   src/calculus/eigenmodes.cc
   src/energy/dissipation.cc

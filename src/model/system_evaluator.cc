@@ -1,0 +1,116 @@
+#include "model/system_evaluator.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/parallel.h"
+
+namespace shellspace {
+namespace internal {
+
+void SystemEvaluator::SetStep(const Positions& previous, const Positions& current) {
+  const auto start = Clock::now();
+  const auto& triangles = structure_->triangles();
+  const auto& hinges = structure_->hinges();
+  triangle_rest_.resize(triangles.size());
+  hinge_rest_.resize(hinges.size());
+  auto x = [&previous](int v) { return previous.data() + 3 * v; };
+  auto y = [&current](int v) { return current.data() + 3 * v; };
+  std::vector<int> ok(num_threads_, 1);
+  ParallelFor(num_threads_, static_cast<int>(triangles.size()), [&](int thread, int begin, int end) {
+    for (int e = begin; e < end; ++e) {
+      const auto& t = triangles[e];
+      triangle_rest_[e] = TriangleRest({y(t[0]), y(t[1]), y(t[2])});
+      const bool good = std::isfinite(triangle_rest_[e].l22.a) && triangle_rest_[e].area.a > 0.0 &&
+                        TriangleDeformedGradient({x(t[0]), x(t[1]), x(t[2])}, {y(t[0]), y(t[1]), y(t[2])}, material_.mu,
+                                                 material_.lambda, element_f_.data() + kTriangleF * e);
+      ok[thread] = ok[thread] && good;
+    }
+  });
+  ParallelFor(num_threads_, static_cast<int>(hinges.size()), [&](int thread, int begin, int end) {
+    for (int e = begin; e < end; ++e) {
+      const auto& h = hinges[e];
+      hinge_rest_[e] = HingeRestOf({y(h[0]), y(h[1]), y(h[2]), y(h[3])});
+      const bool good = HingeDeformedGradient(
+          {x(h[0]), x(h[1]), x(h[2]), x(h[3])}, {y(h[0]), y(h[1]), y(h[2]), y(h[3])}, material_.bending_weight,
+          element_f_.data() + structure_->hinge_f_base() + kHingeF * static_cast<std::size_t>(e));
+      ok[thread] = ok[thread] && good;
+    }
+  });
+  if (!std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; }))
+    throw Error("extrapolation: W[s_{k-1}, s_k] is not finite (degenerate triangle in s_{k-1} or s_k)");
+  structure_->GatherResidual(num_threads_, Eigen::VectorXd::Zero(residual_.size()), element_f_, &constant_);
+  seconds_ += SecondsSince(start);
+}
+
+bool SystemEvaluator::Evaluate(const double* y, bool jacobian) {
+  const auto start = Clock::now();
+  if (jacobian && element_m_.size() != structure_->element_m_size()) {
+    element_m_.resize(structure_->element_m_size());
+    blocks_.resize(9 * static_cast<std::size_t>(structure_->num_blocks()));
+  }
+  const auto& triangles = structure_->triangles();
+  const auto& hinges = structure_->hinges();
+  auto p = [y](int v) { return y + 3 * v; };
+  std::vector<int> ok(num_threads_, 1);
+  ParallelFor(num_threads_, static_cast<int>(triangles.size()), [&](int thread, int begin, int end) {
+    bool good = true;
+    for (int e = begin; e < end && good; ++e) {
+      const auto& t = triangles[e];
+      good = TriangleElement(triangle_rest_[e], {p(t[0]), p(t[1]), p(t[2])}, material_.mu, material_.lambda,
+                             element_f_.data() + kTriangleF * e,
+                             jacobian ? element_m_.data() + kTriangleM * static_cast<std::size_t>(e) : nullptr);
+    }
+    ok[thread] = ok[thread] && good;
+  });
+  ParallelFor(num_threads_, static_cast<int>(hinges.size()), [&](int thread, int begin, int end) {
+    bool good = true;
+    for (int e = begin; e < end && good; ++e) {
+      const auto& h = hinges[e];
+      good = HingeElement(
+          hinge_rest_[e], {p(h[0]), p(h[1]), p(h[2]), p(h[3])}, material_.bending_weight,
+          element_f_.data() + structure_->hinge_f_base() + kHingeF * static_cast<std::size_t>(e),
+          jacobian ? element_m_.data() + structure_->hinge_m_base() + kHingeM * static_cast<std::size_t>(e) : nullptr);
+    }
+    ok[thread] = ok[thread] && good;
+  });
+  const bool good = std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; });
+  if (good) {
+    structure_->GatherResidual(num_threads_, constant_, element_f_, &residual_);
+    if (jacobian) {
+      std::fill(blocks_.begin(), blocks_.end(), 0.0);
+      structure_->AddElementBlocks(
+          num_threads_, [this](int, std::size_t e, double*) { return element_m_.data() + kTriangleM * e; },
+          [this](int, std::size_t e, double*) { return element_m_.data() + structure_->hinge_m_base() + kHingeM * e; },
+          &blocks_);
+    }
+  }
+  seconds_ += SecondsSince(start);
+  return good;
+}
+
+bool SystemEvaluator::EvaluateJacobianAtRest(const Positions& shape) {
+  const auto start = Clock::now();
+  const SystemStructure& s = *structure_;
+  blocks_.assign(9 * static_cast<std::size_t>(s.num_blocks()), 0.0);
+  auto p = [&shape](int v) { return shape.data() + 3 * v; };
+  std::vector<int> ok(num_threads_, 1);
+  s.AddElementBlocks(
+      num_threads_,
+      [&](int t, std::size_t e, double* buffer) {
+        const auto& v = s.triangles()[e];
+        ok[t] &= TriangleMetric({p(v[0]), p(v[1]), p(v[2])}, material_.mu, material_.lambda, buffer);
+        return buffer;
+      },
+      [&](int t, std::size_t e, double* buffer) {
+        const auto& v = s.hinges()[e];
+        ok[t] &= HingeMetric({p(v[0]), p(v[1]), p(v[2]), p(v[3])}, material_.bending_weight, buffer);
+        return buffer;
+      },
+      &blocks_);
+  seconds_ += SecondsSince(start);
+  return std::all_of(ok.begin(), ok.end(), [](int v) { return v != 0; });
+}
+
+}  // namespace internal
+}  // namespace shellspace

@@ -1,0 +1,211 @@
+#include "solvers/newton_lu.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "core/parallel.h"
+#include "linalg/umfpack_lu.h"
+#include "solvers/reduced_system.h"
+
+namespace shellspace {
+namespace internal {
+namespace {
+
+// The reduced Jacobian Q^T M P in compressed-column form, pattern built once per step.
+class ReducedJacobian {
+ public:
+  ReducedJacobian(const SystemStructure& structure, const VertexDofs& rows, const VertexDofs& cols)
+      : structure_(structure), rows_(rows), cols_(cols) {
+    const int m = structure.num_vertices();
+    n_ = cols.num_dofs;
+    map_.assign(9 * static_cast<std::size_t>(structure.num_blocks()), -1);
+    ap_.assign(n_ + 1, 0);
+    ai_.reserve(9 * static_cast<std::size_t>(structure.num_blocks()));
+    int nnz = 0;
+    // Column block b lists the row blocks a of the blocks (a, b); the block pattern
+    // is symmetric, so they are row b's columns, ascending.
+    for (int b = 0; b < m; ++b) {
+      for (int jj = 0; jj < cols.dims[b]; ++jj) {
+        ap_[cols.offset[b] + jj] = nnz;
+        for (int k = structure.row_start(b); k < structure.row_start(b + 1); ++k) {
+          const int a = structure.block_col(k);
+          const int block = structure.BlockIndex(a, b);
+          for (int ii = 0; ii < rows.dims[a]; ++ii) {
+            ai_.push_back(rows.offset[a] + ii);
+            map_[9 * static_cast<std::size_t>(block) + 3 * ii + jj] = nnz++;
+          }
+        }
+      }
+    }
+    ap_[n_] = nnz;
+    ax_.assign(nnz, 0.0);
+    identity_.resize(m);
+    for (int v = 0; v < m; ++v)
+      identity_[v] = rows.dims[v] == 3 && cols.dims[v] == 3 && rows.basis[v] == Eigen::Matrix3d::Identity() &&
+                     cols.basis[v] == Eigen::Matrix3d::Identity();
+  }
+
+  int size() const { return n_; }
+
+  // Q^T M P, times `scale`.
+  void Assemble(const SystemEvaluator& evaluator, double scale = 1.0) {
+    // Rows in parallel: every block has its own value positions.
+    ParallelFor(evaluator.num_threads(), structure_.num_vertices(), [&](int, int begin, int end) {
+      for (int a = begin; a < end; ++a) AssembleRow(evaluator, scale, a);
+    });
+  }
+
+  // -Q^T F.
+  Eigen::VectorXd NegativeReducedResidual(const Eigen::VectorXd& f) const {
+    return internal::NegativeReducedResidual(rows_, f);
+  }
+
+  const std::vector<int>& ap() const { return ap_; }
+  const std::vector<int>& ai() const { return ai_; }
+  const std::vector<double>& ax() const { return ax_; }
+
+ private:
+  void AssembleRow(const SystemEvaluator& evaluator, double scale, int a) {
+    if (rows_.dims[a] == 0) return;
+    for (int k = structure_.row_start(a); k < structure_.row_start(a + 1); ++k) {
+      const int b = structure_.block_col(k);
+      if (cols_.dims[b] == 0) continue;
+      const double* block = evaluator.block(k);
+      const int* map = map_.data() + 9 * static_cast<std::size_t>(k);
+      if (identity_[a] && identity_[b]) {
+        for (int i = 0; i < 9; ++i) ax_[map[i]] = scale * block[i];
+        continue;
+      }
+      const Eigen::Matrix3d reduced = rows_.basis[a].transpose() *
+                                      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(block) *
+                                      cols_.basis[b];
+      for (int ii = 0; ii < rows_.dims[a]; ++ii)
+        for (int jj = 0; jj < cols_.dims[b]; ++jj) ax_[map[3 * ii + jj]] = scale * reduced(ii, jj);
+    }
+  }
+
+  const SystemStructure& structure_;
+  const VertexDofs& rows_;
+  const VertexDofs& cols_;
+  int n_ = 0;
+  std::vector<int> ap_, ai_;
+  std::vector<double> ax_;
+  std::vector<int> map_;
+  std::vector<bool> identity_;
+};
+
+// With ExtrapolationOptions::reuse_factorization: a new Jacobian and LU cost about as
+// much as this many iterations with the old LU (one values-only evaluation and one
+// solve each). The next iteration refactorizes only if the chord steps, at their last
+// contraction rate, would need more than that (plus the ~3 iterations after a
+// refresh) to reach the tolerance, if a step contracted by less than
+// kStaleContraction, or if it needed the line search.
+constexpr double kRefreshCost = 20.0;
+constexpr double kStaleContraction = 0.9;
+
+bool RefreshFactorization(double previous_residual, double residual, double tolerance, double alpha) {
+  if (alpha < 1.0) return true;
+  const double contraction = residual / previous_residual;
+  if (!(contraction < kStaleContraction)) return true;
+  if (contraction <= 0.0) return false;
+  const double remaining = std::log(tolerance / residual) / std::log(contraction);
+  return remaining > kRefreshCost + 3.0;
+}
+
+}  // namespace
+
+void SolveNewtonLu(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
+                   const VertexDofs& dofs, const ExtrapolationOptions& options, SystemEvaluator* evaluator,
+                   Positions* y, ExtrapolationReport* report) {
+  // Equations P^T F: the same DOFs as the unknowns (a structurally symmetric reduced
+  // Jacobian, which UMFPACK factorizes with a symmetric ordering). That is equivalent
+  // to F = 0 unless the gauge triangle of the predictor is rotated by ~90 degrees
+  // against s_k's; then the gauge chosen on s_k serves as equations instead.
+  const bool symmetric = GaugeEquivalence(topology, current, fixed, dofs) > 1e-6;
+  const VertexDofs equations = symmetric ? dofs : ChooseVertexDofs(topology, current, fixed);
+  if (equations.num_dofs != dofs.num_dofs)
+    throw Error("extrapolation: internal error: gauge of s_k and of the predictor differ in size");
+  ReducedJacobian jacobian(evaluator->structure(), equations, dofs);
+  UmfpackLu lu;
+  const int first_iteration = report->iterations;  // after a quasi-Newton attempt
+  constexpr double kArmijo = 1e-4;
+  constexpr int kMaxHalvings = 20;  // alpha >= 2^-20 ~ 1e-6
+  double merit = Merit(evaluator->residual(), fixed);
+  bool refresh = true;  // evaluate the Jacobian and factorize it in this iteration
+  Positions trial;
+  for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
+    if (refresh) {
+      if (!evaluator->Evaluate(y->data(), true)) {
+        report->message = "evaluation failed at an accepted iterate";
+        return;
+      }
+      if (iteration == 1) {
+        report->rounding_floor = RoundingFloor(*evaluator, y->data(), fixed);
+        report->tolerance = std::max(report->tolerance, report->rounding_floor);
+        if (report->residual <= report->tolerance) {
+          report->converged = true;
+          report->message = "converged (at the predictor)";
+          return;
+        }
+      }
+    }
+    const auto linear_start = Clock::now();
+    bool solved = true;
+    if (refresh) {
+      jacobian.Assemble(*evaluator);
+      solved = lu.Factorize(jacobian.size(), jacobian.ap().data(), jacobian.ai().data(), jacobian.ax().data());
+      ++report->factorizations;
+    }
+    Eigen::VectorXd dz;
+    solved = solved && lu.Solve(jacobian.NegativeReducedResidual(evaluator->residual()), &dz) && dz.allFinite();
+    report->linear_solver_seconds += SecondsSince(linear_start);
+    report->iterations = first_iteration + iteration;
+    if (!solved) {
+      report->message = "the reduced Jacobian is singular (UMFPACK rcond " + Format("%.3g", lu.rcond()) + ")";
+      return;
+    }
+    // Armijo backtracking on 1/2 |F|^2 (the Newton step is a descent direction with
+    // directional derivative -|F|^2); degenerate trial shapes count as failures.
+    double alpha = 1.0;
+    bool accepted = false;
+    for (int halving = 0; halving <= kMaxHalvings; ++halving, alpha *= 0.5) {
+      trial = *y;
+      ApplyStep(dofs, dz, alpha, &trial);
+      if (evaluator->Evaluate(trial.data(), false)) {
+        const double trial_merit = Merit(evaluator->residual(), fixed);
+        if (trial_merit <= (1.0 - 2.0 * kArmijo * alpha) * merit) {
+          accepted = true;
+          merit = trial_merit;
+          break;
+        }
+      }
+      ++report->line_search_backtracks;
+    }
+    if (!accepted) {
+      if (!refresh) {
+        refresh = true;  // a stale factorization's step: retry from y with a fresh Jacobian
+        continue;
+      }
+      report->message = "line search failed at residual " + Format("%.3g", report->residual) + " (tolerance " +
+                        Format("%.3g", report->tolerance) + ")";
+      return;
+    }
+    y->swap(trial);
+    const double previous_residual = report->residual;
+    report->residual = ResidualNorm(evaluator->residual(), fixed);
+    report->residual_history.push_back(report->residual);
+    if (report->residual <= report->tolerance) {
+      report->converged = true;
+      report->message = "converged";
+      return;
+    }
+    refresh = !options.reuse_factorization ||
+              RefreshFactorization(previous_residual, report->residual, report->tolerance, alpha);
+  }
+  report->message = "reached max_iterations";
+}
+
+}  // namespace internal
+}  // namespace shellspace
