@@ -65,6 +65,14 @@ add_library(shellspace
   src/calculus/interpolation.cc
   src/model/model_reduction.cc
   src/calculus/extrapolation.cc
+  src/calculus/extrapolation_ceres.cc
+  src/derivatives/mixed_derivatives.cc
+  src/model/system_structure.cc
+  src/model/system_evaluator.cc
+  src/solvers/reduced_system.cc
+  src/solvers/newton_lu.cc
+  src/solvers/metric_cholesky.cc
+  src/solvers/anderson.cc
   src/calculus/transport.cc
   src/calculus/eigenmodes.cc
   src/energy/dissipation.cc
@@ -76,6 +84,7 @@ add_library(shellspace
   src/linalg/cholmod_views.cc
   src/linalg/fill_ordering.cc
   src/linalg/supernodal_cholesky.cc
+  src/linalg/umfpack_lu.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC
