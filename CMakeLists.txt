@@ -67,6 +67,8 @@ add_library(shellspace
   src/core/subdivision.cc
   src/linalg/serial_threads.cc
   src/linalg/supernodal_solve.cc
+  src/core/termination.cc
+  src/solvers/ceres_termination.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC

@@ -79,7 +79,10 @@ TEST(Accuracy, ReferenceReachesTheRoundingFloorAndBoundsTheOthers) {
     paths[i] = Interpolate(a.topology, a.positions, b, 2, material, options, &reports[i]);
     ASSERT_TRUE(reports[i].converged) << AccuracyName(levels[i]) << ": " << reports[i].message;
   }
-  EXPECT_NE(reports[2].message.find("rounding"), std::string::npos) << reports[2].message;
+  // Converged at the rounding floor, or where Newton's steps stall at the rounding level.
+  EXPECT_TRUE(reports[2].termination == Termination::kRoundingFloor ||
+              reports[2].termination == Termination::kStalled)
+      << reports[2].message;
   EXPECT_LE(reports[2].el_residual, reports[1].el_residual);
   EXPECT_LE(reports[1].el_residual, reports[0].el_residual);
   // The default's midpoint and energy agree with the reference far more closely than

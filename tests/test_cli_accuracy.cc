@@ -24,8 +24,7 @@ TEST(CliAccuracy, InterpolatePresetsOrderTheResidualAndAgreeOnThePath) {
   EXPECT_EQ(reference.at("accuracy"), "reference");
   for (const nlohmann::json* j : {&preview, &standard, &reference}) EXPECT_TRUE(j->at("converged").get<bool>());
   // reference runs to the rounding floor and says so
-  EXPECT_NE(reference.at("message").get<std::string>().find("rounding floor"), std::string::npos)
-      << reference.at("message");
+  EXPECT_EQ(reference.at("termination"), "rounding_floor") << reference.at("message");
   const double el_preview = preview.at("el_residual"), el_default = standard.at("el_residual"),
                el_reference = reference.at("el_residual");
   EXPECT_LE(el_reference, el_default);

@@ -486,6 +486,8 @@ TEST(Extrapolation, BarrierShortensThePredictor) {
     const Positions early = ExtrapolateStep(hex.topology(), hex.s0(), s1, Material(), options, &report);
     EXPECT_FALSE(report.converged);
     EXPECT_FALSE(report.message.empty());
+    EXPECT_TRUE(report.termination != Termination::kConverged && report.termination != Termination::kRoundingFloor)
+        << TerminationName(report.termination);
     EXPECT_TRUE(early.allFinite());
   }
 }

@@ -135,7 +135,8 @@ TEST(Extremes, WrinklingMembraneConvergesOrSaysWhy) {
   EXPECT_FALSE(report.converged);
   EXPECT_EQ(report.el_residual, PathEulerLagrangeResidual(s.topology, path, material));
   EXPECT_GT(report.el_residual, 1e-12);
-  EXPECT_NE(report.message.find("iteration limit (20)"), std::string::npos) << report.message;
+  EXPECT_EQ(report.termination, Termination::kMaxIterations) << report.message;
+  // The message explains why: the Hessian's indefiniteness.
   EXPECT_NE(report.message.find("Hessian was indefinite"), std::string::npos) << report.message;
   ExpectHealthyPath(s.topology, path, material, "20 iterations");
   options.max_iterations = 200;
@@ -316,10 +317,11 @@ TEST(Extremes, NearDegenerateTrianglesNeverCollapse) {
         // on an AMD EPYC (FMA libm) the coarse K = 2 solve starts at EL 7.5e10 against
         // a floor of 0.107 and opens the sliver faster (E 3.6e11 -> ~700 in 30
         // iterations), and no iterate is within its floor. Either way the stop is
-        // explained: the floor note, or the iteration limit.
+        // explained: an iterate within its rounding floor that E showed not to be a
+        // minimum, or the iteration limit.
         if (gap < 1e-12)
-          EXPECT_TRUE(report.message.find("within its rounding floor") != std::string::npos ||
-                      report.message.find("iteration limit (30)") != std::string::npos)
+          EXPECT_TRUE(report.termination == Termination::kRoundingFloorUnverified ||
+                      report.termination == Termination::kMaxIterations)
               << what << ": " << report.message;
       }
       if (!report.converged) EXPECT_FALSE(report.message.empty()) << what;

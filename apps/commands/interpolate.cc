@@ -104,6 +104,7 @@ nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, cons
           {"length", report.length},
           {"steps", steps},
           {"converged", report.converged},
+          {"termination", TerminationName(report.termination)},
           {"message", report.message},
           {"iterations", report.iterations},
           {"el_residual", report.el_residual},

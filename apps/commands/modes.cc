@@ -140,6 +140,7 @@ int RunSettings(const ModesSettings& settings) {
                        {"expected_step_energy",
                         e.values[s.shoot_mode] * s.amplitude * s.amplitude / (s.shoot_steps * s.shoot_steps)},
                        {"converged", report.converged},
+                       {"termination", TerminationName(report.termination)},
                        {"message", report.message},
                        {"seconds", report.seconds},
                        {"files", shot_files}};

@@ -220,6 +220,7 @@ nlohmann::json RungsJson(const TransportResult& r) {
     for (const ExtrapolationReport& e : p.extrapolation)
       extrapolation.push_back({{"iterations", e.iterations}, {"residual", e.residual}, {"seconds", e.seconds}});
     rungs.push_back({{"converged", p.converged},
+                     {"termination", TerminationName(p.termination)},
                      {"seconds", p.seconds},
                      {"diagonal",
                       {{"iterations", p.diagonal.iterations + p.diagonal.coarse_iterations},
@@ -245,6 +246,7 @@ nlohmann::json LadderJson(const LadderSettings& s, const InputShapes& in, const 
           {"transported_energy", EnergyJson(ElasticEnergy(in.topology, base_end, r.shape, material))},
           {"max_displacement", r.variation.rowwise().norm().maxCoeff()},
           {"converged", r.converged},
+          {"termination", TerminationName(r.termination)},
           {"message", r.message},
           {"seconds", r.seconds},
           {"solver", s.solver},
@@ -477,6 +479,7 @@ int RunSettings(const TriangleSettings& settings) {
                             {"objective", t.objective},
                             {"points", points},
                             {"converged", t.converged},
+                            {"termination", TerminationName(t.termination)},
                             {"message", t.message},
                             {"seconds", t.seconds},
                             {"solver", s.solver},

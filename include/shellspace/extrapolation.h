@@ -102,6 +102,7 @@
 #include "shellspace/interpolation.h"
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
+#include "shellspace/termination.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
 
@@ -162,7 +163,8 @@ struct ExtrapolationOptions {
 // How one extrapolation step went.
 struct ExtrapolationReport {
   bool converged = false;
-  std::string message;          // why the solve stopped
+  Termination termination = Termination::kConverged;  // why the solve stopped
+  std::string message;          // the same in words
   int iterations = 0;           // linear solves (Newton or Ceres iterations)
   double predictor_scale = 1.0; // beta of the predictor s_k + beta (s_k - s_{k-1})
   double initial_residual = 0.0;  // |F|_inf at the predictor
@@ -232,6 +234,7 @@ struct ShootingStep {
 
 struct ShootingReport {
   bool converged = false;  // every step converged
+  Termination termination = Termination::kConverged;  // the failed step's, or kConverged
   std::string message;
   EnergySplit initial_energy;       // W[s_0, s_1] (the given first step)
   // What the steps modelled (with fixed vertices: only the elements that touch a free

@@ -41,6 +41,7 @@
 #include "shellspace/elastic_energy.h"
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
+#include "shellspace/termination.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
 
@@ -144,7 +145,8 @@ struct InterpolationOptions {
 
 struct InterpolationReport {
   bool converged = false;
-  std::string message;       // why the solve stopped
+  Termination termination = Termination::kConverged;  // why the last solve stopped
+  std::string message;       // the same in words, with its numbers
   int iterations = 0;
   double initial_el_residual = 0.0;
   double el_residual = 0.0;  // max-norm of dE at the returned path (free coordinates)

@@ -55,6 +55,7 @@
 #include "shellspace/interpolation.h"
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
+#include "shellspace/termination.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
 
@@ -97,6 +98,7 @@ struct TransportOptions {
 
 struct ParallelogramReport {
   bool converged = false;
+  Termination termination = Termination::kConverged;  // the first failed solve's, or kConverged
   std::string message;
   InterpolationReport diagonal;                    // s_C -> s_B, K steps
   InterpolationReport half;                        // s_A -> s_x, K/2 steps
@@ -123,6 +125,7 @@ Positions GeodesicParallelogram(const Topology& topology, const Positions& a, co
 
 struct TransportResult {
   bool converged = false;     // every rung converged
+  Termination termination = Termination::kConverged;  // the first failed rung's, or kConverged
   std::string message;
   Positions shape;            // s_N + (s'_N - s_N) / eps: the shape at s_N carrying the variation
   Positions variation;        // shape - s_N (displacement, m x 3)
@@ -199,6 +202,7 @@ struct TriangleResult {
   double objective = 0.0;               // sum_i E[M -> vertex_i]
   std::vector<TriangleEdgePoint> points;
   bool converged = false;
+  Termination termination = Termination::kConverged;  // the barycenter's solve
   std::string message;
   double seconds = 0.0;
 };

@@ -32,6 +32,7 @@
 #include "core/parallel.h"
 #include "linalg/serial_threads.h"
 #include "linalg/supernodal_solve.h"
+#include "solvers/ceres_termination.h"
 
 namespace shellspace {
 namespace {
@@ -894,6 +895,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     if (refresh) {
       if (!evaluator->Evaluate(y->data(), true)) {
+        report->termination = Termination::kDegenerate;
         report->message = "evaluation failed at an accepted iterate";
         return;
       }
@@ -902,6 +904,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
         report->tolerance = std::max(report->tolerance, report->rounding_floor);
         if (report->residual <= report->tolerance) {
           report->converged = true;
+          report->termination = Termination::kConverged;
           report->message = "converged (at the predictor)";
           return;
         }
@@ -921,6 +924,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
     report->linear_solver_seconds += SecondsSince(linear_start);
     report->iterations = first_iteration + iteration;
     if (!solved) {
+      report->termination = Termination::kSingular;
       report->message = "the reduced Jacobian is singular (UMFPACK rcond " + Format("%.3g", lu.rcond()) + ")";
       return;
     }
@@ -946,6 +950,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
         refresh = true;  // a stale factorization's step: retry from y with a fresh Jacobian
         continue;
       }
+      report->termination = Termination::kLineSearchFailed;
       report->message = "line search failed at residual " + Format("%.3g", report->residual) +
                         " (tolerance " + Format("%.3g", report->tolerance) + ")";
       return;
@@ -956,12 +961,14 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
     report->residual_history.push_back(report->residual);
     if (report->residual <= report->tolerance) {
       report->converged = true;
+      report->termination = Termination::kConverged;
       report->message = "converged";
       return;
     }
     refresh = !options.reuse_factorization ||
               RefreshFactorization(previous_residual, report->residual, report->tolerance, alpha);
   }
+  report->termination = Termination::kMaxIterations;
   report->message = "reached max_iterations";
 }
 
@@ -1265,10 +1272,12 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
                          MetricFactorization* cholesky, Positions* y, ExtrapolationReport* report) {
   // P^T G_k P is symmetric only with the same DOFs as equations and unknowns.
   if (GaugeEquivalence(topology, current, fixed, dofs) <= 1e-6) {
+    report->termination = Termination::kGaugeRotated;
     report->message = "gauge of the predictor rotated against s_k's";
     return false;
   }
   if (!evaluator->EvaluateJacobianAtRest(current)) {
+    report->termination = Termination::kDegenerate;
     report->message = "the metric at s_k is not finite";
     return false;
   }
@@ -1280,6 +1289,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   ++report->factorizations;
   report->linear_solver_seconds += SecondsSince(factor_start);
   if (!factorized) {
+    report->termination = Termination::kSingular;
     report->message = "the metric at s_k is not positive definite";
     return false;
   }
@@ -1311,6 +1321,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
     report->linear_solver_seconds += SecondsSince(linear_start);
     report->iterations = iteration;
     if (!dz.allFinite()) {
+      report->termination = Termination::kSingular;
       report->message = "non-finite quasi-Newton step";
       break;
     }
@@ -1328,6 +1339,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
       alpha *= 0.5;
     }
     if (!finite) {
+      report->termination = Termination::kDegenerate;
       report->message = "every shortened quasi-Newton step is degenerate";
       break;
     }
@@ -1344,6 +1356,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
     report->residual_history.push_back(report->residual);
     if (report->residual <= report->tolerance) {
       report->converged = true;
+      report->termination = Termination::kConverged;
       report->message = "converged";
       return true;
     }
@@ -1352,6 +1365,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
       best_residual = report->residual;
       stalled = 0;
     } else if (++stalled >= kAndersonPatience || report->residual > kAndersonDivergence * best_residual) {
+      report->termination = Termination::kStalled;
       report->message = "quasi-Newton stalled at residual " + Format("%.3g", best_residual);
       break;
     }
@@ -1361,7 +1375,10 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
     report->residual = best_residual;
     evaluator->Evaluate(y->data(), false);
   }
-  if (report->message.empty()) report->message = "quasi-Newton reached its iteration limit";
+  if (report->message.empty()) {
+    report->termination = Termination::kMaxIterations;
+    report->message = "quasi-Newton reached its iteration limit";
+  }
   return false;
 }
 
@@ -1499,6 +1516,7 @@ void SolveCeres(const std::vector<bool>& fixed, const VertexDofs& dofs, const Ex
   if (!elements.AtCurrentPoint()) evaluator->Evaluate(y->data(), false);
   report->residual = ResidualNorm(evaluator->residual(), fixed);
   report->converged = report->residual <= report->tolerance;
+  report->termination = report->converged ? Termination::kConverged : internal::CeresTermination(summary);
   report->message = report->converged ? "converged" : "ceres: " + summary.message;
 }
 
@@ -1535,6 +1553,7 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
   const VertexDofs dofs = ChooseVertexDofs(topology, y, options.fixed);
   if (report->residual <= report->tolerance) {
     report->converged = true;
+    report->termination = Termination::kConverged;
     report->message = "converged (at the predictor)";
   } else if (options.solver == ExtrapolationSolver::kQuasiNewton) {
     if (!SolveMetricAnderson(topology, current, options.fixed, dofs, options, &evaluator, cholesky, &y, report)) {
@@ -1547,6 +1566,10 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
   } else {
     SolveCeres(options.fixed, dofs, options, &evaluator, &y, report);
   }
+  // Converged above the requested tolerance: within the rounding floor that raised it.
+  if (report->converged &&
+      report->residual > std::max(options.relative_tolerance * report->initial_residual, options.absolute_tolerance))
+    report->termination = Termination::kRoundingFloor;
   report->evaluation_seconds = evaluator.seconds();
   report->seconds = SecondsSince(start);
   return y;
@@ -1655,6 +1678,7 @@ Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, i
     }
     if (!record.solve.converged) {
       out.converged = false;
+      out.termination = record.solve.termination;
       out.message = "step " + std::to_string(step) + " (s_" + std::to_string(step + 1) +
                     ") did not converge: " + record.solve.message;
       break;

@@ -11,6 +11,7 @@
 #include <ceres/ceres.h>
 
 #include "calculus/interpolation_cache.h"
+#include "solvers/ceres_termination.h"
 #include "solvers/path_newton.h"
 #include "linalg/serial_threads.h"
 
@@ -88,6 +89,7 @@ void PlaceFixedVertices(const std::vector<bool>& fixed, Path* path) {
 
 struct SolveResult {
   bool converged = false;
+  Termination termination = Termination::kConverged;
   std::string message;
   int iterations = 0;
   double initial_el = 0.0, el = 0.0;
@@ -117,7 +119,7 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   newton.progress = options.progress;
   const internal::NewtonReport r =
       internal::MinimizePathEnergyNewton(problem, path, newton, cache->solver_state());
-  return {r.converged,          r.message,           r.iterations,
+  return {r.converged,          r.termination,       r.message,           r.iterations,
           r.initial_el_residual, r.el_residual,       r.tolerance,
           r.seconds_derivatives, r.seconds_factorization, r.seconds_line_search,
           problem.modelled(),    problem.full()};
@@ -202,6 +204,7 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   result.initial_el = callback.initial_el();
   result.iterations = static_cast<int>(summary.iterations.size()) - 1;
   result.converged = result.el <= tolerance;
+  result.termination = result.converged ? Termination::kConverged : internal::CeresTermination(summary);
   result.tolerance = tolerance;
   result.modelled = blocks.modelled;
   result.full = blocks.full;
@@ -366,6 +369,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
   if (report) {
     const PathEnergySummary summary = EvaluatePathEnergy(topology, path, material, options.num_threads);
     report->converged = result.converged;
+    report->termination = result.termination;
     report->message = result.message;
     if (!result.converged) report->message += SliverNote(topology, a, b);
     report->iterations = result.iterations;

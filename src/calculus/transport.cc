@@ -11,6 +11,7 @@
 
 #include "calculus/interpolation_cache.h"
 #include "core/parallel.h"
+#include "solvers/ceres_termination.h"
 #include "solvers/path_newton.h"
 #include "linalg/serial_threads.h"
 #include "shellspace/eigenmodes.h"
@@ -162,6 +163,11 @@ Positions Parallelogram(const Topology& topology, const Positions& a, const Posi
   }
   if (!AnyFixed(options.fixed)) paths.other.back() = RigidlyAligned(paths.other.back(), b + c - a);
   report.converged = converged;
+  report.termination = !report.diagonal.converged ? report.diagonal.termination
+                       : !report.half.converged   ? report.half.termination
+                                                  : Termination::kConverged;
+  for (const ExtrapolationReport& step : report.extrapolation)
+    if (report.termination == Termination::kConverged && !step.converged) report.termination = step.termination;
   std::string failed;
   if (!report.diagonal.converged) failed += " diagonal (" + report.diagonal.message + ")";
   if (!report.half.converged) failed += " half diagonal (" + report.half.message + ")";
@@ -238,6 +244,7 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
     }
     if (!rung.converged && result.converged) {
       result.converged = false;
+      result.termination = rung.termination;
       result.message = "rung " + std::to_string(n + 1) + " " + rung.message;
     }
     result.rungs.push_back(std::move(rung));
@@ -339,6 +346,7 @@ TriangleResult GeodesicTriangle(const Topology& topology, const std::array<Posit
   ceres::Solver::Summary summary;
   internal::SolveCeres(solver, &problem, &summary);
   result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.termination = result.converged ? Termination::kConverged : internal::CeresTermination(summary);
   result.message = "barycenter: " + summary.BriefReport();
   result.objective = summary.final_cost;
   for (int i = 0; i < 3; ++i) {

@@ -909,6 +909,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
   double energy = problem.Evaluate(*path, &gradient, &el, &hessian, &scale);
   report.seconds_derivatives += SecondsSince(t);
   if (!std::isfinite(energy)) {
+    report.termination = Termination::kDegenerate;
     report.message = "the initial path has a degenerate triangle (infinite energy)";
     report.energy = energy;
     report.seconds_total = SecondsSince(start);
@@ -961,6 +962,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     report.el_history.push_back(el);
     if (el <= options.tolerance) {
       report.converged = true;
+      report.termination = Termination::kConverged;
       char buffer[200];
       std::snprintf(buffer, sizeof(buffer), "converged: EL residual %.3g <= %.3g", el, tolerance);
       report.message = buffer;
@@ -968,6 +970,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     }
     if (stalled >= 3) {
       report.converged = el <= 10 * tolerance;
+      report.termination = Termination::kStalled;
       char buffer[200];
       std::snprintf(buffer, sizeof(buffer), "%s: EL residual %.3g stalled at its rounding level (tolerance %.3g)",
                     report.converged ? "converged" : "not converged", el, tolerance);
@@ -1078,6 +1081,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     if (el <= tolerance && !falling_fast) {
       if (-slope < kUnresolvedDecrease * std::numeric_limits<double>::epsilon() * std::abs(energy)) {
         report.converged = true;
+        report.termination = Termination::kRoundingFloor;
         char buffer[200];
         // With slivers, whose |H| grows like 1/gap^3, the floor is a worst case and can be large.
         std::snprintf(buffer, sizeof(buffer),
@@ -1089,6 +1093,7 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
       ++floor_rejections;
     }
     if (report.iterations >= options.max_iterations) {
+      report.termination = Termination::kMaxIterations;
       report.message = "reached the iteration limit (" + std::to_string(options.max_iterations) + ")" + floor_note() +
                        indefinite_note();
       break;
@@ -1127,6 +1132,8 @@ NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* pa
     }
     report.seconds_line_search += SecondsSince(t);
     if (alpha < 1e-12) {
+      report.termination =
+          floor_rejections > 0 ? Termination::kRoundingFloorUnverified : Termination::kLineSearchFailed;
       report.message = "line search failed: no decrease along the Newton direction" + floor_note() + indefinite_note();
       break;
     }

@@ -44,6 +44,7 @@ struct NewtonOptions {
 
 struct NewtonReport {
   bool converged = false;
+  Termination termination = Termination::kConverged;
   std::string message;
   int iterations = 0;
   int shifted_iterations = 0;  // iterations whose Hessian needed a diagonal shift
