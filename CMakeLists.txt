@@ -55,6 +55,7 @@ add_library(shellspace
   src/model/gauge.cc
   src/core/vertex_selection.cc
   src/io/path_io.cc
+  src/io/file_io.cc
   src/energy/path_energy.cc
   src/solvers/path_newton.cc
   src/calculus/interpolation.cc
@@ -67,7 +68,9 @@ add_library(shellspace
   src/core/subdivision.cc
   src/linalg/serial_threads.cc
   src/linalg/supernodal_solve.cc
-  src/core/termination.cc
+  src/core/names.cc
+  src/core/fixed_vertices.cc
+  src/linalg/cholmod_ordering.cc
   src/solvers/ceres_termination.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
@@ -99,7 +102,8 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/scene.cc
     apps/commands/run.cc
     apps/commands/render.cc)
-  target_include_directories(shellspace_cli PRIVATE apps)
+  # The CLI writes its files with the library's atomic writer (src/io/file_io.h).
+  target_include_directories(shellspace_cli PRIVATE apps ${CMAKE_CURRENT_SOURCE_DIR}/src)
   # The shipped meshes the commands' built-in examples read.
   target_compile_definitions(shellspace_cli PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   # `shellspace render` runs this renderer (the tool is not installed, so the source path).

@@ -77,8 +77,8 @@ void ExtrapolationStep(benchmark::State& state, const Case& c) {
   options.solver = c.solver;
   options.reuse_factorization = c.reuse_factorization;
   Positions s1 = s.s0 + c.fraction * (s.s1 - s.s0) / 0.1;
-  if (c.boundary != Boundary::kFree) options.fixed = s.boundary;
-  if (c.boundary == Boundary::kLinear) options.fixed_motion = FixedMotion::kLinear;
+  if (c.boundary != Boundary::kFree) options.fixed.mask = s.boundary;
+  if (c.boundary == Boundary::kLinear) options.fixed.motion = FixedMotion::kLinear;
   if (c.boundary == Boundary::kHeld)
     for (int v = 0; v < s.topology.num_vertices; ++v)
       if (s.boundary[v]) s1.row(v) = s.s0.row(v);
@@ -88,8 +88,8 @@ void ExtrapolationStep(benchmark::State& state, const Case& c) {
     const Positions s2 = ExtrapolateStep(s.topology, s.s0, s1, s.material, options, &report);
     benchmark::DoNotOptimize(s2.data());
     seconds += report.seconds;
-    evaluation += report.evaluation_seconds;
-    linear += report.linear_solver_seconds;
+    evaluation += report.seconds_derivatives;
+    linear += report.seconds_linear_solves;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["iterations"] = report.iterations;

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   const Shape shape = LoadShape(dir + "neutral.ply");
   const Positions smile = LoadCompatiblePositions(dir + "smile.ply", shape.topology);
   InterpolationOptions options;
-  if (mask) options.fixed = VertexMask(BoundaryVertices(shape.topology, 6137), shape.topology.num_vertices);
+  if (mask) options.fixed.mask = VertexMask(BoundaryVertices(shape.topology, 6137), shape.topology.num_vertices);
   options.solver = solver == "ceres" ? InterpolationSolver::kCeresTrustRegion : InterpolationSolver::kNewton;
   options.linear_solver = linear == "cholesky" ? NewtonLinearSolver::kCholesky : NewtonLinearSolver::kBlockPcg;
   options.coarse_to_fine = coarse_to_fine;

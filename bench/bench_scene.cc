@@ -71,8 +71,8 @@ int main(int argc, char** argv) {
   const Positions smile = LoadCompatiblePositions(dir + "smile.ply", shape.topology);
   const std::vector<bool> free = Ring(shape.topology, kMouthVertex, kRings);
   InterpolationOptions options;
-  options.fixed.resize(free.size());
-  for (size_t v = 0; v < free.size(); ++v) options.fixed[v] = !free[v];
+  options.fixed.mask.resize(free.size());
+  for (size_t v = 0; v < free.size(); ++v) options.fixed.mask[v] = !free[v];
   options.reduce_model = model != "full";
   options.solver = solver == "ceres" ? InterpolationSolver::kCeresTrustRegion : InterpolationSolver::kNewton;
   options.progress = [](const std::string& line) { std::cerr << line << "\n"; };

@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   }
   const int num_rungs = argc > 1 ? std::atoi(argv[1]) : 4;
   TransportOptions options;
-  options.steps = 4;
+  options.num_steps = 4;
   options.epsilon = argc > 2 ? std::atof(argv[2]) : 1.0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-warm-start") == 0) options.warm_start = false;
@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   const Positions smile = LoadCompatiblePositions(dir + "smile.ply", neutral.topology);
   const Positions disgust = LoadCompatiblePositions(dir + "disgust.ply", neutral.topology);
   const Material material{1.0, 1.0, 1.0 / 3.0};
-  options.fixed = VertexMask(BoundaryVertices(neutral.topology, 6137), neutral.topology.num_vertices);
+  options.fixed.mask = VertexMask(BoundaryVertices(neutral.topology, 6137), neutral.topology.num_vertices);
   options.progress = [](const std::string& line) { std::printf("  %s\n", line.c_str()); };
   const auto loaded = std::chrono::steady_clock::now();
   InterpolationReport base_report;

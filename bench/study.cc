@@ -8,7 +8,7 @@
 //         [--accuracy preview|default|reference] [--tolerance REL] [--absolute ABS]
 //         [--solver newton|ceres] [--hessian hand|autodiff] [--linear pcg|cholesky]
 //         [--ordering auto|amd|metis|nesdis] [--ceres-strategy lm|dogleg]
-//         [--ceres-linear suitesparse|eigen|cgnr] [--extrapolation-solver qn|lu|ceres]
+//         [--ceres-linear suitesparse|eigen|cgnr] [--extrapolation-solver quasi-newton|lu|ceres]
 //         [--init linear|paper] [--coarse-to-fine 0|1] [--continuation N] [--threads N]
 //         [--eta ETA] [--repeats R] [--max-iterations N] [--knob NAME --value V]
 //         [--reference FILE] [--save-reference FILE]
@@ -43,6 +43,7 @@
 #include "shellspace/elastic_energy.h"
 #include "shellspace/extrapolation.h"
 #include "shellspace/interpolation.h"
+#include "shellspace/names.h"
 #include "shellspace/procedural.h"
 #include "shellspace/reference.h"
 #include "shellspace/shape.h"
@@ -132,13 +133,6 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-template <typename T>
-T Pick(const std::map<std::string, T>& choices, const std::string& flag, const std::string& value) {
-  const auto it = choices.find(value);
-  if (it == choices.end()) throw Error("study: bad value '" + value + "' for " + flag);
-  return it->second;
-}
-
 struct Row {
   double seconds = 0.0;
   int repeats = 0;
@@ -159,7 +153,7 @@ int Main(int argc, char** argv) {
   std::map<std::string, std::string> flags = {
       {"scene", "plate"}, {"level", "0"}, {"K", "4"}, {"mode", "interpolate"}, {"accuracy", "default"},
       {"solver", "newton"}, {"hessian", "hand"}, {"linear", "pcg"}, {"ordering", "auto"},
-      {"ceres-strategy", "lm"}, {"ceres-linear", "suitesparse"}, {"extrapolation-solver", "qn"},
+      {"ceres-strategy", "lm"}, {"ceres-linear", "suitesparse"}, {"extrapolation-solver", "quasi-newton"},
       {"init", "linear"}, {"coarse-to-fine", "1"}, {"threads", "2"}, {"repeats", "1"}, {"knob", ""},
       {"value", ""}};
   for (int i = 1; i < argc; ++i) {
@@ -177,7 +171,7 @@ int Main(int argc, char** argv) {
   const int K = std::stoi(flags["K"]);
   const int repeats = std::stoi(flags["repeats"]);
   const std::string mode = flags["mode"];
-  const Accuracy accuracy = ParseAccuracy(flags["accuracy"]);
+  const Accuracy accuracy = ParseName<Accuracy>(flags["accuracy"], "--accuracy");
   const int threads = std::stoi(flags["threads"]);
   const double diagonal = (scene.a.colwise().maxCoeff() - scene.a.colwise().minCoeff()).norm();
   auto progress = [](const std::string& line) { std::cerr << "  " << line << "\n"; };
@@ -192,28 +186,13 @@ int Main(int argc, char** argv) {
     if (flags.count("absolute")) options.absolute_tolerance = std::stod(flags["absolute"]);
     if (flags.count("max-iterations")) options.max_iterations = std::stoi(flags["max-iterations"]);
     if (flags.count("continuation")) options.continuation_levels = std::stoi(flags["continuation"]);
-    options.solver = Pick<InterpolationSolver>(
-        {{"newton", InterpolationSolver::kNewton}, {"ceres", InterpolationSolver::kCeresTrustRegion}}, "--solver",
-        flags["solver"]);
-    options.hessian = Pick<HessianSource>({{"hand", HessianSource::kHandDerived}, {"autodiff", HessianSource::kAutodiff}},
-                                          "--hessian", flags["hessian"]);
-    options.linear_solver = Pick<NewtonLinearSolver>(
-        {{"pcg", NewtonLinearSolver::kBlockPcg}, {"cholesky", NewtonLinearSolver::kCholesky}}, "--linear",
-        flags["linear"]);
-    options.ordering = Pick<FillOrdering>({{"auto", FillOrdering::kAutomatic},
-                                           {"amd", FillOrdering::kAmd},
-                                           {"metis", FillOrdering::kMetis},
-                                           {"nesdis", FillOrdering::kNestedDissection}},
-                                          "--ordering", flags["ordering"]);
-    options.ceres_strategy = Pick<CeresStrategy>(
-        {{"lm", CeresStrategy::kLevenbergMarquardt}, {"dogleg", CeresStrategy::kDogleg}}, "--ceres-strategy",
-        flags["ceres-strategy"]);
-    options.ceres_linear_solver = Pick<CeresLinearSolver>({{"suitesparse", CeresLinearSolver::kSuiteSparseCholesky},
-                                                           {"eigen", CeresLinearSolver::kEigenSparseCholesky},
-                                                           {"cgnr", CeresLinearSolver::kCgnr}},
-                                                          "--ceres-linear", flags["ceres-linear"]);
-    options.initial_path =
-        Pick<InitialPath>({{"linear", InitialPath::kLinear}, {"paper", InitialPath::kPaperScheme}}, "--init", flags["init"]);
+    options.solver = ParseName<InterpolationSolver>(flags["solver"], "--solver");
+    options.hessian = ParseName<HessianSource>(flags["hessian"], "--hessian");
+    options.linear_solver = ParseName<NewtonLinearSolver>(flags["linear"], "--linear");
+    options.ordering = ParseName<FillOrdering>(flags["ordering"], "--ordering");
+    options.ceres_strategy = ParseName<CeresStrategy>(flags["ceres-strategy"], "--ceres-strategy");
+    options.ceres_linear_solver = ParseName<CeresLinearSolver>(flags["ceres-linear"], "--ceres-linear");
+    options.initial_path = ParseName<InitialPath>(flags["init"], "--init");
     options.coarse_to_fine = flags["coarse-to-fine"] != "0";
     options.num_threads = threads;
     for (int r = 0; r < repeats; ++r) {
@@ -237,10 +216,7 @@ int Main(int argc, char** argv) {
     ExtrapolationOptions options;
     ApplyAccuracy(accuracy, &options);
     if (flags.count("tolerance")) options.relative_tolerance = std::stod(flags["tolerance"]);
-    options.solver = Pick<ExtrapolationSolver>({{"qn", ExtrapolationSolver::kQuasiNewton},
-                                                {"lu", ExtrapolationSolver::kNewtonLU},
-                                                {"ceres", ExtrapolationSolver::kCeresLeastSquares}},
-                                               "--extrapolation-solver", flags["extrapolation-solver"]);
+    options.solver = ParseName<ExtrapolationSolver>(flags["extrapolation-solver"], "--extrapolation-solver");
     options.num_threads = threads;
     const Positions s1 = Blend(scene.a, scene.b, 1.0 / K);
     for (int r = 0; r < repeats; ++r) {
@@ -251,8 +227,8 @@ int Main(int argc, char** argv) {
       row.converged = report.converged;
       row.energy = ElasticEnergy(scene.topology, s1, s2, scene.material).total;
       row.el = report.residual;
-      row.t_derivatives = report.evaluation_seconds;
-      row.t_linear = report.linear_solver_seconds;
+      row.t_derivatives = report.seconds_derivatives;
+      row.t_linear = report.seconds_linear_solves;
       row.shape = s2;
       std::cerr << "  " << report.message << "\n";
     }
@@ -314,7 +290,7 @@ int Main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &usage);
   std::printf("%s,%s,%s,%s,%d,%d,%s,%.4g,%d,%.0f,%d,%d,%d,%.15g,%.3e,%.3e,%.3e,%.3g,%.3g,%.3g,%.4g\n",
               flags["scene"].c_str(), flags["knob"].c_str(), flags["value"].c_str(), mode.c_str(), K,
-              scene.topology.num_vertices, AccuracyName(accuracy).c_str(), row.seconds, row.repeats,
+              scene.topology.num_vertices, NameOf(accuracy).c_str(), row.seconds, row.repeats,
               usage.ru_maxrss / 1024.0, row.iterations, row.coarse_iterations, row.converged, row.energy, energy_error,
               distance, row.el, row.t_derivatives, row.t_linear, row.t_line_search, row.rate);
   return 0;

@@ -24,6 +24,7 @@ shellspace_test(test_extrapolation)
 shellspace_test(test_embedding)
 shellspace_test(test_accuracy)
 shellspace_test(test_subdivision)
+shellspace_test(test_names)
 # Internal guards (src/linalg/serial_threads.h), tested through the library's own header.
 shellspace_test(test_serial_threads)
 target_include_directories(test_serial_threads PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -47,6 +48,12 @@ add_test(NAME install_consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
 endif()
+
+# The umbrella header shellspace/shellspace.h includes every public header (the
+# install_consumer test compiles against it).
+add_test(NAME umbrella_header
+         COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_umbrella.cmake)
 
 # The API reference (docs/Doxyfile) builds without a Doxygen warning; skipped (77)
 # where doxygen is not installed.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "shellspace/accuracy.h"
+#include "shellspace/names.h"
 #include "shellspace/shape.h"
 #include "test_util.h"
 
@@ -14,10 +15,10 @@ using testing::DataPath;
 
 TEST(Accuracy, NamesRoundTrip) {
   for (Accuracy a : {Accuracy::kPreview, Accuracy::kDefault, Accuracy::kReference})
-    EXPECT_EQ(ParseAccuracy(AccuracyName(a)), a);
-  EXPECT_EQ(AccuracyName(Accuracy::kReference), "reference");
-  EXPECT_THROW(ParseAccuracy("fast"), Error);
-  EXPECT_THROW(ParseAccuracy(""), Error);
+    EXPECT_EQ(ParseName<Accuracy>(NameOf(a), "--accuracy"), a);
+  EXPECT_EQ(NameOf(Accuracy::kReference), "reference");
+  EXPECT_THROW(ParseName<Accuracy>("fast", "--accuracy"), Error);
+  EXPECT_THROW(ParseName<Accuracy>("", "--accuracy"), Error);
 }
 
 TEST(Accuracy, DefaultPresetIsTheStructDefaultsAndKeepsOtherFields) {
@@ -77,7 +78,7 @@ TEST(Accuracy, ReferenceReachesTheRoundingFloorAndBoundsTheOthers) {
     options.num_threads = 1;
     ApplyAccuracy(levels[i], &options);
     paths[i] = Interpolate(a.topology, a.positions, b, 2, material, options, &reports[i]);
-    ASSERT_TRUE(reports[i].converged) << AccuracyName(levels[i]) << ": " << reports[i].message;
+    ASSERT_TRUE(reports[i].converged) << NameOf(levels[i]) << ": " << reports[i].message;
   }
   // Converged at the rounding floor, or where Newton's steps stall at the rounding level.
   EXPECT_TRUE(reports[2].termination == Termination::kRoundingFloor ||

@@ -9,6 +9,7 @@
 #include "shellspace/eigenmodes.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/extrapolation.h"
+#include "shellspace/metric.h"
 #include "shellspace/procedural.h"
 #include "shellspace/shape.h"
 #include "test_util.h"

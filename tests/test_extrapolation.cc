@@ -14,10 +14,12 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
+#include "shellspace/metric.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/extrapolation.h"
 #include "shellspace/gauge.h"
 #include "shellspace/interpolation.h"
+#include "shellspace/names.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/procedural.h"
 #include "shellspace/reference.h"
@@ -205,7 +207,7 @@ TEST(Extrapolation, ConvergesQuadratically) {
 ExtrapolationOptions TightOptions(const Hexagon& hex, bool fix_boundary) {
   ExtrapolationOptions options;
   options.relative_tolerance = 1e-14;
-  if (fix_boundary) options.fixed = VertexMask(BoundaryVertices(hex.topology()), hex.topology().num_vertices);
+  if (fix_boundary) options.fixed.mask = VertexMask(BoundaryVertices(hex.topology()), hex.topology().num_vertices);
   return options;
 }
 
@@ -405,7 +407,7 @@ TEST(Extrapolation, FixedVerticesKeepTheirPositions) {
                                            ExtrapolationSolver::kCeresLeastSquares}) {
     ExtrapolationOptions options;
     options.solver = solver;
-    options.fixed = VertexMask(boundary, hex.topology().num_vertices);
+    options.fixed.mask = VertexMask(boundary, hex.topology().num_vertices);
     ShootingReport report;
     const Positions s1 = hex.Toward(0.1);
     const Path path = Shoot(hex.topology(), hex.s0(), s1, 3, Material(), options, &report);
@@ -434,8 +436,8 @@ TEST(Extrapolation, ReducedModelSolvesTheFullEquations) {
   for (const ExtrapolationSolver solver : {ExtrapolationSolver::kQuasiNewton, ExtrapolationSolver::kNewtonLU}) {
     ExtrapolationOptions options;
     options.solver = solver;
-    options.fixed = fixed;
-    options.fixed_motion = FixedMotion::kLinear;
+    options.fixed.mask = fixed;
+    options.fixed.motion = FixedMotion::kLinear;
     ShootingReport report;
     const Path path = Shoot(hex.topology(), hex.s0(), hex.Toward(0.1), 2, Material(), options, &report);
     ASSERT_TRUE(report.converged) << report.message;
@@ -487,7 +489,7 @@ TEST(Extrapolation, BarrierShortensThePredictor) {
     EXPECT_FALSE(report.converged);
     EXPECT_FALSE(report.message.empty());
     EXPECT_TRUE(report.termination != Termination::kConverged && report.termination != Termination::kRoundingFloor)
-        << TerminationName(report.termination);
+        << NameOf(report.termination);
     EXPECT_TRUE(early.allFinite());
   }
 }
@@ -504,7 +506,7 @@ TEST(Extrapolation, ShootingReproducesMaskedGeodesicWithLinearFixedMotion) {
   const std::vector<bool> boundary = VertexMask(BoundaryVertices(topology), topology.num_vertices);
   const int num_steps = 4;
   InterpolationOptions interpolation;
-  interpolation.fixed = boundary;
+  interpolation.fixed.mask = boundary;
   interpolation.relative_tolerance = 1e-12;
   InterpolationReport interpolation_report;
   const Path geodesic = Interpolate(topology, a, b, num_steps, Material(), interpolation, &interpolation_report);
@@ -512,8 +514,8 @@ TEST(Extrapolation, ShootingReproducesMaskedGeodesicWithLinearFixedMotion) {
   const double diagonal = Diagonal(b);
   for (const FixedMotion motion : {FixedMotion::kLinear, FixedMotion::kHold}) {
     ExtrapolationOptions options;
-    options.fixed = boundary;
-    options.fixed_motion = motion;
+    options.fixed.mask = boundary;
+    options.fixed.motion = motion;
     ShootingReport report;
     const Path shot = Shoot(topology, geodesic[0], geodesic[1], num_steps - 1, Material(), options, &report);
     ASSERT_TRUE(report.converged) << report.message;
@@ -603,7 +605,7 @@ TEST(Extrapolation, BadInputThrows) {
   Positions non_finite = s1;
   non_finite(3, 1) = std::nan("");
   ExtrapolationOptions bad_mask;
-  bad_mask.fixed.assign(5, true);
+  bad_mask.fixed.mask.assign(5, true);
   ExtrapolationOptions bad_tolerance;
   bad_tolerance.relative_tolerance = -1;
   EXPECT_THROW(ExtrapolateStep(hex.topology(), hex.s0(), wrong_size, Material()), Error);

@@ -17,6 +17,7 @@
 #include "shellspace/extrapolation.h"
 #include "shellspace/gauge.h"
 #include "shellspace/interpolation.h"
+#include "shellspace/metric.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/procedural.h"
 #include "shellspace/topology.h"
@@ -360,7 +361,7 @@ TEST(Extremes, SliverInTheStartShapeConvergesUpToAspectRatio1e3) {
 
 // Scaling every shape by s: the membrane energy sum_t A_t Wd(g_t^{-1} g~_t) scales with
 // the areas A_t (s^2; G_t is scale-free), the bending energy sum_e 3 |e|^2 / (A1 + A2)
-// (theta_e - theta~_e)^2 is scale-free (../shared/notes/energies.md). With eta -> s^2
+// (theta_e - theta~_e)^2 is scale-free (docs/energies.md). With eta -> s^2
 // eta, W -> s^2 W for every pair of shapes, so E -> s^2 E and the geodesic of the
 // scaled scene is the scaled geodesic. The default absolute tolerance (1e-12) is not
 // scale-free (EL residuals scale with s), so it is off here: both solves then stop

@@ -183,7 +183,7 @@ TEST(Interpolation, FixedVerticesAreHonoredExactly) {
   const Scene s = BumpedHexagon();
   const std::vector<int> boundary = BoundaryVertices(s.topology);
   InterpolationOptions options;
-  options.fixed = VertexMask(boundary, s.topology.num_vertices);
+  options.fixed.mask = VertexMask(boundary, s.topology.num_vertices);
   const int K = 4;
   InterpolationReport report;
   const Path path = Interpolate(s.topology, s.a, s.b, K, s.material, options, &report);
@@ -194,7 +194,7 @@ TEST(Interpolation, FixedVerticesAreHonoredExactly) {
       EXPECT_EQ(path[k].row(v), expected) << "shape " << k << " vertex " << v;
     }
   // The free vertices satisfy the Euler-Lagrange equations.
-  EXPECT_LT(PathEulerLagrangeResidual(s.topology, path, s.material, options.fixed), 1e-9);
+  EXPECT_LT(PathEulerLagrangeResidual(s.topology, path, s.material, options.fixed.mask), 1e-9);
 }
 
 TEST(Interpolation, SolversAndHessianSourcesAgree) {
@@ -255,8 +255,8 @@ TEST(Interpolation, FacesMatchTheReferenceImplementation) {
   const Shape shape = LoadShape(neutral);
   const Positions b = LoadCompatiblePositions(smile, shape.topology);
   InterpolationOptions options;
-  options.fixed = VertexMask(BoundaryVertices(shape.topology, 6137), shape.topology.num_vertices);
-  ASSERT_EQ(std::count(options.fixed.begin(), options.fixed.end(), true), 145);
+  options.fixed.mask = VertexMask(BoundaryVertices(shape.topology, 6137), shape.topology.num_vertices);
+  ASSERT_EQ(std::count(options.fixed.mask.begin(), options.fixed.mask.end(), true), 145);
   InterpolationReport report;
   Interpolate(shape.topology, shape.positions, b, 4, Material{1.0, 1.0, 1.0 / 3.0}, options, &report);
   ASSERT_TRUE(report.converged) << report.message;
@@ -277,8 +277,12 @@ TEST(Interpolation, OneStepAndBadInput) {
   nan(3, 1) = std::nan("");
   EXPECT_THROW(Interpolate(s.topology, s.a, nan, 2, s.material), Error);
   InterpolationOptions wrong_mask;
-  wrong_mask.fixed.assign(5, true);
+  wrong_mask.fixed.mask.assign(5, true);
   EXPECT_THROW(Interpolate(s.topology, s.a, s.b, 2, s.material, wrong_mask), Error);
+  // Interpolation's fixed vertices move linearly only.
+  InterpolationOptions held;
+  held.fixed.motion = FixedMotion::kHold;
+  EXPECT_THROW(Interpolate(s.topology, s.a, s.b, 2, s.material, held), Error);
 }
 
 }  // namespace

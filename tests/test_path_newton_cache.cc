@@ -94,7 +94,7 @@ TEST(PathNewtonCache, SolvesEqualFreshSolvesExactly) {
   for (std::size_t i = 0; i < solves.size(); ++i) {
     SCOPED_TRACE("solve " + std::to_string(i));
     InterpolationOptions options;
-    options.fixed = solves[i].fixed;
+    options.fixed.mask = solves[i].fixed;
     options.coarse_to_fine = false;
     InterpolationReport fresh_report, cached_report;
     const Path fresh = Interpolate(s.topology, s.flat, solves[i].b, solves[i].num_steps, material, options,

@@ -70,7 +70,7 @@ TEST(ModelReduction, ReducedAndFullInterpolationGiveTheSamePathWithFewerBlocks) 
   for (InterpolationSolver solver : {InterpolationSolver::kNewton, InterpolationSolver::kCeresTrustRegion}) {
     InterpolationOptions options;
     options.solver = solver;
-    options.fixed = fixed;
+    options.fixed.mask = fixed;
     // Tight: Newton reaches 1e-12 of the blend's EL residual; Ceres' Gauss-Newton
     // steps stall at an EL residual of 1.4e-11 (1e-9 of the blend's) here.
     const bool newton = solver == InterpolationSolver::kNewton;
@@ -214,7 +214,7 @@ TEST(ModelReduction, EnergyOfChosenTermsAndReducedEulerLagrangeResidual) {
 TEST(ModelReduction, EveryVertexFixedIsAnError) {
   const Case c = Hexagon();
   InterpolationOptions options;
-  options.fixed.assign(c.topology.num_vertices, true);
+  options.fixed.mask.assign(c.topology.num_vertices, true);
   EXPECT_THROW(Interpolate(c.topology, c.a, c.b, 2, c.material, options), Error);
 }
 

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "shellspace/extrapolation.h"
+#include "shellspace/metric.h"
 #include "shellspace/procedural.h"
 #include "shellspace/topology.h"
 

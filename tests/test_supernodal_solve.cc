@@ -17,6 +17,7 @@
 
 #include "shellspace/extrapolation.h"
 #include "shellspace/material.h"
+#include "shellspace/metric.h"
 #include "shellspace/procedural.h"
 #include "shellspace/topology.h"
 

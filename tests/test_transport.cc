@@ -32,7 +32,7 @@ struct Fixture : public ::testing::Test {
     topology = hexagon.topology;
     flat = hexagon.positions;
     bump = LoadCompatiblePositions(testing::DataPath("hexagon_bump.obj"), topology);
-    options.steps = 2;
+    options.num_steps = 2;
     options.interpolation.solver = InterpolationSolver::kCeresTrustRegion;
     // Ceres' Gauss-Newton stalls at Euler-Lagrange residuals of ~1e-10 .. 3e-9 on these
     // short geodesics (measured); Interpolate's absolute tolerance goes just above.
@@ -51,7 +51,7 @@ TEST_F(TransportTest, ZeroVariationIsTheIdentity) {
   // Euler-Lagrange equation, so s_D = s_B to solver tolerance (exactly, up to it).
   options.interpolation.absolute_tolerance = 1e-10;  // reached on these geodesics
   for (int steps : {2, 4}) {
-    options.steps = steps;
+    options.num_steps = steps;
     const Path base = Geodesic(topology, flat, Blend(flat, bump, 0.6), 2, material, options);
     const TransportResult r = Transport(topology, base, flat, material, options);
     ASSERT_TRUE(r.converged) << r.message;
@@ -101,7 +101,7 @@ TEST_F(TransportTest, ForthAndBackReturnsTheVariation) {
   // Along the 2-step geodesic flat -> 0.5 bump and back along the reversed path, with
   // a variation of the size of one step: returns to within the ladder's error, bounded
   // here by 1e-2 of the variation (measured 1e-3 .. 1e-4; it is O(|v|^2) relative).
-  options.steps = 4;
+  options.num_steps = 4;
   const Path base = Geodesic(topology, flat, Blend(flat, bump, 0.5), 2, material, options);
   const Positions c = Blend(flat, bump, 0.1) + 0.1 * (bump - flat).rowwise().reverse();
   const TransportResult forth = Transport(topology, base, c, material, options);
@@ -137,17 +137,21 @@ TEST_F(TransportTest, TinyVariationsOnANearlyFlatRegionAreTransportedAsDisplacem
 }
 
 TEST_F(TransportTest, ParallelogramRejectsOddSteps) {
-  options.steps = 3;
+  options.num_steps = 3;
   EXPECT_THROW(GeodesicParallelogram(topology, flat, bump, flat, material, options), Error);
-  options.steps = 2;
+  options.num_steps = 2;
   options.epsilon = 0.0;
   EXPECT_THROW(Transport(topology, {flat, bump}, flat, material, options), Error);
+  // The ladder's fixed vertices move linearly only.
+  options.epsilon = 1.0;
+  options.fixed.motion = FixedMotion::kHold;
+  EXPECT_THROW(GeodesicParallelogram(topology, flat, bump, flat, material, options), Error);
 }
 
 TEST_F(TransportTest, FixedVerticesFollowTheFlatParallelogram) {
   std::vector<bool> fixed(topology.num_vertices, false);
   for (int v : topology.boundary_loops.at(0)) fixed[v] = true;
-  options.fixed = fixed;
+  options.fixed.mask = fixed;
   const Positions b = Blend(flat, bump, 0.5), c = Blend(flat, bump, 0.3);
   const Positions d = GeodesicParallelogram(topology, flat, b, c, material, options);
   for (int v = 0; v < topology.num_vertices; ++v)

@@ -14,6 +14,7 @@
 #include "shellspace/accuracy.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/material.h"
+#include "shellspace/names.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
 

@@ -8,6 +8,7 @@
 
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
+#include "io/file_io.h"
 #include "shellspace/shape.h"
 
 namespace shellspace {
@@ -29,7 +30,7 @@ nlohmann::json EnergyJson(const EnergySplit& energy) {
 }
 
 void WriteSummary(const std::string& folder, const nlohmann::json& summary) {
-  WriteTextFileAtomically(folder + "/summary.json", summary.dump(2) + "\n");
+  internal::WriteTextFileAtomically(folder + "/summary.json", summary.dump(2) + "\n");
 }
 
 std::string OutputFolder(const std::string& dir, bool converged, bool keep_unconverged) {

@@ -46,10 +46,10 @@ void ReadScene(SceneReader& scene, ExtrapolateSettings* s) {
   scene.Integer("steps", &s->steps, 1, 100000);
   ReadMaterial(scene, &s->material, &s->terms);
   ReadFixed(scene, &s->fixed);
-  scene.Choice("fixed_motion", &s->fixed_motion, {"hold", "linear"});
+  scene.Choice("fixed_motion", &s->fixed_motion, Names<FixedMotion>());
   SceneReader solver = scene.Object("solver");
   ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
-  solver.Choice("method", &s->solver, {"quasi-newton", "lu", "ceres"});
+  solver.Choice("method", &s->solver, Names<ExtrapolationSolver>());
   solver.Bool("reuse_factorization", &s->defaults.reuse_factorization);
   solver.Number("tolerance", &s->defaults.relative_tolerance, 0.0);
   solver.Number("absolute_tolerance", &s->defaults.absolute_tolerance, 0.0);
@@ -96,27 +96,27 @@ nlohmann::json Summary(const ExtrapolateSettings& s, const InputShapes& in, cons
                      {"initial_residual", step.solve.initial_residual},
                      {"tolerance", step.solve.tolerance},
                      {"converged", step.solve.converged},
-                     {"termination", TerminationName(step.solve.termination)},
+                     {"termination", NameOf(step.solve.termination)},
                      {"seconds", step.solve.seconds},
                      {"seconds_split",
-                      {{"evaluation", step.solve.evaluation_seconds},
-                       {"linear_solver", step.solve.linear_solver_seconds}}}});
+                      {{"evaluation", step.solve.seconds_derivatives},
+                       {"linear_solver", step.solve.seconds_linear_solves}}}});
   }
   nlohmann::json summary = {
           {"steps", steps},
           {"initial", EnergyJson(report.initial_energy)},
           {"converged", report.converged},
-          {"termination", TerminationName(report.termination)},
+          {"termination", NameOf(report.termination)},
           {"message", report.message},
           {"seconds", report.seconds},
           {"terms", s.terms},
           {"solver", s.solver},
           {"accuracy", s.accuracy},
           {"reuse_factorization", options.reuse_factorization},
-          {"fixed_motion", options.fixed_motion == FixedMotion::kLinear ? "linear" : "hold"},
+          {"fixed_motion", NameOf(options.fixed.motion)},
           {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", files}};
-  summary.update(ProblemJson(in.topology, options.fixed, material));
+  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
   return summary;
 }
 
@@ -133,11 +133,9 @@ int RunSettings(const ExtrapolateSettings& settings) {
   InputShapes in = LoadInputShapes(s.shapes);
   if (s.first_step != 1.0) in.shapes[1] = in.shapes[0] + s.first_step * (in.shapes[1] - in.shapes[0]);
   ExtrapolationOptions options = s.defaults;
-  options.solver = s.solver == "ceres" ? ExtrapolationSolver::kCeresLeastSquares
-                   : s.solver == "lu"  ? ExtrapolationSolver::kNewtonLU
-                                       : ExtrapolationSolver::kQuasiNewton;
-  options.fixed = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
-  options.fixed_motion = s.fixed_motion == "linear" ? FixedMotion::kLinear : FixedMotion::kHold;
+  options.solver = ParseName<ExtrapolationSolver>(s.solver, s.where);
+  options.fixed.mask = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
+  options.fixed.motion = ParseName<FixedMotion>(s.fixed_motion, s.where);
   options.progress = ProgressPrinter(s.output.quiet || s.output.json);
   if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   ShootingReport report;
@@ -199,13 +197,13 @@ void RegisterExtrapolateCommand(CLI::App* app) {
   command->add_option("--fixed-motion", s->fixed_motion,
                       "hold: fixed vertices keep their position of s_k in s_{k+1}; linear: they continue linearly "
                       "(2 s_k - s_{k-1}), as interpolation moves them")
-      ->check(CLI::IsMember({"hold", "linear"}))
+      ->check(CLI::IsMember(Names<FixedMotion>()))
       ->capture_default_str();
   command->add_option("--solver", s->solver,
                       "quasi-newton: Anderson-accelerated iteration on one Cholesky of the metric at s_k (fastest, "
                       "Newton fallback); lu: Newton with UMFPACK's sparse LU of the reduced Jacobian; ceres: the "
                       "least-squares formulation solved by Ceres (Gauss-Newton on the normal equations, slowest)")
-      ->check(CLI::IsMember({"quasi-newton", "lu", "ceres"}))
+      ->check(CLI::IsMember(Names<ExtrapolationSolver>()))
       ->capture_default_str();
   command->add_flag("--reuse-factorization", s->defaults.reuse_factorization,
                     "lu: keep the LU while that is cheaper (chord steps; linear convergence, fewer factorizations)");

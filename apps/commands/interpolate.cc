@@ -45,11 +45,11 @@ void ReadScene(SceneReader& scene, InterpolateSettings* s) {
   ReadFixed(scene, &s->fixed);
   SceneReader solver = scene.Object("solver");
   ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
-  solver.Choice("method", &s->solver, {"newton", "ceres"});
-  solver.Choice("hessian", &s->hessian, {"hand", "autodiff"});
-  solver.Choice("linear_solver", &s->linear_solver, {"pcg", "cholesky"});
-  solver.Choice("ordering", &s->ordering, {"auto", "amd", "metis", "nesdis"});
-  solver.Choice("init", &s->init, {"linear", "paper"});
+  solver.Choice("method", &s->solver, Names<InterpolationSolver>());
+  solver.Choice("hessian", &s->hessian, Names<HessianSource>());
+  solver.Choice("linear_solver", &s->linear_solver, Names<NewtonLinearSolver>());
+  solver.Choice("ordering", &s->ordering, Names<FillOrdering>());
+  solver.Choice("init", &s->init, Names<InitialPath>());
   solver.Bool("coarse_to_fine", &s->coarse_to_fine);
   solver.Integer("continuation", &s->defaults.continuation_levels, -1, 12);
   solver.Number("tolerance", &s->defaults.relative_tolerance, 0.0);
@@ -84,11 +84,6 @@ nlohmann::json WriteScene(const InterpolateSettings& s) {
   return scene;
 }
 
-template <typename T>
-T Choice(const std::map<std::string, T>& choices, const std::string& value) {
-  return choices.at(value);  // checked by CLI11 or the scene reader before
-}
-
 nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, const Material& material,
                        const InterpolationOptions& options, const InterpolationReport& report,
                        const std::vector<std::string>& files) {
@@ -104,7 +99,7 @@ nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, cons
           {"length", report.length},
           {"steps", steps},
           {"converged", report.converged},
-          {"termination", TerminationName(report.termination)},
+          {"termination", NameOf(report.termination)},
           {"message", report.message},
           {"iterations", report.iterations},
           {"el_residual", report.el_residual},
@@ -120,7 +115,7 @@ nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, cons
           {"accuracy", s.accuracy},
           {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", files}};
-  summary.update(ProblemJson(in.topology, options.fixed, material));
+  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
   return summary;
 }
 
@@ -135,20 +130,13 @@ int RunSettings(const InterpolateSettings& settings) {
   const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, s.where);
   const InputShapes in = LoadInputShapes(s.shapes);
   InterpolationOptions options = s.defaults;
-  options.fixed = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
-  options.solver = Choice<InterpolationSolver>(
-      {{"newton", InterpolationSolver::kNewton}, {"ceres", InterpolationSolver::kCeresTrustRegion}}, s.solver);
-  options.hessian =
-      Choice<HessianSource>({{"hand", HessianSource::kHandDerived}, {"autodiff", HessianSource::kAutodiff}}, s.hessian);
-  options.linear_solver = Choice<NewtonLinearSolver>(
-      {{"pcg", NewtonLinearSolver::kBlockPcg}, {"cholesky", NewtonLinearSolver::kCholesky}}, s.linear_solver);
-  options.ordering = Choice<FillOrdering>({{"auto", FillOrdering::kAutomatic},
-                                           {"amd", FillOrdering::kAmd},
-                                           {"metis", FillOrdering::kMetis},
-                                           {"nesdis", FillOrdering::kNestedDissection}},
-                                          s.ordering);
-  options.initial_path =
-      Choice<InitialPath>({{"linear", InitialPath::kLinear}, {"paper", InitialPath::kPaperScheme}}, s.init);
+  options.fixed.mask = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
+  // (The names were checked by CLI11 or the scene reader.)
+  options.solver = ParseName<InterpolationSolver>(s.solver, s.where);
+  options.hessian = ParseName<HessianSource>(s.hessian, s.where);
+  options.linear_solver = ParseName<NewtonLinearSolver>(s.linear_solver, s.where);
+  options.ordering = ParseName<FillOrdering>(s.ordering, s.where);
+  options.initial_path = ParseName<InitialPath>(s.init, s.where);
   options.coarse_to_fine = s.coarse_to_fine;
   options.progress = ProgressPrinter(s.output.quiet || s.output.json);
   if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
@@ -204,20 +192,20 @@ void RegisterInterpolateCommand(CLI::App* app) {
   command->add_flag("--quiet", s->output.quiet, "no per-iteration progress on stderr");
   AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
   command->add_option("--solver", s->solver, "newton (exact Newton) or ceres (trust region, Gauss-Newton)")
-      ->check(CLI::IsMember({"newton", "ceres"}))
+      ->check(CLI::IsMember(Names<InterpolationSolver>()))
       ->capture_default_str();
   command->add_option("--hessian", s->hessian, "Newton's Hessian: hand (hand-derived) or autodiff (nested Jets)")
-      ->check(CLI::IsMember({"hand", "autodiff"}))
+      ->check(CLI::IsMember(Names<HessianSource>()))
       ->capture_default_str();
   command->add_option("--linear-solver", s->linear_solver,
                       "Newton's linear solver: pcg (CG, per-shape Cholesky preconditioner) or cholesky")
-      ->check(CLI::IsMember({"pcg", "cholesky"}))
+      ->check(CLI::IsMember(Names<NewtonLinearSolver>()))
       ->capture_default_str();
   command->add_option("--ordering", s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis")
-      ->check(CLI::IsMember({"auto", "amd", "metis", "nesdis"}))
+      ->check(CLI::IsMember(Names<FillOrdering>()))
       ->capture_default_str();
   command->add_option("--init", s->init, "initial path: linear (blend) or paper (A..A,B + Gauss-Seidel)")
-      ->check(CLI::IsMember({"linear", "paper"}))
+      ->check(CLI::IsMember(Names<InitialPath>()))
       ->capture_default_str();
   command->add_flag_callback("--no-coarse-to-fine", [s]() { s->coarse_to_fine = false; },
                              "do not solve with K/2 steps first");

@@ -40,7 +40,7 @@ void ReadScene(SceneReader& scene, ModesSettings* s) {
   ReadShapes(scene, &s->shapes, 1);
   scene.Integer("modes", &s->modes, 1, 10000);
   scene.Bool("plain", &s->plain);
-  scene.Choice("hessian", &s->hessian, {"hand", "autodiff"});
+  scene.Choice("hessian", &s->hessian, Names<HessianSource>());
   SceneReader shoot = scene.Object("shoot");
   shoot.Integer("mode", &s->shoot_mode, -1, s->modes - 1);
   shoot.Number("amplitude", &s->amplitude);
@@ -80,17 +80,17 @@ int RunSettings(const ModesSettings& settings) {
   const InputShapes in = LoadInputShapes(s.shapes);
   if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
   EigenmodeOptions options;
-  ApplyAccuracy(ParseAccuracy(s.accuracy), &options);
+  ApplyAccuracy(ParseName<Accuracy>(s.accuracy, "accuracy"), &options);
   options.num_modes = s.modes;
   options.generalized = !s.plain;
-  options.hessian = s.hessian == "autodiff" ? HessianSource::kAutodiff : HessianSource::kHandDerived;
+  options.hessian = ParseName<HessianSource>(s.hessian, "modes");
   const Eigenmodes e = MetricEigenmodes(in.topology, in.shapes[0], material, options);
   // The shot first: whether it converged decides whether anything is written (OutputFolder).
   ShootingReport report;
   Path path;
   if (s.shoot_mode >= 0) {
     ExtrapolationOptions shoot;
-    ApplyAccuracy(ParseAccuracy(s.accuracy), &shoot);
+    ApplyAccuracy(ParseName<Accuracy>(s.accuracy, "accuracy"), &shoot);
     shoot.progress = ProgressPrinter(s.output.quiet || s.output.json);
     path = Exponential(in.topology, in.shapes[0], s.amplitude * e.modes[s.shoot_mode], s.shoot_steps, material, shoot,
                        &report);
@@ -140,7 +140,7 @@ int RunSettings(const ModesSettings& settings) {
                        {"expected_step_energy",
                         e.values[s.shoot_mode] * s.amplitude * s.amplitude / (s.shoot_steps * s.shoot_steps)},
                        {"converged", report.converged},
-                       {"termination", TerminationName(report.termination)},
+                       {"termination", NameOf(report.termination)},
                        {"message", report.message},
                        {"seconds", report.seconds},
                        {"files", shot_files}};
@@ -180,7 +180,7 @@ void RegisterModesCommand(CLI::App* app) {
   command->add_option("--modes", s->modes, "number of non-trivial modes")->capture_default_str();
   command->add_flag("--plain", s->plain, "solve G v = lambda v (no mass matrix)");
   command->add_option("--hessian", s->hessian, "hand (hand-derived) or autodiff (nested Jets)")
-      ->check(CLI::IsMember({"hand", "autodiff"}))
+      ->check(CLI::IsMember(Names<HessianSource>()))
       ->capture_default_str();
   command->add_option("--shoot", s->shoot_mode, "shoot along this mode (0-based)");
   command->add_option("--amplitude", s->amplitude, "M-norm of the initial velocity")->capture_default_str();

@@ -47,18 +47,18 @@ void AddAccuracyFlag(CLI::App* command, std::string* accuracy, std::function<voi
           "--accuracy",
           [accuracy, apply](const std::string& value) {
             *accuracy = value;
-            if (apply) apply(ParseAccuracy(value));
+            if (apply) apply(ParseName<Accuracy>(value, "accuracy"));
           },
           "preset of tolerances and iteration caps: preview (fast, loose), default, or reference (tightest "
           "certifiable: tolerances 0, stops at the rounding floor); explicit tolerance flags win (docs/study/study.md)")
-      ->check(CLI::IsMember({"preview", "default", "reference"}))
+      ->check(CLI::IsMember(Names<Accuracy>()))
       ->default_str(*accuracy);
 }
 
 void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::function<void(Accuracy)>& apply) {
   if (!solver.Has("accuracy")) return;
-  solver.Choice("accuracy", accuracy, {"preview", "default", "reference"});
-  if (apply) apply(ParseAccuracy(*accuracy));
+  solver.Choice("accuracy", accuracy, Names<Accuracy>());
+  if (apply) apply(ParseName<Accuracy>(*accuracy, "accuracy"));
 }
 
 }  // namespace cli

@@ -13,7 +13,7 @@
 //   DIR/dissipation.json the step sums, the scale and their agreement with the
 //                        summary.
 // Scale: an interpolation summary reports the dissipation rate K^2 W of each step
-// (shared/notes/energies.md), an extrapolation summary W itself; the side files and
+// (docs/energies.md), an extrapolation summary W itself; the side files and
 // pictures use the same scale as the summary they come from, so the per-face values
 // of a step add up to the summary's number for that step.
 #include <sys/wait.h>
@@ -39,6 +39,7 @@
 #include "shellspace/dissipation.h"
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
+#include "io/file_io.h"
 
 namespace shellspace {
 namespace cli {
@@ -246,8 +247,8 @@ int Render(const RenderSettings& s) {
           {"summary_max_relative_difference", reported.empty() ? nlohmann::json(nullptr) : nlohmann::json(max_difference)}};
   const std::string csv_path = (fs::path(dir) / "dissipation.csv").string();
   const std::string json_path = (fs::path(dir) / "dissipation.json").string();
-  WriteTextFileAtomically(csv_path, csv.str());
-  WriteTextFileAtomically(json_path, data.dump(2) + "\n");
+  internal::WriteTextFileAtomically(csv_path, csv.str());
+  internal::WriteTextFileAtomically(json_path, data.dump(2) + "\n");
   std::printf("wrote %s and %s (%d steps x %d faces, %s)\n", csv_path.c_str(), json_path.c_str(), num_steps,
               num_faces, data["quantity"].get<std::string>().c_str());
   if (!reported.empty() && max_difference > kSummaryTolerance)
@@ -264,7 +265,7 @@ int Render(const RenderSettings& s) {
   for (const Positions& shape : in.shapes)
     geometry["shapes"].push_back(std::vector<double>(shape.data(), shape.data() + shape.size()));
   const std::string geometry_path = scratch.path + "/geometry.json";
-  WriteTextFileAtomically(geometry_path, geometry.dump());
+  internal::WriteTextFileAtomically(geometry_path, geometry.dump());
 
   const char* python_env = std::getenv("SHELLSPACE_PYTHON");
   const std::string python = python_env && *python_env ? python_env : "/usr/bin/python3";

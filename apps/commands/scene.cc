@@ -9,6 +9,7 @@
 
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
+#include "io/file_io.h"
 #include "shellspace/vertex_selection.h"
 
 namespace shellspace {
@@ -206,7 +207,7 @@ SceneReader ParseScene(const std::string& text, const std::string& file, const s
 }
 
 void SaveScene(const std::string& file, const nlohmann::json& scene) {
-  WriteTextFileAtomically(file, scene.dump(2) + "\n");
+  internal::WriteTextFileAtomically(file, scene.dump(2) + "\n");
 }
 
 std::string AbsolutePath(const std::string& path) {

@@ -91,7 +91,7 @@ void ReadLadder(SceneReader& scene, LadderSettings* s, size_t count, bool ladder
   ReadFixed(scene, &s->fixed);
   SceneReader solver = scene.Object("solver");
   ReadAccuracy(solver, &s->accuracy, nullptr);
-  solver.Choice("method", &s->solver, {"newton", "ceres"});
+  solver.Choice("method", &s->solver, Names<InterpolationSolver>());
   double tolerance = 0.0;
   if (solver.Has("absolute_tolerance")) solver.Number("absolute_tolerance", &tolerance, 0.0), s->absolute_tolerance = tolerance;
   else solver.Number("absolute_tolerance", &tolerance);  // marks the key as known
@@ -132,9 +132,16 @@ nlohmann::json WriteScene(const TransportSettings& s) {
   return scene;
 }
 
+// The --method values: CombineMethod's names, or all of them.
+std::vector<std::string> CombineChoices() {
+  std::vector<std::string> choices = Names<CombineMethod>();
+  choices.push_back("all");
+  return choices;
+}
+
 void ReadScene(SceneReader& scene, CombineSettings* s) {
   ReadLadder(scene, s, 3);
-  scene.Choice("method", &s->method, {"A", "B", "C", "all"});
+  scene.Choice("method", &s->method, CombineChoices());
   scene.Integer("rungs", &s->rungs, 1, 100000);
 }
 
@@ -199,14 +206,14 @@ LadderRun PrepareLadder(const LadderSettings& s, const std::string& task, double
     for (size_t i = 1; i + (blend_last ? 0 : 1) < run.in.shapes.size(); ++i)
       run.in.shapes[i] = Blend(run.in.shapes[0], run.in.shapes[i], fraction);
   TransportOptions& options = run.options;
-  options.steps = s.steps;
+  options.num_steps = s.steps;
   options.epsilon = s.epsilon;
   options.warm_start = s.warm_start;
-  options.fixed = ResolveFixedMask(s.fixed, run.in.topology, run.in.shapes[0], task);
+  options.fixed.mask = ResolveFixedMask(s.fixed, run.in.topology, run.in.shapes[0], task);
   if (s.solver != "newton" && s.solver != "ceres") throw Error("--solver must be newton or ceres, got " + s.solver);
   options.interpolation.solver =
-      s.solver == "ceres" ? InterpolationSolver::kCeresTrustRegion : InterpolationSolver::kNewton;
-  ApplyAccuracy(ParseAccuracy(s.accuracy), &options);  // before the explicit settings
+      ParseName<InterpolationSolver>(s.solver, task);
+  ApplyAccuracy(ParseName<Accuracy>(s.accuracy, "accuracy"), &options);  // before the explicit settings
   if (s.absolute_tolerance) options.interpolation.absolute_tolerance = *s.absolute_tolerance;
   options.extrapolation.reuse_factorization = s.reuse_factorization;
   options.progress = ProgressPrinter(s.output.quiet || s.output.json);
@@ -220,7 +227,7 @@ nlohmann::json RungsJson(const TransportResult& r) {
     for (const ExtrapolationReport& e : p.extrapolation)
       extrapolation.push_back({{"iterations", e.iterations}, {"residual", e.residual}, {"seconds", e.seconds}});
     rungs.push_back({{"converged", p.converged},
-                     {"termination", TerminationName(p.termination)},
+                     {"termination", NameOf(p.termination)},
                      {"seconds", p.seconds},
                      {"diagonal",
                       {{"iterations", p.diagonal.iterations + p.diagonal.coarse_iterations},
@@ -246,12 +253,12 @@ nlohmann::json LadderJson(const LadderSettings& s, const InputShapes& in, const 
           {"transported_energy", EnergyJson(ElasticEnergy(in.topology, base_end, r.shape, material))},
           {"max_displacement", r.variation.rowwise().norm().maxCoeff()},
           {"converged", r.converged},
-          {"termination", TerminationName(r.termination)},
+          {"termination", NameOf(r.termination)},
           {"message", r.message},
           {"seconds", r.seconds},
           {"solver", s.solver},
           {"accuracy", s.accuracy}};
-  summary.update(ProblemJson(in.topology, options.fixed, material));
+  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
   return summary;
 }
 
@@ -296,7 +303,7 @@ void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
   AddFixedFlags(command, &s->fixed,
                 "file of zero-based vertex indices moved linearly in every geodesic (s_D = s_B + s_C - s_A)");
   command->add_option("--solver", s->solver, "geodesics: newton (exact Newton) or ceres (Gauss-Newton)")
-      ->check(CLI::IsMember({"newton", "ceres"}))
+      ->check(CLI::IsMember(Names<InterpolationSolver>()))
       ->capture_default_str();
   char tolerance[32];
   std::snprintf(tolerance, sizeof(tolerance), "%g",
@@ -358,13 +365,9 @@ int RunSettings(const CombineSettings& settings) {
   if (UseExample(&s, {kPlate, kPlateBent, kPlateBump}, "S, S1 and S2"))
     std::cerr << "shellspace: example: combine s = " << kPlate << ", s' = " << kPlateBent << ", s'' = "
               << kExampleVariation << "\n";
-  struct Method {
-    const char* name;
-    CombineMethod method;
-  };
+  using Method = NamedValue<CombineMethod>;
   std::vector<Method> methods;
-  for (const Method& m : {Method{"A", CombineMethod::kParallelogram}, Method{"B", CombineMethod::kSecondAlongFirst},
-                          Method{"C", CombineMethod::kFirstAlongSecond}})
+  for (const Method& m : NameTable<CombineMethod>())
     if (s.method == "all" || s.method == m.name) methods.push_back(m);
   if (methods.empty()) throw Error("--method must be A, B, C or all, got " + s.method);
   const LadderRun run = PrepareLadder(s, "combine");
@@ -377,7 +380,7 @@ int RunSettings(const CombineSettings& settings) {
   bool converged = true;
   for (const Method& m : methods) {
     if (options.progress) options.progress(std::string("method ") + m.name);
-    const CombineResult r = Combine(in.topology, in.shapes[0], in.shapes[1], in.shapes[2], m.method, s.rungs,
+    const CombineResult r = Combine(in.topology, in.shapes[0], in.shapes[1], in.shapes[2], m.value, s.rungs,
                                     run.material, options);
     nlohmann::json j = LadderJson(s, in, run.material, options, r.transport, r.base.back());
     j["energy_from_s"] = EnergyJson(ElasticEnergy(in.topology, in.shapes[0], r.transport.shape, run.material));
@@ -479,13 +482,13 @@ int RunSettings(const TriangleSettings& settings) {
                             {"objective", t.objective},
                             {"points", points},
                             {"converged", t.converged},
-                            {"termination", TerminationName(t.termination)},
+                            {"termination", NameOf(t.termination)},
                             {"message", t.message},
                             {"seconds", t.seconds},
                             {"solver", s.solver},
                             {"accuracy", s.accuracy},
                             {"files", files}};
-  summary.update(ProblemJson(in.topology, run.options.fixed, run.material));
+  summary.update(ProblemJson(in.topology, run.options.fixed.mask, run.material));
   char text[400];
   std::snprintf(text, sizeof(text),
                 "geodesic triangle: edge lengths %.6g %.6g %.6g; barycenter at distances %.6g %.6g %.6g from the "
@@ -545,7 +548,7 @@ void RegisterTransportCommands(CLI::App* app) {
       {{"S", "the shape both variations start at"}, {"S1", "first variation s'"}, {"S2", "second variation s''"}},
       [](CLI::App* command, CombineSettings* s) {
         command->add_option("--method", s->method, "A, B, C or all")
-            ->check(CLI::IsMember({"A", "B", "C", "all"}))
+            ->check(CLI::IsMember(CombineChoices()))
             ->capture_default_str();
         command->add_option("--rungs,-N", s->rungs, "steps of the geodesic transported along in (B) and (C)")
             ->capture_default_str();

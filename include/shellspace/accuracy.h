@@ -49,10 +49,6 @@ namespace shellspace {
 
 enum class Accuracy { kPreview, kDefault, kReference };
 
-// "preview", "default", "reference". Parse throws shellspace::Error for anything else.
-Accuracy ParseAccuracy(const std::string& name);
-std::string AccuracyName(Accuracy accuracy);
-
 // Set the tolerances and iteration caps of `options` to the preset (other fields are
 // kept). kDefault restores the structs' defaults for those fields.
 void ApplyAccuracy(Accuracy accuracy, InterpolationOptions* options);

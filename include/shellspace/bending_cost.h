@@ -27,7 +27,7 @@
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/jet.h>
 
-#include "shellspace/jet_util.h"
+#include "shellspace/internal/jet_util.h"
 
 namespace shellspace {
 

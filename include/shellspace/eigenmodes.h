@@ -1,12 +1,10 @@
 // shellspace/eigenmodes.h
 //
 // Eigenmodes of the metric at a shape (paper sections 3 and 5, Figs. 8 and 9;
-// conventions ../shared/notes/energies.md).
+// conventions docs/energies.md).
 //
-// The metric at s is g_s(v, w) = 1/2 Hess_2 W[s, .](v, w) at s~ = s: the 3m x 3m
-// matrix G = 1/2 d_2^2 W[s, s] (hand-derived, reference.h, or by nested Jets,
-// elastic_energy.h; they agree to rounding). Its kernel is exactly the infinitesimal
-// rigid motions (paper Theorem 2), 6 per connected component.
+// The metric at s is G = 1/2 d_2^2 W[s, s] (MetricMatrix, metric.h). Its kernel is
+// exactly the infinitesimal rigid motions (paper Theorem 2), 6 per connected component.
 //
 // MetricEigenmodes solves the generalized problem G v = lambda M v with the lumped
 // mass matrix M = diag(a_v I_3) (a_v: a third of the area of the triangles at vertex
@@ -32,19 +30,11 @@
 
 #include "shellspace/interpolation.h"
 #include "shellspace/material.h"
+#include "shellspace/metric.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
 
 namespace shellspace {
-
-// a_v = sum of the areas of the triangles at v, / 3 (m entries; they sum to the area).
-Eigen::VectorXd LumpedVertexAreas(const Topology& topology, const Positions& shape);
-
-// G = 1/2 d_2^2 W[s, s] (3m x 3m, symmetric, vertex-major) from the chosen source:
-// the hand-derived Hessian (reference.h), or autodiff (1/2 RestHessian of
-// extrapolation.h: J^T J of the functors' residuals by first-order Jets).
-Eigen::SparseMatrix<double> MetricMatrix(const Topology& topology, const Positions& shape, const Material& material,
-                                         HessianSource source = HessianSource::kHandDerived);
 
 struct EigenmodeOptions {
   int num_modes = 6;         // non-trivial modes wanted (>= 1)

@@ -1,7 +1,7 @@
 // shellspace/extrapolation.h
 //
 // Discrete geodesic extrapolation (the discrete exponential map), shooting, and the
-// discrete logarithm (paper section 4; conventions ../shared/notes/energies.md).
+// discrete logarithm (paper section 4; conventions docs/energies.md).
 //
 // One extrapolation step: given s_{k-1} and s_k, find s_{k+1} with
 //     F(s_{k+1}) = d2 W[s_{k-1}, s_k] + d1 W[s_k, s_{k+1}] = 0,
@@ -37,7 +37,7 @@
 // Three solvers over the same F, gauge and root:
 //  - kQuasiNewton (default, the fastest): Anderson-accelerated quasi-Newton on the
 //    linear model M ~ M(s_k) = -G_k. On the diagonal s_{k+1} = s_k the mixed Hessian
-//    is minus G_k = Hess_2 W[s_k, .] at s_k (RestHessian below, twice the metric; d1 W and d2 W vanish there, so
+//    is minus G_k = Hess_2 W[s_k, .] at s_k (RestHessian, metric.h, twice the metric; d1 W and d2 W vanish there, so
 //    d1 d2 W = -d2 d2 W), which first-order Jets give exactly as J^T J of the
 //    functors' residuals (they vanish at rest). P^T G_k P is symmetric positive
 //    definite: one CHOLMOD supernodal Cholesky (about a fifth of an LU's time), then per
@@ -110,22 +110,12 @@ namespace shellspace {
 
 enum class ExtrapolationSolver { kQuasiNewton, kNewtonLU, kCeresLeastSquares };
 
-// Where the fixed vertices of s_{k+1} are.
-//  - kHold: at their positions in s_k (they stop where the given pair left them).
-//  - kLinear: at 2 s_k - s_{k-1}, continuing the motion of the given pair; this is
-//    how InterpolationOptions::fixed moves them (linearly from A to B), so shooting
-//    from the first two shapes of a masked discrete geodesic reproduces it, and
-//    Schild's ladder extrapolates consistently with its geodesics.
-enum class FixedMotion { kHold, kLinear };
-
 struct ExtrapolationOptions {
   ExtrapolationSolver solver = ExtrapolationSolver::kQuasiNewton;
-  // fixed[v]: vertex v of s_{k+1} has no equation and is placed by fixed_motion
-  // (default kHold: it keeps its position in s_k, so in shooting it stays where s_1
-  // has it). Empty: no vertex fixed. Note the difference from
-  // InterpolationOptions::fixed, which moves fixed vertices linearly from A to B.
-  std::vector<bool> fixed;
-  FixedMotion fixed_motion = FixedMotion::kHold;
+  // The fixed vertices of s_{k+1} (fixed_vertices.h): no equation, placed by
+  // fixed.motion, by default kHold (they keep their positions in s_k, so in shooting
+  // they stay where s_1 has them), unlike InterpolationOptions::fixed's kLinear.
+  FixedVertices fixed{{}, FixedMotion::kHold};
   double relative_tolerance = 1e-12;
   double absolute_tolerance = 0.0;
   // Newton (or Ceres) iterations per step, each one linear solve.
@@ -152,9 +142,10 @@ struct ExtrapolationOptions {
   // constrained nested dissection.
   // kAutomatic: AMD for a single ExtrapolateStep, METIS for Shoot and Exponential.
   FillOrdering ordering = FillOrdering::kAutomatic;
-  // Threads for the element evaluation and for Ceres. With more than one, OpenBLAS is
-  // held at one thread during a step, as for interpolation (InterpolationOptions).
-  int num_threads = 2;
+  // Threads for the element evaluation and for Ceres (default: DefaultNumThreads). With
+  // more than one, OpenBLAS is held at one thread during a step, as for interpolation
+  // (InterpolationOptions).
+  int num_threads = DefaultNumThreads();
   // Shooting only: called once per extrapolation step with a one-line message
   // (nullptr: silent).
   std::function<void(const std::string&)> progress;
@@ -177,13 +168,13 @@ struct ExtrapolationReport {
   int factorizations = 0;          // sparse factorizations (Cholesky or LU)
   // kQuasiNewton: why it handed over to Newton (empty if it did not).
   std::string fallback;
-  // Wall time: total; element evaluation and gathering of F and M (including the
-  // step's setup: the constant term and the rest data of s_k); linear algebra (LU:
-  // reduced assembly, symbolic analysis, factorizations and solves; Ceres: its linear
-  // solver time).
+  // Wall time: total; element derivatives, i.e. evaluation and gathering of F and M
+  // (including the step's setup: the constant term and the rest data of s_k); linear
+  // solves (LU: reduced assembly, symbolic analysis, factorizations and solves; Ceres:
+  // its linear solver time).
   double seconds = 0.0;
-  double evaluation_seconds = 0.0;
-  double linear_solver_seconds = 0.0;
+  double seconds_derivatives = 0.0;
+  double seconds_linear_solves = 0.0;
 };
 
 // s_{k+1} from s_{k-1} = `previous` and s_k = `current`. Throws shellspace::Error for
@@ -284,19 +275,6 @@ struct ExtrapolationSystem {
 ExtrapolationSystem EvaluateExtrapolationSystem(const Topology& topology, const Positions& previous,
                                                 const Positions& current, const Positions& next,
                                                 const Material& material, bool jacobian = true);
-
-// Hess_2 W[shape, .] at shape: the Hessian of the elastic energy in its deformed
-// argument at the rest state, twice the metric g of the space of shells there
-// (g = 1/2 Hess_2 W, eigenmodes.h's MetricMatrix). A symmetric positive semi-definite
-// 3m x 3m matrix (3 x 3 blocks for the vertex pairs of every triangle and hinge;
-// vertex-major like Positions' data) whose kernel holds the rigid motions (6 per
-// connected component). Computed as J^T J, J the Jacobian of the Ceres functors'
-// residuals at the rest state, where they vanish, which makes it the exact Hessian
-// (../shared/notes/energies.md), by first-order Jets: about as cheap as a gradient.
-// Equal to -M(shape, shape) (the extrapolation Jacobian at s_{k+1} = s_k = shape).
-// Throws shellspace::Error for bad sizes, an invalid material or a degenerate triangle.
-Eigen::SparseMatrix<double> RestHessian(const Topology& topology, const Positions& shape, const Material& material,
-                                        int num_threads = 1);
 
 }  // namespace shellspace
 

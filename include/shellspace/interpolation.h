@@ -2,7 +2,7 @@
 //
 // Discrete geodesic interpolation: the path s_0 = A, s_1, ..., s_K = B that minimizes
 // the path energy E = K sum_k W[s_{k-1}, s_k] over the inner shapes s_1..s_{K-1}
-// (paper section 4; conventions ../shared/notes/energies.md).
+// (paper section 4; conventions docs/energies.md).
 //
 // Two solvers minimize the same energy:
 //  - kNewton (default): shellspace's exact Newton method. The true Hessian of E
@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "shellspace/elastic_energy.h"
+#include "shellspace/fixed_vertices.h"
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/termination.h"
@@ -74,10 +75,10 @@ enum class NewtonLinearSolver { kCholesky, kBlockPcg };
 
 // The fill-reducing ordering of the sparse Cholesky factorizations (CHOLMOD).
 enum class FillOrdering {
-  kAutomatic = -1,          // CHOLMOD's choice (AMD, and METIS where AMD fills too much)
-  kAmd = 2,                 // approximate minimum degree
-  kMetis = 3,               // METIS nested dissection
-  kNestedDissection = 4,    // CHOLMOD's nested dissection (METIS-based, constrained)
+  kAutomatic,         // CHOLMOD's choice (AMD, and METIS where AMD fills too much)
+  kAmd,               // approximate minimum degree
+  kMetis,             // METIS nested dissection
+  kNestedDissection,  // CHOLMOD's nested dissection (METIS-based, constrained)
 };
 // kCeresTrustRegion: the trust-region strategy and the linear solver of ceres::Solve
 // (the study docs/study/study.md compares them). The normal equations J^T J are
@@ -119,9 +120,10 @@ struct InterpolationOptions {
   static constexpr int kAutomaticContinuation = -1;
   int continuation_levels = kAutomaticContinuation;
   double continuation_factor = 10.0;
-  // fixed[v]: vertex v is held in every inner shape at its linear blend of A and B.
-  // Empty: no vertex fixed. At least one vertex must be free.
-  std::vector<bool> fixed;
+  // The fixed vertices (fixed_vertices.h): every inner shape has them at their linear
+  // blend of A and B (motion kLinear, the only one interpolation has). At least one
+  // vertex must be free.
+  FixedVertices fixed;
   // Model only what the fixed vertices leave variable (path_energy.h, ModelSize):
   // elements whose vertices are all fixed are not evaluated, fixed vertices that no
   // other element reads are not modelled. Same path as the full model (false) to
@@ -135,10 +137,11 @@ struct InterpolationOptions {
   // Gauss-Newton, H indefinite until near the minimum); 300 leaves a margin.
   int max_iterations = 300;
   // Threads of the Newton solver (element evaluation, the block factorizations, CG) and
-  // of Ceres. With more than one, OpenBLAS (if it is the process's BLAS) is held at one
-  // thread while the solve runs, process-wide, and restored after: its own threads next
+  // of Ceres; by default the machine's hardware threads (DefaultNumThreads, types.h).
+  // With more than one, OpenBLAS (if it is the process's BLAS) is held at one thread
+  // while the solve runs, process-wide, and restored after: its own threads next
   // to the solver's oversubscribe the cores (README, "Threads").
-  int num_threads = 2;
+  int num_threads = DefaultNumThreads();
   // Called once per iteration with a one-line progress message (nullptr: silent).
   std::function<void(const std::string&)> progress;
 };

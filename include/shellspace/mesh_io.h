@@ -48,10 +48,6 @@ void WriteMesh(const std::string& path, const Positions& vertices, const Faces& 
 // The file extension of `path` in lower case without the dot ("obj", "ply"), or "".
 std::string MeshExtension(const std::string& path);
 
-// The error for a problem with file `path`: Error("<path>: <message>"). Every
-// reader and writer builds its file errors with this, so they share one format.
-Error FileError(const std::string& path, const std::string& message);
-
 }  // namespace shellspace
 
 #endif  // SHELLSPACE_MESH_IO_H_

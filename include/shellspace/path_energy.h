@@ -2,7 +2,7 @@
 //
 // The discrete path energy E[s_0, ..., s_K] = K sum_{k=1..K} W[s_{k-1}, s_k] (time step
 // 1/K) and the Ceres problem that minimizes it over the inner shapes with the end
-// shapes fixed (paper section 4; conventions ../shared/notes/energies.md).
+// shapes fixed (paper section 4; conventions docs/energies.md).
 //
 // AddPathEnergy builds that problem inside anyone's ceres::Problem: one parameter
 // block of 3 doubles per vertex of every inner shape, inside the caller's arrays

@@ -21,9 +21,6 @@ std::vector<std::string> WritePathShapes(const std::string& folder, const std::v
                                          const Faces& faces, const std::string& extension,
                                          const std::string& prefix = "shape");
 
-// Writes `text` to `path` atomically (temp file in the same folder + rename).
-void WriteTextFileAtomically(const std::string& path, const std::string& text);
-
 }  // namespace shellspace
 
 #endif  // SHELLSPACE_PATH_IO_H_

@@ -6,7 +6,7 @@
 // least-squares form; the Discrete Shells hinge term), its gradients with respect to
 // the undeformed shape s and the deformed shape s~, and the three Hessian blocks,
 // each written out by hand with the chain rule. Conventions:
-// ../shared/notes/energies.md. This is the yardstick the Ceres functors are tested
+// docs/energies.md. This is the yardstick the Ceres functors are tested
 // against; it is also a usable (and fast) way to get exact second derivatives.
 //
 // Ordering: 3m unknowns per shape, vertex-major (x0, y0, z0, x1, ...).

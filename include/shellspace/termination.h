@@ -8,8 +8,6 @@
 #ifndef SHELLSPACE_TERMINATION_H_
 #define SHELLSPACE_TERMINATION_H_
 
-#include <string>
-
 namespace shellspace {
 
 // Why a solve stopped (see the top).
@@ -45,11 +43,6 @@ enum class Termination {
   // Ceres reported a failure of its own (its message says which).
   kSolverFailed,
 };
-
-// "converged", "rounding_floor", "stalled", "max_iterations", "line_search_failed",
-// "rounding_floor_unverified", "singular", "degenerate", "gauge_rotated",
-// "solver_failed": the names the command-line tool writes to summary.json.
-std::string TerminationName(Termination termination);
 
 }  // namespace shellspace
 

@@ -2,7 +2,7 @@
 //
 // Discrete parallel transport by Schild's ladder, deformation transfer, holonomy and
 // geodesic triangles with their barycenter (paper sections 4 and 5; conventions
-// ../shared/notes/energies.md).
+// docs/energies.md).
 //
 // Geodesic parallelogram (paper Fig. 5). Given s_A, s_B, s_C, s_D is built in four
 // steps, each geodesic a discrete geodesic with K steps (K even, the paper's K = 4):
@@ -13,8 +13,8 @@
 //         s_A .. s_x .. s_D is a K-step discrete geodesic with midpoint s_x.
 // Odd K has no midpoint shape and is rejected (an Error): the two diagonals of the
 // parallelogram must share a node. In flat space s_D = s_B + s_C - s_A.
-// With fixed vertices (a mask) the geodesics move them linearly (InterpolationOptions::
-// fixed) and the extrapolation continues that motion (FixedMotion::kLinear), so a fixed
+// With fixed vertices (FixedVertices, motion kLinear) the geodesics move them linearly
+// and the extrapolation continues that motion (FixedMotion::kLinear), so a fixed
 // vertex of s_D sits at s_B + s_C - s_A. Without fixed vertices s_D is defined only up
 // to a rigid motion; it is returned rigidly aligned (Kabsch, uniform weights) onto
 // s_B + s_C - s_A, which keeps the ladder free of rigid drift.
@@ -63,16 +63,16 @@ namespace shellspace {
 
 struct TransportOptions {
   // K: steps of each parallelogram diagonal (even, >= 2; the paper uses 4).
-  int steps = 4;
+  int num_steps = 4;
   // eps in (0, 1]: the variation's scale while it is transported.
   double epsilon = 1.0;
-  // fixed[v]: vertex v is fixed (moves linearly in every geodesic, see the top).
-  // Empty: none. Overrides interpolation.fixed and extrapolation.fixed.
-  std::vector<bool> fixed;
+  // The fixed vertices (motion kLinear: linearly in every geodesic, see the top).
+  // They override interpolation.fixed and extrapolation.fixed.
+  FixedVertices fixed;
   // Start the geodesics of rung n >= 1 from rung n - 1's (see the top).
   bool warm_start = true;
   // Solver settings of the geodesics and the extrapolation steps (their `fixed`,
-  // `fixed_motion` and `progress` are set by the transport). The geodesics' absolute
+  // and `progress` are set by the transport). The geodesics' absolute
   // tolerance defaults to 1e-10 (not Interpolate's 1e-12): the short geodesics of a
   // ladder have tiny Euler-Lagrange residuals at the linear blend, so the relative
   // tolerance falls below the residual's rounding level, which only Newton detects.
@@ -159,21 +159,21 @@ CombineResult Combine(const Topology& topology, const Positions& s, const Positi
                       const TransportOptions& options = TransportOptions());
 
 // Holonomy: the variation (vertices[0], variation_shape) transported around the closed
-// geodesic triangle vertices[0] -> [1] -> [2] -> [0], each edge an `edge_steps`-step
-// discrete geodesic (so 3 edge_steps rungs). The distance is the L2(s_0) norm
+// geodesic triangle vertices[0] -> [1] -> [2] -> [0], each edge an `num_edge_steps`-step
+// discrete geodesic (so 3 num_edge_steps rungs). The distance is the L2(s_0) norm
 // sqrt(sum_v a_v |x_v - y_v|^2) (a_v: lumped vertex areas of vertices[0], eigenmodes.h)
 // between the returned and the initial variation shape, after the best rigid alignment
 // with those weights when no vertex is fixed (a variation is defined modulo rigid
 // motions).
 struct HolonomyResult {
-  Path loop;                   // the closed path, 3 edge_steps + 1 shapes
+  Path loop;                   // the closed path, 3 num_edge_steps + 1 shapes
   TransportResult transport;   // transport.shape: the returned variation shape
   Positions returned;          // transport.shape, aligned as described (the compared shape)
   double distance = 0.0;       // L2 distance between `returned` and the initial variation shape
   double variation_norm = 0.0; // L2 norm of variation_shape - vertices[0]
 };
 HolonomyResult Holonomy(const Topology& topology, const std::array<Positions, 3>& vertices,
-                        const Positions& variation_shape, int edge_steps, const Material& material,
+                        const Positions& variation_shape, int num_edge_steps, const Material& material,
                         const TransportOptions& options = TransportOptions());
 
 // Geodesic triangle and barycenter (paper Fig. 10). The barycenter M minimizes
@@ -182,7 +182,7 @@ HolonomyResult Holonomy(const Topology& topology, const std::array<Positions, 3>
 // Marquardt, sparse normal Cholesky) from M = the mean of the vertices with the paths
 // from Interpolate; the rigid gauge of M and every inner shape is removed (gauge.h).
 // Fixed vertices of M sit at the vertices' mean.
-// For every inner node P_t of each edge geodesic (t = k / edge_steps) it reports the
+// For every inner node P_t of each edge geodesic (t = k / num_edge_steps) it reports the
 // distance d(M, P_t) and the flat comparison value of Stewart's theorem,
 //     flat^2 = (1 - t) d(M, P_0)^2 + t d(M, P_1)^2 - t (1 - t) L_edge^2,
 // the distance in a flat triangle with the same side lengths and vertex distances;
@@ -194,7 +194,7 @@ struct TriangleEdgePoint {
   double flat = 0.0;     // Stewart's flat comparison value
 };
 struct TriangleResult {
-  std::array<Path, 3> edges;            // edge geodesics, edge_steps steps each
+  std::array<Path, 3> edges;            // edge geodesics, num_edge_steps steps each
   std::array<double, 3> edge_lengths{};  // their discrete lengths
   Positions barycenter;
   std::array<Path, 3> spokes;           // M -> vertex_i, K steps each
@@ -206,8 +206,8 @@ struct TriangleResult {
   std::string message;
   double seconds = 0.0;
 };
-TriangleResult GeodesicTriangle(const Topology& topology, const std::array<Positions, 3>& vertices, int edge_steps,
-                                int spoke_steps, const Material& material,
+TriangleResult GeodesicTriangle(const Topology& topology, const std::array<Positions, 3>& vertices, int num_edge_steps,
+                                int num_spoke_steps, const Material& material,
                                 const TransportOptions& options = TransportOptions());
 
 // The rigid motion of `moving` that best matches `target` in the weighted least-squares

@@ -10,8 +10,10 @@
 #ifndef SHELLSPACE_TYPES_H_
 #define SHELLSPACE_TYPES_H_
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include <Eigen/Core>
 
@@ -34,6 +36,11 @@ class Error : public std::runtime_error {
  public:
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
+
+// The solvers' default thread count (InterpolationOptions, ExtrapolationOptions): the
+// hardware threads of the machine, std::thread::hardware_concurrency(), or 1 where
+// that is unknown.
+inline int DefaultNumThreads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
 
 }  // namespace shellspace
 

@@ -4,22 +4,6 @@
 
 namespace shellspace {
 
-Accuracy ParseAccuracy(const std::string& name) {
-  if (name == "preview") return Accuracy::kPreview;
-  if (name == "default") return Accuracy::kDefault;
-  if (name == "reference") return Accuracy::kReference;
-  throw Error("accuracy: expected preview, default or reference, got '" + name + "'");
-}
-
-std::string AccuracyName(Accuracy accuracy) {
-  switch (accuracy) {
-    case Accuracy::kPreview: return "preview";
-    case Accuracy::kDefault: return "default";
-    case Accuracy::kReference: return "reference";
-  }
-  return "default";
-}
-
 namespace {
 
 // The stopping fields every preset sets, relative to `defaults`: preview loosens the

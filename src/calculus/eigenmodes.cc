@@ -11,7 +11,7 @@
 #include "core/parallel.h"
 #include "linalg/serial_threads.h"
 #include "shellspace/elastic_energy.h"
-#include "shellspace/extrapolation.h"
+#include "shellspace/metric.h"
 #include "shellspace/reference.h"
 
 namespace shellspace {

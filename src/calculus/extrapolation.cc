@@ -28,6 +28,7 @@
 #include "shellspace/bending_cost.h"
 #include "shellspace/gauge.h"
 #include "shellspace/membrane_cost.h"
+#include "shellspace/metric.h"
 #include "model/model_reduction.h"
 #include "core/parallel.h"
 #include "linalg/serial_threads.h"
@@ -589,9 +590,7 @@ internal::ActiveModel ActiveModelOf(const Topology& topology, const Material& ma
 }
 
 void CheckOptions(const Topology& topology, const ExtrapolationOptions& options) {
-  if (!options.fixed.empty() && static_cast<int>(options.fixed.size()) != topology.num_vertices)
-    throw Error("extrapolation: the fixed-vertex mask has " + std::to_string(options.fixed.size()) +
-                " entries for " + std::to_string(topology.num_vertices) + " vertices");
+  options.fixed.Validate(topology.num_vertices, "extrapolation");
   if (!(options.relative_tolerance >= 0.0) || !(options.absolute_tolerance >= 0.0) ||
       !std::isfinite(options.relative_tolerance) || !std::isfinite(options.absolute_tolerance))
     throw Error("extrapolation: tolerances must be finite and >= 0");
@@ -921,7 +920,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
     solved = solved && lu.Solve(jacobian.ap(), jacobian.ai(), jacobian.ax(),
                                 jacobian.NegativeReducedResidual(evaluator->residual()), &dz) &&
              dz.allFinite();
-    report->linear_solver_seconds += SecondsSince(linear_start);
+    report->seconds_linear_solves += SecondsSince(linear_start);
     report->iterations = first_iteration + iteration;
     if (!solved) {
       report->termination = Termination::kSingular;
@@ -1287,7 +1286,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   const int n = dofs.num_dofs;
   const bool factorized = cholesky->Factorize(evaluator->structure(), dofs, *evaluator);
   ++report->factorizations;
-  report->linear_solver_seconds += SecondsSince(factor_start);
+  report->seconds_linear_solves += SecondsSince(factor_start);
   if (!factorized) {
     report->termination = Termination::kSingular;
     report->message = "the metric at s_k is not positive definite";
@@ -1318,7 +1317,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
       const Eigen::VectorXd gamma = dg.colPivHouseholderQr().solve(g);
       if (gamma.allFinite()) dz = g - (dzs + dg) * gamma;
     }
-    report->linear_solver_seconds += SecondsSince(linear_start);
+    report->seconds_linear_solves += SecondsSince(linear_start);
     report->iterations = iteration;
     if (!dz.allFinite()) {
       report->termination = Termination::kSingular;
@@ -1511,7 +1510,7 @@ void SolveCeres(const std::vector<bool>& fixed, const VertexDofs& dofs, const Ex
   ceres::Solver::Summary summary;
   internal::SolveCeres(solver_options, &problem, &summary);
   report->iterations = static_cast<int>(summary.iterations.size()) - 1;
-  report->linear_solver_seconds = summary.linear_solver_time_in_seconds;
+  report->seconds_linear_solves = summary.linear_solver_time_in_seconds;
   // Ceres leaves its best (last accepted) point in y.
   if (!elements.AtCurrentPoint()) evaluator->Evaluate(y->data(), false);
   report->residual = ResidualNorm(evaluator->residual(), fixed);
@@ -1539,38 +1538,38 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
     if (halving > kMaxPredictorHalvings) beta = 0.0;
     y = current + beta * (current - previous);
     for (int v = 0; v < topology.num_vertices; ++v)
-      if (IsFixed(options.fixed, v)) {
+      if (IsFixed(options.fixed.mask, v)) {
         y.row(v) = current.row(v);
-        if (options.fixed_motion == FixedMotion::kLinear) y.row(v) += current.row(v) - previous.row(v);
+        if (options.fixed.motion == FixedMotion::kLinear) y.row(v) += current.row(v) - previous.row(v);
       }
     if (evaluator.Evaluate(y.data(), false)) break;
     if (beta == 0.0) throw Error("extrapolation: F is not finite at s_k");
   }
   report->predictor_scale = beta;
-  report->initial_residual = report->residual = ResidualNorm(evaluator.residual(), options.fixed);
+  report->initial_residual = report->residual = ResidualNorm(evaluator.residual(), options.fixed.mask);
   report->residual_history.push_back(report->residual);
   report->tolerance = std::max(options.relative_tolerance * report->initial_residual, options.absolute_tolerance);
-  const VertexDofs dofs = ChooseVertexDofs(topology, y, options.fixed);
+  const VertexDofs dofs = ChooseVertexDofs(topology, y, options.fixed.mask);
   if (report->residual <= report->tolerance) {
     report->converged = true;
     report->termination = Termination::kConverged;
     report->message = "converged (at the predictor)";
   } else if (options.solver == ExtrapolationSolver::kQuasiNewton) {
-    if (!SolveMetricAnderson(topology, current, options.fixed, dofs, options, &evaluator, cholesky, &y, report)) {
+    if (!SolveMetricAnderson(topology, current, options.fixed.mask, dofs, options, &evaluator, cholesky, &y, report)) {
       report->fallback = report->message;
       report->message.clear();
-      SolveNewtonLu(topology, current, options.fixed, dofs, options, &evaluator, &y, report);
+      SolveNewtonLu(topology, current, options.fixed.mask, dofs, options, &evaluator, &y, report);
     }
   } else if (options.solver == ExtrapolationSolver::kNewtonLU) {
-    SolveNewtonLu(topology, current, options.fixed, dofs, options, &evaluator, &y, report);
+    SolveNewtonLu(topology, current, options.fixed.mask, dofs, options, &evaluator, &y, report);
   } else {
-    SolveCeres(options.fixed, dofs, options, &evaluator, &y, report);
+    SolveCeres(options.fixed.mask, dofs, options, &evaluator, &y, report);
   }
   // Converged above the requested tolerance: within the rounding floor that raised it.
   if (report->converged &&
       report->residual > std::max(options.relative_tolerance * report->initial_residual, options.absolute_tolerance))
     report->termination = Termination::kRoundingFloor;
-  report->evaluation_seconds = evaluator.seconds();
+  report->seconds_derivatives = evaluator.seconds();
   report->seconds = SecondsSince(start);
   return y;
 }
@@ -1592,7 +1591,7 @@ struct Extrapolator::Impl {
       : topology(topology),
         material(material),
         options(Checked(topology, material, options)),
-        model(ActiveModelOf(topology, material, options.fixed)),
+        model(ActiveModelOf(topology, material, options.fixed.mask)),
         structure(topology, model),
         cholesky(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kMetis : options.ordering) {}
   const Topology& topology;

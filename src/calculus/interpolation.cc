@@ -11,6 +11,7 @@
 #include <ceres/ceres.h>
 
 #include "calculus/interpolation_cache.h"
+#include "linalg/cholmod_ordering.h"
 #include "solvers/ceres_termination.h"
 #include "solvers/path_newton.h"
 #include "linalg/serial_threads.h"
@@ -34,10 +35,11 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
     throw Error("interpolation: end shapes have " + std::to_string(a.rows()) + " and " + std::to_string(b.rows()) +
                 " vertices, the topology " + std::to_string(topology.num_vertices));
   if (!a.allFinite() || !b.allFinite()) throw Error("interpolation: an end shape has non-finite coordinates");
-  if (!options.fixed.empty() && static_cast<int>(options.fixed.size()) != topology.num_vertices)
-    throw Error("interpolation: the fixed-vertex mask has " + std::to_string(options.fixed.size()) + " entries for " +
-                std::to_string(topology.num_vertices) + " vertices");
-  if (!options.fixed.empty() && std::find(options.fixed.begin(), options.fixed.end(), false) == options.fixed.end())
+  options.fixed.Validate(topology.num_vertices, "interpolation");
+  if (options.fixed.motion != FixedMotion::kLinear)
+    throw Error("interpolation: fixed vertices move linearly (FixedMotion::kLinear)");
+  const std::vector<bool>& fixed = options.fixed.mask;
+  if (!fixed.empty() && std::find(fixed.begin(), fixed.end(), false) == fixed.end())
     throw Error("interpolation: every vertex is fixed, nothing is left to solve for");
   if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
     throw Error("interpolation: tolerances must be >= 0");
@@ -104,16 +106,17 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
                             double tolerance, Path* path, internal::PathNewtonCache* cache) {
   const int num_steps = static_cast<int>(path->size()) - 1;
   std::vector<VertexDofs> dofs;
-  for (int k = 1; k < num_steps; ++k) dofs.push_back(ChooseVertexDofs(topology, (*path)[k], options.fixed));
+  for (int k = 1; k < num_steps; ++k) dofs.push_back(ChooseVertexDofs(topology, (*path)[k], options.fixed.mask));
   internal::PathNewtonCache local;  // for this solve only, without a cache
   if (!cache) cache = &local;
-  internal::PathNewtonProblem& problem = cache->Problem(topology, material, num_steps, std::move(dofs), options.fixed,
-                                                        options.hessian, options.num_threads, options.reduce_model);
+  internal::PathNewtonProblem& problem =
+      cache->Problem(topology, material, num_steps, std::move(dofs), options.fixed.mask, options.hessian,
+                     options.num_threads, options.reduce_model);
   problem.SetDroppedEnergy(*path);
   internal::NewtonOptions newton;
   newton.tolerance = tolerance;
   newton.linear_solver = options.linear_solver;
-  newton.ordering = static_cast<int>(options.ordering);
+  newton.ordering = internal::CholmodOrdering(options.ordering);
   newton.max_iterations = options.max_iterations;
   newton.num_threads = options.num_threads;
   newton.progress = options.progress;
@@ -139,7 +142,7 @@ class ElStoppingCallback : public ceres::IterationCallback {
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     if (summary.iteration > 0 && !summary.step_is_successful) return ceres::SOLVER_CONTINUE;
-    el_ = PathEulerLagrangeResidual(topology_, *path_, material_, options_.fixed);
+    el_ = PathEulerLagrangeResidual(topology_, *path_, material_, options_.fixed.mask);
     if (summary.iteration == 0) initial_el_ = el_;
     iterations_ = summary.iteration;
     if (options_.progress && summary.iteration > 0) {
@@ -172,7 +175,7 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
                            double tolerance, Path* path) {
   ceres::Problem problem;
   PathEnergyOptions energy_options;
-  energy_options.fixed = options.fixed;
+  energy_options.fixed = options.fixed.mask;
   energy_options.reduce_model = options.reduce_model;
   const PathEnergyBlocks blocks = AddPathEnergy(&problem, topology, path, material, energy_options);
   ceres::Solver::Options solver;
@@ -200,7 +203,7 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   ceres::Solver::Summary summary;
   internal::SolveCeres(solver, &problem, &summary);
   SolveResult result;
-  result.el = PathEulerLagrangeResidual(topology, *path, material, options.fixed);
+  result.el = PathEulerLagrangeResidual(topology, *path, material, options.fixed.mask);
   result.initial_el = callback.initial_el();
   result.iterations = static_cast<int>(summary.iterations.size()) - 1;
   result.converged = result.el <= tolerance;
@@ -224,8 +227,8 @@ double Tolerance(const Topology& topology, const Material& material, const Inter
   const int num_steps = static_cast<int>(path.size()) - 1;
   Path linear(num_steps + 1);
   for (int k = 0; k <= num_steps; ++k) linear[k] = Blend(path.front(), path.back(), double(k) / num_steps);
-  PlaceFixedVertices(options.fixed, &linear);
-  const double el = PathEulerLagrangeResidual(topology, linear, material, options.fixed, options.num_threads);
+  PlaceFixedVertices(options.fixed.mask, &linear);
+  const double el = PathEulerLagrangeResidual(topology, linear, material, options.fixed.mask, options.num_threads);
   return std::max(options.relative_tolerance * el, options.absolute_tolerance);
 }
 
@@ -250,7 +253,7 @@ void PaperScheme(const Topology& topology, const Material& material, const Inter
                  Path* path) {
   const int num_steps = static_cast<int>(path->size()) - 1;
   for (int k = 1; k < num_steps; ++k) (*path)[k] = path->front();
-  PlaceFixedVertices(options.fixed, path);
+  PlaceFixedVertices(options.fixed.mask, path);
   InterpolationOptions local = options;
   local.progress = nullptr;
   for (int sweep = 0; sweep < sweeps; ++sweep) {
@@ -364,7 +367,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     for (int k = 0; k <= num_steps; ++k) path[k] = Blend(a, b, double(k) / num_steps);
     if (options.initial_path == InitialPath::kPaperScheme) PaperScheme(topology, material, options, 2, &path);
   }
-  PlaceFixedVertices(options.fixed, &path);
+  PlaceFixedVertices(options.fixed.mask, &path);
   const SolveResult result = SolvePath(topology, material, options, &path, cache);
   if (report) {
     const PathEnergySummary summary = EvaluatePathEnergy(topology, path, material, options.num_threads);
@@ -375,7 +378,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     report->iterations = result.iterations;
     report->initial_el_residual = result.initial_el;
     // The defined quantity (the solvers' own assembly agrees to rounding).
-    report->el_residual = PathEulerLagrangeResidual(topology, path, material, options.fixed, options.num_threads);
+    report->el_residual = PathEulerLagrangeResidual(topology, path, material, options.fixed.mask, options.num_threads);
     report->path_energy = summary.energy;
     report->length = summary.length;
     report->steps = summary.steps;

@@ -23,8 +23,6 @@ namespace {
 using internal::Clock;
 using internal::SecondsSince;
 
-bool AnyFixed(const std::vector<bool>& fixed) { return std::find(fixed.begin(), fixed.end(), true) != fixed.end(); }
-
 void CheckShape(const Topology& topology, const Positions& shape, const char* what) {
   if (shape.rows() != topology.num_vertices)
     throw Error(std::string("transport: ") + what + " has " + std::to_string(shape.rows()) +
@@ -33,14 +31,14 @@ void CheckShape(const Topology& topology, const Positions& shape, const char* wh
 }
 
 void CheckOptions(const Topology& topology, const TransportOptions& options) {
-  if (options.steps < 2 || options.steps % 2 != 0)
+  if (options.num_steps < 2 || options.num_steps % 2 != 0)
     throw Error("transport: the parallelogram's steps K must be even and >= 2 (its diagonals share their "
-                "midpoint shape), got " + std::to_string(options.steps));
+                "midpoint shape), got " + std::to_string(options.num_steps));
   if (!(options.epsilon > 0.0 && options.epsilon <= 1.0))
     throw Error("transport: epsilon must be in (0, 1], got " + std::to_string(options.epsilon));
-  if (!options.fixed.empty() && static_cast<int>(options.fixed.size()) != topology.num_vertices)
-    throw Error("transport: the fixed-vertex mask has " + std::to_string(options.fixed.size()) + " entries for " +
-                std::to_string(topology.num_vertices) + " vertices");
+  options.fixed.Validate(topology.num_vertices, "transport");
+  if (options.fixed.motion != FixedMotion::kLinear)
+    throw Error("transport: fixed vertices move linearly (FixedMotion::kLinear)");
 }
 
 InterpolationOptions GeodesicOptions(const TransportOptions& options) {
@@ -111,7 +109,6 @@ namespace {
 ExtrapolationOptions ParallelogramExtrapolation(const TransportOptions& options) {
   ExtrapolationOptions extrapolation = options.extrapolation;
   extrapolation.fixed = options.fixed;
-  extrapolation.fixed_motion = FixedMotion::kLinear;
   extrapolation.progress = nullptr;
   return extrapolation;
 }
@@ -134,7 +131,7 @@ Positions Parallelogram(const Topology& topology, const Positions& a, const Posi
   CheckShape(topology, a, "s_A");
   CheckShape(topology, b, "s_B");
   CheckShape(topology, c, "s_C");
-  const int num_steps = options.steps, half = options.steps / 2;
+  const int num_steps = options.num_steps, half = options.num_steps / 2;
   // The parallelogram's geodesics are short (a variation's length), so their linear
   // blends are close to them and coarse to fine costs more than it saves (faces, the
   // first rung's diagonal disgust -> s_1, K = 4: 3.7 s from the blend, 5.8 s with it).
@@ -161,7 +158,7 @@ Positions Parallelogram(const Topology& topology, const Positions& a, const Posi
     converged = converged && step.converged;
     report.extrapolation.push_back(std::move(step));
   }
-  if (!AnyFixed(options.fixed)) paths.other.back() = RigidlyAligned(paths.other.back(), b + c - a);
+  if (!options.fixed.Any()) paths.other.back() = RigidlyAligned(paths.other.back(), b + c - a);
   report.converged = converged;
   report.termination = !report.diagonal.converged ? report.diagonal.termination
                        : !report.half.converged   ? report.half.termination
@@ -206,16 +203,17 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
   TransportOptions ladder = options;
   {
     // The tolerance scale of the whole transport (see TransportOptions::interpolation).
-    Path linear(options.steps + 1);
-    for (int k = 0; k <= options.steps; ++k) linear[k] = Blend(path.front(), path.back(), double(k) / options.steps);
+    Path linear(options.num_steps + 1);
+    for (int k = 0; k <= options.num_steps; ++k)
+      linear[k] = Blend(path.front(), path.back(), double(k) / options.num_steps);
     const double scale =
-        PathEulerLagrangeResidual(topology, linear, material, options.fixed, options.interpolation.num_threads);
+        PathEulerLagrangeResidual(topology, linear, material, options.fixed.mask, options.interpolation.num_threads);
     ladder.interpolation.absolute_tolerance =
         std::max(options.interpolation.absolute_tolerance, options.interpolation.relative_tolerance * scale);
     // The extrapolation steps continue the half geodesic to a K-step path s_A .. s_D,
     // whose EL residual at s_k is K |F|: they end at the geodesics' tolerance too.
     ladder.extrapolation.absolute_tolerance =
-        std::max(options.extrapolation.absolute_tolerance, ladder.interpolation.absolute_tolerance / options.steps);
+        std::max(options.extrapolation.absolute_tolerance, ladder.interpolation.absolute_tolerance / options.num_steps);
   }
   material.Validate();
   // One set of solvers for every rung: structures, orderings and analyses once.
@@ -289,8 +287,8 @@ HolonomyResult Holonomy(const Topology& topology, const std::array<Positions, 3>
   }
   result.transport = Transport(topology, result.loop, variation_shape, material, options);
   const Eigen::VectorXd areas = LumpedVertexAreas(topology, vertices[0]);
-  result.returned = AnyFixed(options.fixed) ? result.transport.shape
-                                            : RigidlyAligned(result.transport.shape, variation_shape, areas);
+  result.returned = options.fixed.Any() ? result.transport.shape
+                                        : RigidlyAligned(result.transport.shape, variation_shape, areas);
   result.distance = WeightedNorm(result.returned - variation_shape, areas);
   result.variation_norm = WeightedNorm(variation_shape - vertices[0], areas);
   return result;
@@ -329,9 +327,10 @@ TriangleResult GeodesicTriangle(const Topology& topology, const std::array<Posit
       if (problem.HasParameterBlock(spoke[spoke_steps].data() + 3 * v))
         problem.SetParameterBlockConstant(spoke[spoke_steps].data() + 3 * v);
     for (int k = 1; k < spoke_steps; ++k)
-      ApplyVertexDofs(ChooseVertexDofs(topology, spoke[k], options.fixed), spoke[k].data(), &problem);
+      ApplyVertexDofs(ChooseVertexDofs(topology, spoke[k], options.fixed.mask), spoke[k].data(), &problem);
   }
-  ApplyVertexDofs(ChooseVertexDofs(topology, result.barycenter, options.fixed), result.barycenter.data(), &problem);
+  ApplyVertexDofs(ChooseVertexDofs(topology, result.barycenter, options.fixed.mask), result.barycenter.data(),
+                  &problem);
   ceres::Solver::Options solver;
   solver.minimizer_type = ceres::TRUST_REGION;
   solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "shellspace/mesh_io.h"
+#include "io/file_io.h"
 
 namespace shellspace {
 namespace {
@@ -36,7 +37,7 @@ Shape LoadShape(const std::string& path) {
   try {
     shape.topology = Topology::FromFaces(mesh.faces, static_cast<int>(mesh.vertices.rows()));
   } catch (const Error& e) {
-    throw FileError(path, e.what());
+    throw internal::FileError(path, e.what());
   }
   shape.positions = std::move(mesh.vertices);
   shape.notes = std::move(mesh.notes);
@@ -46,12 +47,12 @@ Shape LoadShape(const std::string& path) {
 Positions LoadCompatiblePositions(const std::string& path, const Topology& topology) {
   MeshData mesh = ReadMesh(path);
   if (mesh.vertices.rows() != topology.num_vertices) {
-    throw FileError(path, "has " + std::to_string(mesh.vertices.rows()) +
+    throw internal::FileError(path, "has " + std::to_string(mesh.vertices.rows()) +
                               " vertices but the reference mesh has " +
                               std::to_string(topology.num_vertices));
   }
   const std::string difference = FaceDifference(mesh.faces, topology);
-  if (!difference.empty()) throw FileError(path, difference);
+  if (!difference.empty()) throw internal::FileError(path, difference);
   return std::move(mesh.vertices);
 }
 

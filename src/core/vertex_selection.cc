@@ -7,13 +7,14 @@
 #include <sstream>
 
 #include "shellspace/mesh_io.h"
+#include "io/file_io.h"
 #include "shellspace/path_io.h"
 
 namespace shellspace {
 
 std::vector<int> ReadVertexIndexFile(const std::string& path, int num_vertices) {
   std::ifstream in(path);
-  if (!in) throw FileError(path, "cannot open vertex index file");
+  if (!in) throw internal::FileError(path, "cannot open vertex index file");
   std::vector<int> indices;
   std::string line;
   for (int line_number = 1; std::getline(in, line); ++line_number) {
@@ -24,17 +25,17 @@ std::vector<int> ReadVertexIndexFile(const std::string& path, int num_vertices) 
       long long value = -1;
       const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
       if (error != std::errc() || end != token.data() + token.size() || value < 0) {
-        throw FileError(path, "line " + std::to_string(line_number) + ": '" + token +
+        throw internal::FileError(path, "line " + std::to_string(line_number) + ": '" + token +
                                   "' is not a non-negative vertex index");
       }
       if (value >= num_vertices) {
-        throw FileError(path, "line " + std::to_string(line_number) + ": vertex index " + token +
+        throw internal::FileError(path, "line " + std::to_string(line_number) + ": vertex index " + token +
                                   " out of range [0, " + std::to_string(num_vertices) + ")");
       }
       indices.push_back(static_cast<int>(value));
     }
   }
-  if (in.bad()) throw FileError(path, "read error");
+  if (in.bad()) throw internal::FileError(path, "read error");
   return indices;
 }
 
@@ -42,7 +43,7 @@ void WriteVertexIndexFile(const std::string& path, const std::vector<int>& indic
   std::ostringstream out;
   out << "# " << comment << "\n";
   for (int v : indices) out << v << "\n";
-  WriteTextFileAtomically(path, out.str());
+  internal::WriteTextFileAtomically(path, out.str());
 }
 
 std::vector<bool> VertexMask(const std::vector<int>& indices, int num_vertices) {

@@ -24,10 +24,8 @@
 #include <CGAL/IO/OBJ.h>
 #include <CGAL/IO/PLY.h>
 #include <CGAL/Simple_cartesian.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -38,7 +36,6 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <limits>
 #include <sstream>
 #include <streambuf>
@@ -48,9 +45,9 @@
 #include <type_traits>
 #include <vector>
 
-namespace shellspace {
+#include "io/file_io.h"
 
-Error FileError(const std::string& path, const std::string& message) { return Error(path + ": " + message); }
+namespace shellspace {
 
 std::string MeshExtension(const std::string& path) {
   std::string extension = std::filesystem::path(path).extension().string();
@@ -699,64 +696,6 @@ bool WriteSoup(std::ostream& out, const PolygonSoup& soup, MeshFormat format) {
   return false;
 }
 
-// Removes the temporary file unless it was renamed into place.
-class TemporaryFile {
- public:
-  explicit TemporaryFile(fs::path path) : path_(std::move(path)) {}
-  ~TemporaryFile() {
-    std::error_code ignored;
-    if (!committed_) fs::remove(path_, ignored);
-  }
-  TemporaryFile(const TemporaryFile&) = delete;
-  TemporaryFile& operator=(const TemporaryFile&) = delete;
-
-  const fs::path& path() const { return path_; }
-  void Commit() { committed_ = true; }
-
- private:
-  fs::path path_;
-  bool committed_ = false;
-};
-
-// A name in the target's folder (rename is atomic only within a file system)
-// that no other process or concurrent call uses.
-fs::path TemporaryName(const fs::path& target) {
-  static std::atomic<unsigned> counter{0};
-  fs::path name = target;
-  name.replace_filename("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                        std::to_string(counter++));
-  return name;
-}
-
-void WriteAtomically(const std::string& path, const std::function<bool(std::ostream&)>& write) {
-  const fs::path target(path);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(folder, ec)) Fail("folder '" + folder.string() + "' does not exist");
-  if (target.filename().empty()) Fail("no file name");
-
-  TemporaryFile temporary(TemporaryName(target));
-  {
-    std::ofstream out(temporary.path(), std::ios::binary | std::ios::trunc);
-    if (!out) {
-      Fail("cannot create a temporary file in '" + folder.string() + "' (" + std::strerror(errno) + ")");
-    }
-    bool ok = false;
-    try {
-      ok = write(out);
-    } catch (const std::exception& e) {
-      Fail(std::string("writing failed (") + e.what() + ")");
-    }
-    out.flush();
-    if (!ok || !out) Fail("writing failed (disk full or I/O error?)");
-    out.close();
-    if (out.fail()) Fail("writing failed when closing the file");
-  }
-  fs::rename(temporary.path(), target, ec);
-  if (ec) Fail("cannot move the written file into place (" + ec.message() + ")");
-  temporary.Commit();
-}
-
 }  // namespace
 
 MeshData ReadMesh(const std::string& path) {
@@ -781,7 +720,7 @@ MeshData ReadMesh(const std::string& path) {
     mesh.notes.insert(mesh.notes.begin(), notes.begin(), notes.end());
     return mesh;
   } catch (const Error& e) {
-    throw FileError(path, e.what());
+    throw internal::FileError(path, e.what());
   }
 }
 
@@ -791,9 +730,9 @@ void WriteMesh(const std::string& path, const Positions& vertices, const Faces& 
     CheckFinite(vertices);
     const PolygonSoup soup = ToPolygonSoup(vertices, faces);
     CheckSoup(soup);
-    WriteAtomically(path, [&](std::ostream& out) { return WriteSoup(out, soup, resolved); });
+    internal::WriteFileAtomically(path, [&](std::ostream& out) { return WriteSoup(out, soup, resolved); });
   } catch (const Error& e) {
-    throw FileError(path, e.what());
+    throw internal::FileError(path, e.what());
   }
 }
 

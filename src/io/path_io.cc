@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <system_error>
 
 #include "shellspace/mesh_io.h"
+#include "io/file_io.h"
 
 namespace shellspace {
 
@@ -22,7 +22,7 @@ std::vector<std::string> WritePathShapes(const std::string& folder, const std::v
                                          const std::string& prefix) {
   std::error_code error;
   std::filesystem::create_directories(folder, error);
-  if (error) throw FileError(folder, "cannot create output folder (" + error.message() + ")");
+  if (error) throw internal::FileError(folder, "cannot create output folder (" + error.message() + ")");
   std::vector<std::string> written;
   const int n = static_cast<int>(shapes.size());
   for (int k = 0; k < n; ++k) {
@@ -30,26 +30,6 @@ std::vector<std::string> WritePathShapes(const std::string& folder, const std::v
     WriteMesh(written.back(), shapes[k], faces);
   }
   return written;
-}
-
-void WriteTextFileAtomically(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw FileError(path, "cannot write file");
-    }
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::filesystem::remove(temporary, error);
-    throw FileError(path, "cannot write file");
-  }
 }
 
 }  // namespace shellspace

@@ -6,9 +6,7 @@
 #include <exception>
 
 #include <ceres/ceres.h>
-#include <shellspace/embedding.h>
-#include <shellspace/procedural.h>
-#include <shellspace/shape.h>
+#include <shellspace/shellspace.h>
 
 int main(int argc, char** argv) {
   if (argc != 2) {

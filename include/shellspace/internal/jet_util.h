@@ -1,10 +1,12 @@
-// shellspace/jet_util.h
+// shellspace/internal/jet_util.h
 //
+// Internal (installed because the templated functors of membrane_cost.h and
+// bending_cost.h include it; not part of the API).
 // Small helpers for code templated on the scalar type, so that the same function
 // serves double, ceres::Jet and nested Jets (Jet<Jet<double, N>, M>, used for second
 // derivatives).
-#ifndef SHELLSPACE_JET_UTIL_H_
-#define SHELLSPACE_JET_UTIL_H_
+#ifndef SHELLSPACE_INTERNAL_JET_UTIL_H_
+#define SHELLSPACE_INTERNAL_JET_UTIL_H_
 
 #include <type_traits>
 
@@ -68,4 +70,4 @@ inline void Cross3(const T* a, const T* b, T* out) {
 }  // namespace internal
 }  // namespace shellspace
 
-#endif  // SHELLSPACE_JET_UTIL_H_
+#endif  // SHELLSPACE_INTERNAL_JET_UTIL_H_

@@ -1,0 +1,36 @@
+// shellspace/shellspace.h
+//
+// Every public header of shellspace in one include (headers under
+// shellspace/internal/ are not part of the API and are left out).
+#ifndef SHELLSPACE_SHELLSPACE_H_
+#define SHELLSPACE_SHELLSPACE_H_
+
+#include "shellspace/accuracy.h"
+#include "shellspace/bending_cost.h"
+#include "shellspace/dissipation.h"
+#include "shellspace/eigenmodes.h"
+#include "shellspace/elastic_energy.h"
+#include "shellspace/element_derivatives.h"
+#include "shellspace/embedding.h"
+#include "shellspace/extrapolation.h"
+#include "shellspace/fixed_vertices.h"
+#include "shellspace/gauge.h"
+#include "shellspace/interpolation.h"
+#include "shellspace/material.h"
+#include "shellspace/membrane_cost.h"
+#include "shellspace/mesh_io.h"
+#include "shellspace/metric.h"
+#include "shellspace/names.h"
+#include "shellspace/path_energy.h"
+#include "shellspace/path_io.h"
+#include "shellspace/procedural.h"
+#include "shellspace/reference.h"
+#include "shellspace/shape.h"
+#include "shellspace/subdivision.h"
+#include "shellspace/termination.h"
+#include "shellspace/topology.h"
+#include "shellspace/transport.h"
+#include "shellspace/types.h"
+#include "shellspace/vertex_selection.h"
+
+#endif  // SHELLSPACE_SHELLSPACE_H_
