@@ -183,7 +183,7 @@ TEST(Interpolation, FixedVerticesAreHonoredExactly) {
   const Scene s = BumpedHexagon();
   const std::vector<int> boundary = BoundaryVertices(s.topology);
   InterpolationOptions options;
-  options.fixed = VertexMask(boundary, s.topology.num_vertices);
+  options.fixed.mask = VertexMask(boundary, s.topology.num_vertices);
   const int K = 4;
   InterpolationReport report;
   const Path path = Interpolate(s.topology, s.a, s.b, K, s.material, options, &report);
@@ -194,7 +194,7 @@ TEST(Interpolation, FixedVerticesAreHonoredExactly) {
       EXPECT_EQ(path[k].row(v), expected) << "shape " << k << " vertex " << v;
     }
   // The free vertices satisfy the Euler-Lagrange equations.
-  EXPECT_LT(PathEulerLagrangeResidual(s.topology, path, s.material, options.fixed), 1e-9);
+  EXPECT_LT(PathEulerLagrangeResidual(s.topology, path, s.material, options.fixed.mask), 1e-9);
 }
 
 TEST(Interpolation, SolversAndHessianSourcesAgree) {
@@ -254,8 +254,8 @@ void InterpolateFaces(const std::string& neutral, const std::string& smile, int 
   const Shape shape = LoadShape(neutral);
   const Positions b = LoadCompatiblePositions(smile, shape.topology);
   *topology = shape.topology;
-  options->fixed = VertexMask(BoundaryVertices(shape.topology, loop_vertex), shape.topology.num_vertices);
-  ASSERT_EQ(std::count(options->fixed.begin(), options->fixed.end(), true), num_fixed);
+  options->fixed.mask = VertexMask(BoundaryVertices(shape.topology, loop_vertex), shape.topology.num_vertices);
+  ASSERT_EQ(std::count(options->fixed.mask.begin(), options->fixed.mask.end(), true), num_fixed);
   *path = Interpolate(shape.topology, shape.positions, b, 4, Material{1.0, 1.0, 1.0 / 3.0}, *options, report);
   ASSERT_TRUE(report->converged) << report->message;
   EXPECT_LT(report->el_residual, 1e-8);
@@ -314,7 +314,7 @@ TEST(Interpolation, ShippedFaceMatchesReferenceValues) {
     for (int k = 1; k < K; ++k) {
       direction[k] = testing::Perturb(direction[k], 1.0, &rng);
       for (int v = 0; v < topology.num_vertices; ++v)
-        if (options.fixed[v]) direction[k].row(v).setZero();
+        if (options.fixed.mask[v]) direction[k].row(v).setZero();
     }
     auto energy_along = [&](const Path& base, double t) {
       Path moved = base;
@@ -346,8 +346,12 @@ TEST(Interpolation, OneStepAndBadInput) {
   nan(3, 1) = std::nan("");
   EXPECT_THROW(Interpolate(s.topology, s.a, nan, 2, s.material), Error);
   InterpolationOptions wrong_mask;
-  wrong_mask.fixed.assign(5, true);
+  wrong_mask.fixed.mask.assign(5, true);
   EXPECT_THROW(Interpolate(s.topology, s.a, s.b, 2, s.material, wrong_mask), Error);
+  // Interpolation's fixed vertices move linearly only.
+  InterpolationOptions held;
+  held.fixed.motion = FixedMotion::kHold;
+  EXPECT_THROW(Interpolate(s.topology, s.a, s.b, 2, s.material, held), Error);
 }
 
 }  // namespace

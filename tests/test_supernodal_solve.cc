@@ -21,6 +21,7 @@
 
 #include "shellspace/extrapolation.h"
 #include "shellspace/material.h"
+#include "shellspace/metric.h"
 #include "shellspace/procedural.h"
 #include "shellspace/topology.h"
 

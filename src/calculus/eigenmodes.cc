@@ -10,7 +10,7 @@
 #include "core/parallel.h"
 #include "linalg/supernodal_cholesky.h"
 #include "shellspace/elastic_energy.h"
-#include "shellspace/extrapolation.h"
+#include "shellspace/metric.h"
 #include "shellspace/reference.h"
 
 namespace shellspace {

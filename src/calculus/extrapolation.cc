@@ -21,6 +21,7 @@
 #include "model/system_evaluator.h"
 #include "model/system_structure.h"
 #include "shellspace/gauge.h"
+#include "shellspace/metric.h"
 #include "solvers/anderson.h"
 #include "solvers/metric_cholesky.h"
 #include "solvers/newton_lu.h"
@@ -49,9 +50,7 @@ internal::ActiveModel ActiveModelOf(const Topology& topology, const Material& ma
 }
 
 void CheckOptions(const Topology& topology, const ExtrapolationOptions& options) {
-  if (!options.fixed.empty() && static_cast<int>(options.fixed.size()) != topology.num_vertices)
-    throw Error("extrapolation: the fixed-vertex mask has " + std::to_string(options.fixed.size()) +
-                " entries for " + std::to_string(topology.num_vertices) + " vertices");
+  options.fixed.Validate(topology.num_vertices, "extrapolation");
   if (!(options.relative_tolerance >= 0.0) || !(options.absolute_tolerance >= 0.0) ||
       !std::isfinite(options.relative_tolerance) || !std::isfinite(options.absolute_tolerance))
     throw Error("extrapolation: tolerances must be finite and >= 0");
@@ -68,7 +67,7 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
   SystemEvaluator evaluator(&structure, material, options.num_threads);
   evaluator.SetStep(previous, current);
 
-  // Predictor s_k + beta (s_k - s_{k-1}), fixed vertices where fixed_motion puts them
+  // Predictor s_k + beta (s_k - s_{k-1}), fixed vertices where fixed.motion puts them
   // (s_k or 2 s_k - s_{k-1}, whatever beta); beta halved while F is not finite there
   // (a degenerate triangle).
   constexpr int kMaxPredictorHalvings = 20;
@@ -78,34 +77,39 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
     if (halving > kMaxPredictorHalvings) beta = 0.0;
     y = current + beta * (current - previous);
     for (int v = 0; v < topology.num_vertices; ++v)
-      if (internal::IsFixed(options.fixed, v)) {
+      if (internal::IsFixed(options.fixed.mask, v)) {
         y.row(v) = current.row(v);
-        if (options.fixed_motion == FixedMotion::kLinear) y.row(v) += current.row(v) - previous.row(v);
+        if (options.fixed.motion == FixedMotion::kLinear) y.row(v) += current.row(v) - previous.row(v);
       }
     if (evaluator.Evaluate(y.data(), false)) break;
     if (beta == 0.0) throw Error("extrapolation: F is not finite at s_k");
   }
   report->predictor_scale = beta;
-  report->initial_residual = report->residual = internal::ResidualNorm(evaluator.residual(), options.fixed);
+  report->initial_residual = report->residual = internal::ResidualNorm(evaluator.residual(), options.fixed.mask);
   report->residual_history.push_back(report->residual);
   report->tolerance = std::max(options.relative_tolerance * report->initial_residual, options.absolute_tolerance);
-  const VertexDofs dofs = ChooseVertexDofs(topology, y, options.fixed);
+  const VertexDofs dofs = ChooseVertexDofs(topology, y, options.fixed.mask);
   if (report->residual <= report->tolerance) {
     report->converged = true;
+    report->termination = Termination::kConverged;
     report->message = "converged (at the predictor)";
   } else if (options.solver == ExtrapolationSolver::kQuasiNewton) {
-    if (!internal::SolveMetricAnderson(topology, current, options.fixed, dofs, options, &evaluator, cholesky, &y,
+    if (!internal::SolveMetricAnderson(topology, current, options.fixed.mask, dofs, options, &evaluator, cholesky, &y,
                                        report)) {
       report->fallback = report->message;
       report->message.clear();
-      internal::SolveNewtonLu(topology, current, options.fixed, dofs, options, &evaluator, &y, report);
+      internal::SolveNewtonLu(topology, current, options.fixed.mask, dofs, options, &evaluator, &y, report);
     }
   } else if (options.solver == ExtrapolationSolver::kNewtonLU) {
-    internal::SolveNewtonLu(topology, current, options.fixed, dofs, options, &evaluator, &y, report);
+    internal::SolveNewtonLu(topology, current, options.fixed.mask, dofs, options, &evaluator, &y, report);
   } else {
-    internal::SolveStepCeres(options.fixed, dofs, options, &evaluator, &y, report);
+    internal::SolveStepCeres(options.fixed.mask, dofs, options, &evaluator, &y, report);
   }
-  report->evaluation_seconds = evaluator.seconds();
+  // Converged above the requested tolerance: within the rounding floor that raised it.
+  if (report->converged &&
+      report->residual > std::max(options.relative_tolerance * report->initial_residual, options.absolute_tolerance))
+    report->termination = Termination::kRoundingFloor;
+  report->seconds_derivatives = evaluator.seconds();
   report->seconds = SecondsSince(start);
   return y;
 }
@@ -127,7 +131,7 @@ struct Extrapolator::Impl {
       : topology(topology),
         material(material),
         options(Checked(topology, material, options)),
-        model(ActiveModelOf(topology, material, options.fixed)),
+        model(ActiveModelOf(topology, material, options.fixed.mask)),
         structure(topology, model),
         cholesky(internal::CholeskyOrderingOf(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kMetis
                                                                                          : options.ordering),
@@ -215,6 +219,7 @@ Path Shoot(const Topology& topology, const Positions& s0, const Positions& s1, i
     }
     if (!record.solve.converged) {
       out.converged = false;
+      out.termination = record.solve.termination;
       out.message = "step " + std::to_string(step) + " (s_" + std::to_string(step + 1) +
                     ") did not converge: " + record.solve.message;
       break;

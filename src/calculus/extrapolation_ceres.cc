@@ -5,6 +5,7 @@
 #include <ceres/ceres.h>
 
 #include "linalg/serial_threads.h"
+#include "solvers/ceres_termination.h"
 #include "solvers/reduced_system.h"
 
 namespace shellspace {
@@ -138,11 +139,12 @@ void SolveStepCeres(const std::vector<bool>& fixed, const VertexDofs& dofs, cons
   ceres::Solver::Summary summary;
   SolveCeres(solver_options, &problem, &summary);
   report->iterations = static_cast<int>(summary.iterations.size()) - 1;
-  report->linear_solver_seconds = summary.linear_solver_time_in_seconds;
+  report->seconds_linear_solves = summary.linear_solver_time_in_seconds;
   // Ceres leaves its best (last accepted) point in y.
   if (!elements.AtCurrentPoint()) evaluator->Evaluate(y->data(), false);
   report->residual = ResidualNorm(evaluator->residual(), fixed);
   report->converged = report->residual <= report->tolerance;
+  report->termination = report->converged ? Termination::kConverged : internal::CeresTermination(summary);
   report->message = report->converged ? "converged" : "ceres: " + summary.message;
 }
 

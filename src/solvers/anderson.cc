@@ -27,10 +27,12 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
                          MetricFactorization* cholesky, Positions* y, ExtrapolationReport* report) {
   // P^T G_k P is symmetric only with the same DOFs as equations and unknowns.
   if (GaugeEquivalence(topology, current, fixed, dofs) <= 1e-6) {
+    report->termination = Termination::kGaugeRotated;
     report->message = "gauge of the predictor rotated against s_k's";
     return false;
   }
   if (!evaluator->EvaluateJacobianAtRest(current)) {
+    report->termination = Termination::kDegenerate;
     report->message = "the metric at s_k is not finite";
     return false;
   }
@@ -40,8 +42,9 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   const int n = dofs.num_dofs;
   const bool factorized = cholesky->Factorize(evaluator->structure(), dofs, *evaluator);
   ++report->factorizations;
-  report->linear_solver_seconds += SecondsSince(factor_start);
+  report->seconds_linear_solves += SecondsSince(factor_start);
   if (!factorized) {
+    report->termination = Termination::kSingular;
     report->message = "the metric at s_k is not positive definite";
     return false;
   }
@@ -70,9 +73,10 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
       const Eigen::VectorXd gamma = dg.colPivHouseholderQr().solve(g);
       if (gamma.allFinite()) dz = g - (dzs + dg) * gamma;
     }
-    report->linear_solver_seconds += SecondsSince(linear_start);
+    report->seconds_linear_solves += SecondsSince(linear_start);
     report->iterations = iteration;
     if (!dz.allFinite()) {
+      report->termination = Termination::kSingular;
       report->message = "non-finite quasi-Newton step";
       break;
     }
@@ -90,6 +94,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
       alpha *= 0.5;
     }
     if (!finite) {
+      report->termination = Termination::kDegenerate;
       report->message = "every shortened quasi-Newton step is degenerate";
       break;
     }
@@ -106,6 +111,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
     report->residual_history.push_back(report->residual);
     if (report->residual <= report->tolerance) {
       report->converged = true;
+      report->termination = Termination::kConverged;
       report->message = "converged";
       return true;
     }
@@ -114,6 +120,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
       best_residual = report->residual;
       stalled = 0;
     } else if (++stalled >= kAndersonPatience || report->residual > kAndersonDivergence * best_residual) {
+      report->termination = Termination::kStalled;
       report->message = "quasi-Newton stalled at residual " + Format("%.3g", best_residual);
       break;
     }
@@ -123,7 +130,10 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
     report->residual = best_residual;
     evaluator->Evaluate(y->data(), false);
   }
-  if (report->message.empty()) report->message = "quasi-Newton reached its iteration limit";
+  if (report->message.empty()) {
+    report->termination = Termination::kMaxIterations;
+    report->message = "quasi-Newton reached its iteration limit";
+  }
   return false;
 }
 

@@ -138,6 +138,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     if (refresh) {
       if (!evaluator->Evaluate(y->data(), true)) {
+        report->termination = Termination::kDegenerate;
         report->message = "evaluation failed at an accepted iterate";
         return;
       }
@@ -146,6 +147,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
         report->tolerance = std::max(report->tolerance, report->rounding_floor);
         if (report->residual <= report->tolerance) {
           report->converged = true;
+          report->termination = Termination::kConverged;
           report->message = "converged (at the predictor)";
           return;
         }
@@ -160,9 +162,10 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
     }
     Eigen::VectorXd dz;
     solved = solved && lu.Solve(jacobian.NegativeReducedResidual(evaluator->residual()), &dz) && dz.allFinite();
-    report->linear_solver_seconds += SecondsSince(linear_start);
+    report->seconds_linear_solves += SecondsSince(linear_start);
     report->iterations = first_iteration + iteration;
     if (!solved) {
+      report->termination = Termination::kSingular;
       report->message = "the reduced Jacobian is singular (UMFPACK rcond " + Format("%.3g", lu.rcond()) + ")";
       return;
     }
@@ -188,6 +191,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
         refresh = true;  // a stale factorization's step: retry from y with a fresh Jacobian
         continue;
       }
+      report->termination = Termination::kLineSearchFailed;
       report->message = "line search failed at residual " + Format("%.3g", report->residual) + " (tolerance " +
                         Format("%.3g", report->tolerance) + ")";
       return;
@@ -198,12 +202,14 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
     report->residual_history.push_back(report->residual);
     if (report->residual <= report->tolerance) {
       report->converged = true;
+      report->termination = Termination::kConverged;
       report->message = "converged";
       return;
     }
     refresh = !options.reuse_factorization ||
               RefreshFactorization(previous_residual, report->residual, report->tolerance, alpha);
   }
+  report->termination = Termination::kMaxIterations;
   report->message = "reached max_iterations";
 }
 

@@ -343,6 +343,7 @@ bool NewtonMinimizer::Start() {
   energy_ = problem_.Evaluate(*path_, &gradient_, &el_, &hessian_, &scale);
   report_.seconds_derivatives += SecondsSince(t_);
   if (!std::isfinite(energy_)) {
+    report_.termination = Termination::kDegenerate;
     report_.message = "the initial path has a degenerate triangle (infinite energy)";
     report_.energy = energy_;
     report_.seconds_total = SecondsSince(start_);
@@ -368,6 +369,7 @@ bool NewtonMinimizer::Start() {
 bool NewtonMinimizer::Stopped() {
   if (el_ <= options_.tolerance) {
     report_.converged = true;
+    report_.termination = Termination::kConverged;
     char buffer[200];
     std::snprintf(buffer, sizeof(buffer), "converged: EL residual %.3g <= %.3g", el_, tolerance_);
     report_.message = buffer;
@@ -375,6 +377,7 @@ bool NewtonMinimizer::Stopped() {
   }
   if (stalled_ >= 3) {
     report_.converged = el_ <= 10 * tolerance_;
+    report_.termination = Termination::kStalled;
     char buffer[200];
     std::snprintf(buffer, sizeof(buffer), "%s: EL residual %.3g stalled at its rounding level (tolerance %.3g)",
                   report_.converged ? "converged" : "not converged", el_, tolerance_);
@@ -492,6 +495,7 @@ bool NewtonMinimizer::ConvergedAtFloor(double slope) {
   if (el_ <= tolerance_ && !falling_fast) {
     if (-slope < kUnresolvedDecrease * std::numeric_limits<double>::epsilon() * std::abs(energy_)) {
       report_.converged = true;
+      report_.termination = Termination::kRoundingFloor;
       char buffer[200];
       // With slivers, whose |H| grows like 1/gap^3, the floor is a worst case and can be large.
       std::snprintf(buffer, sizeof(buffer),
@@ -638,6 +642,7 @@ NewtonReport NewtonMinimizer::Run() {
     const double slope = gradient_.dot(step.direction);
     if (ConvergedAtFloor(slope)) break;
     if (report_.iterations >= options_.max_iterations) {
+      report_.termination = Termination::kMaxIterations;
       report_.message = "reached the iteration limit (" + std::to_string(options_.max_iterations) + ")" +
                         FloorNote() + IndefiniteNote();
       break;
@@ -648,6 +653,8 @@ NewtonReport NewtonMinimizer::Run() {
     const double alpha = LineSearch(step, slope, &trial, &evaluated);
     report_.seconds_line_search += SecondsSince(t_);
     if (alpha == 0.0) {
+      report_.termination =
+          floor_rejections_ > 0 ? Termination::kRoundingFloorUnverified : Termination::kLineSearchFailed;
       report_.message = "line search failed: no decrease along the Newton direction" + FloorNote() + IndefiniteNote();
       break;
     }
