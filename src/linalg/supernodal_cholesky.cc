@@ -67,8 +67,12 @@ bool SupernodalCholesky::Analyze(const cholmod_sparse& a) {
 bool SupernodalCholesky::Factorize(const cholmod_sparse& a, double shift) {
   CholmodContext::Serial serial(options_.num_threads);
   double beta[2] = {shift, 0.0};
-  return cholmod_factorize_p(const_cast<cholmod_sparse*>(&a), beta, nullptr, 0, factor_, context_.get()) != 0 &&
-         context_->status == CHOLMOD_OK && factor_->minor == factor_->n;
+  const bool ok =
+      cholmod_factorize_p(const_cast<cholmod_sparse*>(&a), beta, nullptr, 0, factor_, context_.get()) != 0 &&
+      context_->status == CHOLMOD_OK && factor_->minor == factor_->n;
+  if (ok && options_.prepare_threaded_solve && solver_ == nullptr)
+    solver_ = std::make_unique<SupernodalSolver>(factor_, options_.num_threads);
+  return ok;
 }
 
 void SupernodalCholesky::Apply(int system, double* v, cholmod_dense** out) const {

@@ -48,6 +48,9 @@ struct SupernodalCholeskyOptions {
   bool advise_huge_pages = false;
   // The caller's solver threads: SolveOnThreads' threads and the BLAS guard.
   int num_threads = 1;
+  // Set SolveOnThreads' solver up at the first successful factorization of an
+  // analysis (false: at the first SolveOnThreads).
+  bool prepare_threaded_solve = false;
 };
 
 class SupernodalCholesky {
@@ -92,7 +95,7 @@ class SupernodalCholesky {
   SupernodalCholeskyOptions options_;
   mutable CholmodContext context_;
   cholmod_factor* factor_ = nullptr;
-  std::unique_ptr<SupernodalSolver> solver_;  // for factor_'s analysis, from its first SolveOnThreads
+  std::unique_ptr<SupernodalSolver> solver_;  // for factor_'s analysis
   // cholmod_solve2's workspaces: results of the triangular and the permutation
   // systems, and its internal Y and E.
   mutable cholmod_dense *x_ = nullptr, *p_ = nullptr, *y_ = nullptr, *e_ = nullptr;

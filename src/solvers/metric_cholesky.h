@@ -29,7 +29,7 @@ class MetricFactorization {
   // `ordering`: the fill-reducing order of the vertex graph (kAmd, kMetis or
   // kNestedDissection); `num_threads`: the solves' threads.
   MetricFactorization(CholeskyOrdering ordering, int num_threads)
-      : ordering_(ordering), cholesky_({CholeskyOrdering::kNatural, false, true, num_threads}) {}
+      : ordering_(ordering), cholesky_({CholeskyOrdering::kNatural, false, true, num_threads, true}) {}
 
   bool Factorize(const SystemStructure& structure, const VertexDofs& dofs, const SystemEvaluator& evaluator);
 
