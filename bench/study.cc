@@ -1,4 +1,4 @@
-// The speed-accuracy study (docs/study/study.md, issue 8): one configuration per
+// The speed-accuracy study (docs/study/study.md): one configuration per
 // process, timed as a whole solve (median of --repeats runs), with the process's peak
 // resident memory, the solve's iterations and errors against a reference solution of
 // the same scene saved by an earlier run (--save-reference). Prints one CSV row

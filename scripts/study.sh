@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The speed-accuracy study (issue 8): builds bench/study, runs every configuration as
+# The speed-accuracy study: builds bench/study, runs every configuration as
 # its own process (so each row's peak memory is its solve's), and writes
 # docs/study/study.csv, docs/study/study.md and docs/study/*.png
 # (scripts/study_plots.py, Debian's /usr/bin/python3 with python3-matplotlib).

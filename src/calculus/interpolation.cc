@@ -21,8 +21,7 @@ using Clock = std::chrono::steady_clock;
 
 // Coarse to fine: the K/2-step geodesic and the inserted midpoints only seed the
 // K-step solve, which converges quadratically from them; solving them more tightly
-// costs more than the one extra K-step iteration it might save (measured on the
-// faces, K = 4: 1e-6 and 1e-3 were fastest).
+// costs more than the one extra K-step iteration it might save.
 constexpr double kCoarseRelativeTolerance = 1e-6;
 constexpr double kMidpointRelativeTolerance = 1e-3;
 
@@ -48,9 +47,9 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
 // that the path must open or close). The membrane's log-det barrier makes the geodesic
 // change such an area geometrically (by the same factor per step), far from the linear
 // blend Newton starts from, and the sliver's element gradients grow like 1 / its
-// width, so the EL residual stays large while E is already near its minimum. Measured
-// (tests/test_extremes.cc, NearDegenerateTrianglesNeverCollapse: plate, K = 4, sliver
-// in A only): area ratio 1e3 converges in 6 iterations, 1e4 does not in 200.
+// width, so the EL residual stays large while E is already near its minimum. In
+// tests/test_extremes.cc (NearDegenerateTrianglesNeverCollapse: plate, K = 4, sliver
+// in A only) an area ratio of 1e3 converges in 6 iterations, 1e4 not in 200.
 constexpr double kSliverAreaRatio = 1e3;
 
 // "; triangle T changes its area R-fold ..." or "" (no triangle beyond kSliverAreaRatio).

@@ -135,8 +135,7 @@ Positions Parallelogram(const Topology& topology, const Positions& a, const Posi
   CheckShape(topology, c, "s_C");
   const int num_steps = options.steps, half = options.steps / 2;
   // The parallelogram's geodesics are short (a variation's length), so their linear
-  // blends are close to them and coarse to fine costs more than it saves (faces, the
-  // first rung's diagonal disgust -> s_1, K = 4: 3.7 s from the blend, 5.8 s with it).
+  // blends are close to them and coarse to fine costs more than it saves.
   InterpolationOptions interpolation = GeodesicOptions(options);
   interpolation.coarse_to_fine = false;
   ParallelogramReport report;

@@ -1,5 +1,5 @@
 // Hand-derived reference for the elastic energy W[s, s~] = W_mem + eta * W_bend.
-// See shellspace/reference.h for the API and ../shared/notes/energies.md for the
+// See shellspace/reference.h for the API and docs/energies.md for the
 // conventions. No automatic differentiation: every derivative below is an explicit
 // formula, stated in the comment next to the code that implements it.
 //
