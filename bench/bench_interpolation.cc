@@ -6,7 +6,7 @@
 //     MASK: 1 fixes the outer boundary loop (the loop through vertex 6137, 145
 //     vertices), 0 fixes nothing; SOLVER: newton | ceres; LINEAR_SOLVER: pcg |
 //     cholesky; COARSE_TO_FINE: 1 | 0.
-// scripts/bench_interpolation.sh runs the study and writes docs/benchmarks/.
+// scripts/performance.sh runs the configurations of docs/performance.md.
 #include <sys/resource.h>
 
 #include <cstdio>

@@ -8,7 +8,7 @@
 //   bench_scene                     runs both and prints a table (and the ratios)
 //   bench_scene reduced|full [K [ETA [SOLVER]]]  one solve, one CSV row
 //
-// Defaults K = 4, ETA = 1/3 (the faces study of docs/benchmarks/interpolation.md),
+// Defaults K = 4, ETA = 1/3 (the faces geodesic of docs/performance.md),
 // SOLVER newton (or ceres). Skips with a message when the faces are absent.
 #include <sys/resource.h>
 
