@@ -17,24 +17,11 @@
 //    floor (interpolation.h, extrapolation.h) and reports "converged to the rounding
 //    floor"; more iterations allowed. Eigenmodes: Ritz tolerance 1e-14.
 //
-// Measured (docs/study/study.md, full run of scripts/study.sh on 2026-12-15 on the
-// shared 2-core machine; errors against the reference preset of the same scene, K and
-// mesh: relative path-energy error, the midpoint's max vertex distance over the
-// bounding-box diagonal):
-//    faces neutral -> smile (7118 vertices), K = 8:
-//      preview   12.5 s, energy 2.6e-11, midpoint 5.8e-7 (1 Newton iteration on K = 8);
-//      default   21.1 s, energy 0, midpoint 2e-16: Newton ends at its rounding floor,
-//      reference 21.2 s, the same iterates.
-//    plate -> bent plate (1681 vertices), K = 4: preview energy 2.5e-13, midpoint
-//      2.3e-8 (2 Newton iterations instead of 3); default = reference.
-//    one extrapolation step on the faces: preview 8 iterations, energy 5.4e-9, shape
-//      3.2e-10; default 12 iterations, at the reference.
-//    For comparison, the discretization errors are far larger: faces K = 8 against
-//      K = 32: energy 9.2e-5, midpoint 2.6e-5; plate 6561 against 103041 vertices
-//      (K = 2): energy 7.6e-3, midpoint 1.1e-4.
-// So the default is the cheapest setting that reaches the rounding floor on these
-// scenes (one Newton iteration, quadratic, separates it from preview), and preview is
-// the choice when 1e-6 of the diagonal is enough.
+// The default is the cheapest setting that reaches the rounding floor on the study's
+// scenes (one quadratic Newton iteration separates it from preview), and preview the
+// choice when errors of about 1e-6 of the bounding-box diagonal are enough; the solver
+// error of both is far below the discretization error of K and of the mesh. The
+// measured trade: docs/study/study.md. Cost: setting fields, O(1).
 #ifndef SHELLSPACE_ACCURACY_H_
 #define SHELLSPACE_ACCURACY_H_
 

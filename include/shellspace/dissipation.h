@@ -13,7 +13,7 @@
 //   area_t     = A_t, the face's area in the undeformed shape s.
 // Units: membrane, bending and total are energies, in the units of W (membrane
 // scales with length^2, see material.h); divide by area_t for a density (energy per
-// undeformed area). Conventions: ../shared/notes/energies.md.
+// undeformed area). Conventions: docs/energies.md. Cost: O(faces + hinges).
 //
 // The sums over faces of membrane and bending equal ElasticEnergy(...).membrane and
 // .bending (shellspace/elastic_energy.h) up to rounding: both are evaluated with the

@@ -1,7 +1,7 @@
 // shellspace/eigenmodes.h
 //
 // Eigenmodes of the metric at a shape (paper sections 3 and 5, Figs. 8 and 9;
-// conventions ../shared/notes/energies.md).
+// conventions docs/energies.md; method: docs/solvers.md).
 //
 // The metric at s is g_s(v, w) = 1/2 Hess_2 W[s, .](v, w) at s~ = s: the 3m x 3m
 // matrix G = 1/2 d_2^2 W[s, s] (hand-derived, reference.h, or by nested Jets,
@@ -21,7 +21,8 @@
 // negative shift sigma so that G - sigma M is positive definite and factorized once by
 // CHOLMOD (supernodal Cholesky). The 6 num_components eigenvalues nearest 0 are the
 // rigid motions: they are computed too, returned in `rigid_values` and excluded from
-// `values` / `modes`.
+// `values` / `modes`. Cost: one sparse Cholesky of the 3m x 3m matrix and one pair of
+// triangular solves per Lanczos operation.
 #ifndef SHELLSPACE_EIGENMODES_H_
 #define SHELLSPACE_EIGENMODES_H_
 

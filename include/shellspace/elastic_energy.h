@@ -9,6 +9,7 @@
 //    per-vertex parameter blocks (3 doubles) inside the caller's two arrays of 3m
 //    doubles. Ceres' cost (1/2 sum r^2) of these blocks equals weight * W exactly.
 //  - ElasticEnergy evaluates W and its split with the same residual code in double.
+// Conventions and units: docs/energies.md. Cost: O(faces + hinges) per evaluation.
 #ifndef SHELLSPACE_ELASTIC_ENERGY_H_
 #define SHELLSPACE_ELASTIC_ENERGY_H_
 

@@ -13,7 +13,7 @@
 // terms are added (its values are copied into the cost functions) and never again.
 //
 // Energy: W[s, s~] = W_mem + eta W_bend as in shellspace/elastic_energy.h (units and
-// conventions: shellspace/material.h, ../shared/notes/energies.md). A face contributes
+// conventions: shellspace/material.h, docs/energies.md). A face contributes
 // 4 residuals (membrane), an interior edge ("hinge", topology.hinges) 1 residual
 // (bending). Without loss functions the Ceres cost (1/2 sum r^2) of the added blocks is
 // exactly weight * W restricted to the chosen elements.

@@ -1,7 +1,8 @@
 // shellspace/extrapolation.h
 //
 // Discrete geodesic extrapolation (the discrete exponential map), shooting, and the
-// discrete logarithm (paper section 4; conventions ../shared/notes/energies.md).
+// discrete logarithm (paper section 4; conventions docs/energies.md; how the solvers
+// work and why: docs/solvers.md).
 //
 // One extrapolation step: given s_{k-1} and s_k, find s_{k+1} with
 //     F(s_{k+1}) = d2 W[s_{k-1}, s_k] + d1 W[s_k, s_{k+1}] = 0,
@@ -11,82 +12,41 @@
 // s_{k+1} is the mixed second derivative of W[s_k, s_{k+1}],
 //     M_ab = dF_a / d(s_{k+1})_b = d^2 W[s_k, s_{k+1}] / (d(s_k)_a d(s_{k+1})_b)
 // (rows: undeformed s_k, columns: deformed s_{k+1}; reference.h's hess_mixed, not its
-// transpose; not symmetric). Everything comes from the Ceres functors' code
+// transpose; not symmetric). F and M come from the Ceres functors' code
 // (membrane_cost.h, bending_cost.h) by automatic differentiation, never by finite
-// differences: the constant first term once per step with first-order Jets over s_k
-// (as the deformed shape), the second term and M with nested Jets, inner over the
-// undeformed vertices (s_k), outer over the deformed ones (s_{k+1}). W is translation
-// invariant in each argument, so every element holds one vertex of each shape constant
-// and recovers that vertex's derivatives as minus the sum of the others' (Jets of
-// 6 x 6 per triangle and 9 x 9 per hinge instead of 9 x 9 and 12 x 12). Each element
-// is evaluated once per point; F and M's 3 x 3 blocks are gathered from the results.
+// differences.
 //
-// Gauge. F(s_{k+1}) is invariant under rigid motions of s_{k+1}, so the step removes
-// that gauge exactly with gauge.h: VertexDofs chosen on the predictor
-// s_k + (s_k - s_{k-1}) (per connected component: A held at its predictor position, B
-// on the predictor's line AB, C in its plane ABC; where vertices are fixed, they take
-// A's and B's place). Fixed vertices (a mask) of s_{k+1} keep their positions in s_k
-// and have no equation (their F is a reaction force). F is orthogonal to the
-// infinitesimal rigid motions of s_k (translations, rotations w x (s_k)_a), for every
-// s_{k+1}: W[s, s~] is invariant under rigid motions of its undeformed argument s and
-// d1 W is the derivative in s. (Not of s_{k+1}: F is orthogonal to the rotations
-// w x (s_{k+1})_a only at s_{k+1} = s_k.) So the 6 components per mesh component that
-// the gauge drops are implied by the others as long as the dropped directions are
-// independent on s_k's rigid motions, which the step checks.
+// F is invariant under rigid motions of s_{k+1}: each step removes that gauge exactly
+// (gauge.h, chosen on the predictor s_k + (s_k - s_{k-1})). Fixed vertices (a mask)
+// of s_{k+1} have no equation (their F is a reaction force) and are placed by
+// FixedMotion. The solve starts at the predictor s_k + beta (s_k - s_{k-1}), beta = 1
+// halved while the predictor has a degenerate triangle, and never returns non-finite
+// positions: a solve that cannot proceed returns its last finite iterate, unconverged.
 //
-// Three solvers over the same F, gauge and root:
-//  - kQuasiNewton (default, the fastest): Anderson-accelerated quasi-Newton on the
-//    linear model M ~ M(s_k) = -G_k. On the diagonal s_{k+1} = s_k the mixed Hessian
-//    is minus G_k = Hess_2 W[s_k, .] at s_k (RestHessian below, twice the metric; d1 W and d2 W vanish there, so
-//    d1 d2 W = -d2 d2 W), which first-order Jets give exactly as J^T J of the
-//    functors' residuals (they vanish at rest). P^T G_k P is symmetric positive
-//    definite: one CHOLMOD supernodal Cholesky (about a fifth of an LU's time), then per
-//    iteration one values-only evaluation of F and one pair of triangular solves,
-//    mixed with the last 5 steps (Anderson type II). Converges linearly-to-
-//    superlinearly in ~10-15 cheap iterations where Newton needs 4 expensive ones
-//    (Jacobian by nested Jets + LU each). It hands over to kNewtonLU (from its best
-//    iterate; ExtrapolationReport::fallback says why) if the gauge triangle is
-//    rotated (see below), the Cholesky fails, a step stays degenerate after 10
-//    halvings, or it stops improving its best residual by 10% for 4 iterations.
-//  - kNewtonLU: Newton's method on the square reduced system
-//    P^T F(x0 + P z) = 0 (P the DOF basis, x = x0 + sum_v basis_v z_v), reduced
-//    Jacobian P^T M P, structurally symmetric, factorized by UMFPACK (sparse LU,
-//    METIS ordering, symbolic analysis once per step). P^T F = 0 is equivalent to
-//    F = 0 by the orthogonality above unless the gauge triangle of the predictor is
-//    rotated by ~90 degrees against s_k's (never for the predictor of a rigid motion,
-//    at most 30 degrees); then the DOF basis chosen on s_k gives the equations
-//    instead. An Armijo backtracking line search on 1/2 |F|^2 shortens steps that do
-//    not decrease it or that produce a degenerate triangle (the membrane barrier).
-//    Optionally the factorization is kept over iterations (reuse_factorization).
-//  - kCeresLeastSquares (the canonical formulation): ceres::Solve of the least-squares
-//    problem whose residuals are F's 3 components per non-fixed vertex (gauge vertices
-//    included) over the parameter blocks of s_{k+1} (3 doubles per vertex, in the
-//    caller's memory), the gauge applied by ApplyVertexDofs (A and fixed vertices
-//    constant, B and C SubspaceManifolds). Levenberg-Marquardt from a trust radius of
-//    1e16, i.e. Gauss-Newton, which is Newton here since the residual vanishes at the
-//    root. An EvaluationCallback evaluates all elements once per point; the per-vertex
-//    CostFunctions copy from it. Ceres factorizes the normal equations
-//    (MP)^T (MP) (CHOLMOD): their condition number is the square of M's and their
-//    sparsity the 4-ring of the mesh instead of M's 2-ring. On well-conditioned
-//    problems it converges like kNewtonLU; on the faces of ../shared/data (cond(P^T M P)
-//    ~2.5e10 free, ~1e8 with the boundary fixed) the squared condition number makes its
-//    steps inexact (linear convergence; free, it stalls near 1e-7 of the initial
-//    residual) and each iteration costs ~2-4x an LU iteration.
+// Stopping: the residual |F|_inf over the coordinates of the non-fixed vertices must
+// fall to max(relative_tolerance * |F(predictor)|_inf, absolute_tolerance, rounding
+// floor), where the floor 2 eps max_a sum_b |M_ab| |(s_{k+1})_b| is the change of F
+// when s_{k+1} is rounded to double (large on meshes with large coordinates and
+// slivers, where a relative 1e-12 is never reached; Newton then ends at the floor).
 //
-// Predictor and barrier: the solve starts at s_k + beta (s_k - s_{k-1}) with beta = 1,
-// halved (20 times at most, then s_k) while F is not finite there (a degenerate
-// triangle). A step never returns non-finite positions: a solve that cannot proceed
-// stops with report->converged false and its last finite iterate.
-//
-// Stopping: the residual is |F|_inf over the coordinates of the non-fixed vertices
-// (all 3, gauge vertices included); a solve has converged when it is at most
-//     tolerance = max(relative_tolerance * |F(predictor)|_inf, absolute_tolerance,
-//                     rounding floor),
-// defaults 1e-12 and 0. The rounding floor, 2 eps max_a sum_b |M_ab| |(s_{k+1})_b|
-// (per row, at the first Jacobian), is the change of F when s_{k+1} is rounded to
-// double, below which F cannot be resolved: on unit-size meshes ~1e-15, but ~1e-10 on
-// the faces (coordinates ~1e3, slivers with |M| ~ 1e2), where 1e-12 relative would
-// never be reached. With the defaults Newton typically ends at the floor.
+// Three solvers reach the same root:
+//  - kQuasiNewton (default, the fastest): on the diagonal s_{k+1} = s_k, M is minus
+//    the rest Hessian G_k = Hess_2 W[s_k, .] (RestHessian below), which is symmetric
+//    positive definite once the gauge is removed. One sparse Cholesky of G_k, then
+//    Anderson-accelerated chord steps, each one values-only evaluation of F and one
+//    pair of triangular solves. It hands over to kNewtonLU (from its best iterate;
+//    ExtrapolationReport::fallback says why) if the Cholesky fails, a step stays
+//    degenerate, or it stops improving.
+//  - kNewtonLU: Newton's method on the gauge-reduced square system with the Jacobian
+//    by nested Jets, factorized by UMFPACK's sparse LU, with an Armijo line search on
+//    1/2 |F|^2; quadratic convergence.
+//  - kCeresLeastSquares: ceres::Solve of the least-squares problem whose residuals are
+//    F's components; Ceres' normal equations square M's condition number, so it is the
+//    slowest and may stall on ill-conditioned meshes.
+// Cost per step: the rest data and constant term of s_k (one pass over the faces and
+// hinges), a sparse factorization of a 3m x 3m matrix with the mesh's 2-ring pattern
+// (quasi-Newton: once; LU: per iteration), and per iteration one pass over the
+// elements.
 #ifndef SHELLSPACE_EXTRAPOLATION_H_
 #define SHELLSPACE_EXTRAPOLATION_H_
 
@@ -289,7 +249,7 @@ ExtrapolationSystem EvaluateExtrapolationSystem(const Topology& topology, const 
 // vertex-major like Positions' data) whose kernel holds the rigid motions (6 per
 // connected component). Computed as J^T J, J the Jacobian of the Ceres functors'
 // residuals at the rest state, where they vanish, which makes it the exact Hessian
-// (../shared/notes/energies.md), by first-order Jets: about as cheap as a gradient.
+// (docs/energies.md), by first-order Jets: about as cheap as a gradient.
 // Equal to -M(shape, shape) (the extrapolation Jacobian at s_{k+1} = s_k = shape).
 // Throws shellspace::Error for bad sizes, an invalid material or a degenerate triangle.
 Eigen::SparseMatrix<double> RestHessian(const Topology& topology, const Positions& shape, const Material& material,

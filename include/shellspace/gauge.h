@@ -26,7 +26,8 @@
 // 2 (C), 1 (B) or 0 (A, or fixed), spanned by the first `dims` columns of `basis`
 // (orthonormal). The same constraints serve the Ceres problems (as a
 // SubspaceManifold on the parameter blocks of B and C, A and fixed vertices constant)
-// and shellspace's own Newton solvers (as a reduced set of unknowns).
+// and shellspace's own Newton solvers (as a reduced set of unknowns). Cost: O(m) per
+// component to choose A, B, C.
 #ifndef SHELLSPACE_GAUGE_H_
 #define SHELLSPACE_GAUGE_H_
 

@@ -2,18 +2,25 @@
 //
 // Discrete geodesic interpolation: the path s_0 = A, s_1, ..., s_K = B that minimizes
 // the path energy E = K sum_k W[s_{k-1}, s_k] over the inner shapes s_1..s_{K-1}
-// (paper section 4; conventions ../shared/notes/energies.md).
+// (paper section 4; conventions docs/energies.md; how the solvers work:
+// docs/solvers.md).
 //
 // Two solvers minimize the same energy:
-//  - kNewton (default): shellspace's exact Newton method. The true Hessian of E
-//    (membrane stress terms included, unlike Gauss-Newton) is factorized with CHOLMOD
-//    (supernodal Cholesky); where it is not positive definite, a multiple of its
-//    diagonal is added, and an Armijo line search on E keeps every step a descent
-//    that respects the membrane barrier.
+//  - kNewton (default): shellspace's exact Newton method on the true Hessian of E
+//    (membrane stress terms included, unlike Gauss-Newton), by default by conjugate
+//    gradients preconditioned with CHOLMOD factors of its diagonal blocks. Where the
+//    Hessian is not positive definite the Gauss-Newton matrix J^T J gives the
+//    direction, and an Armijo line search on E keeps every step a descent that
+//    respects the membrane barrier. By default the K/2-step geodesic seeds the K-step
+//    one (coarse to fine) and stiff or soft shells start from a continuation in eta.
 //  - kCeresTrustRegion: ceres::Solve on the path-energy problem of path_energy.h
 //    (Levenberg-Marquardt or dogleg over Gauss-Newton, SPARSE_NORMAL_CHOLESKY on
 //    SuiteSparse).
 // The rigid-motion gauge of every inner shape is removed exactly (gauge.h) in both.
+// Cost per Newton iteration: one pass over the K (faces + hinges) elements for the
+// gradient and Hessian (3m (K - 1) unknowns, 2-ring blocks), K - 1 sparse block
+// factorizations (not at every iteration: they are reused while they precondition
+// well) and a few CG iterations; typically a handful of iterations per solve.
 //
 // Convergence is judged by the Euler-Lagrange residual: the max-norm of the gradient
 // of E with respect to the coordinates of the non-fixed vertices of the inner shapes,

@@ -2,7 +2,7 @@
 //
 // Material parameters of the thin-shell energy
 //     W[s, s~] = W_mem[s, s~] + eta * W_bend[s, s~]
-// (conventions: ../shared/notes/energies.md). mu and lambda are the Lame-type
+// (conventions: docs/energies.md). mu and lambda are the Lame-type
 // parameters of the membrane density Wd; eta is the bending weight relative to the
 // membrane. The paper's thickness form delta * W_mem + delta^3 * W_bend, divided by
 // delta, is this form with eta = delta^2.

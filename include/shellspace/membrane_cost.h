@@ -6,8 +6,7 @@
 // (y0, y1, y2), the membrane energy is A * Wd(G), G = g^{-1} g~ (first fundamental
 // forms of the two triangles), with
 //     Wd(G) = mu/2 tr G + lambda/4 det G - (mu/2 + lambda/4) log det G - mu - lambda/4.
-// The functors evaluate it in the exact least-squares form of
-// ../shared/notes/energies.md: with the deformation gradient F = [e1~ e2~] U^{-1}
+// The functors evaluate it in the exact least-squares form of docs/energies.md: with the deformation gradient F = [e1~ e2~] U^{-1}
 // (U^T U = g, U upper triangular) and S = F^T F, s = (S11 + S22)/2,
 // p = (S11 - S22)/2, q = S12, d = det S, and phi(x) = x - 1 - log x,
 //     A Wd = mu A (p^2 + q^2) / (s + sqrt d) + mu A phi(sqrt d) + lambda A / 4 phi(d)

@@ -2,7 +2,7 @@
 //
 // The discrete path energy E[s_0, ..., s_K] = K sum_{k=1..K} W[s_{k-1}, s_k] (time step
 // 1/K) and the Ceres problem that minimizes it over the inner shapes with the end
-// shapes fixed (paper section 4; conventions ../shared/notes/energies.md).
+// shapes fixed (paper section 4; conventions docs/energies.md).
 //
 // AddPathEnergy builds that problem inside anyone's ceres::Problem: one parameter
 // block of 3 doubles per vertex of every inner shape, inside the caller's arrays
@@ -16,7 +16,8 @@
 // shape is removed (gauge.h). The problem's cost equals E exactly without fixed
 // vertices, and E minus the constant energy of the left-out blocks with them (the
 // minimizers are the same). Callers may add their own residuals and solve with their
-// own options.
+// own options. Cost: K (faces + hinges) residual blocks; evaluating E or the
+// Euler-Lagrange residual is one pass over them.
 #ifndef SHELLSPACE_PATH_ENERGY_H_
 #define SHELLSPACE_PATH_ENERGY_H_
 

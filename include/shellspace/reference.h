@@ -5,8 +5,8 @@
 // directly from its formulas (the membrane density Wd(G) of G = g^{-1} g~, not the
 // least-squares form; the Discrete Shells hinge term), its gradients with respect to
 // the undeformed shape s and the deformed shape s~, and the three Hessian blocks,
-// each written out by hand with the chain rule. Conventions:
-// ../shared/notes/energies.md. This is the yardstick the Ceres functors are tested
+// each written out by hand with the chain rule. Conventions: docs/energies.md.
+// This is the yardstick the Ceres functors are tested
 // against; it is also a usable (and fast) way to get exact second derivatives.
 //
 // Ordering: 3m unknowns per shape, vertex-major (x0, y0, z0, x1, ...).
@@ -18,6 +18,9 @@
 //     theta = atan2( (n0 x n1) . e / |e|,  n0 . n1 ),
 // 0 for a flat hinge, positive where the hinge is convex seen from the normal side
 // (e.g. at every edge of a convex closed surface with outward normals).
+//
+// Cost: O(faces + hinges), a constant per element (an 18 x 18 Hessian per triangle,
+// 24 x 24 per hinge); the Hessians' assembly into sparse matrices dominates.
 #ifndef SHELLSPACE_REFERENCE_H_
 #define SHELLSPACE_REFERENCE_H_
 

@@ -2,7 +2,7 @@
 //
 // Discrete parallel transport by Schild's ladder, deformation transfer, holonomy and
 // geodesic triangles with their barycenter (paper sections 4 and 5; conventions
-// ../shared/notes/energies.md).
+// docs/energies.md; how the ladder is solved: docs/solvers.md).
 //
 // Geodesic parallelogram (paper Fig. 5). Given s_A, s_B, s_C, s_D is built in four
 // steps, each geodesic a discrete geodesic with K steps (K even, the paper's K = 4):
@@ -26,8 +26,7 @@
 // for the paper's Fig. 11); eps = 1 transports the variation as it is.
 //
 // The parallelogram's geodesics start from the linear blend without coarse to fine
-// (they are short, and the blend is close: faces, first rung's diagonal, 3.7 s against
-// 5.8 s with it).
+// (they are short, and the blend is close, so coarse to fine costs more than it saves).
 // Warm starts: every geodesic of rung n >= 1 starts Newton's method from the same
 // geodesic of rung n - 1, shifted by the linear blend of the change of its end shapes
 // (the ladder moves smoothly), which typically saves the coarse-to-fine and
@@ -38,7 +37,9 @@
 // A transport keeps what its rungs' solves share: the K-step and K/2-step geodesics'
 // Newton problems (pattern, unknowns' order) with their block factorizations'
 // orderings and symbolic analyses, and the extrapolation's structure and ordering
-// (faces: ~0.1 s per rung; results unchanged, ~30 MB more peak memory).
+// (results unchanged; the kept structures cost some memory).
+// Cost: per rung one K-step and one K/2-step geodesic (interpolation.h) and K/2
+// extrapolation steps (extrapolation.h).
 //
 // Distances: the geodesic distance d(a, b) is approximated by the discrete length
 // L = sum_k sqrt(W[s_{k-1}, s_k]) of the K-step discrete geodesic; d^2 ~ E = K sum_k W
