@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   InterpolationReport report;
   const Path path = Interpolate(flat.topology, flat.positions, bent, 4, material, InterpolationOptions(), &report);
   WriteMesh("midpoint.obj", path[2], flat.topology.faces);
-  std::printf("W = %.6g, geodesic E = %.6g (%s)\n", w.total, report.path_energy, report.message.c_str());
+  std::printf("W = %.6g, geodesic E = %.6g (%s)\n", w.total, report.path_energy,
+              TerminationName(report.termination).c_str());
   return report.converged ? 0 : 1;
 }

@@ -91,7 +91,7 @@ struct ExtrapolationOptions {
   // Newton (or Ceres) iterations per step, each one linear solve.
   int max_iterations = 20;
   // kQuasiNewton: its iterations (one values-only evaluation and one pair of
-  // triangular solves each, ~1/10 of a Newton iteration on the faces) before it hands
+  // triangular solves each, a small fraction of a Newton iteration) before it hands
   // over to Newton (which then has max_iterations of its own).
   int max_quasi_newton_iterations = 50;
   // kNewtonLU only: keep the LU factorization of an earlier iterate's Jacobian (chord
@@ -100,17 +100,17 @@ struct ExtrapolationOptions {
   // unless the remaining chord iterations at the last contraction rate would exceed
   // ~20 (the cost of a Jacobian and an LU), a step contracts by less than 0.9, or a
   // step needs the line search. Converges linearly instead of quadratically, with
-  // more (cheap) iterations and far fewer factorizations (faces: 1 instead of 4).
+  // more (cheap) iterations and far fewer factorizations.
   bool reuse_factorization = false;
   // kQuasiNewton: the fill-reducing ordering of its Cholesky, computed on the vertex
   // graph (each vertex's DOFs kept together) once per shot path, then rearranged into
   // a postorder of its elimination tree; the metric is assembled straight into that
   // order, lower triangle only, which CHOLMOD factorizes as it stands (no permuted
   // copies of the matrix at the analysis or per factorization). kMetis: METIS nested
-  // dissection (faces: 22% fewer factorization flops than AMD, but 41-62 ms to compute
-  // against 4-12 ms, loaded machine); kAmd: AMD; kNestedDissection: CHOLMOD's
-  // constrained nested dissection.
-  // kAutomatic: AMD for a single ExtrapolateStep, METIS for Shoot and Exponential.
+  // dissection (fewer factorization flops than AMD on large meshes, but several times
+  // as long to compute); kAmd: AMD; kNestedDissection: CHOLMOD's constrained nested
+  // dissection. kAutomatic: AMD for a single ExtrapolateStep (one factorization),
+  // METIS for Shoot and Exponential (its ordering serves every step).
   FillOrdering ordering = FillOrdering::kAutomatic;
   // Threads for the element evaluation and for Ceres. With more than one, OpenBLAS is
   // held at one thread during a step, as for interpolation (InterpolationOptions).
@@ -159,8 +159,8 @@ Positions ExtrapolateStep(const Topology& topology, const Positions& previous, c
 // (a shot path, the steps of a transport): the system structure, the fill-reducing
 // ordering and the symbolic analysis of the quasi-Newton's Cholesky are built once and
 // kept (the analysis while the DOF pattern stays the same). With FillOrdering::
-// kAutomatic the ordering is METIS's (22% fewer factorization flops than AMD on the
-// faces, computed once). Step(previous, current) is ExtrapolateStep(topology,
+// kAutomatic the ordering is METIS's (fewer factorization flops than AMD, computed
+// once). Step(previous, current) is ExtrapolateStep(topology,
 // previous, current, material, options); it throws and reports as ExtrapolateStep.
 // The topology must outlive the Extrapolator. Not thread-safe.
 class Extrapolator {
@@ -225,7 +225,7 @@ Path Exponential(const Topology& topology, const Positions& s0, const Positions&
 // Exponential(a, Log_a(b), K) returns b up to the solvers' tolerances and a rigid
 // motion, which need not be small: interpolation places its inner shapes near the
 // linear blend, extrapolation near its predictor, and Exp continues the rigid part of
-// s_1's placement (hexagon to bump, K = 4: 0.5 rad at s_K; congruent to b to 1e-14).
+// s_1's placement, which can add up to tenths of a radian at s_K.
 // If `path` is given it receives the geodesic. Errors and convergence as Interpolate
 // (check report->converged).
 Positions Logarithm(const Topology& topology, const Positions& a, const Positions& b, int num_steps,

@@ -57,7 +57,8 @@ namespace shellspace {
 enum class InterpolationSolver { kNewton, kCeresTrustRegion };
 
 // Newton: the source of the exact Hessian. Both are exact and agree to rounding (see
-// the tests); the hand-derived one is about 20x faster than nested Jets.
+// the tests); the hand-derived one is more than an order of magnitude cheaper than
+// nested Jets (docs/performance.md).
 enum class HessianSource { kHandDerived, kAutodiff };
 
 // Newton: how H d = -g is solved. kCholesky factorizes the whole Hessian (CHOLMOD
@@ -65,18 +66,17 @@ enum class HessianSource { kHandDerived, kAutodiff };
 // factors of the Hessian's diagonal blocks, one per inner shape, to a relative
 // residual that shrinks with the gradient (inexact Newton), truncated at negative
 // curvature. For K >= 3 the joint factorization couples the 3 coordinates of every
-// vertex in K - 1 shapes and fills in ~20x more than the blocks' (faces, K = 4:
-// 2.2e10 flops against 3 x 1.2e9), so kBlockPcg is the default. Its block factors are
-// kept over iterations while they precondition well (until the CG work done with them
-// exceeds a factorization's, and only where a factorization costs >= 8 CG iterations):
-// the faces' K = 4 geodesic then factorizes once in its last stage (after coarse to
-// fine) instead of three times (whole solve 3.7 s against 5.3 s without the reuse,
-// consecutive runs), CG with old factors tightened to the Eisenstat-Walker forcing.
+// vertex in K - 1 shapes and fills in far more than the blocks (on the faces with
+// K = 4, about six times the flops of the three blocks together), so kBlockPcg is the
+// default. Its block factors are kept over iterations while they precondition well
+// (until the CG work done with them exceeds a factorization's, and only where a
+// factorization costs >= 8 CG iterations), CG with old factors tightened to the
+// Eisenstat-Walker forcing; a solve from a good start then factorizes once.
 // For K = 2 (one block) both solve H d = -g exactly where H is positive definite
-// (up to the forcing, with old factors); where it is not,
-// kBlockPcg runs CG on H preconditioned by the Gauss-Newton factorization and
-// kCholesky takes the Gauss-Newton step (faces at bending weight 1e-6: 129 iterations
-// to converge against no progress, EL stuck at 3e-2 after 111, with kCholesky).
+// (up to the forcing, with old factors); where it is not, kBlockPcg runs CG on H
+// preconditioned by the Gauss-Newton factorization, which keeps H's positive
+// curvature, and kCholesky takes the Gauss-Newton step, which can stall at very small
+// bending weights. Details: docs/solvers.md.
 enum class NewtonLinearSolver { kCholesky, kBlockPcg };
 
 // The fill-reducing ordering of the sparse Cholesky factorizations (CHOLMOD).
@@ -137,14 +137,15 @@ struct InterpolationOptions {
   double relative_tolerance = 1e-10;
   double absolute_tolerance = 1e-12;
   // Per Newton solve (each continuation level, coarse level and the last solve). The
-  // plate bent by 0.6 at eta = 1e2 (tests/test_extremes.cc), its last continuation
-  // level: 190 iterations on one machine, 215-216 on another (FMA libm; 205 of them
-  // Gauss-Newton, H indefinite until near the minimum); 300 leaves a margin.
+  // bending-dominated extremes (the plate bent by 0.6 at eta = 1e2,
+  // tests/test_extremes.cc) need a couple of hundred iterations, most of them
+  // Gauss-Newton while H is indefinite, with a count that depends on the last bits of
+  // the platform's libm; 300 leaves a margin.
   int max_iterations = 300;
   // Threads of the Newton solver (element evaluation, the block factorizations, CG) and
   // of Ceres. With more than one, OpenBLAS (if it is the process's BLAS) is held at one
   // thread while the solve runs, process-wide, and restored after: its own threads next
-  // to the solver's oversubscribe the cores (README, "Threads").
+  // to the solver's oversubscribe the cores (docs/solvers.md, "Threads").
   int num_threads = 2;
   // Called once per iteration with a one-line progress message (nullptr: silent).
   std::function<void(const std::string&)> progress;

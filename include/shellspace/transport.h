@@ -81,8 +81,8 @@ struct TransportOptions {
   // EL residual of the K-step linear blend path[0] -> path[N] (the scale of the whole
   // transport, which does not shrink with eps or the rung length): every rung is then
   // solved to the accuracy of a geodesic along the whole path, not below the residual's
-  // rounding level (faces: ~2e-9), where Newton stalls. At most 50 iterations per solve
-  // (warm-started solves take < 10). The extrapolation steps' absolute tolerance is
+  // rounding level, where Newton stalls. At most 50 iterations per solve (warm-started
+  // solves need far fewer). The extrapolation steps' absolute tolerance is
   // raised to that tolerance over K: they continue the half geodesic to a K-step path
   // whose Euler-Lagrange residual at s_k is K |F|_inf, so each shape of the ladder
   // satisfies its Euler-Lagrange equation to the same tolerance.
