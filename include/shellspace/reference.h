@@ -5,8 +5,8 @@
 // directly from its formulas (the membrane density Wd(G) of G = g^{-1} g~, not the
 // least-squares form; the Discrete Shells hinge term), its gradients with respect to
 // the undeformed shape s and the deformed shape s~, and the three Hessian blocks,
-// each written out by hand with the chain rule. Conventions: docs/energies.md.
-// This is the yardstick the Ceres functors are tested
+// each written out by hand with the chain rule. Conventions:
+// docs/energies.md. This is the yardstick the Ceres functors are tested
 // against; it is also a usable (and fast) way to get exact second derivatives.
 //
 // Ordering: 3m unknowns per shape, vertex-major (x0, y0, z0, x1, ...).
