@@ -1,7 +1,7 @@
 // shellspace/eigenmodes.h
 //
 // Eigenmodes of the metric at a shape (paper sections 3 and 5, Figs. 8 and 9;
-// conventions docs/energies.md).
+// conventions docs/energies.md; method: docs/solvers.md).
 //
 // The metric at s is G = 1/2 d_2^2 W[s, s] (MetricMatrix, metric.h). Its kernel is
 // exactly the infinitesimal rigid motions (paper Theorem 2), 6 per connected component.
@@ -19,7 +19,8 @@
 // negative shift sigma so that G - sigma M is positive definite and factorized once by
 // CHOLMOD (supernodal Cholesky). The 6 num_components eigenvalues nearest 0 are the
 // rigid motions: they are computed too, returned in `rigid_values` and excluded from
-// `values` / `modes`.
+// `values` / `modes`. Cost: one sparse Cholesky of the 3m x 3m matrix and one pair of
+// triangular solves per Lanczos operation.
 #ifndef SHELLSPACE_EIGENMODES_H_
 #define SHELLSPACE_EIGENMODES_H_
 

@@ -20,12 +20,16 @@
 
 namespace shellspace {
 
-// Hess_2 W[shape, .] at shape, twice the metric. Computed as J^T J, J the Jacobian of
-// the Ceres functors' residuals at the rest state, where they vanish, which makes it
-// the exact Hessian, by first-order Jets: about as cheap as a gradient. Equal to
-// -M(shape, shape), the extrapolation Jacobian at s_{k+1} = s_k = shape
-// (extrapolation.h). Throws shellspace::Error for bad sizes, an invalid material or a
-// degenerate triangle.
+// Hess_2 W[shape, .] at shape: the Hessian of the elastic energy in its deformed
+// argument at the rest state, twice the metric g of the space of shells there
+// (g = 1/2 Hess_2 W, MetricMatrix). A symmetric positive semi-definite 3m x 3m matrix
+// (3 x 3 blocks for the vertex pairs of every triangle and hinge; vertex-major like
+// Positions' data) whose kernel holds the rigid motions (6 per connected component).
+// Computed as J^T J, J the Jacobian of the Ceres functors' residuals at the rest state,
+// where they vanish, which makes it the exact Hessian (docs/energies.md), by first-order
+// Jets: about as cheap as a gradient. Equal to -M(shape, shape), the extrapolation
+// Jacobian at s_{k+1} = s_k = shape (extrapolation.h). Throws shellspace::Error for bad
+// sizes, an invalid material or a degenerate triangle.
 Eigen::SparseMatrix<double> RestHessian(const Topology& topology, const Positions& shape, const Material& material,
                                         int num_threads = 1);
 

@@ -16,7 +16,8 @@
 // shape is removed (gauge.h). The problem's cost equals E exactly without fixed
 // vertices, and E minus the constant energy of the left-out blocks with them (the
 // minimizers are the same). Callers may add their own residuals and solve with their
-// own options.
+// own options. Cost: K (faces + hinges) residual blocks; evaluating E or the
+// Euler-Lagrange residual is one pass over them.
 #ifndef SHELLSPACE_PATH_ENERGY_H_
 #define SHELLSPACE_PATH_ENERGY_H_
 

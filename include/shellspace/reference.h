@@ -18,6 +18,9 @@
 //     theta = atan2( (n0 x n1) . e / |e|,  n0 . n1 ),
 // 0 for a flat hinge, positive where the hinge is convex seen from the normal side
 // (e.g. at every edge of a convex closed surface with outward normals).
+//
+// Cost: O(faces + hinges), a constant per element (an 18 x 18 Hessian per triangle,
+// 24 x 24 per hinge); the Hessians' assembly into sparse matrices dominates.
 #ifndef SHELLSPACE_REFERENCE_H_
 #define SHELLSPACE_REFERENCE_H_
 
