@@ -1,10 +1,7 @@
 #include <cstdio>
 #include <string>
 
-#include <shellspace/elastic_energy.h>
-#include <shellspace/interpolation.h>
-#include <shellspace/mesh_io.h>
-#include <shellspace/shape.h>
+#include <shellspace/shellspace.h>  // every public header
 
 int main(int argc, char** argv) {
   using namespace shellspace;
@@ -17,6 +14,6 @@ int main(int argc, char** argv) {
   const Path path = Interpolate(flat.topology, flat.positions, bent, 4, material, InterpolationOptions(), &report);
   WriteMesh("midpoint.obj", path[2], flat.topology.faces);
   std::printf("W = %.6g, geodesic E = %.6g (%s)\n", w.total, report.path_energy,
-              TerminationName(report.termination).c_str());
+              NameOf(report.termination).c_str());
   return report.converged ? 0 : 1;
 }
