@@ -32,6 +32,18 @@ Faces ToFaces(const std::vector<std::array<int, 3>>& faces) {
   return out;
 }
 
+// The faces of an nx x ny grid of quads, quad (i, j) with corners index(i, j),
+// index(i + 1, j), index(i + 1, j + 1), index(i, j + 1), split along alternating
+// diagonals (a checkerboard), so that the mesh has no preferred direction.
+template <typename Index>
+Faces GridFaces(int nx, int ny, const Index& index) {
+  std::vector<std::array<int, 3>> faces;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      AddQuad(&faces, index(i, j), index(i + 1, j), index(i + 1, j + 1), index(i, j + 1), (i + j) % 2 == 0);
+  return ToFaces(faces);
+}
+
 // Bends coordinate `u` (centred at u_mid, arc length preserved) into an arc of
 // `angle` radians in the (u, z) plane: returns the new (u, dz).
 std::pair<double, double> Arc(double u, double u_mid, double length, double angle) {
@@ -56,11 +68,7 @@ TriangleMesh MakePlate(int nx, int ny, double width, double height) {
   auto index = [nx](int i, int j) { return j * (nx + 1) + i; };
   for (int j = 0; j <= ny; ++j)
     for (int i = 0; i <= nx; ++i) mesh.vertices.row(index(i, j)) << width * i / nx, height * j / ny, 0.0;
-  std::vector<std::array<int, 3>> faces;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i)
-      AddQuad(&faces, index(i, j), index(i + 1, j), index(i + 1, j + 1), index(i, j + 1), (i + j) % 2 == 0);
-  mesh.faces = ToFaces(faces);
+  mesh.faces = GridFaces(nx, ny, index);
   return mesh;
 }
 
@@ -104,11 +112,7 @@ TriangleMesh MakeCylinder(int n_around, int n_along, double radius, double heigh
       mesh.vertices.row(index(i, j)) << radius * std::cos(phi), radius * std::sin(phi), height * j / n_along;
     }
   // Around (increasing phi) x up (+z) is the outward normal: quads are CCW outside.
-  std::vector<std::array<int, 3>> faces;
-  for (int j = 0; j < n_along; ++j)
-    for (int i = 0; i < n_around; ++i)
-      AddQuad(&faces, index(i, j), index(i + 1, j), index(i + 1, j + 1), index(i, j + 1), (i + j) % 2 == 0);
-  mesh.faces = ToFaces(faces);
+  mesh.faces = GridFaces(n_around, n_along, index);
   return mesh;
 }
 
