@@ -8,6 +8,7 @@ SHELLSPACE_PACKAGES=(
   libgtest-dev libbenchmark-dev
   libcgal-dev libcli11-dev nlohmann-json3-dev
   doxygen
+  time  # /usr/bin/time -v: peak memory in scripts/performance.sh
   libspectra-dev
   python3-matplotlib libjs-three chromium  # shellspace render and its browser test
 )

@@ -72,7 +72,7 @@ set_tests_properties(doxygen PROPERTIES SKIP_RETURN_CODE 77)
 shellspace_test(test_transport)
 shellspace_test(test_eigenmodes)
 shellspace_test(test_scene)
-# Numerical stability at the extremes (issue 7).
+# Numerical stability at the extremes.
 shellspace_test(test_extremes)
 
 if(SHELLSPACE_BUILD_APPS)
@@ -90,7 +90,7 @@ if(SHELLSPACE_BUILD_APPS)
   target_link_libraries(test_embedding PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_embedding PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
   add_dependencies(test_embedding shellspace_cli)
-  # --accuracy presets end to end (issue 8).
+  # --accuracy presets end to end.
   shellspace_test(test_cli_accuracy)
   target_link_libraries(test_cli_accuracy PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_cli_accuracy PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
@@ -100,7 +100,7 @@ if(SHELLSPACE_BUILD_APPS)
   target_link_libraries(test_cli_scene PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_cli_scene PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
   add_dependencies(test_cli_scene shellspace_cli)
-  # Local dissipation and `shellspace render` (issue 10); the HTML view in headless
+  # Local dissipation and `shellspace render`; the HTML view in headless
   # Chromium (skipped, 77, where /usr/bin/chromium is absent; scripts/deps.sh installs it).
   shellspace_test(test_render)
   target_link_libraries(test_render PRIVATE nlohmann_json::nlohmann_json)
@@ -110,7 +110,7 @@ if(SHELLSPACE_BUILD_APPS)
   add_test(NAME browser_view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_view.sh
            $<TARGET_FILE:shellspace_cli> ${CMAKE_CURRENT_BINARY_DIR}/browser_view)
   set_tests_properties(browser_view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
-  # Non-converged runs leave --out alone unless --keep-unconverged (issue 7).
+  # Non-converged runs leave --out alone unless --keep-unconverged.
   shellspace_test(test_cli_policy)
   target_link_libraries(test_cli_policy PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_cli_policy PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")

@@ -1,4 +1,4 @@
-// Numerical stability at the extremes (issue 7): bending weights from 1e-10 to 1e2,
+// Numerical stability at the extremes: bending weights from 1e-10 to 1e2,
 // tiny and identical end shapes, huge deformations, near-degenerate triangles, scale,
 // many steps, and unusual topologies. Each test asserts the specific property of its
 // extreme (convergence with its Euler-Lagrange residual, an energy value or scaling
