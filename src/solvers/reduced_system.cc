@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+
+#include "solvers/rounding_floor.h"
 
 namespace shellspace {
 namespace internal {
@@ -117,9 +118,8 @@ double GaugeEquivalence(const Topology& topology, const Positions& current, cons
   return worst;
 }
 
-// The change of F from rounding s_{k+1} to double: F cannot be resolved below
-// about eps * max_i sum_j |M_ij| |y_j| (rows of the non-fixed vertices), times a
-// safety factor of 2.
+// UnknownRoundingFloor of max_i sum_j |M_ij| |y_j| over the rows of the non-fixed
+// vertices, the row sums taken over M's 3 x 3 blocks.
 double RoundingFloor(const SystemEvaluator& evaluator, const double* y, const std::vector<bool>& fixed) {
   const SystemStructure& s = evaluator.structure();
   double floor = 0.0;
@@ -134,7 +134,7 @@ double RoundingFloor(const SystemEvaluator& evaluator, const double* y, const st
     }
     floor = std::max({floor, row[0], row[1], row[2]});
   }
-  return 2.0 * std::numeric_limits<double>::epsilon() * floor;
+  return UnknownRoundingFloor(floor);
 }
 
 }  // namespace internal

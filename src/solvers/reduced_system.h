@@ -48,9 +48,9 @@ void ApplyStep(const VertexDofs& dofs, const Eigen::VectorXd& dz, double alpha, 
 double GaugeEquivalence(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
                         const VertexDofs& dofs);
 
-// The change of F from rounding s_{k+1} to double: F cannot be resolved below
-// about eps * max_i sum_j |M_ij| |y_j| (rows of the non-fixed vertices), times a
-// safety factor of 2.
+// The change of F from rounding s_{k+1} to double (solvers/rounding_floor.h's
+// UnknownRoundingFloor, M the Jacobian, over the rows of the non-fixed vertices).
+// O(number of blocks).
 double RoundingFloor(const SystemEvaluator& evaluator, const double* y, const std::vector<bool>& fixed);
 
 }  // namespace internal
