@@ -1,7 +1,7 @@
-// The element graph (src/model/element_graph.h): neighbour lists and slot tables
-// against the elements, the breadth-first order as a permutation with neighbours close
-// in rank, and the owner-computes partition (every element with an owned vertex, each
-// list in the requested order).
+// The element graph (src/model/element_graph.h): neighbour lists, slot tables and
+// slot lookup against the elements, the breadth-first order as a permutation with
+// neighbours close in rank, and the owner-computes partition (every element with an
+// owned vertex, each list in the requested order).
 #include "model/element_graph.h"
 
 #include <algorithm>
@@ -59,6 +59,14 @@ void ExpectConsistent(const ElementGraph& graph) {
       if (s > 0) EXPECT_LT(graph.rank(graph.neighbour(v, s - 1)), graph.rank(graph.neighbour(v, s)));
     }
     EXPECT_EQ(listed, ExpectedNeighbours(graph, v)) << "vertex " << v;
+    // FindSlot inverts neighbour(v, .) and returns -1 off the list.
+    for (int u = 0; u < m; ++u) {
+      const int slot = graph.FindSlot(v, u);
+      if (listed.count(u))
+        EXPECT_EQ(graph.neighbour(v, slot), u);
+      else
+        EXPECT_EQ(slot, -1) << "vertex " << v << ", non-neighbour " << u;
+    }
   }
   EXPECT_EQ(graph.num_entries(), entries);
   for (std::size_t e = 0; e < graph.triangles().size(); ++e)

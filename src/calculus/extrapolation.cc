@@ -31,6 +31,7 @@ namespace shellspace {
 namespace {
 
 using internal::Clock;
+using internal::ElementGraph;
 using internal::MetricFactorization;
 using internal::SecondsSince;
 using internal::SystemEvaluator;
@@ -265,9 +266,10 @@ Eigen::SparseMatrix<double> BlocksToSparse(const SystemStructure& structure, con
                                            double scale) {
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(evaluator.blocks().size());
-  for (int a = 0; a < structure.num_vertices(); ++a)
-    for (int k = structure.row_start(a); k < structure.row_start(a + 1); ++k) {
-      const int b = structure.block_col(k);
+  const ElementGraph& graph = structure.graph();
+  for (int a = 0; a < graph.num_vertices(); ++a)
+    for (int slot = 0; slot < graph.num_neighbours(a); ++slot) {
+      const int k = graph.neighbour_begin(a) + slot, b = graph.neighbour(a, slot);
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) triplets.emplace_back(3 * a + r, 3 * b + c, scale * evaluator.block(k)[3 * r + c]);
     }

@@ -42,9 +42,8 @@ class ElementCallback : public ceres::EvaluationCallback {
 class VertexResidual : public ceres::CostFunction {
  public:
   VertexResidual(const ElementCallback* callback, int vertex) : callback_(callback), vertex_(vertex) {
-    const SystemStructure& s = callback->evaluator().structure();
     set_num_residuals(3);
-    for (int k = s.row_start(vertex); k < s.row_start(vertex + 1); ++k) mutable_parameter_block_sizes()->push_back(3);
+    mutable_parameter_block_sizes()->assign(callback->evaluator().structure().graph().num_neighbours(vertex), 3);
   }
 
   bool Evaluate(double const* const*, double* residuals, double** jacobians) const override {
@@ -53,7 +52,7 @@ class VertexResidual : public ceres::CostFunction {
     const Eigen::VectorXd& f = evaluator.residual();
     for (int c = 0; c < 3; ++c) residuals[c] = f[3 * vertex_ + c];
     if (jacobians != nullptr) {
-      const int first = evaluator.structure().row_start(vertex_);
+      const int first = evaluator.structure().graph().neighbour_begin(vertex_);
       for (std::size_t j = 0; j < parameter_block_sizes().size(); ++j)
         if (jacobians[j] != nullptr) std::copy_n(evaluator.block(first + static_cast<int>(j)), 9, jacobians[j]);
     }
@@ -104,16 +103,15 @@ class ResidualCallback : public ceres::IterationCallback {
 
 void SolveStepCeres(const std::vector<bool>& fixed, const VertexDofs& dofs, const ExtrapolationOptions& options,
                     SystemEvaluator* evaluator, Positions* y, ExtrapolationReport* report) {
-  const SystemStructure& structure = evaluator->structure();
+  const ElementGraph& graph = evaluator->structure().graph();
   ElementCallback elements(evaluator, y->data(), static_cast<int>(y->size()));
   ceres::Problem::Options problem_options;
   problem_options.evaluation_callback = &elements;
   ceres::Problem problem(problem_options);
-  for (int v = 0; v < structure.num_vertices(); ++v) {
+  for (int v = 0; v < graph.num_vertices(); ++v) {
     if (IsFixed(fixed, v)) continue;
     std::vector<double*> blocks;
-    for (int k = structure.row_start(v); k < structure.row_start(v + 1); ++k)
-      blocks.push_back(y->data() + 3 * structure.block_col(k));
+    for (int slot = 0; slot < graph.num_neighbours(v); ++slot) blocks.push_back(y->data() + 3 * graph.neighbour(v, slot));
     problem.AddResidualBlock(new VertexResidual(&elements, v), nullptr, blocks);
   }
   ApplyVertexDofs(dofs, y->data(), &problem);

@@ -56,18 +56,20 @@ ElementGraph::ElementGraph(const Topology& topology, const ActiveModel& model, V
   neighbours_.reserve(start_[m]);
   for (const auto& list : lists) neighbours_.insert(neighbours_.end(), list.begin(), list.end());
 
-  const auto slot_of = [&](int v, int u) {
-    const auto first = neighbours_.begin() + start_[v], last = neighbours_.begin() + start_[v + 1];
-    return static_cast<int>(std::lower_bound(first, last, u, by_rank) - first);
-  };
   triangle_slots_.resize(triangles_.size());
   for (std::size_t e = 0; e < triangles_.size(); ++e)
     for (int p = 0; p < 3; ++p)
-      for (int q = 0; q < 3; ++q) triangle_slots_[e][3 * p + q] = slot_of(triangles_[e][p], triangles_[e][q]);
+      for (int q = 0; q < 3; ++q) triangle_slots_[e][3 * p + q] = FindSlot(triangles_[e][p], triangles_[e][q]);
   hinge_slots_.resize(hinges_.size());
   for (std::size_t e = 0; e < hinges_.size(); ++e)
     for (int p = 0; p < 4; ++p)
-      for (int q = 0; q < 4; ++q) hinge_slots_[e][4 * p + q] = slot_of(hinges_[e][p], hinges_[e][q]);
+      for (int q = 0; q < 4; ++q) hinge_slots_[e][4 * p + q] = FindSlot(hinges_[e][p], hinges_[e][q]);
+}
+
+int ElementGraph::FindSlot(int v, int u) const {
+  const auto first = neighbours_.begin() + start_[v], last = neighbours_.begin() + start_[v + 1];
+  const auto it = std::lower_bound(first, last, u, [this](int a, int b) { return rank_[a] < rank_[b]; });
+  return it != last && *it == u ? static_cast<int>(it - first) : -1;
 }
 
 ElementPartition PartitionElements(const ElementGraph& graph, int num_threads, ElementListOrder list_order) {

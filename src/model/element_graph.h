@@ -53,6 +53,9 @@ class ElementGraph {
   int num_neighbours(int v) const { return start_[v + 1] - start_[v]; }
   int neighbour(int v, int slot) const { return neighbours_[start_[v] + slot]; }
   int num_entries() const { return static_cast<int>(neighbours_.size()); }
+  // The slot of u in v's list, or -1 if u is not a neighbour of v. O(log
+  // num_neighbours(v)).
+  int FindSlot(int v, int u) const;
 
   // The slot of element vertex q in the neighbour list of element vertex p, at
   // [n p + q] (n = 3 for triangles, 4 for hinges).

@@ -10,8 +10,8 @@ namespace internal {
 
 void SystemEvaluator::SetStep(const Positions& previous, const Positions& current) {
   const auto start = Clock::now();
-  const auto& triangles = structure_->triangles();
-  const auto& hinges = structure_->hinges();
+  const auto& triangles = structure_->graph().triangles();
+  const auto& hinges = structure_->graph().hinges();
   triangle_rest_.resize(triangles.size());
   hinge_rest_.resize(hinges.size());
   auto x = [&previous](int v) { return previous.data() + 3 * v; };
@@ -49,8 +49,8 @@ bool SystemEvaluator::Evaluate(const double* y, bool jacobian) {
     element_m_.resize(structure_->element_m_size());
     blocks_.resize(9 * static_cast<std::size_t>(structure_->num_blocks()));
   }
-  const auto& triangles = structure_->triangles();
-  const auto& hinges = structure_->hinges();
+  const auto& triangles = structure_->graph().triangles();
+  const auto& hinges = structure_->graph().hinges();
   auto p = [y](int v) { return y + 3 * v; };
   std::vector<int> ok(num_threads_, 1);
   ParallelFor(num_threads_, static_cast<int>(triangles.size()), [&](int thread, int begin, int end) {
@@ -80,7 +80,7 @@ bool SystemEvaluator::Evaluate(const double* y, bool jacobian) {
     if (jacobian) {
       std::fill(blocks_.begin(), blocks_.end(), 0.0);
       structure_->AddElementBlocks(
-          num_threads_, [this](int, std::size_t e, double*) { return element_m_.data() + kTriangleM * e; },
+          partition_, [this](int, std::size_t e, double*) { return element_m_.data() + kTriangleM * e; },
           [this](int, std::size_t e, double*) { return element_m_.data() + structure_->hinge_m_base() + kHingeM * e; },
           &blocks_);
     }
@@ -96,14 +96,14 @@ bool SystemEvaluator::EvaluateJacobianAtRest(const Positions& shape) {
   auto p = [&shape](int v) { return shape.data() + 3 * v; };
   std::vector<int> ok(num_threads_, 1);
   s.AddElementBlocks(
-      num_threads_,
+      partition_,
       [&](int t, std::size_t e, double* buffer) {
-        const auto& v = s.triangles()[e];
+        const auto& v = s.graph().triangles()[e];
         ok[t] &= TriangleMetric({p(v[0]), p(v[1]), p(v[2])}, material_.mu, material_.lambda, buffer);
         return buffer;
       },
       [&](int t, std::size_t e, double* buffer) {
-        const auto& v = s.hinges()[e];
+        const auto& v = s.graph().hinges()[e];
         ok[t] &= HingeMetric({p(v[0]), p(v[1]), p(v[2]), p(v[3])}, material_.bending_weight, buffer);
         return buffer;
       },

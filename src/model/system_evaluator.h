@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "derivatives/mixed_derivatives.h"
+#include "model/element_graph.h"
 #include "model/system_structure.h"
 #include "shellspace/material.h"
 #include "shellspace/types.h"
@@ -25,8 +26,14 @@ namespace internal {
 // Evaluates F and the blocks of its Jacobian for one step. Owns the element results.
 class SystemEvaluator {
  public:
+  // The Jacobian's blocks are added owner-computes by max(1, min(num_threads, m / 128))
+  // threads (at least 128 vertices a thread); everything else runs on num_threads.
   SystemEvaluator(const SystemStructure* structure, const Material& material, int num_threads)
-      : structure_(structure), material_(material), num_threads_(std::max(1, num_threads)) {
+      : structure_(structure),
+        material_(material),
+        num_threads_(std::max(1, num_threads)),
+        partition_(PartitionElements(structure->graph(), std::min(num_threads_, structure->num_vertices() / 128),
+                                     ElementListOrder::kAsListed)) {
     element_f_.resize(structure->element_f_size());
     residual_.resize(3 * structure->num_vertices());
     constant_.resize(3 * structure->num_vertices());
@@ -61,6 +68,7 @@ class SystemEvaluator {
   const SystemStructure* structure_;
   Material material_;
   int num_threads_;
+  ElementPartition partition_;  // of the Jacobian's blocks
   Eigen::VectorXd constant_, residual_;
   std::vector<MembraneRest<MemInner>> triangle_rest_;
   std::vector<HingeRest> hinge_rest_;

@@ -26,8 +26,8 @@ std::vector<int> FillReducingVertexOrder(const SystemStructure& structure, const
   i.reserve(structure.num_blocks());
   for (int c = 0; c < n; ++c) {
     const int v = original[c];
-    for (int k = structure.row_start(v); k < structure.row_start(v + 1); ++k) {
-      const int u = vertex[structure.block_col(k)];
+    for (int slot = 0; slot < structure.graph().num_neighbours(v); ++slot) {
+      const int u = vertex[structure.graph().neighbour(v, slot)];
       if (u >= 0 && u != c) i.push_back(u);
     }
     p[c + 1] = static_cast<int>(i.size());
@@ -56,8 +56,8 @@ std::vector<int> Postordered(const SystemStructure& structure, const std::vector
   for (int k = 0; k < n; ++k) {
     const int v = order[k];
     const std::size_t first = i.size();
-    for (int b = structure.row_start(v); b < structure.row_start(v + 1); ++b) {
-      const int j = position[structure.block_col(b)];
+    for (int slot = 0; slot < structure.graph().num_neighbours(v); ++slot) {
+      const int j = position[structure.graph().neighbour(v, slot)];
       if (j >= 0 && j < k) i.push_back(j);
     }
     std::sort(i.begin() + first, i.end());
@@ -98,6 +98,7 @@ Eigen::VectorXd MetricFactorization::Solve(const Eigen::VectorXd& b) {
 void MetricFactorization::BuildPattern(const SystemStructure& structure, const VertexDofs& dofs) {
   const std::vector<int> order = Postordered(
       structure, FillReducingVertexOrder(structure, dofs, ordering_, cholesky_.context()), cholesky_.context());
+  const ElementGraph& graph = structure.graph();
   const int m = structure.num_vertices();
   std::vector<int> position(m, -1);
   for (int k = 0; k < static_cast<int>(order.size()); ++k) position[order[k]] = k;
@@ -118,10 +119,10 @@ void MetricFactorization::BuildPattern(const SystemStructure& structure, const V
     const int v = order[k];
     below.clear();
     int diagonal = -1;
-    for (int b = structure.row_start(v); b < structure.row_start(v + 1); ++b) {
-      const int u = structure.block_col(b);
-      if (u == v) diagonal = structure.BlockIndex(v, v);
-      if (position[u] > k) below.push_back({position[u], structure.BlockIndex(u, v)});
+    for (int slot = 0; slot < graph.num_neighbours(v); ++slot) {
+      const int u = graph.neighbour(v, slot);
+      if (u == v) diagonal = graph.neighbour_begin(v) + slot;
+      if (position[u] > k) below.push_back({position[u], graph.neighbour_begin(u) + graph.FindSlot(u, v)});
     }
     std::sort(below.begin(), below.end());
     entry_block_.push_back(diagonal);

@@ -18,6 +18,7 @@ class ReducedJacobian {
  public:
   ReducedJacobian(const SystemStructure& structure, const VertexDofs& rows, const VertexDofs& cols)
       : structure_(structure), rows_(rows), cols_(cols) {
+    const ElementGraph& graph = structure.graph();
     const int m = structure.num_vertices();
     n_ = cols.num_dofs;
     map_.assign(9 * static_cast<std::size_t>(structure.num_blocks()), -1);
@@ -29,9 +30,9 @@ class ReducedJacobian {
     for (int b = 0; b < m; ++b) {
       for (int jj = 0; jj < cols.dims[b]; ++jj) {
         ap_[cols.offset[b] + jj] = nnz;
-        for (int k = structure.row_start(b); k < structure.row_start(b + 1); ++k) {
-          const int a = structure.block_col(k);
-          const int block = structure.BlockIndex(a, b);
+        for (int slot = 0; slot < graph.num_neighbours(b); ++slot) {
+          const int a = graph.neighbour(b, slot);
+          const int block = graph.neighbour_begin(a) + graph.FindSlot(a, b);
           for (int ii = 0; ii < rows.dims[a]; ++ii) {
             ai_.push_back(rows.offset[a] + ii);
             map_[9 * static_cast<std::size_t>(block) + 3 * ii + jj] = nnz++;
@@ -69,8 +70,9 @@ class ReducedJacobian {
  private:
   void AssembleRow(const SystemEvaluator& evaluator, double scale, int a) {
     if (rows_.dims[a] == 0) return;
-    for (int k = structure_.row_start(a); k < structure_.row_start(a + 1); ++k) {
-      const int b = structure_.block_col(k);
+    const ElementGraph& graph = structure_.graph();
+    for (int slot = 0; slot < graph.num_neighbours(a); ++slot) {
+      const int k = graph.neighbour_begin(a) + slot, b = graph.neighbour(a, slot);
       if (cols_.dims[b] == 0) continue;
       const double* block = evaluator.block(k);
       const int* map = map_.data() + 9 * static_cast<std::size_t>(k);

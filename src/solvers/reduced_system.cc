@@ -121,14 +121,14 @@ double GaugeEquivalence(const Topology& topology, const Positions& current, cons
 // UnknownRoundingFloor of max_i sum_j |M_ij| |y_j| over the rows of the non-fixed
 // vertices, the row sums taken over M's 3 x 3 blocks.
 double RoundingFloor(const SystemEvaluator& evaluator, const double* y, const std::vector<bool>& fixed) {
-  const SystemStructure& s = evaluator.structure();
+  const ElementGraph& graph = evaluator.structure().graph();
   double floor = 0.0;
-  for (int a = 0; a < s.num_vertices(); ++a) {
+  for (int a = 0; a < graph.num_vertices(); ++a) {
     if (IsFixed(fixed, a)) continue;
     double row[3] = {0, 0, 0};
-    for (int k = s.row_start(a); k < s.row_start(a + 1); ++k) {
-      const double* block = evaluator.block(k);
-      const double* yb = y + 3 * s.block_col(k);
+    for (int slot = 0; slot < graph.num_neighbours(a); ++slot) {
+      const double* block = evaluator.block(graph.neighbour_begin(a) + slot);
+      const double* yb = y + 3 * graph.neighbour(a, slot);
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) row[r] += std::abs(block[3 * r + c]) * std::abs(yb[c]);
     }
