@@ -1,7 +1,7 @@
 // Internal: the extrapolation system's layout for one topology: the element graph
 // (model/element_graph.h, vertices by index) whose 3 x 3 blocks, one per entry, hold
-// the Jacobian M, the layout of the stored element results, and the lists that gather
-// F and the blocks from them.
+// the Jacobian M, the layout of the stored element results, the list that gathers F
+// from them and the owner-computes addition of the element matrices into the blocks.
 //
 // Conventions: vertex a's F entries are 3a .. 3a + 2; block k of M is 3 x 3
 // row-major (dF_a / dy_b) for the graph's entry k = neighbour_begin(a) + slot,
