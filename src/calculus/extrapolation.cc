@@ -78,7 +78,7 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
     if (halving > kMaxPredictorHalvings) beta = 0.0;
     y = current + beta * (current - previous);
     for (int v = 0; v < topology.num_vertices; ++v)
-      if (internal::IsFixed(options.fixed.mask, v)) {
+      if (options.fixed.IsFixed(v)) {
         y.row(v) = current.row(v);
         if (options.fixed.motion == FixedMotion::kLinear) y.row(v) += current.row(v) - previous.row(v);
       }

@@ -7,6 +7,7 @@
 #include <Eigen/QR>
 
 #include "core/parallel.h"
+#include "model/vertex_dofs.h"
 #include "solvers/reduced_system.h"
 
 namespace shellspace {
@@ -87,7 +88,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
     bool finite = false;
     for (int halving = 0;; ++halving) {
       trial = *y;
-      ApplyStep(dofs, dz, alpha, &trial);
+      Prolong(dofs, dz.data(), alpha, &trial);
       finite = evaluator->Evaluate(trial.data(), false);
       if (finite || halving == kMaxHalvings) break;
       ++report->line_search_backtracks;

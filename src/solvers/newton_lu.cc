@@ -7,6 +7,7 @@
 
 #include "core/parallel.h"
 #include "linalg/umfpack_lu.h"
+#include "model/vertex_dofs.h"
 #include "solvers/reduced_system.h"
 
 namespace shellspace {
@@ -177,7 +178,7 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
     bool accepted = false;
     for (int halving = 0; halving <= kMaxHalvings; ++halving, alpha *= 0.5) {
       trial = *y;
-      ApplyStep(dofs, dz, alpha, &trial);
+      Prolong(dofs, dz.data(), alpha, &trial);
       if (evaluator->Evaluate(trial.data(), false)) {
         const double trial_merit = Merit(evaluator->residual(), fixed);
         if (trial_merit <= (1.0 - 2.0 * kArmijo * alpha) * merit) {

@@ -47,15 +47,6 @@ Eigen::VectorXd NegativeReducedResidual(const VertexDofs& rows, const Eigen::Vec
   return rhs;
 }
 
-// y + alpha P dz.
-void ApplyStep(const VertexDofs& dofs, const Eigen::VectorXd& dz, double alpha, Positions* y) {
-  for (int v = 0; v < static_cast<int>(dofs.dims.size()); ++v) {
-    if (dofs.dims[v] == 0) continue;
-    const Eigen::Vector3d d = dofs.basis[v].leftCols(dofs.dims[v]) * dz.segment(dofs.offset[v], dofs.dims[v]);
-    y->row(v) += alpha * d.transpose();
-  }
-}
-
 // How well Q^T F = 0 determines F = 0, for Q = `dofs` (the coordinates kept as
 // equations; fixed vertices have none). F is orthogonal to the rigid motions at s_k
 // that vanish on the fixed vertices, k of them per component, and the gauge drops k

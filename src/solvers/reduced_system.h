@@ -35,9 +35,6 @@ std::string Format(const char* format, double value);
 // -Q^T F for the DOFs `rows` (Q their bases).
 Eigen::VectorXd NegativeReducedResidual(const VertexDofs& rows, const Eigen::VectorXd& f);
 
-// y + alpha P dz.
-void ApplyStep(const VertexDofs& dofs, const Eigen::VectorXd& dz, double alpha, Positions* y);
-
 // How well Q^T F = 0 determines F = 0, for Q = `dofs` (the coordinates kept as
 // equations; fixed vertices have none). F is orthogonal to the rigid motions at s_k
 // that vanish on the fixed vertices, k of them per component, and the gauge drops k
