@@ -16,11 +16,16 @@ void ExpectCompleteTable(int count) {
   const auto& table = NameTable<Enum>();
   ASSERT_EQ(static_cast<int>(table.size()), count);
   std::set<std::string> names;
+  std::set<int> values;
   for (const NamedValue<Enum>& entry : table) {
     EXPECT_TRUE(names.insert(entry.name).second) << entry.name;
+    EXPECT_TRUE(values.insert(static_cast<int>(entry.value)).second) << entry.name;
     EXPECT_EQ(ParseName<Enum>(entry.name, "test"), entry.value);
     EXPECT_EQ(NameOf(entry.value), entry.name);
   }
+  // The values are exactly 0 .. count - 1: no declared value lacks a name.
+  EXPECT_EQ(*values.begin(), 0);
+  EXPECT_EQ(*values.rbegin(), count - 1);
   EXPECT_EQ(Names<Enum>().size(), table.size());
   EXPECT_THROW(ParseName<Enum>("no such name", "test"), Error);
 }
