@@ -75,6 +75,7 @@ add_library(shellspace
   src/solvers/metric_cholesky.cc
   src/solvers/anderson.cc
   src/calculus/transport.cc
+  src/calculus/distance_matrix.cc
   src/calculus/eigenmodes.cc
   src/energy/dissipation.cc
   src/calculus/accuracy.cc

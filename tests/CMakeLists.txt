@@ -70,6 +70,8 @@ add_test(NAME umbrella_header
 add_test(NAME doxygen COMMAND sh ${PROJECT_SOURCE_DIR}/docs/build_docs.sh ${CMAKE_CURRENT_BINARY_DIR}/docs)
 set_tests_properties(doxygen PROPERTIES SKIP_RETURN_CODE 77)
 shellspace_test(test_transport)
+shellspace_test(test_distances)
+shellspace_test(test_procedural)
 shellspace_test(test_eigenmodes)
 shellspace_test(test_scene)
 # Numerical stability at the extremes.

@@ -42,6 +42,11 @@ Positions RollPlate(const Positions& plate, double angle);
 // Bends a plate isometrically along x into a circular arc of `angle` radians and
 // adds a small bend along y of `angle_y` radians (0 keeps the y direction straight).
 Positions BendPlate(const Positions& plate, double angle, double angle_y = 0.0);
+// Twists a plate about its midline parallel to x (the line through the centre of its
+// bounding box in y and z): the cross-section at x turns about it by
+// angle (x - x_mid) / width, so the two ends differ by `angle` radians. Not isometric:
+// a fibre at distance r from the axis stretches by sqrt(1 + (r angle / width)^2).
+Positions TwistPlate(const Positions& plate, double angle);
 // Twists a cylinder about the z axis by `angle` radians over its height.
 Positions TwistCylinder(const Positions& cylinder, double angle);
 // Adds a smooth bump of height `height` and radius `width` in z at the origin.

@@ -8,6 +8,7 @@
 #include "shellspace/accuracy.h"
 #include "shellspace/bending_cost.h"
 #include "shellspace/dissipation.h"
+#include "shellspace/distances.h"
 #include "shellspace/eigenmodes.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/element_derivatives.h"

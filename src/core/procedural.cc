@@ -198,6 +198,22 @@ Positions BendPlate(const Positions& plate, double angle, double angle_y) {
   return out;
 }
 
+Positions TwistPlate(const Positions& plate, double angle) {
+  const double x0 = plate.col(0).minCoeff(), width = plate.col(0).maxCoeff() - x0;
+  Require(width > 0.0, "twist: the plate has no width");
+  const double y_mid = 0.5 * (plate.col(1).minCoeff() + plate.col(1).maxCoeff());
+  const double z_mid = 0.5 * (plate.col(2).minCoeff() + plate.col(2).maxCoeff());
+  Positions out = plate;
+  for (Eigen::Index v = 0; v < plate.rows(); ++v) {
+    const double phi = angle * ((plate(v, 0) - x0) / width - 0.5);
+    const double c = std::cos(phi), s = std::sin(phi);
+    const double y = plate(v, 1) - y_mid, z = plate(v, 2) - z_mid;
+    out(v, 1) = y_mid + c * y - s * z;
+    out(v, 2) = z_mid + s * y + c * z;
+  }
+  return out;
+}
+
 Positions TwistCylinder(const Positions& cylinder, double angle) {
   const double z0 = cylinder.col(2).minCoeff(), height = cylinder.col(2).maxCoeff() - z0;
   Require(height > 0.0, "twist: the cylinder has no height");

@@ -1,0 +1,153 @@
+#include "shellspace/distances.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "calculus/interpolation_cache.h"
+#include "linalg/serial_threads.h"
+#include "solvers/path_newton.h"
+
+namespace shellspace {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void CheckInput(const Topology& topology, const std::vector<Positions>& shapes, const DistanceMatrixOptions& options) {
+  if (shapes.size() < 2)
+    throw Error("distances: need at least 2 shapes, got " + std::to_string(shapes.size()));
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    if (shapes[i].rows() != topology.num_vertices)
+      throw Error("distances: shape " + std::to_string(i) + " has " + std::to_string(shapes[i].rows()) +
+                  " vertices, the topology " + std::to_string(topology.num_vertices));
+    if (!shapes[i].allFinite()) throw Error("distances: shape " + std::to_string(i) + " has non-finite coordinates");
+  }
+  if (options.num_steps < 1)
+    throw Error("distances: the number of steps K must be >= 1, got " + std::to_string(options.num_steps));
+  if (options.num_workers < 0)
+    throw Error("distances: num_workers must be >= 0 (0: automatic), got " + std::to_string(options.num_workers));
+  options.interpolation.fixed.Validate(topology.num_vertices, "distances");
+  if (options.interpolation.num_threads < 1)
+    throw Error("distances: interpolation.num_threads must be >= 1, got " +
+                std::to_string(options.interpolation.num_threads));
+}
+
+// The pairs to solve, in the order DistanceMatrix::pairs lists them.
+std::vector<DistancePair> PairsToSolve(int n, bool both_directions) {
+  std::vector<DistancePair> pairs;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      pairs.push_back({});
+      pairs.back().from = i, pairs.back().to = j;
+      if (!both_directions) continue;
+      pairs.push_back({});
+      pairs.back().from = j, pairs.back().to = i;
+    }
+  }
+  return pairs;
+}
+
+void FillMatrices(int n, bool both_directions, DistanceMatrix* result) {
+  result->energies = result->distances = result->lengths = Eigen::MatrixXd::Zero(n, n);
+  result->converged = true;
+  for (const DistancePair& p : result->pairs) {
+    result->converged = result->converged && p.converged;
+    auto set = [&p, result](int i, int j) {
+      result->energies(i, j) = p.energy;
+      result->distances(i, j) = p.distance;
+      result->lengths(i, j) = p.length;
+    };
+    set(p.from, p.to);
+    if (!both_directions) set(p.to, p.from);  // the one geodesic of the pair
+  }
+  if (!both_directions) return;
+  const double largest = result->energies.maxCoeff();
+  result->pair_asymmetry = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const double difference = std::abs(result->energies(i, j) - result->energies(j, i));
+      const double pair_largest = std::max(result->energies(i, j), result->energies(j, i));
+      if (pair_largest > 0.0) result->pair_asymmetry(i, j) = difference / pair_largest;
+      if (largest > 0.0) result->asymmetry = std::max(result->asymmetry, difference / largest);
+    }
+  }
+}
+
+}  // namespace
+
+DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector<Positions>& shapes,
+                                     const Material& material, const DistanceMatrixOptions& options) {
+  const Clock::time_point start = Clock::now();
+  CheckInput(topology, shapes, options);
+  material.Validate();
+  const int n = static_cast<int>(shapes.size());
+  DistanceMatrix result;
+  result.pairs = PairsToSolve(n, options.both_directions);
+  const int total = static_cast<int>(result.pairs.size());
+  const int threads_per_pair = options.interpolation.num_threads;
+  result.num_workers = options.num_workers != DistanceMatrixOptions::kAutomatic
+                           ? options.num_workers
+                           : std::max(1, DefaultNumThreads() / threads_per_pair);
+  result.num_workers = std::min(result.num_workers, total);
+  InterpolationOptions interpolation = options.interpolation;
+  interpolation.progress = nullptr;
+
+  // OpenBLAS held at one thread while the workers' solves run next to each other.
+  internal::SerialBlas serial_blas(result.num_workers * threads_per_pair);
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex mutex;  // guards `error`, `done` and the progress callback
+  int done = 0;
+  auto work = [&]() {
+    internal::PathNewtonCache cache;  // this worker's Newton structure, pair to pair
+    try {
+      for (int p; !failed && (p = next++) < total;) {
+        DistancePair& pair = result.pairs[p];
+        InterpolationReport report;
+        internal::Interpolate(topology, shapes[pair.from], shapes[pair.to], options.num_steps, material, interpolation,
+                              &report, &cache);
+        pair.converged = report.converged;
+        pair.termination = report.termination;
+        pair.message = report.message;
+        pair.iterations = report.iterations;
+        pair.coarse_iterations = report.coarse_iterations;
+        pair.el_residual = report.el_residual;
+        pair.energy = report.path_energy;
+        pair.distance = std::sqrt(report.path_energy);
+        pair.length = report.length;
+        pair.seconds = report.seconds;
+        std::lock_guard<std::mutex> lock(mutex);
+        ++done;
+        if (options.progress) {
+          DistanceProgress progress;
+          progress.done = done;
+          progress.total = total;
+          progress.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+          progress.remaining = progress.elapsed * (total - done) / done;
+          progress.pair = &pair;
+          options.progress(progress);
+        }
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int w = 1; w < result.num_workers; ++w) workers.emplace_back(work);
+  work();  // the calling thread is the first worker
+  for (std::thread& worker : workers) worker.join();
+  if (error) std::rethrow_exception(error);
+
+  FillMatrices(n, options.both_directions, &result);
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return result;
+}
+
+}  // namespace shellspace
