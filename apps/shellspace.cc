@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterTransportCommands(&app);
   shellspace::cli::RegisterModesCommand(&app);
   shellspace::cli::RegisterRenderCommand(&app);
+  shellspace::cli::RegisterDistancesCommand(&app);
   try {
     std::string names;
     bool known = false;

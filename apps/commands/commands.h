@@ -3,6 +3,7 @@
 #define SHELLSPACE_APPS_COMMANDS_COMMANDS_H_
 
 #include <array>
+#include <chrono>
 #include <functional>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "shellspace/accuracy.h"
 #include "shellspace/elastic_energy.h"
+#include "shellspace/interpolation.h"
 #include "shellspace/material.h"
 #include "shellspace/names.h"
 #include "shellspace/topology.h"
@@ -39,6 +41,10 @@ struct MaterialOptions {
 // explicit flags win over the preset. (Scenes: ReadAccuracy in scene.h.)
 void AddAccuracyFlag(CLI::App* command, std::string* accuracy, std::function<void(Accuracy)> apply);
 
+// --tolerance, --absolute-tolerance, --max-iterations of interpolations (the
+// InterpolationOptions fields of the same names; scenes: ReadTolerances in scene.h).
+void AddToleranceFlags(CLI::App* command, InterpolationOptions* options);
+
 // --terms both|membrane of the solving commands (energy also has "bending").
 void AddTermsFlag(CLI::App* command, std::string* terms);
 
@@ -56,6 +62,40 @@ struct InputShapes {
 };
 InputShapes LoadInputShapes(const std::vector<std::string>& paths);
 
+// The inputs of a collection command (mean, distances, pga, project): positional
+// SHAPE... and --list FILE, a text file of mesh paths, one per line, relative to the
+// list file's folder (absolute paths stay); blank lines and lines whose first non-blank
+// character is '#' are ignored, and so is white space around a path.
+struct CollectionInputs {
+  std::vector<std::string> shapes;  // positional SHAPE...
+  std::string list;                 // --list FILE ("" : none)
+  // Adds SHAPE... (help `shapes_help`) and --list FILE to `command`.
+  void AddTo(CLI::App* command, const std::string& shapes_help);
+  // The positional shapes, then the list's, in order. Throws a one-line shellspace::Error
+  // naming the list ("FILE: cannot read the shape list") or the list's line
+  // ("FILE:LINE: PATH: no such file") for a missing list or mesh.
+  std::vector<std::string> Paths() const;
+};
+// The mesh paths of a --list FILE (see CollectionInputs).
+std::vector<std::string> ReadShapeList(const std::string& file);
+
+// Progress of a run of many similar items (pairs, paths, shapes), printed to stderr as
+// "WHAT DONE/TOTAL: DETAIL (ELAPSED elapsed, about LEFT left)"; the time left is the
+// rate so far, elapsed (total - done) / done. Quiet: prints nothing. The clock starts
+// at construction.
+class ProgressWithTimeLeft {
+ public:
+  ProgressWithTimeLeft(std::string what, bool quiet);
+  void operator()(int done, int total, const std::string& detail = "") const;
+  // The line printed for these numbers (seconds as 12.3 s, 4m 05s, 1h 02m).
+  static std::string Line(const std::string& what, int done, int total, const std::string& detail, double elapsed);
+
+ private:
+  std::string what_;
+  bool quiet_;
+  std::chrono::steady_clock::time_point start_;
+};
+
 // {"membrane", "bending", "total"} of an energy split.
 nlohmann::json EnergyJson(const EnergySplit& energy);
 
@@ -69,6 +109,8 @@ void WriteSummary(const std::string& folder, const nlohmann::json& summary);
 // says "converged": false). Returns the folder to write into: `dir`, or "" when nothing
 // may be written.
 std::string OutputFolder(const std::string& dir, bool converged, bool keep_unconverged);
+// Creates output folder `dir` and its parents if missing (a one-line error if it cannot).
+void CreateOutputFolder(const std::string& dir);
 // The one error line of an unconverged run ("WHAT did not converge: MESSAGE", and
 // whether DIR was left alone or has the unconverged result); returns exit code 3.
 int ReportUnconverged(const std::string& what, const std::string& message, const std::string& dir,
@@ -90,6 +132,7 @@ void RegisterEnergyCommand(CLI::App* app);
 void RegisterInterpolateCommand(CLI::App* app);
 void RegisterExtrapolateCommand(CLI::App* app);
 void RegisterRunCommand(CLI::App* app);  // run.cc: scene files (scene.h)
+void RegisterDistancesCommand(CLI::App* app);  // distances.cc: distance matrices of collections
 
 // Schild's ladder (transport.cc: transport, combine, holonomy) and metric eigenmodes
 // (modes.cc); their settings and scene tasks are next to them (scene.h).

@@ -2,6 +2,10 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "commands/commands.h"
@@ -25,6 +29,74 @@ InputShapes LoadInputShapes(const std::vector<std::string>& paths) {
   return inputs;
 }
 
+std::vector<std::string> ReadShapeList(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw Error(file + ": cannot read the shape list");
+  const std::filesystem::path folder = std::filesystem::path(file).parent_path();
+  std::vector<std::string> paths;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const std::string name = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+    const std::filesystem::path path = folder / name;  // (an absolute name replaces the folder)
+    std::error_code error;  // (a name too long to look up is "not found", as in scenes)
+    if (!std::filesystem::is_regular_file(path, error))
+      throw Error(file + ":" + std::to_string(number) + ": " + path.string() + ": " +
+                  (error ? error.message() : std::string("no such file")));
+    paths.push_back(path.lexically_normal().string());
+  }
+  if (in.bad()) throw Error(file + ": cannot read the shape list");
+  return paths;
+}
+
+void CollectionInputs::AddTo(CLI::App* command, const std::string& shapes_help) {
+  command->add_option("SHAPE", shapes, shapes_help);
+  command->add_option("--list", list,
+                      "text file of mesh paths, one per line, relative to its folder (blank lines and # comments "
+                      "ignored); added after the SHAPE arguments");
+}
+
+std::vector<std::string> CollectionInputs::Paths() const {
+  std::vector<std::string> paths = shapes;
+  if (!list.empty()) {
+    const std::vector<std::string> listed = ReadShapeList(list);
+    paths.insert(paths.end(), listed.begin(), listed.end());
+  }
+  return paths;
+}
+
+ProgressWithTimeLeft::ProgressWithTimeLeft(std::string what, bool quiet)
+    : what_(std::move(what)), quiet_(quiet), start_(std::chrono::steady_clock::now()) {}
+
+void ProgressWithTimeLeft::operator()(int done, int total, const std::string& detail) const {
+  if (quiet_) return;
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::cerr << Line(what_, done, total, detail, elapsed) << "\n";
+}
+
+namespace {
+
+std::string Duration(double seconds) {
+  char text[32];
+  const long whole = std::lround(seconds);
+  if (seconds < 60.0) std::snprintf(text, sizeof(text), "%.1f s", seconds);
+  else if (whole < 3600) std::snprintf(text, sizeof(text), "%ldm %02lds", whole / 60, whole % 60);
+  else std::snprintf(text, sizeof(text), "%ldh %02ldm", whole / 3600, whole % 3600 / 60);
+  return text;
+}
+
+}  // namespace
+
+std::string ProgressWithTimeLeft::Line(const std::string& what, int done, int total, const std::string& detail,
+                                       double elapsed) {
+  std::string line = what + " " + std::to_string(done) + "/" + std::to_string(total);
+  if (!detail.empty()) line += ": " + detail;
+  line += " (" + Duration(elapsed) + " elapsed";
+  if (done > 0 && done < total) line += ", about " + Duration(elapsed * (total - done) / done) + " left";
+  return line + ")";
+}
+
 nlohmann::json EnergyJson(const EnergySplit& energy) {
   return {{"membrane", energy.membrane}, {"bending", energy.bending}, {"total", energy.total}};
 }
@@ -35,6 +107,12 @@ void WriteSummary(const std::string& folder, const nlohmann::json& summary) {
 
 std::string OutputFolder(const std::string& dir, bool converged, bool keep_unconverged) {
   return converged || keep_unconverged ? dir : "";
+}
+
+void CreateOutputFolder(const std::string& dir) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw internal::FileError(dir, "cannot create output folder (" + error.message() + ")");
 }
 
 int ReportUnconverged(const std::string& what, const std::string& message, const std::string& dir,

@@ -52,9 +52,7 @@ void ReadScene(SceneReader& scene, InterpolateSettings* s) {
   solver.Choice("init", &s->init, Names<InitialPath>());
   solver.Bool("coarse_to_fine", &s->coarse_to_fine);
   solver.Integer("continuation", &s->defaults.continuation_levels, -1, 12);
-  solver.Number("tolerance", &s->defaults.relative_tolerance, 0.0);
-  solver.Number("absolute_tolerance", &s->defaults.absolute_tolerance, 0.0);
-  solver.Integer("max_iterations", &s->defaults.max_iterations, 0);
+  ReadTolerances(solver, &s->defaults);
   solver.Integer("threads", &s->defaults.num_threads, 1, 256);
   solver.Bool("reduce_model", &s->defaults.reduce_model);
   solver.Finish();
@@ -213,12 +211,7 @@ void RegisterInterpolateCommand(CLI::App* app) {
                       "levels of continuation in the bending weight (-1: automatic from eta / edge length^2)")
       ->check(CLI::Range(-1, 12))
       ->capture_default_str();
-  command->add_option("--tolerance", s->defaults.relative_tolerance,
-                      "stop at EL residual <= this x EL residual of the linear blend")
-      ->capture_default_str();
-  command->add_option("--absolute-tolerance", s->defaults.absolute_tolerance, "absolute floor of the EL tolerance")
-      ->capture_default_str();
-  command->add_option("--max-iterations", s->defaults.max_iterations, "per solve")->capture_default_str();
+  AddToleranceFlags(command, &s->defaults);
   command->add_option("--threads", s->defaults.num_threads, "threads for derivatives and Ceres")
       ->capture_default_str();
   command->add_flag_callback("--full-model", [s]() { s->defaults.reduce_model = false; },

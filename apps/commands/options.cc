@@ -61,5 +61,20 @@ void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::functio
   if (apply) apply(ParseName<Accuracy>(*accuracy, "accuracy"));
 }
 
+void AddToleranceFlags(CLI::App* command, InterpolationOptions* options) {
+  command->add_option("--tolerance", options->relative_tolerance,
+                      "stop at EL residual <= this x EL residual of the linear blend")
+      ->capture_default_str();
+  command->add_option("--absolute-tolerance", options->absolute_tolerance, "absolute floor of the EL tolerance")
+      ->capture_default_str();
+  command->add_option("--max-iterations", options->max_iterations, "per solve")->capture_default_str();
+}
+
+void ReadTolerances(SceneReader& solver, InterpolationOptions* options) {
+  solver.Number("tolerance", &options->relative_tolerance, 0.0);
+  solver.Number("absolute_tolerance", &options->absolute_tolerance, 0.0);
+  solver.Integer("max_iterations", &options->max_iterations, 0);
+}
+
 }  // namespace cli
 }  // namespace shellspace

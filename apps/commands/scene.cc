@@ -334,7 +334,7 @@ Material EffectiveMaterial(const MaterialOptions& options, Terms terms, bool all
 void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count) {
   if (!scene.Has("shapes")) scene.Fail("shapes", "missing (the " + std::to_string(count) + " input meshes)");
   scene.FilePaths("shapes", shapes);
-  if (shapes->size() != count)
+  if (count != kAnyNumberOfShapes && shapes->size() != count)
     scene.Fail("shapes", "expected " + std::to_string(count) + " mesh files, got " + std::to_string(shapes->size()));
   for (size_t i = 0; i < shapes->size(); ++i) {
     // The error_code overload: a name the file system cannot even look up (a component
@@ -350,6 +350,21 @@ void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene) 
   nlohmann::json list = nlohmann::json::array();
   for (const std::string& s : shapes) list.push_back(AbsolutePath(s));
   (*scene)["shapes"] = list;
+}
+
+void ReadCollection(SceneReader& scene, CollectionInputs* inputs) {
+  if (!scene.Has("shapes") && !scene.Has("list"))
+    scene.Fail("shapes", "missing (the input meshes, or a shape list file in \"list\")");
+  if (scene.Has("shapes")) ReadShapes(scene, &inputs->shapes, kAnyNumberOfShapes);
+  scene.FilePath("list", &inputs->list);
+  std::error_code error;
+  if (!inputs->list.empty() && !std::filesystem::exists(inputs->list, error))
+    scene.Fail("list", inputs->list + ": " + (error ? error.message() : std::string("no such file")));
+}
+
+void WriteCollection(const CollectionInputs& inputs, nlohmann::json* scene) {
+  if (!inputs.shapes.empty()) WriteShapes(inputs.shapes, scene);
+  if (!inputs.list.empty()) (*scene)["list"] = AbsolutePath(inputs.list);
 }
 
 void ReadMaterial(SceneReader& scene, MaterialOptions* material, std::string* terms) {

@@ -1,7 +1,7 @@
 // Scenes: one computation described in one JSON file (docs/scenes.md), and the
 // settings that the subcommands' flags and the scene files both fill.
 //
-// Each task (energy, interpolate, extrapolate, transport, combine, holonomy, modes)
+// Each task (energy, interpolate, extrapolate, transport, combine, holonomy, modes, distances)
 // has one settings struct, filled either from its subcommand's flags or from a scene,
 // and one run function. This file holds what they share: reading a scene with every key checked (unknown keys,
 // wrong types and out-of-range values are errors naming the file and the JSON path
@@ -132,10 +132,20 @@ Material EffectiveMaterial(const MaterialOptions& material, Terms terms, bool al
 // tolerances, so that they win. Defined in options.cc next to AddAccuracyFlag.
 void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::function<void(Accuracy)>& apply);
 
+// The solver section's "tolerance", "absolute_tolerance" and "max_iterations" of an
+// interpolation (absent: unchanged). Defined in options.cc next to AddToleranceFlags.
+void ReadTolerances(SceneReader& solver, InterpolationOptions* options);
+
 // The shared sections. Read*: from the scene's top-level reader; Write*: into the
 // scene object. Paths are written absolute, so a saved scene runs from anywhere.
+// ReadShapes: exactly `count` mesh files, each existing (kAnyNumberOfShapes: any number).
+constexpr size_t kAnyNumberOfShapes = std::numeric_limits<size_t>::max();
 void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count);
 void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene);
+// A collection task's inputs: "shapes" (any number of mesh files) and "list" (a shape
+// list file, CollectionInputs in commands.h); at least one of them, every file existing.
+void ReadCollection(SceneReader& scene, CollectionInputs* inputs);
+void WriteCollection(const CollectionInputs& inputs, nlohmann::json* scene);
 void ReadMaterial(SceneReader& scene, MaterialOptions* material, std::string* terms);
 void WriteMaterial(const MaterialOptions& material, const std::string& terms, nlohmann::json* scene);
 void ReadFixed(SceneReader& scene, FixedSettings* fixed);
@@ -199,6 +209,7 @@ SceneTask CombineSceneTask();
 SceneTask HolonomySceneTask();
 SceneTask TriangleSceneTask();
 SceneTask ModesSceneTask();  // modes.cc
+SceneTask DistancesSceneTask();  // distances.cc
 
 // The path as given, made absolute (for saved scenes).
 std::string AbsolutePath(const std::string& path);

@@ -1,0 +1,208 @@
+// shellspace distances SHAPE... [--list FILE] --steps K: the matrix of discrete geodesic
+// distances between the shapes of a collection (shellspace/distances.h).
+// Settings come from the flags or from a scene (task "distances", docs/scenes.md).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands/commands.h"
+#include "commands/scene.h"
+#include "io/file_io.h"
+#include "shellspace/distances.h"
+
+namespace shellspace {
+namespace cli {
+namespace {
+
+struct DistancesSettings {
+  CollectionInputs inputs;
+  int steps = 4;
+  bool both_directions = false;
+  MaterialOptions material;
+  std::string terms = "both";
+  FixedSettings fixed;
+  OutputSettings output;
+  std::string accuracy = "default";  // preset applied to `options.interpolation` (accuracy.h)
+  // interpolation: tolerances, max_iterations, num_threads (per pair); num_workers.
+  DistanceMatrixOptions options;
+  std::string where = "distances";  // names the source in errors
+};
+
+void ReadScene(SceneReader& scene, DistancesSettings* s) {
+  ReadCollection(scene, &s->inputs);
+  scene.Integer("steps", &s->steps, 1, 100000);
+  scene.Bool("both_directions", &s->both_directions);
+  ReadMaterial(scene, &s->material, &s->terms);
+  ReadFixed(scene, &s->fixed);
+  SceneReader solver = scene.Object("solver");
+  ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->options.interpolation); });
+  ReadTolerances(solver, &s->options.interpolation);
+  solver.Integer("threads", &s->options.interpolation.num_threads, 1, 256);
+  solver.Integer("workers", &s->options.num_workers, 0, 256);
+  solver.Finish();
+  ReadOutput(scene, &s->output, true);
+}
+
+// Row i, column j: from shape i to shape j; full precision.
+std::string Csv(const Eigen::MatrixXd& matrix) {
+  std::string text;
+  char cell[40];
+  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
+    for (Eigen::Index j = 0; j < matrix.cols(); ++j) {
+      std::snprintf(cell, sizeof(cell), "%s%.17g", j ? "," : "", matrix(i, j));
+      text += cell;
+    }
+    text += "\n";
+  }
+  return text;
+}
+
+nlohmann::json Rows(const Eigen::MatrixXd& matrix) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < matrix.cols(); ++j) row.push_back(matrix(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+nlohmann::json Summary(const DistancesSettings& s, const std::vector<std::string>& paths, const InputShapes& in,
+                       const Material& material, const DistanceMatrixOptions& options, const DistanceMatrix& d,
+                       const std::vector<std::string>& files) {
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const DistancePair& p : d.pairs) {
+    pairs.push_back({{"from", p.from},
+                     {"to", p.to},
+                     {"energy", p.energy},
+                     {"distance", p.distance},
+                     {"length", p.length},
+                     {"converged", p.converged},
+                     {"termination", NameOf(p.termination)},
+                     {"message", p.message},
+                     {"iterations", p.iterations},
+                     {"coarse_iterations", p.coarse_iterations},
+                     {"el_residual", p.el_residual},
+                     {"seconds", p.seconds}});
+  }
+  nlohmann::json shapes = nlohmann::json::array();
+  for (const std::string& path : paths) shapes.push_back(AbsolutePath(path));
+  nlohmann::json summary = {{"steps_K", s.steps},
+                            {"both_directions", s.both_directions},
+                            {"shapes", shapes},
+                            {"energies", Rows(d.energies)},
+                            {"distances", Rows(d.distances)},
+                            {"lengths", Rows(d.lengths)},
+                            {"pairs", pairs},
+                            {"converged", d.converged},
+                            {"seconds", d.seconds},
+                            {"workers", d.num_workers},
+                            {"threads_per_pair", options.interpolation.num_threads},
+                            {"terms", s.terms},
+                            {"accuracy", s.accuracy},
+                            {"files", files}};
+  if (s.both_directions) {
+    summary["asymmetry"] = d.asymmetry;
+    summary["pair_asymmetry"] = Rows(d.pair_asymmetry);
+  }
+  summary.update(ProblemJson(in.topology, options.interpolation.fixed.mask, material));
+  return summary;
+}
+
+// "N of M pairs did not converge; first: I -> J: MESSAGE".
+std::string UnconvergedMessage(const DistanceMatrix& d) {
+  int failed = 0;
+  const DistancePair* first = nullptr;
+  for (const DistancePair& p : d.pairs)
+    if (!p.converged) failed += 1, first = first ? first : &p;
+  return std::to_string(failed) + " of " + std::to_string(d.pairs.size()) + " pairs did not converge; first: " +
+         std::to_string(first->from) + " -> " + std::to_string(first->to) + ": " + first->message;
+}
+
+int RunSettings(const DistancesSettings& s) {
+  if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
+  const std::vector<std::string> paths = s.inputs.Paths();
+  if (paths.size() < 2)
+    throw Error(s.where + ": need at least 2 shapes (SHAPE... or --list FILE), got " + std::to_string(paths.size()));
+  const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, s.where);
+  const InputShapes in = LoadInputShapes(paths);
+  DistanceMatrixOptions options = s.options;
+  options.num_steps = s.steps;
+  options.both_directions = s.both_directions;
+  options.interpolation.fixed.mask = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
+  const ProgressWithTimeLeft progress("distances: pair", s.output.quiet || s.output.json);
+  options.progress = [&progress](const DistanceProgress& p) {
+    char detail[160];
+    std::snprintf(detail, sizeof(detail), "%d -> %d, E %.9g, %d iterations%s", p.pair->from, p.pair->to,
+                  p.pair->energy, p.pair->iterations, p.pair->converged ? "" : ", NOT CONVERGED");
+    progress(p.done, p.total, detail);
+  };
+  const DistanceMatrix d = ComputeDistanceMatrix(in.topology, in.shapes, material, options);
+  std::vector<std::string> files;
+  const std::string out = OutputFolder(s.output.dir, d.converged, s.output.keep_unconverged);
+  if (!out.empty()) {
+    CreateOutputFolder(out);
+    internal::WriteTextFileAtomically(out + "/energies.csv", Csv(d.energies));
+    internal::WriteTextFileAtomically(out + "/distances.csv", Csv(d.distances));
+    files = {"energies.csv", "distances.csv"};
+  }
+  const nlohmann::json summary = Summary(s, paths, in, material, options, d, files);
+  if (!out.empty()) WriteSummary(out, summary);
+  if (s.output.json) {
+    std::cout << summary.dump() << "\n";
+  } else {
+    const int n = static_cast<int>(paths.size());
+    std::printf("%d shapes, %zu pairs (%s), K = %d, %d workers, %.2f s\n", n, d.pairs.size(),
+                s.both_directions ? "both directions" : "i < j, matrix symmetric", s.steps, d.num_workers, d.seconds);
+    std::printf("distances sqrt(E), row i -> column j:\n");
+    for (int i = 0; i < n; ++i) {
+      std::printf("%3d ", i);
+      for (int j = 0; j < n; ++j) std::printf(" %12.6g", d.distances(i, j));
+      std::printf("\n");
+    }
+    if (s.both_directions) std::printf("asymmetry max |E_ij - E_ji| / max E: %.3g\n", d.asymmetry);
+    if (!out.empty()) std::printf("wrote energies.csv, distances.csv and summary.json to %s\n", out.c_str());
+  }
+  if (!d.converged)
+    return ReportUnconverged("distance matrix", UnconvergedMessage(d), s.output.dir, s.output.keep_unconverged);
+  return 0;
+}
+
+}  // namespace
+
+SceneTask DistancesSceneTask() { return MakeSceneTask<DistancesSettings>("distances"); }
+
+void RegisterDistancesCommand(CLI::App* app) {
+  auto s = std::make_shared<DistancesSettings>();
+  CLI::App* command = app->add_subcommand(
+      "distances",
+      "Distance matrix of a collection: for every pair, the K-step discrete geodesic, its energy E, distance "
+      "sqrt(E) and length; one direction (i < j) unless --both-directions.");
+  s->inputs.AddTo(command, "the shapes (OBJ or PLY), one connectivity");
+  command->add_option("--steps,-K", s->steps, "number of steps K of each geodesic")->capture_default_str();
+  command->add_flag("--both-directions", s->both_directions,
+                    "solve j -> i too (W is not symmetric) and report the asymmetry");
+  s->material.AddTo(command);
+  AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->options.interpolation); });
+  AddTermsFlag(command, &s->terms);
+  AddFixedFlags(command, &s->fixed,
+                "file of zero-based vertex indices held in every path's inner shapes at their linear blend");
+  AddToleranceFlags(command, &s->options.interpolation);
+  command->add_option("--threads", s->options.interpolation.num_threads, "solver threads of each pair")
+      ->capture_default_str();
+  command->add_option("--workers", s->options.num_workers,
+                      "pairs solved at once (0: hardware threads / --threads); the results do not depend on it")
+      ->capture_default_str();
+  command->add_option("--out", s->output.dir, "write DIR/energies.csv, DIR/distances.csv and DIR/summary.json");
+  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
+  command->add_flag("--quiet", s->output.quiet, "no per-pair progress on stderr");
+  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
+  command->callback([s]() {
+    const int code = RunSettings(*s);
+    if (code != 0) throw CommandFailed{code};
+  });
+}
+
+}  // namespace cli
+}  // namespace shellspace
