@@ -1,11 +1,16 @@
 // Writes the procedural meshes that shellspace ships under data/ (and that tests and
 // demos use): flat plate and hexagon, cylinder and sphere, a face-like relief, and
-// deformed versions with the same connectivity. Deterministic: running it again reproduces the files.
+// deformed versions with the same connectivity, and a collection of plates under
+// data/collection/. Deterministic: running it again reproduces the files.
 //
 //   shellspace_make_data [--out DIR]     (default: data)
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -55,6 +60,35 @@ int main(int argc, char** argv) {
     const TriangleMesh face = MakeFace(12, 40.0);
     write("face.obj", face.vertices, face.faces);
     write("face_smile.obj", Smile(face.vertices), face.faces);
+    // A collection for the collection commands (mean, distances, pga): a plate bent and
+    // twisted by several amounts in several directions, listed in shapes.txt (--list).
+    const std::string folder = out + "/collection";
+    std::filesystem::create_directories(folder);
+    const TriangleMesh small = MakePlate(16, 16);
+    const Positions& flat = small.vertices;
+    const std::vector<std::pair<std::string, Positions>> collection = {
+        {"flat.obj", flat},
+        {"bent_x.obj", BendPlate(flat, 0.8)},
+        {"bent_x_more.obj", BendPlate(flat, 1.6)},
+        {"bent_x_down.obj", BendPlate(flat, -1.0)},
+        {"bent_y.obj", BendPlate(flat, 0.0, 1.2)},
+        {"bent_xy.obj", BendPlate(flat, 0.9, 0.6)},
+        {"twisted.obj", TwistPlate(flat, 0.6)},
+        {"twisted_more.obj", TwistPlate(flat, 1.2)},
+        {"twisted_back.obj", TwistPlate(flat, -0.9)},
+        {"bent_twisted.obj", TwistPlate(BendPlate(flat, 0.8), 0.6)},
+    };
+    std::string list =
+        "# The plate collection written by shellspace_make_data (data/README.md): one mesh per line,\n"
+        "# relative to this file, for --list of the collection commands.\n";
+    for (const auto& [name, shape] : collection) {
+      write("collection/" + name, shape, small.faces);
+      list += name + "\n";
+    }
+    std::ofstream file(folder + "/shapes.txt");
+    file << list;
+    if (!file) throw Error(folder + "/shapes.txt: cannot write");
+    std::cout << folder << "/shapes.txt: " << collection.size() << " shapes\n";
   } catch (const Error& e) {
     std::cerr << "shellspace_make_data: error: " << e.what() << "\n";
     return 1;

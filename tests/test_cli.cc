@@ -159,7 +159,10 @@ TEST(Cli, ShippedDataIsWhatTheGeneratorWrites) {
   ASSERT_EQ(std::system((std::string(SHELLSPACE_MAKE_DATA) + " --out " + dir + " > /dev/null").c_str()), 0);
   for (const char* name : {"plate.obj", "plate_rolled.obj", "plate_bent.obj", "plate_bump.obj", "hexagon.obj",
                            "hexagon_bump.obj", "cylinder.obj", "cylinder_twisted.obj", "sphere.obj", "face.obj",
-                           "face_smile.obj"}) {
+                           "face_smile.obj", "collection/shapes.txt", "collection/flat.obj", "collection/bent_x.obj",
+                           "collection/bent_x_more.obj", "collection/bent_x_down.obj", "collection/bent_y.obj",
+                           "collection/bent_xy.obj", "collection/twisted.obj", "collection/twisted_more.obj",
+                           "collection/twisted_back.obj", "collection/bent_twisted.obj"}) {
     std::ifstream a(dir + "/" + name), b(testing::DataPath(name));
     ASSERT_TRUE(a && b) << name;
     EXPECT_TRUE(std::equal(std::istreambuf_iterator<char>(a), {}, std::istreambuf_iterator<char>(b))) << name;

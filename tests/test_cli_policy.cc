@@ -70,6 +70,10 @@ TEST(CliPolicy, UnconvergedExtrapolationLeavesOutputAlone) {
                "shape_02.obj");
 }
 
+TEST(CliPolicy, UnconvergedDistanceMatrixLeavesOutputAlone) {
+  ExpectPolicy("distances " + kHexagons + " --steps 2", "--max-iterations 1", "distances.csv");
+}
+
 TEST(CliPolicy, SceneRunFollowsThePolicyAndItsKey) {
   const std::string dir = testing::TempDir();
   const std::string scene = dir + "/cut_off.json";
@@ -99,7 +103,7 @@ TEST(CliPolicy, SceneRunFollowsThePolicyAndItsKey) {
 }
 
 TEST(CliPolicy, EverySolvingCommandTakesTheFlag) {
-  for (const char* command : {"interpolate", "extrapolate", "transport", "combine", "holonomy", "triangle", "modes", "run"}) {
+  for (const char* command : {"interpolate", "extrapolate", "transport", "combine", "holonomy", "triangle", "modes", "distances", "run"}) {
     const ToolRun help = RunTool(std::string(command) + " --help");
     EXPECT_EQ(help.exit_code, 0) << command;
     EXPECT_NE(help.out.find("--keep-unconverged"), std::string::npos) << command;

@@ -73,7 +73,7 @@ struct CollectionInputs {
   void AddTo(CLI::App* command, const std::string& shapes_help);
   // The positional shapes, then the list's, in order. Throws a one-line shellspace::Error
   // naming the list ("FILE: cannot read the shape list") or the list's line
-  // ("FILE:LINE: PATH: no such file") for a missing list or mesh.
+  // ("FILE:LINE: PATH: No such file or directory") for a missing list or mesh.
   std::vector<std::string> Paths() const;
 };
 // The mesh paths of a --list FILE (see CollectionInputs).

@@ -40,10 +40,10 @@ std::vector<std::string> ReadShapeList(const std::string& file) {
     if (first == std::string::npos || line[first] == '#') continue;
     const std::string name = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
     const std::filesystem::path path = folder / name;  // (an absolute name replaces the folder)
-    std::error_code error;  // (a name too long to look up is "not found", as in scenes)
+    std::error_code error;  // (a name the file system cannot look up is an error too, as in scenes)
     if (!std::filesystem::is_regular_file(path, error))
       throw Error(file + ":" + std::to_string(number) + ": " + path.string() + ": " +
-                  (error ? error.message() : std::string("no such file")));
+                  (error ? error.message() : std::string("not a file")));
     paths.push_back(path.lexically_normal().string());
   }
   if (in.bad()) throw Error(file + ": cannot read the shape list");
