@@ -28,3 +28,7 @@ add_executable(study study.cc)
 target_link_libraries(study PRIVATE shellspace)
 target_compile_definitions(study PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                          SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_collections bench_collections.cc)
+target_link_libraries(bench_collections PRIVATE shellspace benchmark::benchmark)
+target_compile_definitions(bench_collections PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -17,7 +17,10 @@
 // Pairs are independent: num_workers of them are solved at once, each with
 // interpolation.num_threads solver threads, and every worker keeps the K-step solve's
 // Newton structure (its problem: pattern, order of the unknowns, element partition;
-// and the linear solver's symbolic analyses) from one pair to the next. Every entry is
+// and the linear solver's symbolic analyses) from one pair to the next. It is reused
+// where the next pair has the same unknowns: always when fixed vertices pin the gauge
+// in every component (e.g. a fixed boundary), otherwise where the inner shapes' gauge
+// vertices (gauge.h, chosen on each pair's starting path) coincide. Every entry is
 // the result of Interpolate(s_i, s_j, K, material, interpolation) with exactly these
 // options, so it does not depend on num_workers or on the order the pairs run in
 // (a solve's last bits do depend on its own thread count, interpolation.num_threads).

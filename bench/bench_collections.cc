@@ -1,0 +1,132 @@
+// Operations on shape collections, on the four faces of ../shared/data/faces (neutral,
+// smile, disgust, surprise; 7118 vertices, eta = 1/3, the outer boundary loop fixed),
+// one section per operation. Skips (with a message) where the faces are absent. Each
+// measurement is one whole computation (Iterations(1)), wall clock, with the CPU time of
+// the whole process next to it; repeat them with --benchmark_repetitions=N on a shared
+// machine, and compare ratios.
+//
+//   build/bench/bench_collections [--benchmark_filter=...] [--benchmark_repetitions=N]
+//
+// Distance matrix (shellspace/distances.h), K = 4, the 6 pairs i < j:
+//  - DistanceMatrix/workers:W/threads:T: ComputeDistanceMatrix with W workers of T
+//    solver threads each (W = 0: the default, hardware threads / T).
+//  - DistanceMatrixAgainstPairs: the 6 pairs one after another as single Interpolate
+//    calls with 1 thread, then the default matrix; counters `pairs_sum` (seconds),
+//    `matrix` (seconds) and `ratio` = matrix / (pairs_sum / cores), the matrix's time
+//    against a perfect division of the single solves among the cores.
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "shellspace/distances.h"
+#include "shellspace/interpolation.h"
+#include "shellspace/shape.h"
+#include "shellspace/vertex_selection.h"
+
+namespace shellspace {
+namespace {
+
+struct Faces {
+  bool present = false;
+  Topology topology;
+  std::vector<Positions> shapes;
+  std::vector<bool> boundary;  // the outer boundary loop (through vertex 6137)
+  Material material{1.0, 1.0, 1.0 / 3.0};
+};
+
+const Faces& GetFaces() {
+  static const Faces faces = [] {
+    const std::string dir = std::string(SHELLSPACE_SHARED_DATA_DIR) + "/faces/";
+    Faces f;
+    if (!std::filesystem::exists(dir + "neutral.ply")) return f;
+    Shape neutral = LoadShape(dir + "neutral.ply");
+    f.topology = std::move(neutral.topology);
+    f.shapes.push_back(std::move(neutral.positions));
+    for (const char* name : {"smile", "disgust", "surprise"})
+      f.shapes.push_back(LoadCompatiblePositions(dir + name + ".ply", f.topology));
+    f.boundary = VertexMask(BoundaryVertices(f.topology, 6137), f.topology.num_vertices);
+    f.present = true;
+    return f;
+  }();
+  return faces;
+}
+
+bool SkipWithoutFaces(benchmark::State& state) {
+  if (GetFaces().present) return false;
+  state.SkipWithError("../shared/data/faces absent, nothing to measure");
+  return true;
+}
+
+// ---------------------------------------------------------------- distance matrix
+
+constexpr int kDistanceSteps = 4;
+
+DistanceMatrixOptions DistanceOptions(int workers, int threads) {
+  DistanceMatrixOptions options;
+  options.num_steps = kDistanceSteps;
+  options.num_workers = workers;
+  options.interpolation.num_threads = threads;
+  options.interpolation.fixed.mask = GetFaces().boundary;
+  return options;
+}
+
+void ReportMatrix(benchmark::State& state, const DistanceMatrix& d) {
+  state.counters["workers"] = d.num_workers;
+  state.counters["converged"] = d.converged;
+  double iterations = 0;
+  for (const DistancePair& p : d.pairs) iterations += p.iterations + p.coarse_iterations;
+  state.counters["newton_iterations"] = iterations;
+  state.counters["E_01"] = d.energies(0, 1);
+}
+
+void BM_DistanceMatrix(benchmark::State& state) {
+  if (SkipWithoutFaces(state)) return;
+  const Faces& f = GetFaces();
+  const DistanceMatrixOptions options = DistanceOptions(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  DistanceMatrix d;
+  for (auto _ : state) d = ComputeDistanceMatrix(f.topology, f.shapes, f.material, options);
+  ReportMatrix(state, d);
+}
+BENCHMARK(BM_DistanceMatrix)
+    ->ArgNames({"workers", "threads"})
+    ->Args({0, 1})
+    ->Args({1, 2})
+    ->Args({1, 1})
+    ->Iterations(1)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kSecond);
+
+void BM_DistanceMatrixAgainstPairs(benchmark::State& state) {
+  if (SkipWithoutFaces(state)) return;
+  const Faces& f = GetFaces();
+  const DistanceMatrixOptions options = DistanceOptions(DistanceMatrixOptions::kAutomatic, 1);
+  double pairs_sum = 0.0;
+  DistanceMatrix d;
+  for (auto _ : state) {
+    pairs_sum = 0.0;
+    for (size_t i = 0; i < f.shapes.size(); ++i) {
+      for (size_t j = i + 1; j < f.shapes.size(); ++j) {
+        InterpolationReport r;
+        Interpolate(f.topology, f.shapes[i], f.shapes[j], kDistanceSteps, f.material, options.interpolation, &r);
+        pairs_sum += r.seconds;
+      }
+    }
+    d = ComputeDistanceMatrix(f.topology, f.shapes, f.material, options);
+  }
+  const int cores = DefaultNumThreads();
+  state.counters["pairs_sum"] = pairs_sum;
+  state.counters["matrix"] = d.seconds;
+  state.counters["cores"] = cores;
+  state.counters["ratio"] = d.seconds / (pairs_sum / cores);
+  ReportMatrix(state, d);
+}
+BENCHMARK(BM_DistanceMatrixAgainstPairs)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kSecond);
+
+}  // namespace
+}  // namespace shellspace
+
+BENCHMARK_MAIN();
