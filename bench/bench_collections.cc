@@ -9,11 +9,13 @@
 //
 // Distance matrix (shellspace/distances.h), K = 4, the 6 pairs i < j:
 //  - DistanceMatrix/workers:W/threads:T: ComputeDistanceMatrix with W workers of T
-//    solver threads each (W = 0: the default, hardware threads / T).
+//    solver threads each (1 x 2 is the default on 2 cores).
 //  - DistanceMatrixAgainstPairs: the 6 pairs one after another as single Interpolate
-//    calls with 1 thread, then the default matrix; counters `pairs_sum` (seconds),
-//    `matrix` (seconds) and `ratio` = matrix / (pairs_sum / cores), the matrix's time
-//    against a perfect division of the single solves among the cores.
+//    calls, with 1 thread and with the default threads, then the default matrix;
+//    counters `pairs_sum_1` and `pairs_sum` (seconds), `matrix` (seconds), `ratio` =
+//    matrix / (pairs_sum_1 / cores), the matrix's time against a perfect division of
+//    the single-threaded solves among the cores, and `ratio_default` = matrix /
+//    pairs_sum, against the same solves one by one.
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -92,8 +94,8 @@ void BM_DistanceMatrix(benchmark::State& state) {
 }
 BENCHMARK(BM_DistanceMatrix)
     ->ArgNames({"workers", "threads"})
-    ->Args({0, 1})
     ->Args({1, 2})
+    ->Args({2, 1})
     ->Args({1, 1})
     ->Iterations(1)
     ->UseRealTime()
@@ -103,25 +105,35 @@ BENCHMARK(BM_DistanceMatrix)
 void BM_DistanceMatrixAgainstPairs(benchmark::State& state) {
   if (SkipWithoutFaces(state)) return;
   const Faces& f = GetFaces();
-  const DistanceMatrixOptions options = DistanceOptions(DistanceMatrixOptions::kAutomatic, 1);
-  double pairs_sum = 0.0;
-  DistanceMatrix d;
-  for (auto _ : state) {
-    pairs_sum = 0.0;
+  const DistanceMatrixOptions options = DistanceOptions(DistanceMatrixOptions::kAutomatic, DefaultNumThreads());
+  // The pairs one after another, each a fresh Interpolate with `threads` threads.
+  auto pairs_sum = [&f, &options](int threads) {
+    InterpolationOptions single = options.interpolation;
+    single.num_threads = threads;
+    double sum = 0.0;
     for (size_t i = 0; i < f.shapes.size(); ++i) {
       for (size_t j = i + 1; j < f.shapes.size(); ++j) {
         InterpolationReport r;
-        Interpolate(f.topology, f.shapes[i], f.shapes[j], kDistanceSteps, f.material, options.interpolation, &r);
-        pairs_sum += r.seconds;
+        Interpolate(f.topology, f.shapes[i], f.shapes[j], kDistanceSteps, f.material, single, &r);
+        sum += r.seconds;
       }
     }
+    return sum;
+  };
+  double sum_1 = 0.0, sum_default = 0.0;
+  DistanceMatrix d;
+  for (auto _ : state) {
+    sum_1 = pairs_sum(1);
+    sum_default = pairs_sum(options.interpolation.num_threads);
     d = ComputeDistanceMatrix(f.topology, f.shapes, f.material, options);
   }
   const int cores = DefaultNumThreads();
-  state.counters["pairs_sum"] = pairs_sum;
+  state.counters["pairs_sum_1"] = sum_1;
+  state.counters["pairs_sum"] = sum_default;
   state.counters["matrix"] = d.seconds;
   state.counters["cores"] = cores;
-  state.counters["ratio"] = d.seconds / (pairs_sum / cores);
+  state.counters["ratio"] = d.seconds / (sum_1 / cores);
+  state.counters["ratio_default"] = d.seconds / sum_default;
   ReportMatrix(state, d);
 }
 BENCHMARK(BM_DistanceMatrixAgainstPairs)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kSecond);
