@@ -60,6 +60,7 @@ add_library(shellspace
   src/solvers/path_newton.cc
   src/solvers/newton_system.cc
   src/model/element_graph.cc
+  src/model/shape_graph.cc
   src/derivatives/element_evaluation.cc
   src/derivatives/path_hessian_assembly.cc
   src/linalg/block_pcg.cc

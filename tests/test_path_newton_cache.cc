@@ -47,7 +47,7 @@ TEST(PathNewtonCache, ReusesTheProblemForTheSameStructureAndRebuildsOtherwise) {
   const Path path = {s.flat, RollPlate(s.flat, 0.3), RollPlate(s.flat, 0.6)};
   internal::PathNewtonCache cache;
   auto problem = [&](const Material& m, const Path& p, const std::vector<bool>& fixed) {
-    return &cache.Problem(s.topology, m, static_cast<int>(p.size()) - 1, InnerDofs(s.topology, p, fixed), fixed,
+    return &cache.Problem(s.topology, m, internal::ShapeGraph::Chain(static_cast<int>(p.size()) - 1), InnerDofs(s.topology, p, fixed), fixed,
                           HessianSource::kHandDerived, 2, true);
   };
   const internal::PathNewtonProblem* first = problem(material, path, {});
@@ -60,13 +60,13 @@ TEST(PathNewtonCache, ReusesTheProblemForTheSameStructureAndRebuildsOtherwise) {
   Material stiffer = material;
   stiffer.bending_weight *= 10;
   const internal::PathNewtonProblem* rebuilt = problem(stiffer, path, {});
-  EXPECT_TRUE(rebuilt->Matches(s.topology, stiffer, 2, InnerDofs(s.topology, path, {}), {},
+  EXPECT_TRUE(rebuilt->Matches(s.topology, stiffer, internal::ShapeGraph::Chain(2), InnerDofs(s.topology, path, {}), {},
                                HessianSource::kHandDerived, 2, true));
-  EXPECT_FALSE(rebuilt->Matches(s.topology, material, 2, InnerDofs(s.topology, path, {}), {},
+  EXPECT_FALSE(rebuilt->Matches(s.topology, material, internal::ShapeGraph::Chain(2), InnerDofs(s.topology, path, {}), {},
                                 HessianSource::kHandDerived, 2, true));
   EXPECT_NE(cache.solver_state(), state);
   // (Each call may free the problem the previous one returned.)
-  EXPECT_EQ(problem(material, {s.flat, path[1], path[1], path[2]}, {})->num_steps(), 3);
+  EXPECT_EQ(problem(material, {s.flat, path[1], path[1], path[2]}, {})->num_blocks(), 2);
   const int free_unknowns = problem(material, path, {})->num_unknowns();
   EXPECT_EQ(free_unknowns, 3 * 81 - 6);  // one inner shape, the gauge removed
   const std::vector<bool> fixed = VertexMask(BoundaryVertices(s.topology), s.topology.num_vertices);
@@ -130,7 +130,7 @@ TEST(PathNewton, ChordStepsOfWarmStartsMeetTheTolerance) {
     Path path = previous;
     for (int k = 0; k <= num_steps; ++k) path[k] += double(k) / num_steps * (b - previous.back());
     std::vector<VertexDofs> dofs = InnerDofs(s.topology, path, {});
-    internal::PathNewtonProblem problem(s.topology, material, num_steps, std::move(dofs), {},
+    internal::PathNewtonProblem problem(s.topology, material, internal::ShapeGraph::Chain(num_steps), std::move(dofs), {},
                                         HessianSource::kHandDerived, 2);
     problem.SetDroppedEnergy(path);
     internal::NewtonOptions newton;

@@ -109,8 +109,8 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   internal::PathNewtonCache local;  // for this solve only, without a cache
   if (!cache) cache = &local;
   internal::PathNewtonProblem& problem =
-      cache->Problem(topology, material, num_steps, std::move(dofs), options.fixed.mask, options.hessian,
-                     options.num_threads, options.reduce_model);
+      cache->Problem(topology, material, internal::ShapeGraph::Chain(num_steps), std::move(dofs), options.fixed.mask,
+                     options.hessian, options.num_threads, options.reduce_model);
   problem.SetDroppedEnergy(*path);
   internal::NewtonOptions newton;
   newton.tolerance = tolerance;

@@ -5,36 +5,51 @@
 namespace shellspace {
 namespace internal {
 
-PathHessianAssembly::PathHessianAssembly(const ElementGraph& graph, int num_steps, const std::vector<VertexDofs>& dofs,
-                                         const std::vector<int>& shape_offset, int num_unknowns)
-    : num_vertices_(graph.num_vertices()), num_steps_(num_steps) {
+PathHessianAssembly::PathHessianAssembly(const ElementGraph& graph, const ShapeGraph& shapes,
+                                         const std::vector<VertexDofs>& dofs, const std::vector<int>& block_offset,
+                                         int num_unknowns)
+    : num_vertices_(graph.num_vertices()) {
   const int m = num_vertices_;
+  const int num_blocks = shapes.num_blocks();
+  for (const ShapeSegment& e : shapes.segments()) {
+    SegmentBlocks s{shapes.block(e.undeformed), shapes.block(e.deformed), 0};
+    if (s.undeformed >= 0 && s.deformed >= 0) {
+      const std::vector<int>& lower = shapes.lower_neighbours(std::max(s.undeformed, s.deformed));
+      s.row = 1 + static_cast<int>(std::lower_bound(lower.begin(), lower.end(), std::min(s.undeformed, s.deformed)) -
+                                   lower.begin());
+    }
+    segments_.push_back(s);
+  }
   std::vector<int> outer(num_unknowns + 1, 0);
   std::vector<int> inner;
-  position_.assign(num_steps_, {});
-  for (int k = 1; k < num_steps_; ++k) {
-    const VertexDofs& d = dofs[k - 1];
-    position_[k].assign(m, {});
+  position_.assign(num_blocks, {});
+  stride_.assign(num_blocks, 1);
+  for (int b = 0; b < num_blocks; ++b) {
+    const VertexDofs& d = dofs[b];
+    const std::vector<int>& lower = shapes.lower_neighbours(b);
+    const int stride = stride_[b] = 1 + static_cast<int>(lower.size());
+    position_[b].assign(m, {});
     for (int v : graph.order()) {
       const int slots = graph.num_neighbours(v);
-      position_[k][v].assign(2 * slots, {-1, -1, -1});
+      position_[b][v].assign(stride * slots, {-1, -1, -1});
       for (int j = 0; j < d.dims[v]; ++j) {
-        const int column = shape_offset[k] + d.offset[v] + j;
-        if (k > 1) {
-          const VertexDofs& p = dofs[k - 2];
+        const int column = block_offset[b] + d.offset[v] + j;
+        for (int r = 1; r < stride; ++r) {
+          const int p = lower[r - 1];
+          const VertexDofs& dp = dofs[p];
           for (int s = 0; s < slots; ++s) {
             const int u = graph.neighbour(v, s);
-            if (p.dims[u] == 0) continue;
-            position_[k][v][2 * s + 1][j] = static_cast<int>(inner.size());
-            for (int i = 0; i < p.dims[u]; ++i) inner.push_back(shape_offset[k - 1] + p.offset[u] + i);
+            if (dp.dims[u] == 0) continue;
+            position_[b][v][stride * s + r][j] = static_cast<int>(inner.size());
+            for (int i = 0; i < dp.dims[u]; ++i) inner.push_back(block_offset[p] + dp.offset[u] + i);
           }
         }
         for (int s = 0; s < slots; ++s) {
           const int u = graph.neighbour(v, s);
           if (graph.rank(u) > graph.rank(v) || d.dims[u] == 0) continue;
-          position_[k][v][2 * s][j] = static_cast<int>(inner.size());
+          position_[b][v][stride * s][j] = static_cast<int>(inner.size());
           const int rows = u == v ? j + 1 : d.dims[u];
-          for (int i = 0; i < rows; ++i) inner.push_back(shape_offset[k] + d.offset[u] + i);
+          for (int i = 0; i < rows; ++i) inner.push_back(block_offset[b] + d.offset[u] + i);
         }
         outer[column + 1] = static_cast<int>(inner.size());
       }

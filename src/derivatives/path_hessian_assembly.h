@@ -1,13 +1,14 @@
-// Internal: the reduced Hessian of a path energy over the inner shapes s_1 .. s_{K-1},
-// assembled from element derivatives.
+// Internal: the reduced Hessian of an energy over a graph of shapes (model/shape_graph.h;
+// a path's inner shapes s_1 .. s_{K-1} are a chain), assembled from element derivatives.
 //
-// Pattern: columns in reduced order (inner shape k, vertex in the graph's order, DOF
-// j); the rows of a column are the neighbours' DOFs in the previous shape, then in the
-// same shape up to the diagonal (upper triangle, block-tridiagonal over the shapes,
-// each block with the element graph's vertex adjacency). Scatter adds one element's
-// gradient (in full coordinates) and Hessian (mapped through the DOF bases) without
-// searching: a table gives each block's position in the compressed columns. Building
-// costs O(K nnz); Scatter O(element size^2).
+// Pattern: columns in reduced order (free shape b, vertex in the element graph's order,
+// DOF j); the rows of a column are the neighbours' DOFs in each adjacent block before b
+// (ShapeGraph::lower_neighbours, ascending), then in the same block up to the diagonal
+// (upper triangle; for a path block-tridiagonal over the shapes; each block with the
+// element graph's vertex adjacency). Scatter adds one element's gradient (in full
+// coordinates) and Hessian (mapped through the DOF bases) without searching: a table
+// gives each block's position in the compressed columns. Building costs
+// O(nnz); Scatter O(element size^2).
 #ifndef SHELLSPACE_SRC_DERIVATIVES_PATH_HESSIAN_ASSEMBLY_H_
 #define SHELLSPACE_SRC_DERIVATIVES_PATH_HESSIAN_ASSEMBLY_H_
 
@@ -20,6 +21,7 @@
 
 #include "shellspace/gauge.h"
 #include "model/element_graph.h"
+#include "model/shape_graph.h"
 
 namespace shellspace {
 namespace internal {
@@ -28,7 +30,7 @@ namespace internal {
 struct PathScatterTarget {
   int thread = 0;
   const std::vector<int>* owner = nullptr;  // the partition's vertex owners
-  // The full-coordinate gradient of the inner shapes (entry 3 ((k - 1) m + v) + c) and
+  // The full-coordinate gradient of the free shapes (entry 3 (b m + v) + c) and
   // the sums of the absolute element contributions to each entry.
   double* gradient = nullptr;
   double* magnitude = nullptr;
@@ -37,72 +39,83 @@ struct PathScatterTarget {
 
 class PathHessianAssembly {
  public:
-  // `dofs[k - 1]`: the DOFs of inner shape k, their offsets numbered in the graph's
-  // vertex order; shape k's unknowns start at shape_offset[k]. Keeps no reference.
-  PathHessianAssembly(const ElementGraph& graph, int num_steps, const std::vector<VertexDofs>& dofs,
-                      const std::vector<int>& shape_offset, int num_unknowns);
+  // `dofs[b]`: the DOFs of block b, their offsets numbered in the element graph's vertex
+  // order; block b's unknowns start at block_offset[b]. Keeps no reference.
+  PathHessianAssembly(const ElementGraph& graph, const ShapeGraph& shapes, const std::vector<VertexDofs>& dofs,
+                      const std::vector<int>& block_offset, int num_unknowns);
 
   // The pattern (values zero) the Hessian is assembled into.
   const Eigen::SparseMatrix<double>& pattern() const { return pattern_; }
 
-  // Adds one element of segment `step` (shapes step - 1, step), its vertices and slots
-  // as in the graph, gradient and Hessian in local order (element_evaluation.h; the
-  // Hessian column-major, leading dimension `ld`), where target.thread owns the
-  // vertex: the gradient of owned vertices and the Hessian columns of owned nodes (the
-  // lower triangle comes from the transposed pair). The end shapes' entries are dropped.
-  // `dofs` as at construction (the bases may have changed since).
+  // Adds one element of segment `segment` of the shape graph, its vertices and slots as
+  // in the element graph, gradient and Hessian in local order (element_evaluation.h:
+  // undeformed, then deformed; the Hessian column-major, leading dimension `ld`), where
+  // target.thread owns the vertex: the gradient of owned vertices and the Hessian
+  // columns of owned nodes (the lower triangle comes from the transposed pair). The
+  // constant shapes' entries are dropped. `dofs` as at construction (the bases may have
+  // changed since).
   template <int kNumVertices>
-  void Scatter(const std::vector<VertexDofs>& dofs, const PathScatterTarget& target, int step,
+  void Scatter(const std::vector<VertexDofs>& dofs, const PathScatterTarget& target, int segment,
                const std::array<int, kNumVertices>& vertices,
                const std::array<int, kNumVertices * kNumVertices>& slots, const double* gradient,
                const double* hessian, int ld) const;
 
  private:
-  int num_vertices_, num_steps_;
-  // position_[k][v][2 * slot + rel][j]: position in the CSC values of the first row of
-  // node (k - rel, neighbour(v, slot)) in column j of node (k, v), or -1 if that
-  // block is not stored (lower triangle or no DOFs). rel 0: same shape, 1: previous.
+  // Where a segment's element lands: the blocks of its undeformed and deformed shapes
+  // (-1: constant) and, where both are free, the index r >= 1 of the earlier one among
+  // the later one's row blocks (1 + its position in lower_neighbours).
+  struct SegmentBlocks {
+    int undeformed, deformed, row;
+  };
+  int num_vertices_;
+  std::vector<SegmentBlocks> segments_;
+  // position_[b][v][(1 + L_b) slot + r][j] (L_b = lower_neighbours(b).size()): position
+  // in the CSC values of the first row of node (row block r, neighbour(v, slot)) in
+  // column j of node (b, v), or -1 if that block is not stored (lower triangle or no
+  // DOFs). r = 0: block b itself; r >= 1: lower_neighbours(b)[r - 1].
   std::vector<std::vector<std::vector<std::array<int, 3>>>> position_;
+  std::vector<int> stride_;  // 1 + L_b
   Eigen::SparseMatrix<double> pattern_;
 };
 
 template <int n>
-void PathHessianAssembly::Scatter(const std::vector<VertexDofs>& dofs, const PathScatterTarget& target, int step,
+void PathHessianAssembly::Scatter(const std::vector<VertexDofs>& dofs, const PathScatterTarget& target, int segment,
                                   const std::array<int, n>& vertices, const std::array<int, n * n>& slots,
                                   const double* gradient, const double* hessian, int ld) const {
   const int m = num_vertices_;
   const int thread = target.thread;
   const std::vector<int>& owner = *target.owner;
   double* values = target.values;
-  // Local node a: shape step - 1 (a < n) or step (a >= n), vertex vertices[a % n].
-  auto shape_of = [step](int a) { return a < n ? step - 1 : step; };
-  auto inner = [this](int shape) { return shape >= 1 && shape < num_steps_; };
+  const SegmentBlocks& blocks = segments_[segment];
+  // Local node a: the undeformed shape (a < n) or the deformed one (a >= n), vertex
+  // vertices[a % n]; its block, or -1 where that shape is constant.
+  auto block_of = [&blocks](int a) { return a < n ? blocks.undeformed : blocks.deformed; };
   for (int a = 0; a < 2 * n; ++a) {
-    const int sa = shape_of(a), va = vertices[a % n];
-    if (!inner(sa)) continue;
+    const int ba = block_of(a), va = vertices[a % n];
+    if (ba < 0) continue;
     if (owner[va] == thread) {
-      const Eigen::Index index = 3 * (static_cast<Eigen::Index>(sa - 1) * m + va);
+      const Eigen::Index index = 3 * (static_cast<Eigen::Index>(ba) * m + va);
       double* g = target.gradient + index;
       double* magnitude = target.magnitude + index;
       for (int c = 0; c < 3; ++c) g[c] += gradient[3 * a + c], magnitude[c] += std::abs(gradient[3 * a + c]);
     }
     if (!values) continue;
-    const VertexDofs& da = dofs[sa - 1];
+    const VertexDofs& da = dofs[ba];
     if (da.dims[va] == 0) continue;
     for (int b = 0; b < 2 * n; ++b) {
-      const int sb = shape_of(b), vb = vertices[b % n];
-      const int rel = sb - sa;
-      if (!inner(sb) || rel < 0 || owner[vb] != thread) continue;  // the lower triangle comes from (b, a)
-      const std::array<int, 3>& pos = position_[sb][vb][2 * slots[(b % n) * n + (a % n)] + rel];
+      const int bb = block_of(b), vb = vertices[b % n];
+      if (bb < ba || owner[vb] != thread) continue;  // the lower triangle comes from (b, a)
+      const int row = bb == ba ? 0 : blocks.row;
+      const std::array<int, 3>& pos = position_[bb][vb][stride_[bb] * slots[(b % n) * n + (a % n)] + row];
       if (pos[0] < 0) continue;
-      const VertexDofs& db = dofs[sb - 1];
+      const VertexDofs& db = dofs[bb];
       // The 3 x 3 block, column-major in the element Hessian with leading dimension ld.
       Eigen::Matrix3d block;
       for (int c = 0; c < 3; ++c)
         for (int r = 0; r < 3; ++r) block(r, c) = hessian[(3 * b + c) * ld + 3 * a + r];
       const int rows = da.dims[va], cols = db.dims[vb];
       if (rows < 3 || cols < 3) block = da.basis[va].transpose() * block * db.basis[vb];
-      const bool diagonal = rel == 0 && va == vb;
+      const bool diagonal = bb == ba && va == vb;
       for (int j = 0; j < cols; ++j) {
         const int limit = diagonal ? j + 1 : rows;
         for (int i = 0; i < limit; ++i) values[pos[j] + i] += block(i, j);

@@ -52,24 +52,31 @@ ActiveModel FindActiveModel(const Topology& topology, const std::vector<bool>& f
   return model;
 }
 
-ModelSize PathModelSize(const ActiveModel& model, int num_steps, const std::vector<VertexDofs>& dofs) {
+ModelSize GraphModelSize(const ActiveModel& model, int num_segments, const std::vector<VertexDofs>& dofs) {
   ModelSize size;
-  if (num_steps < 2) return size;
   for (const VertexDofs& d : dofs) size.variables += d.num_dofs;
-  size.vertices = static_cast<long long>(model.num_referenced_vertices) * (num_steps - 1);
-  size.membrane_blocks = static_cast<long long>(model.faces.size()) * num_steps;
-  size.bending_blocks = static_cast<long long>(model.hinges.size()) * num_steps;
+  size.vertices = static_cast<long long>(model.num_referenced_vertices) * static_cast<long long>(dofs.size());
+  size.membrane_blocks = static_cast<long long>(model.faces.size()) * num_segments;
+  size.bending_blocks = static_cast<long long>(model.hinges.size()) * num_segments;
   return size;
 }
 
-ModelSize FullPathModelSize(const Topology& topology, int num_steps, bool membrane, bool bending) {
+ModelSize FullGraphModelSize(const Topology& topology, int num_free_shapes, int num_segments, bool membrane,
+                             bool bending) {
   ModelSize size;
-  if (num_steps < 2) return size;
-  size.vertices = static_cast<long long>(topology.num_vertices) * (num_steps - 1);
+  size.vertices = static_cast<long long>(topology.num_vertices) * num_free_shapes;
   size.variables = 3 * size.vertices;
-  size.membrane_blocks = membrane ? static_cast<long long>(topology.num_faces()) * num_steps : 0;
-  size.bending_blocks = bending ? static_cast<long long>(topology.hinges.size()) * num_steps : 0;
+  size.membrane_blocks = membrane ? static_cast<long long>(topology.num_faces()) * num_segments : 0;
+  size.bending_blocks = bending ? static_cast<long long>(topology.hinges.size()) * num_segments : 0;
   return size;
+}
+
+ModelSize PathModelSize(const ActiveModel& model, int num_steps, const std::vector<VertexDofs>& dofs) {
+  return num_steps < 2 ? ModelSize() : GraphModelSize(model, num_steps, dofs);
+}
+
+ModelSize FullPathModelSize(const Topology& topology, int num_steps, bool membrane, bool bending) {
+  return num_steps < 2 ? ModelSize() : FullGraphModelSize(topology, num_steps - 1, num_steps, membrane, bending);
 }
 
 namespace {
@@ -78,26 +85,31 @@ Eigen::Vector3d Row(const Positions& s, int v) { return s.row(v).transpose(); }
 
 }  // namespace
 
-double DroppedPathEnergy(const Topology& topology, const Path& path, const Material& material,
-                         const ActiveModel& model) {
-  const int num_steps = static_cast<int>(path.size()) - 1;
+double DroppedEnergy(const Topology& topology, const Path& shapes, const ShapeGraph& graph, const Material& material,
+                     const ActiveModel& model) {
+  // Factored by the first weight, so that a path's equal weights K multiply its sum once.
+  const std::vector<ShapeSegment>& segments = graph.segments();
+  if (segments.empty()) return 0.0;
+  const double unit = segments.front().weight;
   double energy = 0.0;
-  for (int k = 1; k <= num_steps; ++k) {
-    const Positions& x = path[k - 1];
-    const Positions& y = path[k];
+  for (const ShapeSegment& segment : segments) {
+    const Positions& x = shapes[segment.undeformed];
+    const Positions& y = shapes[segment.deformed];
+    const double r = segment.weight / unit;
     for (int f : model.dropped_faces) {
       const Eigen::Vector3d xs[3] = {Row(x, topology.faces(f, 0)), Row(x, topology.faces(f, 1)), Row(x, topology.faces(f, 2))};
       const Eigen::Vector3d ys[3] = {Row(y, topology.faces(f, 0)), Row(y, topology.faces(f, 1)), Row(y, topology.faces(f, 2))};
-      energy += reference::MembraneTriangle(xs, ys, material.mu, material.lambda, reference::ElementOrder::kValue).energy;
+      energy +=
+          r * reference::MembraneTriangle(xs, ys, material.mu, material.lambda, reference::ElementOrder::kValue).energy;
     }
     for (int e : model.dropped_hinges) {
       const Hinge& h = topology.hinges[e];
       const Eigen::Vector3d xs[4] = {Row(x, h.i), Row(x, h.j), Row(x, h.k), Row(x, h.l)};
       const Eigen::Vector3d ys[4] = {Row(y, h.i), Row(y, h.j), Row(y, h.k), Row(y, h.l)};
-      energy += material.bending_weight * reference::HingeBending(xs, ys, reference::ElementOrder::kValue).energy;
+      energy += r * (material.bending_weight * reference::HingeBending(xs, ys, reference::ElementOrder::kValue).energy);
     }
   }
-  return num_steps * energy;
+  return unit * energy;
 }
 
 void AddElementGradients(const Topology& topology, const Positions& x, const Positions& y, const Material& material,

@@ -24,6 +24,7 @@
 #include "shellspace/path_energy.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
+#include "model/shape_graph.h"
 
 namespace shellspace {
 namespace internal {
@@ -46,16 +47,21 @@ struct ActiveModel {
 ActiveModel FindActiveModel(const Topology& topology, const std::vector<bool>& fixed, bool membrane, bool bending,
                             bool reduce = true);
 
-// The size of a K-step path model with the given active set and inner-shape DOFs,
-// and of the full model (every vertex of every inner shape, every element of every
-// step, for the terms in use).
+// The size of a model over `num_segments` energies W with the given active set and
+// free-shape DOFs (one VertexDofs per free shape), and of the full model (every vertex
+// of every free shape, every element of every segment, for the terms in use).
+ModelSize GraphModelSize(const ActiveModel& model, int num_segments, const std::vector<VertexDofs>& dofs);
+ModelSize FullGraphModelSize(const Topology& topology, int num_free_shapes, int num_segments, bool membrane,
+                             bool bending);
+// The same for a K-step path (K segments, K - 1 free shapes; empty for K < 2).
 ModelSize PathModelSize(const ActiveModel& model, int num_steps, const std::vector<VertexDofs>& dofs);
 ModelSize FullPathModelSize(const Topology& topology, int num_steps, bool membrane, bool bending);
 
-// K sum_k W restricted to the dropped elements (hand-derived values): the constant
-// by which the full model's E exceeds the kept model's.
-double DroppedPathEnergy(const Topology& topology, const Path& path, const Material& material,
-                         const ActiveModel& model);
+// sum_e w_e W[s_{u_e}, s_{d_e}] over the graph's segments (shape_graph.h), restricted
+// to the dropped elements (hand-derived values): the constant by which the full
+// model's E exceeds the kept model's. `shapes`: all the graph's shapes.
+double DroppedEnergy(const Topology& topology, const Path& shapes, const ShapeGraph& graph, const Material& material,
+                     const ActiveModel& model);
 
 // dW/ds and dW/ds~ (3m each, vertex-major) of W[x, y] summed over the given
 // elements only (hand-derived), faces first, then hinges, in the given order.

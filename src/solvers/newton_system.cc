@@ -72,7 +72,7 @@ namespace {
 // The diagonal blocks' first unknowns, the last entry the number of unknowns.
 std::vector<int> BlockOffsets(const PathNewtonProblem& problem) {
   std::vector<int> offsets;
-  for (int k = 1; k <= problem.num_steps(); ++k) offsets.push_back(problem.shape_offset(k));
+  for (int b = 0; b <= problem.num_blocks(); ++b) offsets.push_back(problem.block_offset(b));
   return offsets;
 }
 
@@ -100,7 +100,7 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
   }
   // The blocks are factorized concurrently on the problem's threads (BLAS then runs
   // single-threaded, SerialBlas).
-  const int num_blocks = problem_.num_steps() - 1;
+  const int num_blocks = problem_.num_blocks();
   while (static_cast<int>(blocks_.size()) < num_blocks) blocks_.push_back(std::make_unique<ShiftedCholesky>(ordering_, problem_.num_threads()));
   std::vector<double> shifts(num_blocks, 0.0);
   std::vector<std::exception_ptr> errors(num_blocks);
@@ -108,7 +108,7 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
   ForEachOnThreads(problem_.num_threads(), num_blocks, [&](int b) {
     if (!definite) return;
     try {
-      const int begin = problem_.shape_offset(b + 1), size = problem_.shape_offset(b + 2) - begin;
+      const int begin = problem_.block_offset(b), size = problem_.block_offset(b + 1) - begin;
       const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
       blocks_[b]->Analyze(block);
       if (!allow_shift) {

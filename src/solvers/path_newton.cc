@@ -21,12 +21,12 @@
 namespace shellspace {
 namespace internal {
 
-PathNewtonProblem::PathNewtonProblem(const Topology& topology, const Material& material, int num_steps,
+PathNewtonProblem::PathNewtonProblem(const Topology& topology, const Material& material, ShapeGraph shapes,
                                      std::vector<VertexDofs> dofs, std::vector<bool> fixed, HessianSource source,
                                      int num_threads, bool reduce_model)
     : topology_(topology),
       material_(material),
-      num_steps_(num_steps),
+      shapes_(std::move(shapes)),
       dofs_(std::move(dofs)),
       fixed_(std::move(fixed)),
       source_(source),
@@ -38,25 +38,26 @@ PathNewtonProblem::PathNewtonProblem(const Topology& topology, const Material& m
       partition_(PartitionElements(graph_, num_threads_, ElementListOrder::kByFirstVertex)) {}
 
 PathHessianAssembly PathNewtonProblem::MakeAssembly() {
-  if (num_steps_ < 2 || static_cast<int>(dofs_.size()) != num_steps_ - 1)
-    throw Error("path Newton: need K >= 2 and DOFs for each of the K - 1 inner shapes");
-  shape_offset_.assign(num_steps_ + 1, 0);
-  for (int k = 1; k < num_steps_; ++k) {
-    shape_offset_[k] = num_unknowns_;
-    num_unknowns_ += dofs_[k - 1].num_dofs;
+  const int num_blocks = shapes_.num_blocks();
+  if (num_blocks < 1 || static_cast<int>(dofs_.size()) != num_blocks)
+    throw Error("path Newton: need at least one free shape and DOFs for each");
+  block_offset_.assign(num_blocks, 0);
+  for (int b = 0; b < num_blocks; ++b) {
+    block_offset_[b] = num_unknowns_;
+    num_unknowns_ += dofs_[b].num_dofs;
   }
   for (VertexDofs& d : dofs_) {
     int offset = 0;
     for (int v : graph_.order()) d.offset[v] = offset, offset += d.dims[v];
   }
-  return PathHessianAssembly(graph_, num_steps_, dofs_, shape_offset_, num_unknowns_);
+  return PathHessianAssembly(graph_, shapes_, dofs_, block_offset_, num_unknowns_);
 }
 
-bool PathNewtonProblem::Matches(const Topology& topology, const Material& material, int num_steps,
+bool PathNewtonProblem::Matches(const Topology& topology, const Material& material, const ShapeGraph& shapes,
                                 const std::vector<VertexDofs>& dofs, const std::vector<bool>& fixed,
                                 HessianSource source, int num_threads, bool reduce_model) const {
   if (&topology != &topology_ || material.mu != material_.mu || material.lambda != material_.lambda ||
-      material.bending_weight != material_.bending_weight || num_steps != num_steps_ || fixed != fixed_ ||
+      material.bending_weight != material_.bending_weight || shapes != shapes_ || fixed != fixed_ ||
       source != source_ || std::max(1, num_threads) != num_threads_ || reduce_model != reduce_model_ ||
       dofs.size() != dofs_.size())
     return false;
@@ -74,37 +75,44 @@ void PathNewtonProblem::Rebind(const std::vector<VertexDofs>& dofs) {
 }
 
 void PathNewtonProblem::SetDroppedEnergy(const Path& path) {
-  dropped_energy_ = DroppedPathEnergy(topology_, path, material_, model_);
+  dropped_energy_ = DroppedEnergy(topology_, path, shapes_, material_, model_);
 }
 
-ModelSize PathNewtonProblem::modelled() const { return PathModelSize(model_, num_steps_, dofs_); }
+ModelSize PathNewtonProblem::modelled() const {
+  return GraphModelSize(model_, static_cast<int>(shapes_.segments().size()), dofs_);
+}
 
 ModelSize PathNewtonProblem::full() const {
-  return FullPathModelSize(topology_, num_steps_, true, material_.bending_weight > 0.0);
+  return FullGraphModelSize(topology_, shapes_.num_blocks(), static_cast<int>(shapes_.segments().size()), true,
+                            material_.bending_weight > 0.0);
 }
 
 double PathNewtonProblem::Energy(const Path& path) const {
+  // Factored by the first weight, so that a path's equal weights K multiply its sum once.
+  const std::vector<ShapeSegment>& segments = shapes_.segments();
+  const double unit = segments.front().weight;
   double energy = 0.0;
   Element<3> face;
   Element<4> hinge;
-  for (int k = 1; k <= num_steps_; ++k) {
-    const double* x = path[k - 1].data();
-    const double* y = path[k].data();
+  for (const ShapeSegment& segment : segments) {
+    const double* x = path[segment.undeformed].data();
+    const double* y = path[segment.deformed].data();
+    const double r = segment.weight / unit;
     for (const std::array<int, 3>& v : graph_.triangles()) {
       const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
       const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
       if (!EvaluateMembraneElement(source_, material_, xs, ys, ElementOrder::kValue, &face))
         return std::numeric_limits<double>::infinity();
-      energy += face.energy;
+      energy += r * face.energy;
     }
     for (const std::array<int, 4>& v : graph_.hinges()) {
       const double* xs[4] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2], x + 3 * v[3]};
       const double* ys[4] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2], y + 3 * v[3]};
       if (!EvaluateHingeElement(source_, xs, ys, ElementOrder::kValue, &hinge)) return std::numeric_limits<double>::infinity();
-      energy += material_.bending_weight * hinge.energy;
+      energy += r * (material_.bending_weight * hinge.energy);
     }
   }
-  energy = num_steps_ * energy + dropped_energy_;
+  energy = unit * energy + dropped_energy_;
   return std::isfinite(energy) ? energy : std::numeric_limits<double>::infinity();
 }
 
@@ -112,7 +120,8 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
                                    Eigen::SparseMatrix<double>* hessian, double* gradient_scale,
                                    bool gauss_newton) const {
   const int m = topology_.num_vertices;
-  const double K = num_steps_;
+  const int num_blocks = shapes_.num_blocks();
+  const std::vector<ShapeSegment>& segments = shapes_.segments();
   const bool want_hessian = hessian != nullptr;
   const ElementOrder order = want_hessian ? ElementOrder::kHessian : ElementOrder::kGradient;
   const Eigen::SparseMatrix<double>& pattern = assembly_.pattern();
@@ -120,7 +129,7 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   const Eigen::Index nnz = pattern.nonZeros();
   const int threads = partition_.num_threads();
   double* values = want_hessian ? hessian->valuePtr() : nullptr;
-  full_gradient_.setZero(3 * static_cast<Eigen::Index>(m) * (num_steps_ - 1));
+  full_gradient_.setZero(3 * static_cast<Eigen::Index>(m) * num_blocks);
   gradient_magnitude_.setZero(full_gradient_.size());
   if (want_hessian) {
     RunOnThreads(threads, [&](int t) {
@@ -137,13 +146,15 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
     const PathScatterTarget target{t, &owner, full_gradient_.data(), gradient_magnitude_.data(), values};
     Element<3> face;
     Element<4> hinge;
-    for (int k = 1; k <= num_steps_; ++k) {
-      const double* x = path[k - 1].data();
-      const double* y = path[k].data();
-      // The end shapes are fixed: the first and last segments vary on one side only.
-      const ElementVariables variables = k == 1 ? ElementVariables::kDeformed
-                                         : k == num_steps_ ? ElementVariables::kUndeformed
-                                                           : ElementVariables::kBoth;
+    for (int k = 0; k < static_cast<int>(segments.size()); ++k) {
+      const ShapeSegment& segment = segments[k];
+      const double* x = path[segment.undeformed].data();
+      const double* y = path[segment.deformed].data();
+      const double K = segment.weight;
+      // A segment with a constant shape varies on its other side only.
+      const ElementVariables variables = shapes_.block(segment.undeformed) < 0 ? ElementVariables::kDeformed
+                                         : shapes_.block(segment.deformed) < 0 ? ElementVariables::kUndeformed
+                                                                               : ElementVariables::kBoth;
       for (int i : partition_.triangles[t]) {
         const std::array<int, 3>& v = graph_.triangles()[i];
         const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
@@ -182,15 +193,15 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   gradient->setZero(num_unknowns_);
   double el = 0.0, scale = 0.0;
   const Eigen::VectorXd& g = full_gradient_;
-  for (int k = 1; k < num_steps_; ++k) {
-    const Eigen::Index shape = 3 * static_cast<Eigen::Index>(k - 1) * m;
+  for (int b = 0; b < num_blocks; ++b) {
+    const Eigen::Index shape = 3 * static_cast<Eigen::Index>(b) * m;
     for (int v = 0; v < m; ++v) {
       if (fixed_.empty() || !fixed_[v]) {
         el = std::max(el, g.segment<3>(shape + 3 * v).cwiseAbs().maxCoeff());
         scale = std::max(scale, gradient_magnitude_.segment<3>(shape + 3 * v).maxCoeff());
       }
     }
-    Restrict(dofs_[k - 1], g.data() + shape, gradient->data() + shape_offset_[k]);
+    Restrict(dofs_[b], g.data() + shape, gradient->data() + block_offset_[b]);
   }
   *el_residual = el;
   if (gradient_scale) *gradient_scale = scale;
@@ -199,12 +210,14 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
 
 Eigen::VectorXd PathNewtonProblem::CoordinateMagnitudes(const Path& path) const {
   Eigen::VectorXd magnitude(num_unknowns_);
-  for (int k = 1; k < num_steps_; ++k) RestrictMagnitudes(dofs_[k - 1], path[k], magnitude.data() + shape_offset_[k]);
+  for (int b = 0; b < num_blocks(); ++b)
+    RestrictMagnitudes(dofs_[b], path[shapes_.shape(b)], magnitude.data() + block_offset_[b]);
   return magnitude;
 }
 
 void PathNewtonProblem::Step(const Eigen::VectorXd& step, double alpha, Path* path) const {
-  for (int k = 1; k < num_steps_; ++k) Prolong(dofs_[k - 1], step.data() + shape_offset_[k], alpha, &(*path)[k]);
+  for (int b = 0; b < num_blocks(); ++b)
+    Prolong(dofs_[b], step.data() + block_offset_[b], alpha, &(*path)[shapes_.shape(b)]);
 }
 
 class NewtonSolverState {
@@ -224,16 +237,16 @@ class NewtonSolverState {
 PathNewtonCache::PathNewtonCache() : state_(std::make_unique<NewtonSolverState>()) {}
 PathNewtonCache::~PathNewtonCache() = default;
 
-PathNewtonProblem& PathNewtonCache::Problem(const Topology& topology, const Material& material, int num_steps,
+PathNewtonProblem& PathNewtonCache::Problem(const Topology& topology, const Material& material, const ShapeGraph& shapes,
                                             std::vector<VertexDofs> dofs, const std::vector<bool>& fixed,
                                             HessianSource source, int num_threads, bool reduce_model) {
-  if (problem_ && problem_->Matches(topology, material, num_steps, dofs, fixed, source, num_threads, reduce_model)) {
+  if (problem_ && problem_->Matches(topology, material, shapes, dofs, fixed, source, num_threads, reduce_model)) {
     problem_->Rebind(dofs);
     return *problem_;
   }
   state_ = std::make_unique<NewtonSolverState>();  // its analyses belong to the old pattern
   problem_.reset();
-  problem_ = std::make_unique<PathNewtonProblem>(topology, material, num_steps, std::move(dofs), fixed, source,
+  problem_ = std::make_unique<PathNewtonProblem>(topology, material, shapes, std::move(dofs), fixed, source,
                                                  num_threads, reduce_model);
   return *problem_;
 }

@@ -1,14 +1,17 @@
-// Internal: the exact Newton method for the path energy E = K sum_k W[s_{k-1}, s_k]
-// over the inner shapes of a path, in the reduced unknowns of their VertexDofs
-// (fixed vertices and the rigid-motion gauge removed, gauge.h).
+// Internal: the exact Newton method for an energy over a graph of shapes,
+// E = sum_e w_e W[s_{u_e}, s_{d_e}] (model/shape_graph.h), over its free shapes, in the
+// reduced unknowns of their VertexDofs (fixed vertices and the rigid-motion gauge
+// removed, gauge.h). The path energy E = K sum_k W[s_{k-1}, s_k] over the inner shapes
+// of a path is the chain (ShapeGraph::Chain); the means of mean.h are other graphs.
+// "Path" below is the vector of all the graph's shapes, constant and free.
 //
-// The Hessian is assembled into a sparsity pattern built once from the topology (a
-// block-tridiagonal matrix over the inner shapes, each block with the vertex
+// The Hessian is assembled into a sparsity pattern built once from the topology and the
+// graph (for a path block-tridiagonal over the inner shapes, each block with the vertex
 // adjacency of the elements; derivatives/path_hessian_assembly.h), upper triangle
 // only, and solved by a supernodal Cholesky of the whole or by CG preconditioned by
-// the factors of its diagonal blocks (newton_system.h), the symbolic analyses done
-// once. Each iteration costs one evaluation of the elements (O(elements K)) and one
-// linear solve; the line search evaluates E only.
+// the factors of its diagonal blocks, one per free shape (newton_system.h), the
+// symbolic analyses done once. Each iteration costs one evaluation of the elements
+// (O(elements segments)) and one linear solve; the line search evaluates E only.
 #ifndef SHELLSPACE_SRC_SOLVERS_PATH_NEWTON_H_
 #define SHELLSPACE_SRC_SOLVERS_PATH_NEWTON_H_
 
@@ -30,6 +33,7 @@
 #include "linalg/fill_ordering.h"
 #include "model/element_graph.h"
 #include "model/model_reduction.h"
+#include "model/shape_graph.h"
 
 namespace shellspace {
 namespace internal {
@@ -70,15 +74,16 @@ struct NewtonReport {
   double seconds_total = 0.0;
 };
 
-// The path energy with its reduced gradient and Hessian over the inner shapes.
+// The graph's energy with its reduced gradient and Hessian over the free shapes.
 class PathNewtonProblem {
  public:
-  // `dofs[k - 1]` are the DOFs of inner shape k = 1 .. K - 1; `fixed` (may be empty)
-  // the fixed-vertex mask, excluded from the Euler-Lagrange residual. With
-  // `reduce_model` only the elements that touch a non-fixed vertex are evaluated and
-  // only the vertices they read enter the pattern (model_reduction.h); the energy of
-  // the others is the constant set by SetDroppedEnergy.
-  PathNewtonProblem(const Topology& topology, const Material& material, int num_steps,
+  // `dofs[b]` are the DOFs of the graph's block b (for a path: inner shape b + 1);
+  // `fixed` (may be empty) the fixed-vertex mask of every free shape, excluded from the
+  // Euler-Lagrange residual. With `reduce_model` only the elements that touch a
+  // non-fixed vertex are evaluated and only the vertices they read enter the pattern
+  // (model_reduction.h); the energy of the others is the constant set by
+  // SetDroppedEnergy.
+  PathNewtonProblem(const Topology& topology, const Material& material, ShapeGraph shapes,
                     std::vector<VertexDofs> dofs, std::vector<bool> fixed, HessianSource source,
                     int num_threads, bool reduce_model = true);
 
@@ -87,7 +92,7 @@ class PathNewtonProblem {
 
   // True if a problem constructed from these arguments would have this one's pattern,
   // elements and material (`dofs` compared by their per-vertex counts only).
-  bool Matches(const Topology& topology, const Material& material, int num_steps,
+  bool Matches(const Topology& topology, const Material& material, const ShapeGraph& shapes,
                const std::vector<VertexDofs>& dofs, const std::vector<bool>& fixed, HessianSource source,
                int num_threads, bool reduce_model) const;
   // Takes the DOF bases of `dofs` (the gauge of new shapes); their counts must match
@@ -106,7 +111,7 @@ class PathNewtonProblem {
   double Energy(const Path& path) const;
 
   // E, the reduced gradient, the Euler-Lagrange residual (max-norm of dE over every
-  // coordinate of the non-fixed vertices of the inner shapes) and, if `hessian` is
+  // coordinate of the non-fixed vertices of the free shapes) and, if `hessian` is
   // not null, the reduced Hessian's upper triangle in the fixed pattern.
   // `gradient_scale` (optional): the largest sum of absolute element contributions to
   // one entry of dE, the scale of the rounding error in dE.
@@ -120,25 +125,26 @@ class PathNewtonProblem {
   // The pattern (values zero) the Hessian is assembled into.
   const Eigen::SparseMatrix<double>& pattern() const { return assembly_.pattern(); }
 
-  // The reduced unknowns of inner shape k: [shape_offset(k), shape_offset(k + 1)).
-  int shape_offset(int k) const { return k < num_steps_ ? shape_offset_[k] : num_unknowns_; }
-  int num_steps() const { return num_steps_; }
+  // The reduced unknowns of block b: [block_offset(b), block_offset(b + 1)).
+  int block_offset(int b) const { return b < shapes_.num_blocks() ? block_offset_[b] : num_unknowns_; }
+  int num_blocks() const { return shapes_.num_blocks(); }
+  const ShapeGraph& shapes() const { return shapes_; }
 
   // For each reduced unknown, the largest absolute coordinate of its vertex in `path`
   // (the scale of the rounding of that unknown).
   Eigen::VectorXd CoordinateMagnitudes(const Path& path) const;
 
-  // path[k] += alpha * (the step's reduced unknowns mapped through the DOF bases).
+  // Each free shape += alpha * (the step's reduced unknowns mapped through its DOF basis).
   void Step(const Eigen::VectorXd& step, double alpha, Path* path) const;
 
  private:
-  // Checks the arguments, numbers each shape's unknowns in the graph's order and builds
-  // the Hessian's pattern on it.
+  // Checks the arguments, numbers each block's unknowns in the element graph's order and
+  // builds the Hessian's pattern on it.
   PathHessianAssembly MakeAssembly();
 
   const Topology& topology_;
   Material material_;
-  int num_steps_;
+  ShapeGraph shapes_;
   std::vector<VertexDofs> dofs_;
   std::vector<bool> fixed_;
   HessianSource source_;
@@ -150,10 +156,10 @@ class PathNewtonProblem {
   ElementGraph graph_;
   double dropped_energy_ = 0.0;   // E of the elements left out
   int num_unknowns_ = 0;
-  std::vector<int> shape_offset_;  // reduced offset of inner shape k at [k]
+  std::vector<int> block_offset_;  // reduced offset of block b at [b]
   PathHessianAssembly assembly_;
   // Evaluate's threads: thread owner[v] writes the gradient entries of vertex v (all
-  // shapes) and the Hessian columns of its nodes. Per-thread copies of the Hessian
+  // free shapes) and the Hessian columns of its nodes. Per-thread copies of the Hessian
   // instead (tens of MB each) would cost as much to zero and sum as the scattering.
   ElementPartition partition_;
   // Evaluate's full-coordinate gradient and its magnitude (kept between calls).
@@ -163,7 +169,7 @@ class PathNewtonProblem {
 // The linear solver's state: the factors and their symbolic analyses (path_newton.cc).
 class NewtonSolverState;
 
-// What a sequence of path solves of one structure can share (a Schild's ladder solves
+// What a sequence of solves of one structure can share (a Schild's ladder solves
 // a geodesic of the same K, topology and mask on every rung): the problem (pattern,
 // unknowns' order, element partition) and the linear solver's symbolic analyses, the
 // fill-reducing orderings included. Both are rebuilt only when the structure changes;
@@ -180,7 +186,7 @@ class PathNewtonCache {
   // The problem for these arguments (as PathNewtonProblem's constructor): the kept one,
   // rebound to `dofs`, if it Matches them; otherwise a new one, and the solver state is
   // dropped.
-  PathNewtonProblem& Problem(const Topology& topology, const Material& material, int num_steps,
+  PathNewtonProblem& Problem(const Topology& topology, const Material& material, const ShapeGraph& shapes,
                              std::vector<VertexDofs> dofs, const std::vector<bool>& fixed, HessianSource source,
                              int num_threads, bool reduce_model);
   // The solver state for MinimizePathEnergyNewton on Problem()'s problem.
@@ -191,7 +197,8 @@ class PathNewtonCache {
   std::unique_ptr<NewtonSolverState> state_;
 };
 
-// Minimizes the path energy by Newton's method from `path` (modified in place).
+// Minimizes the problem's energy by Newton's method from `path` (all the graph's shapes;
+// the free ones modified in place).
 // `state` (optional, PathNewtonCache::solver_state) keeps the linear solver's symbolic
 // analyses for the next solve of the same problem.
 NewtonReport MinimizePathEnergyNewton(const PathNewtonProblem& problem, Path* path, const NewtonOptions& options,
