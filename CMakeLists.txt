@@ -77,6 +77,7 @@ add_library(shellspace
   src/solvers/anderson.cc
   src/calculus/transport.cc
   src/calculus/eigenmodes.cc
+  src/calculus/mean.cc
   src/energy/dissipation.cc
   src/calculus/accuracy.cc
   src/core/subdivision.cc

@@ -26,6 +26,7 @@ shellspace_test(test_embedding)
 shellspace_test(test_accuracy)
 shellspace_test(test_subdivision)
 shellspace_test(test_names)
+shellspace_test(test_mean)
 # Internal guards (src/linalg/serial_threads.h), tested through the library's own header.
 shellspace_test(test_serial_threads)
 target_include_directories(test_serial_threads PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -33,6 +34,9 @@ target_link_libraries(test_serial_threads PRIVATE ${OpenMP_CXX_LIBRARIES} ${CMAK
 # The Newton structure kept between path solves (src/solvers/path_newton.h), internal too.
 shellspace_test(test_path_newton_cache)
 target_include_directories(test_path_newton_cache PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The energy over a graph of shapes and its Newton problem (src/model/shape_graph.h), internal too.
+shellspace_test(test_shape_graph)
+target_include_directories(test_shape_graph PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # The element graph (src/model/element_graph.h), internal too.
 shellspace_test(test_element_graph)
 target_include_directories(test_element_graph PRIVATE ${PROJECT_SOURCE_DIR}/src)

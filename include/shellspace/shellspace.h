@@ -17,6 +17,7 @@
 #include "shellspace/gauge.h"
 #include "shellspace/interpolation.h"
 #include "shellspace/material.h"
+#include "shellspace/mean.h"
 #include "shellspace/membrane_cost.h"
 #include "shellspace/mesh_io.h"
 #include "shellspace/metric.h"

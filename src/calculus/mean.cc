@@ -1,0 +1,262 @@
+#include "shellspace/mean.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <algorithm>
+#include <limits>
+#include <string>
+
+#include "shellspace/elastic_energy.h"
+#include "shellspace/gauge.h"
+#include "linalg/fill_ordering.h"
+#include "model/shape_graph.h"
+#include "solvers/path_newton.h"
+
+namespace shellspace {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void CheckCollection(const Topology& topology, const std::vector<Positions>& shapes, const MeanOptions& options,
+                     const char* where) {
+  const std::string w = where;
+  if (shapes.empty()) throw Error(w + ": no shapes");
+  for (std::size_t i = 0; i < shapes.size(); ++i) {
+    if (shapes[i].rows() != topology.num_vertices)
+      throw Error(w + ": shape " + std::to_string(i) + " has " + std::to_string(shapes[i].rows()) +
+                  " vertices, the topology " + std::to_string(topology.num_vertices));
+    if (!shapes[i].allFinite()) throw Error(w + ": shape " + std::to_string(i) + " has non-finite coordinates");
+  }
+  if (!options.weights.empty()) {
+    if (options.weights.size() != shapes.size())
+      throw Error(w + ": " + std::to_string(options.weights.size()) + " weights for " +
+                  std::to_string(shapes.size()) + " shapes");
+    double sum = 0.0;
+    for (double a : options.weights) {
+      if (!(a >= 0.0) || !std::isfinite(a)) throw Error(w + ": weights must be finite and >= 0");
+      sum += a;
+    }
+    if (!(sum > 0.0)) throw Error(w + ": the weights are all zero");
+  }
+  if (options.initial_mean.size() > 0 &&
+      (options.initial_mean.rows() != topology.num_vertices || !options.initial_mean.allFinite()))
+    throw Error(w + ": the initial mean needs " + std::to_string(topology.num_vertices) + " finite vertices");
+  options.fixed.Validate(topology.num_vertices, w);
+  if (options.fixed.motion != FixedMotion::kLinear) throw Error(w + ": fixed vertices move linearly (FixedMotion::kLinear)");
+  const std::vector<bool>& mask = options.fixed.mask;
+  if (!mask.empty() && std::find(mask.begin(), mask.end(), false) == mask.end())
+    throw Error(w + ": every vertex is fixed, nothing is left to solve for");
+  if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
+    throw Error(w + ": tolerances must be >= 0");
+  if (options.max_iterations < 0) throw Error(w + ": max_iterations must be >= 0");
+}
+
+std::vector<double> NormalizedWeights(const std::vector<double>& weights, std::size_t n) {
+  std::vector<double> a = weights.empty() ? std::vector<double>(n, 1.0) : weights;
+  double sum = 0.0;
+  for (double x : a) sum += x;
+  for (double& x : a) x /= sum;
+  return a;
+}
+
+// The fixed vertices of `shape` moved to sum_i a_i s_i.
+void PlaceFixedAtAverage(const std::vector<Positions>& shapes, const std::vector<double>& weights,
+                         const std::vector<bool>& mask, Positions* shape) {
+  for (int v = 0; v < static_cast<int>(mask.size()); ++v) {
+    if (!mask[v]) continue;
+    Eigen::RowVector3d average = Eigen::RowVector3d::Zero();
+    for (std::size_t i = 0; i < shapes.size(); ++i) average += weights[i] * shapes[i].row(v);
+    shape->row(v) = average;
+  }
+}
+
+double Objective(const Topology& topology, const std::vector<Positions>& shapes, const std::vector<double>& weights,
+                 const Positions& mean, const Material& material) {
+  double objective = 0.0;
+  for (std::size_t i = 0; i < shapes.size(); ++i)
+    if (weights[i] > 0.0) objective += weights[i] * ElasticEnergy(topology, shapes[i], mean, material).total;
+  return objective;
+}
+
+struct NewtonResult {
+  internal::NewtonReport newton;
+  double tolerance = 0.0;
+};
+
+// Minimizes the graph's energy over its free shapes in `all` (one DOF basis per free
+// shape, from its starting position), to the relative tolerance of its gradient at the
+// start.
+NewtonResult SolveGraph(const Topology& topology, const Material& material, const MeanOptions& options,
+                        internal::ShapeGraph graph, NewtonLinearSolver linear_solver, std::vector<Positions>* all) {
+  std::vector<VertexDofs> dofs;
+  for (int b = 0; b < graph.num_blocks(); ++b)
+    dofs.push_back(ChooseVertexDofs(topology, (*all)[graph.shape(b)], options.fixed.mask));
+  internal::PathNewtonProblem problem(topology, material, std::move(graph), std::move(dofs), options.fixed.mask,
+                                      options.hessian, options.num_threads, options.reduce_model);
+  problem.SetDroppedEnergy(*all);
+  Eigen::VectorXd gradient;
+  double el = 0.0;
+  problem.Evaluate(*all, &gradient, &el, nullptr);
+  NewtonResult result;
+  result.tolerance = std::max(options.relative_tolerance * (std::isfinite(el) ? el : 0.0), options.absolute_tolerance);
+  internal::NewtonOptions newton;
+  newton.tolerance = result.tolerance;
+  newton.linear_solver = linear_solver;
+  newton.ordering = internal::CholeskyOrderingOf(options.ordering);
+  newton.max_iterations = options.max_iterations;
+  newton.num_threads = options.num_threads;
+  newton.progress = options.progress;
+  result.newton = internal::MinimizePathEnergyNewton(problem, all, newton);
+  return result;
+}
+
+void FillReport(const NewtonResult& r, MeanReport* report) {
+  report->converged = r.newton.converged;
+  report->termination = r.newton.termination;
+  report->message = r.newton.message;
+  report->iterations = r.newton.iterations;
+  report->initial_el_residual = r.newton.initial_el_residual;
+  report->el_residual = r.newton.el_residual;
+  report->tolerance = r.newton.tolerance;
+}
+
+}  // namespace
+
+Positions ElasticAverage(const Topology& topology, const std::vector<Positions>& shapes, const Material& material,
+                         const MeanOptions& options, MeanReport* report) {
+  const Clock::time_point start = Clock::now();
+  material.Validate();
+  CheckCollection(topology, shapes, options, "elastic average");
+  const int n = static_cast<int>(shapes.size());
+  const std::vector<double> weights = NormalizedWeights(options.weights, shapes.size());
+  int start_index = -1;
+  Positions mean = options.initial_mean;
+  if (mean.size() == 0) {
+    // The input that the others deform into most cheaply: near the minimizer (it is
+    // the minimizer for one shape or a single non-zero weight) and free of degenerate
+    // triangles, where the Euclidean average of the inputs need not be.
+    double best = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < n; ++j) {
+      const double objective = Objective(topology, shapes, weights, shapes[j], material);
+      if (objective < best) best = objective, start_index = j;
+    }
+    if (start_index < 0) throw Error("elastic average: every input degenerates in another (infinite energies)");
+    mean = shapes[start_index];
+  }
+  PlaceFixedAtAverage(shapes, weights, options.fixed.mask, &mean);
+  // The shapes of the graph: the inputs (constant) and the mean (free, last).
+  std::vector<Positions> all = shapes;
+  all.push_back(mean);
+  std::vector<internal::ShapeSegment> segments;
+  for (int i = 0; i < n; ++i)
+    if (weights[i] > 0.0) segments.push_back({i, n, weights[i]});
+  const NewtonResult r = SolveGraph(topology, material, options, internal::ShapeGraph(n + 1, {n}, segments),
+                                    options.linear_solver, &all);
+  mean = std::move(all.back());
+  if (report) {
+    *report = MeanReport();
+    FillReport(r, report);
+    report->start_index = start_index;
+    report->weights = weights;
+    for (int i = 0; i < n; ++i) report->energies.push_back(ElasticEnergy(topology, shapes[i], mean, material).total);
+    for (int i = 0; i < n; ++i) report->objective += weights[i] * report->energies[i];
+    report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  }
+  return mean;
+}
+
+GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Positions>& shapes, int num_steps,
+                                const Material& material, const MeanOptions& options, MeanReport* report) {
+  const Clock::time_point start = Clock::now();
+  material.Validate();
+  CheckCollection(topology, shapes, options, "geodesic mean");
+  if (num_steps < 1) throw Error("geodesic mean: the number of steps K must be >= 1, got " + std::to_string(num_steps));
+  const int n = static_cast<int>(shapes.size());
+  const int K = num_steps;
+  const std::vector<double> weights = NormalizedWeights(options.weights, shapes.size());
+  MeanReport average_report;
+  Positions mean = options.initial_mean;
+  if (mean.size() == 0 || K == 1) {
+    MeanOptions average = options;
+    if (options.progress && K > 1) options.progress("geodesic mean: starting from the elastic average");
+    mean = ElasticAverage(topology, shapes, material, average, &average_report);
+  }
+  GeodesicMeanResult result;
+  NewtonResult r;
+  if (K == 1) {
+    result.mean = mean;
+    r.newton.converged = average_report.converged;
+    r.newton.termination = average_report.termination;
+    r.newton.message = average_report.message;
+    r.newton.iterations = average_report.iterations;
+    r.newton.initial_el_residual = average_report.initial_el_residual;
+    r.newton.el_residual = average_report.el_residual;
+    r.newton.tolerance = average_report.tolerance;
+    average_report.iterations = 0;
+  } else {
+    PlaceFixedAtAverage(shapes, weights, options.fixed.mask, &mean);
+    // The graph's shapes: the inputs (constant), then the K - 1 inner shapes of each
+    // path with a non-zero weight, then the mean; the free ones in that order, so that
+    // each path's blocks are contiguous and the mean's block comes last. Each path
+    // starts as the linear blend from s_i to the starting mean.
+    std::vector<Positions> all = shapes;
+    std::vector<int> free_shapes, first_inner(n, -1);
+    std::vector<internal::ShapeSegment> segments;
+    const int mean_index = n + (K - 1) * static_cast<int>(std::count_if(weights.begin(), weights.end(),
+                                                                        [](double a) { return a > 0.0; }));
+    for (int i = 0; i < n; ++i) {
+      if (weights[i] <= 0.0) continue;
+      first_inner[i] = static_cast<int>(all.size());
+      int previous = i;
+      for (int k = 1; k < K; ++k) {
+        Positions inner = Blend(shapes[i], mean, double(k) / K);
+        for (int v = 0; v < static_cast<int>(options.fixed.mask.size()); ++v)
+          if (options.fixed.mask[v]) inner.row(v) = Blend(shapes[i].row(v), mean.row(v), double(k) / K);
+        const int index = static_cast<int>(all.size());
+        all.push_back(std::move(inner));
+        free_shapes.push_back(index);
+        segments.push_back({previous, index, weights[i] * K});
+        previous = index;
+      }
+      segments.push_back({previous, mean_index, weights[i] * K});
+    }
+    all.push_back(mean);
+    free_shapes.push_back(mean_index);
+    // Every path couples to the mean: one joint factorization would fill the whole
+    // matrix, the per-shape block factors do not.
+    r = SolveGraph(topology, material, options,
+                   internal::ShapeGraph(static_cast<int>(all.size()), free_shapes, segments),
+                   NewtonLinearSolver::kBlockPcg, &all);
+    result.mean = all.back();
+    result.paths.resize(n);
+    for (int i = 0; i < n; ++i) {
+      if (first_inner[i] < 0) continue;
+      Path& path = result.paths[i];
+      path.push_back(shapes[i]);
+      for (int k = 1; k < K; ++k) path.push_back(all[first_inner[i] + k - 1]);
+      path.push_back(result.mean);
+    }
+  }
+  if (K == 1) {
+    result.paths.resize(n);
+    for (int i = 0; i < n; ++i)
+      if (weights[i] > 0.0) result.paths[i] = {shapes[i], result.mean};
+  }
+  if (report) {
+    *report = MeanReport();
+    FillReport(r, report);
+    report->elastic_average_iterations = average_report.iterations;
+    report->weights = weights;
+    for (int i = 0; i < n; ++i) {
+      const double energy =
+          result.paths[i].empty() ? 0.0 : EvaluatePathEnergy(topology, result.paths[i], material, options.num_threads).energy;
+      report->energies.push_back(energy);
+      report->objective += weights[i] * energy;
+    }
+    report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  }
+  return result;
+}
+
+}  // namespace shellspace
