@@ -28,3 +28,7 @@ add_executable(study study.cc)
 target_link_libraries(study PRIVATE shellspace)
 target_compile_definitions(study PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                          SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_mean bench_mean.cc)
+target_link_libraries(bench_mean PRIVATE shellspace benchmark::benchmark)
+target_compile_definitions(bench_mean PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -45,8 +45,11 @@ namespace shellspace {
 struct MeanOptions {
   // a_i >= 0, one per shape, not all zero; normalized to sum 1. Empty: equal weights.
   std::vector<double> weights;
-  // The starting mean (m x 3). Empty: the elastic average starts from the input s_j
-  // with the least sum_i a_i W[s_i, s_j]; the geodesic mean from the elastic average.
+  // The starting mean (m x 3). Empty: the elastic average starts from the candidate
+  // with the least objective among the inputs and their weighted Euclidean average
+  // sum_i a_i s_i (each input first rigidly aligned to the best input where no vertex
+  // is fixed; left out where a triangle degenerates); the geodesic mean from the
+  // elastic average.
   Positions initial_mean;
   // Fixed vertices (motion kLinear): in the mean at the weighted average sum_i a_i s_i
   // of their input positions; in path i's inner shape k at their blend
@@ -75,7 +78,8 @@ struct MeanReport {
   double initial_el_residual = 0.0;  // the gradient's max-norm at the start
   double el_residual = 0.0;          // and at the result (free coordinates)
   double tolerance = 0.0;            // the tolerance applied
-  int start_index = -1;              // ElasticAverage: the input it started from (-1: given)
+  // ElasticAverage: the input it started from (-1: the given start or the average).
+  int start_index = -1;
   std::vector<double> weights;       // the normalized weights used
   // Per input: W[s_i, mean] (elastic average) or E_K[s_i, ..., mean] (geodesic mean).
   std::vector<double> energies;

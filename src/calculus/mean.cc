@@ -9,6 +9,7 @@
 
 #include "shellspace/elastic_energy.h"
 #include "shellspace/gauge.h"
+#include "shellspace/transport.h"
 #include "linalg/fill_ordering.h"
 #include "model/shape_graph.h"
 #include "solvers/path_newton.h"
@@ -79,6 +80,30 @@ double Objective(const Topology& topology, const std::vector<Positions>& shapes,
   return objective;
 }
 
+// The elastic average's default start (MeanOptions::initial_mean): the input that the
+// others deform into most cheaply, which is free of degenerate triangles and is the
+// minimizer for one shape or a single non-zero weight, or the inputs' average, often
+// nearer the minimizer, where its objective is lower. `start_index`: the input, or -1.
+Positions StartingMean(const Topology& topology, const std::vector<Positions>& shapes,
+                       const std::vector<double>& weights, const Material& material, const FixedVertices& fixed,
+                       int* start_index) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < static_cast<int>(shapes.size()); ++j) {
+    const double objective = Objective(topology, shapes, weights, shapes[j], material);
+    if (objective < best) best = objective, *start_index = j;
+  }
+  if (*start_index < 0) throw Error("elastic average: every input degenerates in another (infinite energies)");
+  const Positions& input = shapes[*start_index];
+  if (std::count_if(weights.begin(), weights.end(), [](double a) { return a > 0.0; }) < 2) return input;
+  Positions average = Positions::Zero(topology.num_vertices, 3);
+  for (std::size_t i = 0; i < shapes.size(); ++i)
+    average += weights[i] * (fixed.Any() ? shapes[i] : RigidlyAligned(shapes[i], input));
+  PlaceFixedAtAverage(shapes, weights, fixed.mask, &average);
+  if (!(Objective(topology, shapes, weights, average, material) < best)) return input;
+  *start_index = -1;
+  return average;
+}
+
 struct NewtonResult {
   internal::NewtonReport newton;
   double tolerance = 0.0;
@@ -132,18 +157,7 @@ Positions ElasticAverage(const Topology& topology, const std::vector<Positions>&
   const std::vector<double> weights = NormalizedWeights(options.weights, shapes.size());
   int start_index = -1;
   Positions mean = options.initial_mean;
-  if (mean.size() == 0) {
-    // The input that the others deform into most cheaply: near the minimizer (it is
-    // the minimizer for one shape or a single non-zero weight) and free of degenerate
-    // triangles, where the Euclidean average of the inputs need not be.
-    double best = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < n; ++j) {
-      const double objective = Objective(topology, shapes, weights, shapes[j], material);
-      if (objective < best) best = objective, start_index = j;
-    }
-    if (start_index < 0) throw Error("elastic average: every input degenerates in another (infinite energies)");
-    mean = shapes[start_index];
-  }
+  if (mean.size() == 0) mean = StartingMean(topology, shapes, weights, material, options.fixed, &start_index);
   PlaceFixedAtAverage(shapes, weights, options.fixed.mask, &mean);
   // The shapes of the graph: the inputs (constant) and the mean (free, last).
   std::vector<Positions> all = shapes;
