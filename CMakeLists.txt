@@ -118,6 +118,7 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/extrapolate.cc
     apps/commands/transport.cc
     apps/commands/modes.cc
+    apps/commands/mean.cc
     apps/commands/scene.cc
     apps/commands/run.cc
     apps/commands/render.cc)

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterRunCommand(&app);
   shellspace::cli::RegisterTransportCommands(&app);
   shellspace::cli::RegisterModesCommand(&app);
+  shellspace::cli::RegisterMeanCommand(&app);
   shellspace::cli::RegisterRenderCommand(&app);
   try {
     std::string names;

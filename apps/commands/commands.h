@@ -95,6 +95,8 @@ void RegisterRunCommand(CLI::App* app);  // run.cc: scene files (scene.h)
 // (modes.cc); their settings and scene tasks are next to them (scene.h).
 void RegisterTransportCommands(CLI::App* app);
 void RegisterModesCommand(CLI::App* app);
+// Collections: means (mean.cc).
+void RegisterMeanCommand(CLI::App* app);
 void RegisterRenderCommand(CLI::App* app);  // render.cc: pictures of an output folder
 
 }  // namespace cli

@@ -2,9 +2,12 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "commands/commands.h"
+#include "commands/scene.h"
 
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
@@ -23,6 +26,27 @@ InputShapes LoadInputShapes(const std::vector<std::string>& paths) {
   for (size_t i = 1; i < paths.size(); ++i) inputs.shapes.push_back(LoadCompatiblePositions(paths[i], inputs.topology));
   inputs.extension = MeshExtension(paths[0]);
   return inputs;
+}
+
+std::string WriteShape(const std::string& dir, const std::string& name, const Positions& shape, const InputShapes& in) {
+  if (dir.empty()) return "";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name + "." + in.extension;
+  WriteMesh(path, shape, in.topology.faces);
+  return path;
+}
+
+int FinishRun(const OutputSettings& output, const std::string& out, const char* what, const nlohmann::json& summary,
+              bool converged, const std::string& message, const std::string& text) {
+  if (!out.empty()) WriteSummary(out, summary);
+  if (output.json) {
+    std::cout << summary.dump() << "\n";
+  } else {
+    std::printf("%s", text.c_str());
+    if (!out.empty()) std::printf("wrote the shapes and summary.json to %s\n", out.c_str());
+  }
+  if (!converged) return ReportUnconverged(what, message, output.dir, output.keep_unconverged);
+  return 0;
 }
 
 nlohmann::json EnergyJson(const EnergySplit& energy) {

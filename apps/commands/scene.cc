@@ -331,11 +331,12 @@ Material EffectiveMaterial(const MaterialOptions& options, Terms terms, bool all
 
 // ---------------------------------------------------------------- shared sections
 
-void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count) {
-  if (!scene.Has("shapes")) scene.Fail("shapes", "missing (the " + std::to_string(count) + " input meshes)");
+void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count, bool at_least) {
+  const std::string expected = (at_least ? "at least " : "") + std::to_string(count);
+  if (!scene.Has("shapes")) scene.Fail("shapes", "missing (the " + expected + " input meshes)");
   scene.FilePaths("shapes", shapes);
-  if (shapes->size() != count)
-    scene.Fail("shapes", "expected " + std::to_string(count) + " mesh files, got " + std::to_string(shapes->size()));
+  if (at_least ? shapes->size() < count : shapes->size() != count)
+    scene.Fail("shapes", "expected " + expected + " mesh files, got " + std::to_string(shapes->size()));
   for (size_t i = 0; i < shapes->size(); ++i) {
     // The error_code overload: a name the file system cannot even look up (a component
     // beyond NAME_MAX; found by scripts/fuzz.sh) is "not found", not an exception.

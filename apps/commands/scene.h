@@ -118,6 +118,17 @@ struct OutputSettings {
   bool keep_unconverged = false;  // write dir also when the run did not converge (OutputFolder)
 };
 
+// Writes DIR/NAME.EXT in the inputs' format (the folder created) and returns its path;
+// writes nothing and returns "" for an empty `dir` (OutputFolder's "nothing may be
+// written").
+std::string WriteShape(const std::string& dir, const std::string& name, const Positions& shape, const InputShapes& in);
+
+// The end of a run: writes the summary into `out` (OutputFolder: empty for none),
+// prints it as JSON (--json) or `text`, and turns non-convergence into exit code 3
+// (ReportUnconverged, naming `what`).
+int FinishRun(const OutputSettings& output, const std::string& out, const char* what, const nlohmann::json& summary,
+              bool converged, const std::string& message, const std::string& text);
+
 // Which energy terms a computation includes.
 enum class Terms { kBoth, kMembrane, kBending };
 Terms ParseTerms(const std::string& name);
@@ -134,7 +145,8 @@ void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::functio
 
 // The shared sections. Read*: from the scene's top-level reader; Write*: into the
 // scene object. Paths are written absolute, so a saved scene runs from anywhere.
-void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count);
+// "shapes": exactly `count` mesh files, or at least `count` with `at_least`.
+void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count, bool at_least = false);
 void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene);
 void ReadMaterial(SceneReader& scene, MaterialOptions* material, std::string* terms);
 void WriteMaterial(const MaterialOptions& material, const std::string& terms, nlohmann::json* scene);
@@ -199,6 +211,7 @@ SceneTask CombineSceneTask();
 SceneTask HolonomySceneTask();
 SceneTask TriangleSceneTask();
 SceneTask ModesSceneTask();  // modes.cc
+SceneTask MeanSceneTask();   // mean.cc
 
 // The path as given, made absolute (for saved scenes).
 std::string AbsolutePath(const std::string& path);

@@ -262,29 +262,6 @@ nlohmann::json LadderJson(const LadderSettings& s, const InputShapes& in, const 
   return summary;
 }
 
-std::string WriteShape(const std::string& dir, const std::string& name, const Positions& shape, const InputShapes& in) {
-  if (dir.empty()) return "";
-  std::filesystem::create_directories(dir);
-  const std::string path = dir + "/" + name + "." + in.extension;
-  WriteMesh(path, shape, in.topology.faces);
-  return path;
-}
-
-// Prints or emits the summary, writes it into `out` (OutputFolder: empty for none), and
-// turns non-convergence into exit code 3.
-int Finish(const OutputSettings& output, const std::string& out, const char* what, const nlohmann::json& summary,
-           bool converged, const std::string& message, const std::string& text) {
-  if (!out.empty()) WriteSummary(out, summary);
-  if (output.json) {
-    std::cout << summary.dump() << "\n";
-  } else {
-    std::printf("%s", text.c_str());
-    if (!out.empty()) std::printf("wrote the shapes and summary.json to %s\n", out.c_str());
-  }
-  if (!converged) return ReportUnconverged(what, message, output.dir, output.keep_unconverged);
-  return 0;
-}
-
 // The flags of every ladder command; `ladder` false for the triangle (no
 // parallelograms: --steps is the spokes' K, no epsilon, warm start or extrapolation).
 void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
@@ -356,7 +333,7 @@ int RunSettings(const TransportSettings& settings) {
                 "%.2f s (+ %.2f s base geodesic)\n%s\n",
                 s.rungs, s.steps, s.epsilon, summary["transported_energy"]["total"].get<double>(),
                 summary["variation_energy"]["total"].get<double>(), r.seconds, base_report.seconds, r.message.c_str());
-  return Finish(s.output, out, "transport", summary, converged, base_report.converged ? r.message : base_report.message,
+  return FinishRun(s.output, out, "transport", summary, converged, base_report.converged ? r.message : base_report.message,
                 text);
 }
 
@@ -408,7 +385,7 @@ int RunSettings(const CombineSettings& settings) {
     results[methods[i].name]["file"] = WriteShape(out, std::string("combined_") + methods[i].name, shapes[i], in);
   const nlohmann::json summary = {{"methods", results}, {"num_rungs", s.rungs}, {"differences", differences},
                                   {"converged", converged}};
-  return Finish(s.output, out, "combine", summary, converged, message, text);
+  return FinishRun(s.output, out, "combine", summary, converged, message, text);
 }
 
 int RunSettings(const HolonomySettings& settings) {
@@ -440,7 +417,7 @@ int RunSettings(const HolonomySettings& settings) {
   std::snprintf(text, sizeof(text), "holonomy: L2 distance %.6e of a variation of L2 norm %.6e (relative %.3e), %.2f s\n%s\n",
                 h.distance, h.variation_norm, h.distance / h.variation_norm, h.transport.seconds,
                 h.transport.message.c_str());
-  return Finish(s.output, out, "holonomy", summary, h.transport.converged, h.transport.message, text);
+  return FinishRun(s.output, out, "holonomy", summary, h.transport.converged, h.transport.message, text);
 }
 
 int RunSettings(const TriangleSettings& settings) {
@@ -495,7 +472,7 @@ int RunSettings(const TriangleSettings& settings) {
                 "vertices; %d of %zu edge points farther from it than in the flat comparison triangle; %.2f s\n%s\n",
                 t.edge_lengths[0], t.edge_lengths[1], t.edge_lengths[2], t.vertex_distances[0], t.vertex_distances[1],
                 t.vertex_distances[2], farther, t.points.size(), t.seconds, t.message.c_str());
-  return Finish(s.output, out, "triangle", summary, t.converged, t.message, text);
+  return FinishRun(s.output, out, "triangle", summary, t.converged, t.message, text);
 }
 
 // The positional mesh arguments {name, help}, filling shapes (flags only).

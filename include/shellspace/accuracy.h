@@ -7,7 +7,8 @@
 // preset: docs/study/study.md measures it next to the solver error.
 //
 //  - kPreview: loose tolerances for interactive exploration. Interpolation stops at
-//    an Euler-Lagrange (EL) residual of 1e-4 of the linear blend's; extrapolation at
+//    an Euler-Lagrange (EL) residual of 1e-4 of the linear blend's (the means: of the
+//    gradient at their start); extrapolation at
 //    1e-6 of the predictor's residual; eigenmodes at a Ritz tolerance of 1e-6.
 //  - kDefault: the options structs' defaults (InterpolationOptions: EL 1e-10 relative,
 //    1e-12 absolute; ExtrapolationOptions: 1e-12 relative; EigenmodeOptions 1e-10;
@@ -30,6 +31,7 @@
 #include "shellspace/eigenmodes.h"
 #include "shellspace/extrapolation.h"
 #include "shellspace/interpolation.h"
+#include "shellspace/mean.h"
 #include "shellspace/transport.h"
 
 namespace shellspace {
@@ -39,6 +41,8 @@ enum class Accuracy { kPreview, kDefault, kReference };
 // Set the tolerances and iteration caps of `options` to the preset (other fields are
 // kept). kDefault restores the structs' defaults for those fields.
 void ApplyAccuracy(Accuracy accuracy, InterpolationOptions* options);
+// The means: as interpolation (their tolerance is relative to the gradient at the start).
+void ApplyAccuracy(Accuracy accuracy, MeanOptions* options);
 void ApplyAccuracy(Accuracy accuracy, ExtrapolationOptions* options);
 void ApplyAccuracy(Accuracy accuracy, EigenmodeOptions* options);
 // Its geodesics (from TransportOptions' own defaults, not InterpolationOptions') and

@@ -36,6 +36,8 @@ void ApplyAccuracy(Accuracy accuracy, InterpolationOptions* options) {
   ApplyInterpolation(accuracy, InterpolationOptions(), options);
 }
 
+void ApplyAccuracy(Accuracy accuracy, MeanOptions* options) { ApplyStopping(accuracy, MeanOptions(), 1e-4, options); }
+
 void ApplyAccuracy(Accuracy accuracy, ExtrapolationOptions* options) {
   const ExtrapolationOptions defaults;
   ApplyStopping(accuracy, defaults, 1e-6, options);

@@ -10,6 +10,7 @@
 #include "shellspace/elastic_energy.h"
 #include "shellspace/gauge.h"
 #include "shellspace/transport.h"
+#include "calculus/interpolation_cache.h"
 #include "linalg/fill_ordering.h"
 #include "model/shape_graph.h"
 #include "solvers/path_newton.h"
@@ -104,16 +105,22 @@ Positions StartingMean(const Topology& topology, const std::vector<Positions>& s
   return average;
 }
 
+// The initial paths of the geodesic mean only seed the joint solve, which corrects them
+// anyway as the mean moves: a looser solve would cost joint iterations, a tighter one
+// more than the joint iteration it might save.
+constexpr double kInitialPathRelativeTolerance = 1e-3;
+
 struct NewtonResult {
   internal::NewtonReport newton;
   double tolerance = 0.0;
 };
 
 // Minimizes the graph's energy over its free shapes in `all` (one DOF basis per free
-// shape, from its starting position), to the relative tolerance of its gradient at the
-// start.
+// shape, from its starting position), to the relative tolerance of its gradient at
+// `scale` (all the graph's shapes; null: the start).
 NewtonResult SolveGraph(const Topology& topology, const Material& material, const MeanOptions& options,
-                        internal::ShapeGraph graph, NewtonLinearSolver linear_solver, std::vector<Positions>* all) {
+                        internal::ShapeGraph graph, NewtonLinearSolver linear_solver, std::vector<Positions>* all,
+                        const std::vector<Positions>* scale = nullptr) {
   std::vector<VertexDofs> dofs;
   for (int b = 0; b < graph.num_blocks(); ++b)
     dofs.push_back(ChooseVertexDofs(topology, (*all)[graph.shape(b)], options.fixed.mask));
@@ -122,7 +129,7 @@ NewtonResult SolveGraph(const Topology& topology, const Material& material, cons
   problem.SetDroppedEnergy(*all);
   Eigen::VectorXd gradient;
   double el = 0.0;
-  problem.Evaluate(*all, &gradient, &el, nullptr);
+  problem.Evaluate(scale ? *scale : *all, &gradient, &el, nullptr);
   NewtonResult result;
   result.tolerance = std::max(options.relative_tolerance * (std::isfinite(el) ? el : 0.0), options.absolute_tolerance);
   internal::NewtonOptions newton;
@@ -213,7 +220,24 @@ GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Posi
     // The graph's shapes: the inputs (constant), then the K - 1 inner shapes of each
     // path with a non-zero weight, then the mean; the free ones in that order, so that
     // each path's blocks are contiguous and the mean's block comes last. Each path
-    // starts as the linear blend from s_i to the starting mean.
+    // starts as a loosely solved geodesic from s_i to the starting mean: Interpolate
+    // brings its continuation and coarse to fine to where the linear blend is far from
+    // the path (a rolled plate's blend compresses its membrane), and the joint solve
+    // corrects the paths and moves the mean from there.
+    InterpolationOptions geodesic;
+    geodesic.fixed = options.fixed;
+    geodesic.hessian = options.hessian;
+    geodesic.ordering = options.ordering;
+    geodesic.reduce_model = options.reduce_model;
+    geodesic.num_threads = options.num_threads;
+    geodesic.relative_tolerance = std::max(options.relative_tolerance, kInitialPathRelativeTolerance);
+    geodesic.absolute_tolerance = options.absolute_tolerance;
+    geodesic.max_iterations = options.max_iterations;
+    internal::PathNewtonCache cache;  // the n geodesics share one structure
+    // The tolerance is relative to the gradient with linear paths (as interpolation's
+    // to the linear blend's): a scale of the problem that does not depend on how good
+    // the initial paths are.
+    std::vector<Positions> linear = shapes;
     std::vector<Positions> all = shapes;
     std::vector<int> free_shapes, first_inner(n, -1);
     std::vector<internal::ShapeSegment> segments;
@@ -222,13 +246,16 @@ GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Posi
     for (int i = 0; i < n; ++i) {
       if (weights[i] <= 0.0) continue;
       first_inner[i] = static_cast<int>(all.size());
+      if (options.progress)
+        options.progress("geodesic mean: initial path " + std::to_string(i + 1) + " of " + std::to_string(n));
+      Path initial = internal::Interpolate(topology, shapes[i], mean, K, material, geodesic, nullptr, &cache);
       int previous = i;
       for (int k = 1; k < K; ++k) {
-        Positions inner = Blend(shapes[i], mean, double(k) / K);
-        for (int v = 0; v < static_cast<int>(options.fixed.mask.size()); ++v)
-          if (options.fixed.mask[v]) inner.row(v) = Blend(shapes[i].row(v), mean.row(v), double(k) / K);
         const int index = static_cast<int>(all.size());
-        all.push_back(std::move(inner));
+        linear.push_back(Blend(shapes[i], mean, double(k) / K));
+        for (int v = 0; v < static_cast<int>(options.fixed.mask.size()); ++v)
+          if (options.fixed.mask[v]) linear.back().row(v) = initial[k].row(v);
+        all.push_back(std::move(initial[k]));
         free_shapes.push_back(index);
         segments.push_back({previous, index, weights[i] * K});
         previous = index;
@@ -236,12 +263,13 @@ GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Posi
       segments.push_back({previous, mean_index, weights[i] * K});
     }
     all.push_back(mean);
+    linear.push_back(mean);
     free_shapes.push_back(mean_index);
     // Every path couples to the mean: one joint factorization would fill the whole
     // matrix, the per-shape block factors do not.
     r = SolveGraph(topology, material, options,
                    internal::ShapeGraph(static_cast<int>(all.size()), free_shapes, segments),
-                   NewtonLinearSolver::kBlockPcg, &all);
+                   NewtonLinearSolver::kBlockPcg, &all, &linear);
     result.mean = all.back();
     result.paths.resize(n);
     for (int i = 0; i < n; ++i) {

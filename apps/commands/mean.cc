@@ -1,0 +1,201 @@
+// shellspace mean SHAPE...: the elastic average of a collection, or with --geodesic its
+// geodesic (Frechet) mean (mean.h). Settings come from the flags or from a scene (task
+// "mean", docs/scenes.md).
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands/commands.h"
+#include "commands/scene.h"
+#include "shellspace/mean.h"
+#include "shellspace/path_io.h"
+
+namespace shellspace {
+namespace cli {
+namespace {
+
+struct MeanSettings {
+  std::vector<std::string> shapes;
+  std::vector<double> weights;  // empty: equal
+  bool geodesic = false;
+  int steps = 4;  // K of each path (--geodesic)
+  MaterialOptions material;
+  std::string terms = "both";
+  FixedSettings fixed;
+  OutputSettings output;
+  std::string hessian = "hand", linear_solver = "pcg", ordering = "auto";
+  std::string accuracy = "default";
+  MeanOptions defaults;  // tolerances, max_iterations, num_threads, reduce_model
+  std::string where = "mean";
+  std::string save_scene;
+};
+
+void ReadScene(SceneReader& scene, MeanSettings* s) {
+  s->where = "mean";
+  ReadShapes(scene, &s->shapes, 1, true);
+  if (scene.Has("weights")) scene.Numbers("weights", &s->weights, s->shapes.size());
+  scene.Bool("geodesic", &s->geodesic);
+  scene.Integer("steps", &s->steps, 1, 100000);
+  ReadMaterial(scene, &s->material, &s->terms);
+  ReadFixed(scene, &s->fixed);
+  SceneReader solver = scene.Object("solver");
+  ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
+  solver.Choice("hessian", &s->hessian, Names<HessianSource>());
+  solver.Choice("linear_solver", &s->linear_solver, Names<NewtonLinearSolver>());
+  solver.Choice("ordering", &s->ordering, Names<FillOrdering>());
+  solver.Number("tolerance", &s->defaults.relative_tolerance, 0.0);
+  solver.Number("absolute_tolerance", &s->defaults.absolute_tolerance, 0.0);
+  solver.Integer("max_iterations", &s->defaults.max_iterations, 0);
+  solver.Integer("threads", &s->defaults.num_threads, 1, 256);
+  solver.Bool("reduce_model", &s->defaults.reduce_model);
+  solver.Finish();
+  ReadOutput(scene, &s->output, true);
+}
+
+nlohmann::json WriteScene(const MeanSettings& s) {
+  nlohmann::json scene = {{"task", "mean"}};
+  WriteShapes(s.shapes, &scene);
+  if (!s.weights.empty()) scene["weights"] = s.weights;
+  scene["geodesic"] = s.geodesic;
+  scene["steps"] = s.steps;
+  WriteMaterial(s.material, s.terms, &scene);
+  WriteFixed(s.fixed, &scene);
+  scene["solver"] = {{"accuracy", s.accuracy},
+                     {"hessian", s.hessian},
+                     {"linear_solver", s.linear_solver},
+                     {"ordering", s.ordering},
+                     {"tolerance", s.defaults.relative_tolerance},
+                     {"absolute_tolerance", s.defaults.absolute_tolerance},
+                     {"max_iterations", s.defaults.max_iterations},
+                     {"threads", s.defaults.num_threads},
+                     {"reduce_model", s.defaults.reduce_model}};
+  WriteOutput(s.output, &scene);
+  return scene;
+}
+
+int RunSettings(const MeanSettings& settings) {
+  const MeanSettings& s = settings;
+  if (s.shapes.empty()) throw Error("mean: give at least one shape");
+  if (!s.weights.empty() && s.weights.size() != s.shapes.size())
+    throw Error("mean: " + std::to_string(s.weights.size()) + " weights for " + std::to_string(s.shapes.size()) +
+                " shapes");
+  if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
+  const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, s.where);
+  const InputShapes in = LoadInputShapes(s.shapes);
+  MeanOptions options = s.defaults;
+  options.weights = s.weights;
+  options.fixed.mask = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
+  options.hessian = ParseName<HessianSource>(s.hessian, s.where);
+  options.linear_solver = ParseName<NewtonLinearSolver>(s.linear_solver, s.where);
+  options.ordering = ParseName<FillOrdering>(s.ordering, s.where);
+  options.progress = ProgressPrinter(s.output.quiet || s.output.json);
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
+  MeanReport report;
+  GeodesicMeanResult result;
+  if (s.geodesic) {
+    result = GeodesicMean(in.topology, in.shapes, s.steps, material, options, &report);
+  } else {
+    result.mean = ElasticAverage(in.topology, in.shapes, material, options, &report);
+  }
+  const std::string out = OutputFolder(s.output.dir, report.converged, s.output.keep_unconverged);
+  std::vector<std::string> files;
+  if (!out.empty()) {
+    files.push_back(WriteShape(out, "mean", result.mean, in));
+    for (std::size_t i = 0; i < result.paths.size(); ++i) {
+      if (result.paths[i].empty()) continue;  // a zero weight: no path
+      const int digits = std::max<int>(2, static_cast<int>(std::to_string(result.paths.size() - 1).size()));
+      char folder[64];
+      std::snprintf(folder, sizeof(folder), "/path_%0*zu", digits, i);
+      for (const std::string& f : WritePathShapes(out + folder, result.paths[i], in.topology.faces, in.extension))
+        files.push_back(f);
+    }
+  }
+  nlohmann::json inputs = nlohmann::json::array();
+  for (std::size_t i = 0; i < in.shapes.size(); ++i)
+    inputs.push_back({{"file", s.shapes[i]}, {"weight", report.weights[i]}, {"energy", report.energies[i]}});
+  nlohmann::json summary = {{"mean", s.geodesic ? "geodesic" : "elastic"},
+                            {"objective", report.objective},
+                            {"converged", report.converged},
+                            {"termination", NameOf(report.termination)},
+                            {"message", report.message},
+                            {"iterations", report.iterations},
+                            {"el_residual", report.el_residual},
+                            {"initial_el_residual", report.initial_el_residual},
+                            {"tolerance", report.tolerance},
+                            {"seconds", report.seconds},
+                            {"inputs", inputs},
+                            {"accuracy", s.accuracy},
+                            {"terms", s.terms},
+                            {"files", files}};
+  if (s.geodesic) {
+    summary["steps_K"] = s.steps;
+    summary["elastic_average_iterations"] = report.elastic_average_iterations;
+  } else {
+    summary["start"] = report.start_index >= 0 ? nlohmann::json(s.shapes[report.start_index])
+                                               : nlohmann::json(s.defaults.initial_mean.size() ? "given" : "average");
+  }
+  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
+  char text[400];
+  std::snprintf(text, sizeof(text), "%s of %zu shapes: objective %.12g, %d iterations, EL residual %.3g, %.2f s\n%s\n",
+                s.geodesic ? "geodesic mean" : "elastic average", in.shapes.size(), report.objective,
+                report.iterations, report.el_residual, report.seconds, report.message.c_str());
+  return FinishRun(s.output, out, s.geodesic ? "geodesic mean" : "elastic average", summary, report.converged,
+                   report.message, text);
+}
+
+}  // namespace
+
+SceneTask MeanSceneTask() { return MakeSceneTask<MeanSettings>("mean"); }
+
+void RegisterMeanCommand(CLI::App* app) {
+  auto s = std::make_shared<MeanSettings>();
+  CLI::App* command = app->add_subcommand(
+      "mean",
+      "Elastic average argmin_s sum_i a_i W[s_i, s] of the shapes (the inputs deformed into the mean), or with "
+      "--geodesic their geodesic (Frechet) mean argmin sum_i a_i E_K[s_i, ..., s].");
+  command->add_option("SHAPE", s->shapes, "the shapes (OBJ or PLY), one connectivity")->required();
+  command->add_option("--weights", s->weights, "a_i >= 0, one per shape (normalized; default: equal)");
+  command->add_flag("--geodesic", s->geodesic, "the geodesic mean, with discrete paths of --steps K from each shape");
+  command->add_option("--steps,-K", s->steps, "steps K of each path (--geodesic)")->capture_default_str();
+  s->material.AddTo(command);
+  AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
+  AddTermsFlag(command, &s->terms);
+  AddFixedFlags(command, &s->fixed,
+                "file of zero-based vertex indices held at their weighted average (and linear along the paths)");
+  command->add_option("--out", s->output.dir,
+                      "write DIR/mean.EXT, with --geodesic DIR/path_II/shape_KK.EXT, and DIR/summary.json");
+  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
+  command->add_flag("--quiet", s->output.quiet, "no per-iteration progress on stderr");
+  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
+  command->add_option("--hessian", s->hessian, "Newton's Hessian: hand (hand-derived) or autodiff (nested Jets)")
+      ->check(CLI::IsMember(Names<HessianSource>()))
+      ->capture_default_str();
+  command->add_option("--linear-solver", s->linear_solver,
+                      "the elastic average's linear solver: pcg or cholesky (the geodesic mean always uses pcg)")
+      ->check(CLI::IsMember(Names<NewtonLinearSolver>()))
+      ->capture_default_str();
+  command->add_option("--ordering", s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis")
+      ->check(CLI::IsMember(Names<FillOrdering>()))
+      ->capture_default_str();
+  command->add_option("--tolerance", s->defaults.relative_tolerance,
+                      "stop at a gradient max-norm <= this x its value at the start")
+      ->capture_default_str();
+  command->add_option("--absolute-tolerance", s->defaults.absolute_tolerance, "absolute floor of the tolerance")
+      ->capture_default_str();
+  command->add_option("--max-iterations", s->defaults.max_iterations, "per Newton solve")->capture_default_str();
+  command->add_option("--threads", s->defaults.num_threads, "threads of the Newton solver")->capture_default_str();
+  command->add_flag_callback("--full-model", [s]() { s->defaults.reduce_model = false; },
+                             "model every vertex and element, also those the fixed vertices make constant");
+  command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
+  command->callback([s]() {
+    const int code = RunSettings(*s);
+    if (code != 0) throw CommandFailed{code};
+  });
+}
+
+}  // namespace cli
+}  // namespace shellspace
