@@ -134,6 +134,7 @@ int RunSettings(const MeanSettings& settings) {
   if (s.geodesic) {
     summary["steps_K"] = s.steps;
     summary["elastic_average_iterations"] = report.elastic_average_iterations;
+    summary["coarse_iterations"] = report.coarse_iterations;
   } else {
     summary["start"] = report.start_index >= 0 ? nlohmann::json(s.shapes[report.start_index])
                                                : nlohmann::json(s.defaults.initial_mean.size() ? "given" : "average");

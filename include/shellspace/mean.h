@@ -60,6 +60,10 @@ struct MeanOptions {
   NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
   FillOrdering ordering = FillOrdering::kAutomatic;
   bool reduce_model = true;
+  // GeodesicMean, even K >= 4: first the K/2-step geodesic mean (recursively), each of
+  // its paths refined by geodesic midpoints, then the K-step joint solve (as
+  // interpolation's coarse to fine).
+  bool coarse_to_fine = true;
   double relative_tolerance = 1e-10;
   double absolute_tolerance = 1e-12;
   int max_iterations = 300;
@@ -74,6 +78,8 @@ struct MeanReport {
   std::string message;
   int iterations = 0;                // Newton iterations of the final solve
   int elastic_average_iterations = 0;  // GeodesicMean: those of its starting elastic average
+  // GeodesicMean: Newton iterations of its initial paths, coarse levels and midpoints.
+  int coarse_iterations = 0;
   double objective = 0.0;            // sum_i a_i W[s_i, mean], or sum_i a_i E_K of path i
   double initial_el_residual = 0.0;  // the gradient's max-norm at the start
   double el_residual = 0.0;          // and at the result (free coordinates)

@@ -187,6 +187,134 @@ Positions ElasticAverage(const Topology& topology, const std::vector<Positions>&
   return mean;
 }
 
+namespace {
+
+// The geodesic mean's coarse levels and inserted midpoints only seed the K-step joint
+// solve, which converges quadratically from them (as interpolation's coarse to fine).
+constexpr double kCoarseRelativeTolerance = 1e-6;
+
+InterpolationOptions PathOptions(const MeanOptions& options, double relative_tolerance) {
+  InterpolationOptions geodesic;
+  geodesic.fixed = options.fixed;
+  geodesic.hessian = options.hessian;
+  geodesic.ordering = options.ordering;
+  geodesic.reduce_model = options.reduce_model;
+  geodesic.num_threads = options.num_threads;
+  geodesic.relative_tolerance = std::max(options.relative_tolerance, relative_tolerance);
+  geodesic.absolute_tolerance = options.absolute_tolerance;
+  geodesic.max_iterations = options.max_iterations;
+  return geodesic;
+}
+
+// Minimizes sum_i a_i E_K over the mean and the inner shapes of `paths` (paths[i]:
+// s_i .. mean, K + 1 >= 3 shapes, all ending at the same mean; empty where a_i = 0),
+// in place. The tolerance is relative to the gradient with linear paths from the inputs
+// to the starting mean (as interpolation's to the linear blend's): a scale of the
+// problem that does not depend on how good the initial paths are.
+NewtonResult SolveJointPaths(const Topology& topology, const std::vector<Positions>& shapes,
+                             const std::vector<double>& weights, const Material& material, const MeanOptions& options,
+                             std::vector<Path>* paths) {
+  const int n = static_cast<int>(shapes.size());
+  int K = 0;
+  for (const Path& path : *paths) K = std::max(K, static_cast<int>(path.size()) - 1);
+  // The graph's shapes: the inputs (constant), then the K - 1 inner shapes of each path
+  // with a non-zero weight, then the mean; the free ones in that order, so that each
+  // path's blocks are contiguous and the mean's block comes last.
+  std::vector<Positions> all = shapes, linear = shapes;
+  std::vector<int> free_shapes, first_inner(n, -1);
+  std::vector<internal::ShapeSegment> segments;
+  const int mean_index =
+      n + (K - 1) * static_cast<int>(std::count_if(weights.begin(), weights.end(), [](double a) { return a > 0.0; }));
+  Positions mean;
+  for (int i = 0; i < n; ++i) {
+    if (weights[i] <= 0.0) continue;
+    Path& path = (*paths)[i];
+    mean = path.back();
+    first_inner[i] = static_cast<int>(all.size());
+    int previous = i;
+    for (int k = 1; k < K; ++k) {
+      const int index = static_cast<int>(all.size());
+      linear.push_back(Blend(shapes[i], path.back(), double(k) / K));
+      for (int v = 0; v < static_cast<int>(options.fixed.mask.size()); ++v)
+        if (options.fixed.mask[v]) linear.back().row(v) = path[k].row(v);
+      all.push_back(std::move(path[k]));
+      free_shapes.push_back(index);
+      segments.push_back({previous, index, weights[i] * K});
+      previous = index;
+    }
+    segments.push_back({previous, mean_index, weights[i] * K});
+  }
+  all.push_back(mean);
+  linear.push_back(mean);
+  free_shapes.push_back(mean_index);
+  // Every path couples to the mean: one joint factorization would fill the mean's rows
+  // and columns across all paths; the per-shape block factors do not.
+  const NewtonResult r = SolveGraph(topology, material, options,
+                                    internal::ShapeGraph(static_cast<int>(all.size()), free_shapes, segments),
+                                    NewtonLinearSolver::kBlockPcg, &all, &linear);
+  for (int i = 0; i < n; ++i) {
+    if (first_inner[i] < 0) continue;
+    Path& path = (*paths)[i];
+    for (int k = 1; k < K; ++k) path[k] = std::move(all[first_inner[i] + k - 1]);
+    path.back() = all.back();
+  }
+  return r;
+}
+
+// The K-step geodesic mean's paths from `mean` (paths empty where a_i = 0), and the
+// Newton iterations spent on them. For even K >= 4 (coarse to fine): the K/2-step
+// geodesic mean, each path refined by the geodesic midpoints of its neighbouring shapes.
+// Otherwise loosely solved geodesics s_i -> mean: Interpolate brings its continuation
+// and coarse to fine where the linear blend is far from the path (a rolled plate's
+// blend compresses its membrane); the joint solve then corrects the paths and moves the
+// mean.
+std::vector<Path> InitialPaths(const Topology& topology, const std::vector<Positions>& shapes,
+                               const std::vector<double>& weights, int K, const Material& material,
+                               const MeanOptions& options, const Positions& mean, int* iterations) {
+  const int n = static_cast<int>(shapes.size());
+  std::vector<Path> paths(n);
+  if (options.coarse_to_fine && K >= 4 && K % 2 == 0) {
+    std::vector<Path> coarse = InitialPaths(topology, shapes, weights, K / 2, material, options, mean, iterations);
+    MeanOptions coarse_options = options;
+    coarse_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
+    if (options.progress) options.progress("geodesic mean: solving with K = " + std::to_string(K / 2));
+    const NewtonResult r = SolveJointPaths(topology, shapes, weights, material, coarse_options, &coarse);
+    *iterations += r.newton.iterations;
+    InterpolationOptions midpoint = PathOptions(options, kInitialPathRelativeTolerance);
+    midpoint.coarse_to_fine = false;
+    internal::PathNewtonCache cache;  // every midpoint solve has one inner shape
+    for (int i = 0; i < n; ++i) {
+      if (coarse[i].empty()) continue;
+      Path& path = paths[i];
+      for (int j = 0; j < K / 2; ++j) {
+        InterpolationReport report;
+        const Path triple =
+            internal::Interpolate(topology, coarse[i][j], coarse[i][j + 1], 2, material, midpoint, &report, &cache);
+        *iterations += report.iterations + report.coarse_iterations;
+        path.push_back(coarse[i][j]);
+        path.push_back(triple[1]);
+      }
+      path.push_back(coarse[i].back());
+    }
+    if (options.progress) options.progress("geodesic mean: midpoints inserted, solving with K = " + std::to_string(K));
+    return paths;
+  }
+  const InterpolationOptions geodesic = PathOptions(options, kInitialPathRelativeTolerance);
+  internal::PathNewtonCache cache;  // the n geodesics share one structure
+  for (int i = 0; i < n; ++i) {
+    if (weights[i] <= 0.0) continue;
+    if (options.progress)
+      options.progress("geodesic mean: initial path " + std::to_string(i + 1) + " of " + std::to_string(n) +
+                       " (K = " + std::to_string(K) + ")");
+    InterpolationReport report;
+    paths[i] = internal::Interpolate(topology, shapes[i], mean, K, material, geodesic, &report, &cache);
+    *iterations += report.iterations + report.coarse_iterations;
+  }
+  return paths;
+}
+
+}  // namespace
+
 GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Positions>& shapes, int num_steps,
                                 const Material& material, const MeanOptions& options, MeanReport* report) {
   const Clock::time_point start = Clock::now();
@@ -196,99 +324,39 @@ GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Posi
   const int n = static_cast<int>(shapes.size());
   const int K = num_steps;
   const std::vector<double> weights = NormalizedWeights(options.weights, shapes.size());
-  MeanReport average_report;
+  GeodesicMeanResult result;
+  MeanReport final_report;
+  int elastic_average_iterations = 0, coarse_iterations = 0;
   Positions mean = options.initial_mean;
   if (mean.size() == 0 || K == 1) {
-    MeanOptions average = options;
     if (options.progress && K > 1) options.progress("geodesic mean: starting from the elastic average");
-    mean = ElasticAverage(topology, shapes, material, average, &average_report);
+    mean = ElasticAverage(topology, shapes, material, options, &final_report);
+    if (K > 1) elastic_average_iterations = final_report.iterations;
   }
-  GeodesicMeanResult result;
-  NewtonResult r;
+  result.paths.resize(n);
   if (K == 1) {
     result.mean = mean;
-    r.newton.converged = average_report.converged;
-    r.newton.termination = average_report.termination;
-    r.newton.message = average_report.message;
-    r.newton.iterations = average_report.iterations;
-    r.newton.initial_el_residual = average_report.initial_el_residual;
-    r.newton.el_residual = average_report.el_residual;
-    r.newton.tolerance = average_report.tolerance;
-    average_report.iterations = 0;
+    for (int i = 0; i < n; ++i)
+      if (weights[i] > 0.0) result.paths[i] = {shapes[i], mean};
   } else {
     PlaceFixedAtAverage(shapes, weights, options.fixed.mask, &mean);
-    // The graph's shapes: the inputs (constant), then the K - 1 inner shapes of each
-    // path with a non-zero weight, then the mean; the free ones in that order, so that
-    // each path's blocks are contiguous and the mean's block comes last. Each path
-    // starts as a loosely solved geodesic from s_i to the starting mean: Interpolate
-    // brings its continuation and coarse to fine to where the linear blend is far from
-    // the path (a rolled plate's blend compresses its membrane), and the joint solve
-    // corrects the paths and moves the mean from there.
-    InterpolationOptions geodesic;
-    geodesic.fixed = options.fixed;
-    geodesic.hessian = options.hessian;
-    geodesic.ordering = options.ordering;
-    geodesic.reduce_model = options.reduce_model;
-    geodesic.num_threads = options.num_threads;
-    geodesic.relative_tolerance = std::max(options.relative_tolerance, kInitialPathRelativeTolerance);
-    geodesic.absolute_tolerance = options.absolute_tolerance;
-    geodesic.max_iterations = options.max_iterations;
-    internal::PathNewtonCache cache;  // the n geodesics share one structure
-    // The tolerance is relative to the gradient with linear paths (as interpolation's
-    // to the linear blend's): a scale of the problem that does not depend on how good
-    // the initial paths are.
-    std::vector<Positions> linear = shapes;
-    std::vector<Positions> all = shapes;
-    std::vector<int> free_shapes, first_inner(n, -1);
-    std::vector<internal::ShapeSegment> segments;
-    const int mean_index = n + (K - 1) * static_cast<int>(std::count_if(weights.begin(), weights.end(),
-                                                                        [](double a) { return a > 0.0; }));
-    for (int i = 0; i < n; ++i) {
-      if (weights[i] <= 0.0) continue;
-      first_inner[i] = static_cast<int>(all.size());
-      if (options.progress)
-        options.progress("geodesic mean: initial path " + std::to_string(i + 1) + " of " + std::to_string(n));
-      Path initial = internal::Interpolate(topology, shapes[i], mean, K, material, geodesic, nullptr, &cache);
-      int previous = i;
-      for (int k = 1; k < K; ++k) {
-        const int index = static_cast<int>(all.size());
-        linear.push_back(Blend(shapes[i], mean, double(k) / K));
-        for (int v = 0; v < static_cast<int>(options.fixed.mask.size()); ++v)
-          if (options.fixed.mask[v]) linear.back().row(v) = initial[k].row(v);
-        all.push_back(std::move(initial[k]));
-        free_shapes.push_back(index);
-        segments.push_back({previous, index, weights[i] * K});
-        previous = index;
-      }
-      segments.push_back({previous, mean_index, weights[i] * K});
-    }
-    all.push_back(mean);
-    linear.push_back(mean);
-    free_shapes.push_back(mean_index);
-    // Every path couples to the mean: one joint factorization would fill the whole
-    // matrix, the per-shape block factors do not.
-    r = SolveGraph(topology, material, options,
-                   internal::ShapeGraph(static_cast<int>(all.size()), free_shapes, segments),
-                   NewtonLinearSolver::kBlockPcg, &all, &linear);
-    result.mean = all.back();
-    result.paths.resize(n);
-    for (int i = 0; i < n; ++i) {
-      if (first_inner[i] < 0) continue;
-      Path& path = result.paths[i];
-      path.push_back(shapes[i]);
-      for (int k = 1; k < K; ++k) path.push_back(all[first_inner[i] + k - 1]);
-      path.push_back(result.mean);
-    }
-  }
-  if (K == 1) {
-    result.paths.resize(n);
-    for (int i = 0; i < n; ++i)
-      if (weights[i] > 0.0) result.paths[i] = {shapes[i], result.mean};
+    result.paths = InitialPaths(topology, shapes, weights, K, material, options, mean, &coarse_iterations);
+    const NewtonResult r = SolveJointPaths(topology, shapes, weights, material, options, &result.paths);
+    FillReport(r, &final_report);
+    for (const Path& path : result.paths)
+      if (!path.empty()) result.mean = path.back();
   }
   if (report) {
     *report = MeanReport();
-    FillReport(r, report);
-    report->elastic_average_iterations = average_report.iterations;
+    report->converged = final_report.converged;
+    report->termination = final_report.termination;
+    report->message = final_report.message;
+    report->iterations = final_report.iterations;
+    report->initial_el_residual = final_report.initial_el_residual;
+    report->el_residual = final_report.el_residual;
+    report->tolerance = final_report.tolerance;
+    report->elastic_average_iterations = elastic_average_iterations;
+    report->coarse_iterations = coarse_iterations;
     report->weights = weights;
     for (int i = 0; i < n; ++i) {
       const double energy =
