@@ -60,6 +60,7 @@ add_library(shellspace
   src/solvers/path_newton.cc
   src/solvers/newton_system.cc
   src/model/element_graph.cc
+  src/model/shape_graph.cc
   src/derivatives/element_evaluation.cc
   src/derivatives/path_hessian_assembly.cc
   src/linalg/block_pcg.cc
@@ -77,6 +78,7 @@ add_library(shellspace
   src/calculus/transport.cc
   src/calculus/distance_matrix.cc
   src/calculus/eigenmodes.cc
+  src/calculus/mean.cc
   src/energy/dissipation.cc
   src/calculus/accuracy.cc
   src/core/subdivision.cc
@@ -118,6 +120,7 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/transport.cc
     apps/commands/modes.cc
     apps/commands/distances.cc
+    apps/commands/mean.cc
     apps/commands/scene.cc
     apps/commands/run.cc
     apps/commands/render.cc)

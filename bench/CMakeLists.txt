@@ -32,3 +32,7 @@ target_compile_definitions(study PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_D
 add_executable(bench_collections bench_collections.cc)
 target_link_libraries(bench_collections PRIVATE shellspace benchmark::benchmark)
 target_compile_definitions(bench_collections PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_mean bench_mean.cc)
+target_link_libraries(bench_mean PRIVATE shellspace benchmark::benchmark)
+target_compile_definitions(bench_mean PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -138,6 +138,8 @@ void RegisterDistancesCommand(CLI::App* app);  // distances.cc: distance matrice
 // (modes.cc); their settings and scene tasks are next to them (scene.h).
 void RegisterTransportCommands(CLI::App* app);
 void RegisterModesCommand(CLI::App* app);
+// Collections: means (mean.cc).
+void RegisterMeanCommand(CLI::App* app);
 void RegisterRenderCommand(CLI::App* app);  // render.cc: pictures of an output folder
 
 }  // namespace cli

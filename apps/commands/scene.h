@@ -118,6 +118,17 @@ struct OutputSettings {
   bool keep_unconverged = false;  // write dir also when the run did not converge (OutputFolder)
 };
 
+// Writes DIR/NAME.EXT in the inputs' format (the folder created) and returns its path;
+// writes nothing and returns "" for an empty `dir` (OutputFolder's "nothing may be
+// written").
+std::string WriteShape(const std::string& dir, const std::string& name, const Positions& shape, const InputShapes& in);
+
+// The end of a run: writes the summary into `out` (OutputFolder: empty for none),
+// prints it as JSON (--json) or `text`, and turns non-convergence into exit code 3
+// (ReportUnconverged, naming `what`).
+int FinishRun(const OutputSettings& output, const std::string& out, const char* what, const nlohmann::json& summary,
+              bool converged, const std::string& message, const std::string& text);
+
 // Which energy terms a computation includes.
 enum class Terms { kBoth, kMembrane, kBending };
 Terms ParseTerms(const std::string& name);
@@ -138,9 +149,8 @@ void ReadTolerances(SceneReader& solver, InterpolationOptions* options);
 
 // The shared sections. Read*: from the scene's top-level reader; Write*: into the
 // scene object. Paths are written absolute, so a saved scene runs from anywhere.
-// ReadShapes: exactly `count` mesh files, each existing (kAnyNumberOfShapes: any number).
-constexpr size_t kAnyNumberOfShapes = std::numeric_limits<size_t>::max();
-void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count);
+// "shapes": exactly `count` mesh files, or at least `count` with `at_least`.
+void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count, bool at_least = false);
 void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene);
 // A collection task's inputs: "shapes" (any number of mesh files) and "list" (a shape
 // list file, CollectionInputs in commands.h); at least one of them, every file existing.
@@ -210,6 +220,7 @@ SceneTask HolonomySceneTask();
 SceneTask TriangleSceneTask();
 SceneTask ModesSceneTask();  // modes.cc
 SceneTask DistancesSceneTask();  // distances.cc
+SceneTask MeanSceneTask();   // mean.cc
 
 // The path as given, made absolute (for saved scenes).
 std::string AbsolutePath(const std::string& path);

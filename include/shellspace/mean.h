@@ -45,8 +45,11 @@ namespace shellspace {
 struct MeanOptions {
   // a_i >= 0, one per shape, not all zero; normalized to sum 1. Empty: equal weights.
   std::vector<double> weights;
-  // The starting mean (m x 3). Empty: the elastic average starts from the input s_j
-  // with the least sum_i a_i W[s_i, s_j]; the geodesic mean from the elastic average.
+  // The starting mean (m x 3). Empty: the elastic average starts from the candidate
+  // with the least objective among the inputs and their weighted Euclidean average
+  // sum_i a_i s_i (each input first rigidly aligned to the best input where no vertex
+  // is fixed; left out where a triangle degenerates); the geodesic mean from the
+  // elastic average.
   Positions initial_mean;
   // Fixed vertices (motion kLinear): in the mean at the weighted average sum_i a_i s_i
   // of their input positions; in path i's inner shape k at their blend
@@ -57,6 +60,10 @@ struct MeanOptions {
   NewtonLinearSolver linear_solver = NewtonLinearSolver::kBlockPcg;
   FillOrdering ordering = FillOrdering::kAutomatic;
   bool reduce_model = true;
+  // GeodesicMean, even K >= 4: first the K/2-step geodesic mean (recursively), each of
+  // its paths refined by geodesic midpoints, then the K-step joint solve (as
+  // interpolation's coarse to fine).
+  bool coarse_to_fine = true;
   double relative_tolerance = 1e-10;
   double absolute_tolerance = 1e-12;
   int max_iterations = 300;
@@ -71,11 +78,14 @@ struct MeanReport {
   std::string message;
   int iterations = 0;                // Newton iterations of the final solve
   int elastic_average_iterations = 0;  // GeodesicMean: those of its starting elastic average
+  // GeodesicMean: Newton iterations of its initial paths, coarse levels and midpoints.
+  int coarse_iterations = 0;
   double objective = 0.0;            // sum_i a_i W[s_i, mean], or sum_i a_i E_K of path i
   double initial_el_residual = 0.0;  // the gradient's max-norm at the start
   double el_residual = 0.0;          // and at the result (free coordinates)
   double tolerance = 0.0;            // the tolerance applied
-  int start_index = -1;              // ElasticAverage: the input it started from (-1: given)
+  // ElasticAverage: the input it started from (-1: the given start or the average).
+  int start_index = -1;
   std::vector<double> weights;       // the normalized weights used
   // Per input: W[s_i, mean] (elastic average) or E_K[s_i, ..., mean] (geodesic mean).
   std::vector<double> energies;
