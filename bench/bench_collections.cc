@@ -9,13 +9,13 @@
 //
 // Distance matrix (shellspace/distances.h), K = 4, the 6 pairs i < j:
 //  - DistanceMatrix/workers:W/threads:T: ComputeDistanceMatrix with W workers of T
-//    solver threads each (1 x 2 is the default on 2 cores).
+//    solver threads each (2 x 1 is the default on 2 cores).
 //  - DistanceMatrixAgainstPairs: the 6 pairs one after another as single Interpolate
-//    calls, with 1 thread and with the default threads, then the default matrix;
+//    calls, with 1 thread and with Interpolate's default threads, then the default matrix;
 //    counters `pairs_sum_1` and `pairs_sum` (seconds), `matrix` (seconds), `ratio` =
 //    matrix / (pairs_sum_1 / cores), the matrix's time against a perfect division of
 //    the single-threaded solves among the cores, and `ratio_default` = matrix /
-//    pairs_sum, against the same solves one by one.
+//    pairs_sum, against interpolating every pair one by one with the defaults.
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -105,7 +105,7 @@ BENCHMARK(BM_DistanceMatrix)
 void BM_DistanceMatrixAgainstPairs(benchmark::State& state) {
   if (SkipWithoutFaces(state)) return;
   const Faces& f = GetFaces();
-  const DistanceMatrixOptions options = DistanceOptions(DistanceMatrixOptions::kAutomatic, DefaultNumThreads());
+  const DistanceMatrixOptions options = DistanceOptions(DistanceMatrixOptions::kAutomatic, 1);
   // The pairs one after another, each a fresh Interpolate with `threads` threads.
   auto pairs_sum = [&f, &options](int threads) {
     InterpolationOptions single = options.interpolation;
@@ -124,7 +124,7 @@ void BM_DistanceMatrixAgainstPairs(benchmark::State& state) {
   DistanceMatrix d;
   for (auto _ : state) {
     sum_1 = pairs_sum(1);
-    sum_default = pairs_sum(options.interpolation.num_threads);
+    sum_default = pairs_sum(InterpolationOptions().num_threads);
     d = ComputeDistanceMatrix(f.topology, f.shapes, f.material, options);
   }
   const int cores = DefaultNumThreads();

@@ -67,19 +67,20 @@ struct DistanceProgress {
 };
 
 struct DistanceMatrixOptions {
+  DistanceMatrixOptions() { interpolation.num_threads = 1; }
   int num_steps = 4;  // K
   // The per-pair solves (solver, tolerances, fixed vertices, ...); num_threads is each
-  // pair's solver threads. Its `progress` is not called (concurrent solves would
-  // interleave their lines); `progress` below reports the pairs.
+  // pair's solver threads, here by default 1. Its `progress` is not called (concurrent
+  // solves would interleave their lines); `progress` below reports the pairs.
   InterpolationOptions interpolation;
   bool both_directions = false;
   // Pairs solved at once. kAutomatic: the hardware threads (DefaultNumThreads) divided
   // by interpolation.num_threads, at least 1 and at most the number of pairs.
-  // The defaults solve one pair at a time on every hardware thread, as Interpolate
-  // does: on a small machine, concurrent solves of meshes of thousands of vertices
-  // slow each other down more than one solve's threads do, since they compete for the
-  // memory system. For small meshes (hundreds of vertices), where a solve's threads
-  // have little to share, num_threads = 1 with one worker per core is faster.
+  // The defaults, one single-threaded pair per hardware thread, keep every core busy
+  // without the synchronization of a solve's own threads, which gain less than a
+  // factor 2 on 2 of them. Where the cores are shared with other work, concurrent
+  // solves slow each other down (they compete for the caches and the memory system),
+  // and fewer workers can be faster.
   static constexpr int kAutomatic = 0;
   int num_workers = kAutomatic;
   // Called after every pair, from the worker that solved it, one call at a time
