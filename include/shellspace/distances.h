@@ -80,7 +80,8 @@ struct DistanceMatrixOptions {
   // without the synchronization of a solve's own threads, which gain less than a
   // factor 2 on 2 of them. Where the cores are shared with other work, concurrent
   // solves slow each other down (they compete for the caches and the memory system),
-  // and fewer workers can be faster.
+  // and fewer workers can be faster; so can more threads per pair where there are fewer
+  // pairs than hardware threads.
   static constexpr int kAutomatic = 0;
   int num_workers = kAutomatic;
   // Called after every pair, from the worker that solved it, one call at a time
