@@ -34,6 +34,8 @@ find_package(CGAL REQUIRED)                 # mesh I/O (OBJ, PLY ascii/binary), 
 # regions serialized, and OpenBLAS (looked up with dlsym) on one thread while the
 # solvers run on theirs (src/linalg/serial_threads.h).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# The saved PGA model's model.json (src/io/pga_model_io.cc; header-only) and the CLI.
+find_package(nlohmann_json 3.10 REQUIRED)
 
 # SuiteSparse (CHOLMOD for the Newton solvers' sparse Cholesky, UMFPACK/KLU for
 # sparse LU), used through Eigen's CholmodSupport/UmfPackSupport/KLUSupport modules.
@@ -89,6 +91,8 @@ add_library(shellspace
   src/core/names.cc
   src/core/fixed_vertices.cc
   src/solvers/ceres_termination.cc
+  src/calculus/pga.cc
+  src/io/pga_model_io.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC
@@ -99,14 +103,14 @@ target_include_directories(shellspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # CGAL is header-only inside the library (no CGAL symbol in libshellspace.a), so the
 # installed package does not export it: consumers need no CGAL.
 target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen shellspace::SuiteSparse
-                      PRIVATE $<BUILD_INTERFACE:CGAL::CGAL> ${OpenMP_CXX_LIBRARIES} ${CMAKE_DL_LIBS})
+                      PRIVATE $<BUILD_INTERFACE:CGAL::CGAL> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+                              ${OpenMP_CXX_LIBRARIES} ${CMAKE_DL_LIBS})
 # The public headers need C++17 (std::optional, if constexpr): a usage requirement.
 target_compile_features(shellspace PUBLIC cxx_std_17)
 target_compile_options(shellspace PRIVATE -Wall -Wextra)
 
 if(SHELLSPACE_BUILD_APPS)
   find_package(CLI11 REQUIRED)
-  find_package(nlohmann_json 3.10 REQUIRED)
   add_executable(shellspace_cli
     apps/shellspace.cc
     apps/commands/options.cc

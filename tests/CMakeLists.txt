@@ -71,6 +71,7 @@ add_test(NAME doxygen COMMAND sh ${PROJECT_SOURCE_DIR}/docs/build_docs.sh ${CMAK
 set_tests_properties(doxygen PROPERTIES SKIP_RETURN_CODE 77)
 shellspace_test(test_transport)
 shellspace_test(test_eigenmodes)
+shellspace_test(test_pga)
 shellspace_test(test_scene)
 # Numerical stability at the extremes.
 shellspace_test(test_extremes)

@@ -23,6 +23,8 @@
 #include "shellspace/names.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/path_io.h"
+#include "shellspace/pga.h"
+#include "shellspace/pga_model_io.h"
 #include "shellspace/procedural.h"
 #include "shellspace/reference.h"
 #include "shellspace/shape.h"

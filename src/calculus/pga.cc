@@ -1,0 +1,303 @@
+// Principal geodesic analysis at a base point, projection and the model's shapes
+// (shellspace/pga.h).
+#include "shellspace/pga.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <numeric>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "calculus/interpolation_cache.h"
+#include "core/parallel.h"
+#include "linalg/serial_threads.h"
+#include "shellspace/elastic_energy.h"
+#include "shellspace/metric.h"
+#include "shellspace/transport.h"
+#include "solvers/path_newton.h"
+
+namespace shellspace {
+namespace {
+
+using internal::Clock;
+using internal::SecondsSince;
+
+Eigen::Map<const Eigen::VectorXd> Flat(const Positions& x) { return {x.data(), 3 * x.rows()}; }
+
+void CheckShape(const Topology& topology, const Positions& shape, const std::string& what) {
+  if (shape.rows() != topology.num_vertices)
+    throw Error("pga: " + what + " has " + std::to_string(shape.rows()) + " vertices, the mesh " +
+                std::to_string(topology.num_vertices));
+  if (!shape.allFinite()) throw Error("pga: " + what + " has non-finite coordinates");
+}
+
+std::vector<double> NormalizedWeights(const std::vector<double>& weights, int n) {
+  if (weights.empty()) return std::vector<double>(n, 1.0 / n);
+  if (static_cast<int>(weights.size()) != n)
+    throw Error("pga: " + std::to_string(weights.size()) + " weights for " + std::to_string(n) + " shapes");
+  double sum = 0.0;
+  for (double a : weights) {
+    if (!(a >= 0.0) || !std::isfinite(a)) throw Error("pga: weights must be finite and >= 0");
+    sum += a;
+  }
+  if (!(sum > 0.0)) throw Error("pga: the weights are all zero");
+  std::vector<double> normalized(weights);
+  for (double& a : normalized) a /= sum;
+  return normalized;
+}
+
+bool AnyFixed(const std::vector<bool>& mask) { return std::find(mask.begin(), mask.end(), true) != mask.end(); }
+
+InterpolationOptions LogOptions(const PgaModel& model, const InterpolationOptions& interpolation) {
+  InterpolationOptions options = interpolation;
+  options.fixed = {model.fixed, FixedMotion::kLinear};
+  return options;
+}
+
+ExtrapolationOptions ExpOptions(const PgaModel& model, const ExtrapolationOptions& extrapolation) {
+  ExtrapolationOptions options = extrapolation;
+  options.fixed = {model.fixed, FixedMotion::kLinear};
+  return options;
+}
+
+// The aligned logarithm (pga.h) with the geodesic solved by Newton on `cache`'s structure.
+Positions AlignedLogarithm(const Topology& topology, const PgaModel& model, const Eigen::VectorXd& areas,
+                           const Positions& shape, const InterpolationOptions& options, InterpolationReport* report,
+                           Path* path_out, internal::PathNewtonCache* cache) {
+  Path path = internal::Interpolate(topology, model.mean, shape, model.num_steps, model.material, options, report,
+                                    cache);
+  // Without fixed vertices q_1 is placed only up to a rigid motion (its gauge; W is
+  // invariant under a rigid motion of each argument, so the moved path is a geodesic
+  // too): take the placement closest to m. (K = 1: q_1 = s, moved likewise.)
+  if (!AnyFixed(model.fixed)) path[1] = RigidlyAligned(path[1], model.mean, areas);
+  const Positions velocity = static_cast<double>(model.num_steps) * (path[1] - path[0]);
+  if (path_out) *path_out = std::move(path);
+  return velocity;
+}
+
+// Runs task(i, threads_per_task, worker) for i = 0 .. n - 1 on min(num_threads, n)
+// workers; the first exception of any task is rethrown after all have finished.
+template <typename Task>
+int RunConcurrently(int num_threads, int n, const Task& task) {
+  const int workers = std::max(1, std::min(num_threads, n));
+  const int per_task = std::max(1, num_threads / workers);
+  std::exception_ptr failure;
+  std::mutex mutex;
+  // The tasks' own solvers run on per_task threads; OpenBLAS's threads would
+  // oversubscribe the cores next to `workers` of them.
+  internal::SerialBlas serial_blas(workers);
+  internal::RunOnThreads(workers, [&](int worker) {
+    for (int i = worker; i < n; i += workers) {
+      try {
+        task(i, per_task, worker);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  });
+  if (failure) std::rethrow_exception(failure);
+  return workers;
+}
+
+}  // namespace
+
+Eigen::VectorXd PgaModel::ExplainedFractions() const {
+  const double total = variances.sum();
+  if (!(total > 0.0)) return Eigen::VectorXd::Zero(variances.size());
+  return variances / total;
+}
+
+std::vector<double> DefaultSigmaMultiples() { return {-2.0, -1.0, 1.0, 2.0}; }
+
+PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<Positions>& shapes,
+                                   const Positions& base, const Material& material, const PgaOptions& options,
+                                   PgaReport* report_out) {
+  const Clock::time_point start = Clock::now();
+  material.Validate();
+  const int n = static_cast<int>(shapes.size());
+  if (n < 2) throw Error("pga: needs at least 2 shapes, got " + std::to_string(n));
+  if (options.num_steps < 1) throw Error("pga: the number of steps must be >= 1, got " + std::to_string(options.num_steps));
+  if (!(options.rank_tolerance >= 0.0)) throw Error("pga: the rank tolerance must be >= 0");
+  if (options.max_modes < 0) throw Error("pga: max_modes must be >= 0");
+  CheckShape(topology, base, "the base point");
+  for (int i = 0; i < n; ++i) CheckShape(topology, shapes[i], "shape " + std::to_string(i));
+  options.fixed.Validate(topology.num_vertices, "pga");
+  if (!options.warm_starts.empty() && static_cast<int>(options.warm_starts.size()) != n)
+    throw Error("pga: " + std::to_string(options.warm_starts.size()) + " warm starts for " + std::to_string(n) +
+                " shapes");
+  for (const Path& guess : options.warm_starts) {
+    if (static_cast<int>(guess.size()) != options.num_steps + 1)
+      throw Error("pga: a warm start has " + std::to_string(guess.size()) + " shapes for K + 1 = " +
+                  std::to_string(options.num_steps + 1));
+    for (const Positions& shape : guess) CheckShape(topology, shape, "a warm start's shape");
+  }
+
+  PgaModel model;
+  model.faces = topology.faces;
+  model.mean = base;
+  model.material = material;
+  model.num_steps = options.num_steps;
+  if (AnyFixed(options.fixed.mask)) model.fixed = options.fixed.mask;
+  model.weights = NormalizedWeights(options.weights, n);
+
+  PgaReport report;
+  report.logarithms.resize(n);
+  report.logs.resize(n);
+  const Eigen::VectorXd areas = LumpedVertexAreas(topology, base);
+  const InterpolationOptions log_options = LogOptions(model, options.interpolation);
+  const int workers = std::max(1, std::min(options.num_threads, n));
+  std::vector<internal::PathNewtonCache> caches(workers);
+  std::mutex progress_mutex;
+  int done = 0;
+  const Clock::time_point logs_start = Clock::now();
+  report.workers = RunConcurrently(options.num_threads, n, [&](int i, int threads, int worker) {
+    const Clock::time_point log_start = Clock::now();
+    InterpolationOptions solve = log_options;
+    solve.num_threads = threads;
+    solve.progress = nullptr;
+    if (!options.warm_starts.empty()) solve.initial_guess = options.warm_starts[i];
+    InterpolationReport log_report;
+    report.logs[i] = AlignedLogarithm(topology, model, areas, shapes[i], solve, &log_report, nullptr, &caches[worker]);
+    LogarithmInfo& info = report.logarithms[i];
+    info.converged = log_report.converged;
+    info.termination = log_report.termination;
+    info.message = log_report.message;
+    info.iterations = log_report.iterations;
+    info.coarse_iterations = log_report.coarse_iterations;
+    info.path_energy = log_report.path_energy;
+    info.el_residual = log_report.el_residual;
+    info.warm_started = !options.warm_starts.empty();
+    info.seconds = SecondsSince(log_start);
+    if (options.progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      ++done;
+      char line[200];
+      std::snprintf(line, sizeof(line), "pga: logarithm %d of %d (shape %d): E_K %.6g, %d iterations, %.2f s%s", done,
+                    n, i, info.path_energy, info.iterations + info.coarse_iterations, info.seconds,
+                    info.converged ? "" : ", not converged");
+      options.progress(line);
+    }
+  });
+  report.seconds_logarithms = SecondsSince(logs_start);
+
+  // Gram_ij = v_i^T G v_j with G = 1/2 Hess_2 W[m, .].
+  const Eigen::SparseMatrix<double> metric = MetricMatrix(topology, base, material, options.interpolation.hessian);
+  Eigen::MatrixXd logs(3 * topology.num_vertices, n);
+  for (int i = 0; i < n; ++i) logs.col(i) = Flat(report.logs[i]);
+  const Eigen::MatrixXd metric_logs = metric * logs;
+  report.gram = logs.transpose() * metric_logs;
+  report.gram = 0.5 * (report.gram + report.gram.transpose()).eval();
+  for (int i = 0; i < n; ++i) report.logarithms[i].norm = std::sqrt(std::max(0.0, report.gram(i, i)));
+
+  // S = A^{1/2} Gram A^{1/2}; Eigen sorts its eigenvalues increasingly.
+  const Eigen::VectorXd sqrt_a = Eigen::Map<const Eigen::VectorXd>(model.weights.data(), n).cwiseSqrt();
+  const Eigen::MatrixXd s = sqrt_a.asDiagonal() * report.gram * sqrt_a.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(s);
+  if (eigen.info() != Eigen::Success) throw Error("pga: the eigen-decomposition of the Gram matrix failed");
+  model.variances = eigen.eigenvalues().reverse().cwiseMax(0.0);
+  const Eigen::MatrixXd vectors = eigen.eigenvectors().rowwise().reverse();
+  const int cap = options.max_modes > 0 ? std::min(options.max_modes, n) : n;
+  for (int j = 0; j < cap; ++j) {
+    const double lambda = model.variances(j);
+    if (!(lambda > options.rank_tolerance * model.variances(0)) || !(lambda > 0.0)) break;
+    const Eigen::VectorXd u = logs * (sqrt_a.asDiagonal() * vectors.col(j)) / std::sqrt(lambda);
+    model.modes.push_back(Eigen::Map<const Positions>(u.data(), topology.num_vertices, 3));
+  }
+
+  bool converged = true;
+  for (int i = 0; i < n && converged; ++i) {
+    if (!report.logarithms[i].converged) {
+      converged = false;
+      report.message = "the logarithm of shape " + std::to_string(i) + ": " + report.logarithms[i].message;
+    }
+  }
+  report.converged = converged;
+  if (converged)
+    report.message = std::to_string(n) + " logarithms, " + std::to_string(model.num_modes()) + " modes";
+  report.seconds = SecondsSince(start);
+  if (report_out) *report_out = std::move(report);
+  return model;
+}
+
+Positions ModelLogarithm(const Topology& topology, const PgaModel& model, const Positions& shape,
+                         const InterpolationOptions& interpolation, InterpolationReport* report, Path* path) {
+  if (!topology.SameConnectivity(model.faces, static_cast<int>(model.mean.rows())))
+    throw Error("pga: the shape's connectivity is not the model's");
+  CheckShape(topology, shape, "the shape");
+  internal::PathNewtonCache cache;
+  return AlignedLogarithm(topology, model, LumpedVertexAreas(topology, model.mean), shape,
+                          LogOptions(model, interpolation), report, path, &cache);
+}
+
+Positions ModelShape(const Topology& topology, const PgaModel& model, const Eigen::VectorXd& coefficients,
+                     const ExtrapolationOptions& extrapolation, ShootingReport* report) {
+  if (coefficients.size() > model.num_modes())
+    throw Error("pga: " + std::to_string(coefficients.size()) + " coefficients for a model of " +
+                std::to_string(model.num_modes()) + " modes");
+  if (!coefficients.allFinite()) throw Error("pga: non-finite coefficients");
+  Positions velocity = Positions::Zero(model.mean.rows(), 3);
+  for (int j = 0; j < coefficients.size(); ++j) velocity += coefficients(j) * model.modes[j];
+  return Exponential(topology, model.mean, velocity, model.num_steps, model.material, ExpOptions(model, extrapolation),
+                     report)
+      .back();
+}
+
+std::vector<Positions> PrincipalGeodesic(const Topology& topology, const PgaModel& model, int mode,
+                                         const std::vector<double>& multiples,
+                                         const ExtrapolationOptions& extrapolation, bool* converged) {
+  if (mode < 0 || mode >= model.num_modes())
+    throw Error("pga: mode " + std::to_string(mode) + " of a model of " + std::to_string(model.num_modes()) +
+                " modes");
+  std::vector<Positions> shapes(multiples.size());
+  std::vector<char> ok(multiples.size(), 0);
+  const double sigma = std::sqrt(model.variances(mode));
+  RunConcurrently(extrapolation.num_threads, static_cast<int>(multiples.size()), [&](int i, int threads, int) {
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(mode + 1);
+    c(mode) = multiples[i] * sigma;
+    ExtrapolationOptions options = extrapolation;
+    options.num_threads = threads;
+    options.progress = nullptr;
+    ShootingReport report;
+    shapes[i] = ModelShape(topology, model, c, options, &report);
+    ok[i] = report.converged;
+  });
+  if (converged) *converged = std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+  return shapes;
+}
+
+double AlignedRmsDistance(const Topology& topology, const Positions& a, const Positions& b, bool align) {
+  const Eigen::VectorXd areas = LumpedVertexAreas(topology, a);
+  const Positions moved = align ? RigidlyAligned(b, a, areas) : b;
+  return std::sqrt(areas.dot((a - moved).rowwise().squaredNorm()) / areas.sum());
+}
+
+Projection Project(const Topology& topology, const PgaModel& model, const Positions& shape, int num_modes,
+                   const InterpolationOptions& interpolation, const ExtrapolationOptions& extrapolation) {
+  if (num_modes < 1 || num_modes > model.num_modes())
+    throw Error("pga: the projection needs 1 <= J <= " + std::to_string(model.num_modes()) +
+                " (the model's modes), got J = " + std::to_string(num_modes));
+  Projection result;
+  const Positions v = ModelLogarithm(topology, model, shape, interpolation, &result.logarithm);
+  const Eigen::SparseMatrix<double> metric = MetricMatrix(topology, model.mean, model.material, interpolation.hessian);
+  const Eigen::VectorXd metric_v = metric * Flat(v);
+  result.coefficients.resize(num_modes);
+  for (int j = 0; j < num_modes; ++j) result.coefficients(j) = Flat(model.modes[j]).dot(metric_v);
+  const double norm2 = std::max(0.0, Flat(v).dot(metric_v));
+  result.log_norm = std::sqrt(norm2);
+  result.residual_norm = std::sqrt(std::max(0.0, norm2 - result.coefficients.squaredNorm()));
+  result.reconstruction = ModelShape(topology, model, result.coefficients, extrapolation, &result.exponential);
+  result.error = ElasticEnergy(topology, shape, result.reconstruction, model.material).total;
+  result.aligned_rms = AlignedRmsDistance(topology, shape, result.reconstruction, !AnyFixed(model.fixed));
+  result.converged = result.logarithm.converged && result.exponential.converged;
+  result.message = !result.logarithm.converged ? "logarithm: " + result.logarithm.message
+                   : !result.exponential.converged ? "exponential: " + result.exponential.message
+                                                   : "converged";
+  return result;
+}
+
+}  // namespace shellspace
