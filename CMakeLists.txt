@@ -122,7 +122,9 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/modes.cc
     apps/commands/scene.cc
     apps/commands/run.cc
-    apps/commands/render.cc)
+    apps/commands/render.cc
+    apps/commands/pga.cc
+    apps/commands/project.cc)
   # The CLI writes its files with the library's atomic writer (src/io/file_io.h).
   target_include_directories(shellspace_cli PRIVATE apps ${CMAKE_CURRENT_SOURCE_DIR}/src)
   # The shipped meshes the commands' built-in examples read.

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterTransportCommands(&app);
   shellspace::cli::RegisterModesCommand(&app);
   shellspace::cli::RegisterRenderCommand(&app);
+  shellspace::cli::RegisterPgaCommand(&app);
+  shellspace::cli::RegisterProjectCommand(&app);
   try {
     std::string names;
     bool known = false;

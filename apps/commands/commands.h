@@ -96,6 +96,9 @@ void RegisterRunCommand(CLI::App* app);  // run.cc: scene files (scene.h)
 void RegisterTransportCommands(CLI::App* app);
 void RegisterModesCommand(CLI::App* app);
 void RegisterRenderCommand(CLI::App* app);  // render.cc: pictures of an output folder
+// Principal geodesic analysis (pga.cc) and projection onto a saved model (project.cc).
+void RegisterPgaCommand(CLI::App* app);
+void RegisterProjectCommand(CLI::App* app);
 
 }  // namespace cli
 }  // namespace shellspace

@@ -16,7 +16,8 @@ namespace {
 // Every task a scene can name. A new task adds its SceneTask here.
 std::vector<SceneTask> SceneTasks() {
   return {EnergySceneTask(),  InterpolateSceneTask(), ExtrapolateSceneTask(), TransportSceneTask(),
-          CombineSceneTask(), HolonomySceneTask(), TriangleSceneTask(),    ModesSceneTask()};
+          CombineSceneTask(), HolonomySceneTask(), TriangleSceneTask(),    ModesSceneTask(),
+          PgaSceneTask(),     ProjectSceneTask()};
 }
 
 struct RunArgs {

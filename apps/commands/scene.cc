@@ -140,11 +140,23 @@ void SceneReader::Numbers(const std::string& key, std::vector<double>* value, si
   const nlohmann::json* v = Get(key, nlohmann::json::value_t::array, "an array of numbers");
   if (!v) return;
   if (v->size() != size) Fail(key, "expected " + std::to_string(size) + " numbers, got " + std::to_string(v->size()));
+  ReadNumbers(key, *v, value);
+}
+
+void SceneReader::NumberList(const std::string& key, std::vector<double>* value, size_t min_size) {
+  const nlohmann::json* v = Get(key, nlohmann::json::value_t::array, "an array of numbers");
+  if (!v) return;
+  if (v->size() < min_size)
+    Fail(key, "expected at least " + std::to_string(min_size) + " numbers, got " + std::to_string(v->size()));
+  ReadNumbers(key, *v, value);
+}
+
+void SceneReader::ReadNumbers(const std::string& key, const nlohmann::json& v, std::vector<double>* value) const {
   value->clear();
-  for (size_t i = 0; i < v->size(); ++i) {
-    if (!(*v)[i].is_number() || !std::isfinite((*v)[i].get<double>()))
-      Fail(key + "[" + std::to_string(i) + "]", "expected a finite number, got " + Show((*v)[i]));
-    value->push_back((*v)[i].get<double>());
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+      Fail(key + "[" + std::to_string(i) + "]", "expected a finite number, got " + Show(v[i]));
+    value->push_back(v[i].get<double>());
   }
 }
 
@@ -333,9 +345,17 @@ Material EffectiveMaterial(const MaterialOptions& options, Terms terms, bool all
 
 void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count) {
   if (!scene.Has("shapes")) scene.Fail("shapes", "missing (the " + std::to_string(count) + " input meshes)");
-  scene.FilePaths("shapes", shapes);
+  ReadShapeCollection(scene, shapes, count);
   if (shapes->size() != count)
     scene.Fail("shapes", "expected " + std::to_string(count) + " mesh files, got " + std::to_string(shapes->size()));
+}
+
+void ReadShapeCollection(SceneReader& scene, std::vector<std::string>* shapes, size_t min_count) {
+  if (!scene.Has("shapes")) scene.Fail("shapes", "missing (at least " + std::to_string(min_count) + " input meshes)");
+  scene.FilePaths("shapes", shapes);
+  if (shapes->size() < min_count)
+    scene.Fail("shapes", "expected at least " + std::to_string(min_count) + " mesh files, got " +
+                             std::to_string(shapes->size()));
   for (size_t i = 0; i < shapes->size(); ++i) {
     // The error_code overload: a name the file system cannot even look up (a component
     // beyond NAME_MAX; found by scripts/fuzz.sh) is "not found", not an exception.

@@ -54,6 +54,8 @@ class SceneReader {
   void FilePaths(const std::string& key, std::vector<std::string>* value);
   void Integers(const std::string& key, std::vector<int>* value, int min, int max);
   void Numbers(const std::string& key, std::vector<double>* value, size_t size);
+  // Any number of them, at least min_size.
+  void NumberList(const std::string& key, std::vector<double>* value, size_t min_size);
   // A nested object (absent: an empty one) or an array of objects.
   SceneReader Object(const std::string& key);
   std::vector<SceneReader> Objects(const std::string& key);
@@ -68,6 +70,7 @@ class SceneReader {
  private:
   const nlohmann::json* Get(const std::string& key, nlohmann::json::value_t type, const char* type_name);
   std::string KeyPath(const std::string& key) const;
+  void ReadNumbers(const std::string& key, const nlohmann::json& v, std::vector<double>* value) const;
 
   nlohmann::json value_;
   std::string file_, path_, base_dir_;
@@ -135,6 +138,8 @@ void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::functio
 // The shared sections. Read*: from the scene's top-level reader; Write*: into the
 // scene object. Paths are written absolute, so a saved scene runs from anywhere.
 void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count);
+// A collection: at least `min_count` shapes (each file must exist).
+void ReadShapeCollection(SceneReader& scene, std::vector<std::string>* shapes, size_t min_count);
 void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene);
 void ReadMaterial(SceneReader& scene, MaterialOptions* material, std::string* terms);
 void WriteMaterial(const MaterialOptions& material, const std::string& terms, nlohmann::json* scene);
@@ -199,6 +204,8 @@ SceneTask CombineSceneTask();
 SceneTask HolonomySceneTask();
 SceneTask TriangleSceneTask();
 SceneTask ModesSceneTask();  // modes.cc
+SceneTask PgaSceneTask();    // pga.cc
+SceneTask ProjectSceneTask();  // project.cc
 
 // The path as given, made absolute (for saved scenes).
 std::string AbsolutePath(const std::string& path);

@@ -1,0 +1,242 @@
+// shellspace pga SHAPE...: principal geodesic analysis of a collection (pga.h) at a
+// given base point (--base) and the saved model (pga_model_io.h).
+// Settings come from the flags or from a scene (task "pga", docs/scenes.md).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands/commands.h"
+#include "commands/scene.h"
+#include "shellspace/mesh_io.h"
+#include "shellspace/path_io.h"
+#include "shellspace/pga.h"
+#include "shellspace/pga_model_io.h"
+#include "shellspace/shape.h"
+
+namespace shellspace {
+namespace cli {
+namespace {
+
+struct PgaSettings {
+  std::vector<std::string> shapes;
+  std::string base;          // the base point's mesh
+  int modes = 0;             // principal geodesics of the first J modes (0: every mode)
+  int steps = 4;             // K of the logarithms and exponentials
+  std::vector<double> weights;
+  std::vector<double> sigmas = DefaultSigmaMultiples();
+  MaterialOptions material;
+  std::string terms = "both";
+  FixedSettings fixed;
+  std::string accuracy = "default";
+  InterpolationOptions interpolation;  // tolerances, max_iterations
+  int threads = DefaultNumThreads();
+  OutputSettings output;
+  std::string save_scene;
+};
+
+void ReadScene(SceneReader& scene, PgaSettings* s) {
+  ReadShapeCollection(scene, &s->shapes, 2);
+  scene.FilePath("base", &s->base);
+  scene.Integer("modes", &s->modes, 0, 100000);
+  scene.Integer("steps", &s->steps, 1, 100000);
+  if (scene.Has("weights")) scene.Numbers("weights", &s->weights, s->shapes.size());
+  scene.NumberList("sigmas", &s->sigmas, 1);
+  ReadMaterial(scene, &s->material, &s->terms);
+  ReadFixed(scene, &s->fixed);
+  SceneReader solver = scene.Object("solver");
+  ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
+  solver.Number("tolerance", &s->interpolation.relative_tolerance, 0.0);
+  solver.Number("absolute_tolerance", &s->interpolation.absolute_tolerance, 0.0);
+  solver.Integer("max_iterations", &s->interpolation.max_iterations, 0);
+  solver.Integer("threads", &s->threads, 1, 256);
+  solver.Finish();
+  ReadOutput(scene, &s->output, true);
+}
+
+nlohmann::json WriteScene(const PgaSettings& s) {
+  nlohmann::json scene = {{"task", "pga"}};
+  WriteShapes(s.shapes, &scene);
+  if (!s.base.empty()) scene["base"] = AbsolutePath(s.base);
+  scene["modes"] = s.modes;
+  scene["steps"] = s.steps;
+  if (!s.weights.empty()) scene["weights"] = s.weights;
+  scene["sigmas"] = s.sigmas;
+  WriteMaterial(s.material, s.terms, &scene);
+  WriteFixed(s.fixed, &scene);
+  scene["solver"] = {{"accuracy", s.accuracy},
+                     {"tolerance", s.interpolation.relative_tolerance},
+                     {"absolute_tolerance", s.interpolation.absolute_tolerance},
+                     {"max_iterations", s.interpolation.max_iterations},
+                     {"threads", s.threads}};
+  WriteOutput(s.output, &scene);
+  return scene;
+}
+
+nlohmann::json Vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+int RunSettings(const PgaSettings& s) {
+  const int n = static_cast<int>(s.shapes.size());
+  if (n < 2) throw Error("pga needs at least 2 shapes, got " + std::to_string(n));
+  if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
+  if (s.base.empty()) throw Error("pga: give the base point with --base FILE");
+  if (s.modes < 0 || s.modes > n) throw Error("--modes must be between 1 and " + std::to_string(n) +
+                                              " (the shapes' count), got " + std::to_string(s.modes));
+  if (!s.weights.empty() && static_cast<int>(s.weights.size()) != n)
+    throw Error("--weights: " + std::to_string(s.weights.size()) + " weights for " + std::to_string(n) + " shapes");
+  if (s.sigmas.empty()) throw Error("--sigmas: give at least one multiple of the standard deviation");
+  const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, "pga");
+  const InputShapes in = LoadInputShapes(s.shapes);
+  const Positions base = LoadCompatiblePositions(s.base, in.topology);
+  PgaOptions options;
+  options.num_steps = s.steps;
+  options.weights = s.weights;
+  options.fixed.mask = ResolveFixedMask(s.fixed, in.topology, base, "pga");
+  options.interpolation = s.interpolation;
+  ApplyAccuracy(ParseName<Accuracy>(s.accuracy, "accuracy"), &options.extrapolation);
+  options.num_threads = s.threads;
+  options.extrapolation.num_threads = s.threads;
+  const bool quiet = s.output.quiet || s.output.json;
+  options.progress = ProgressPrinter(quiet);
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
+
+  PgaReport report;
+  const PgaModel model = PrincipalGeodesicAnalysis(in.topology, in.shapes, base, material, options, &report);
+  const int modes = s.modes == 0 ? model.num_modes() : s.modes;
+  if (modes > model.num_modes())
+    throw Error("--modes " + std::to_string(modes) + " exceeds the rank of the collection's logarithms (" +
+                std::to_string(model.num_modes()) + " modes)");
+  std::vector<std::vector<Positions>> geodesics(modes);
+  bool exp_converged = true;
+  for (int j = 0; j < modes; ++j) {
+    bool ok = true;
+    geodesics[j] = PrincipalGeodesic(in.topology, model, j, s.sigmas, options.extrapolation, &ok);
+    exp_converged = exp_converged && ok;
+    if (!quiet) std::cerr << "pga: principal geodesic of mode " << j + 1 << " of " << modes << "\n";
+  }
+  const bool converged = report.converged && exp_converged;
+  const std::string message = !report.converged ? report.message
+                              : exp_converged   ? report.message
+                                                : "a principal geodesic's exponential did not converge";
+
+  const std::string out = OutputFolder(s.output.dir, converged, s.output.keep_unconverged);
+  std::vector<std::string> files;
+  nlohmann::json principal = nlohmann::json::array();
+  if (!out.empty()) {
+    SaveModel(out + "/model", model);
+    files.push_back(out + "/model");
+    const std::string mean_file = out + "/mean." + in.extension;
+    WriteMesh(mean_file, model.mean, in.topology.faces);
+    files.push_back(mean_file);
+  }
+  const Eigen::VectorXd explained = model.ExplainedFractions();
+  for (int j = 0; j < modes; ++j) {
+    std::vector<std::string> written;
+    if (!out.empty())
+      {
+      char prefix[32];
+      std::snprintf(prefix, sizeof(prefix), "mode_%02d", j + 1);
+      written = WritePathShapes(out, geodesics[j], in.topology.faces, in.extension, prefix);
+    }
+    files.insert(files.end(), written.begin(), written.end());
+    principal.push_back({{"mode", j + 1},
+                         {"variance", model.variances(j)},
+                         {"sigma_multiples", s.sigmas},
+                         {"files", written}});
+  }
+  nlohmann::json logs = nlohmann::json::array();
+  for (int i = 0; i < n; ++i) {
+    const LogarithmInfo& info = report.logarithms[i];
+    logs.push_back({{"shape", s.shapes[i]},
+                    {"weight", model.weights[i]},
+                    {"path_energy", info.path_energy},
+                    {"norm", info.norm},
+                    {"iterations", info.iterations},
+                    {"coarse_iterations", info.coarse_iterations},
+                    {"el_residual", info.el_residual},
+                    {"converged", info.converged},
+                    {"warm_started", info.warm_started},
+                    {"seconds", info.seconds}});
+  }
+  Eigen::VectorXd cumulative = explained;
+  for (int j = 1; j < cumulative.size(); ++j) cumulative(j) += cumulative(j - 1);
+  nlohmann::json summary = {{"steps_K", s.steps},
+                            {"base", AbsolutePath(s.base)},
+                            {"shapes", n},
+                            {"weights", model.weights},
+                            {"variances", Vector(model.variances)},
+                            {"explained_fractions", Vector(explained)},
+                            {"cumulative_explained", Vector(cumulative)},
+                            {"rank", model.num_modes()},
+                            {"principal_geodesics", principal},
+                            {"logarithms", logs},
+                            {"workers", report.workers},
+                            {"converged", converged},
+                            {"message", message},
+                            {"seconds", report.seconds},
+                            {"seconds_logarithms", report.seconds_logarithms},
+                            {"terms", s.terms},
+                            {"accuracy", s.accuracy},
+                            {"files", files}};
+  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
+  if (!out.empty()) WriteSummary(out, summary);
+  if (s.output.json) {
+    std::cout << summary.dump() << "\n";
+  } else {
+    std::printf("PGA of %d shapes at %s, K = %d: %d modes, %.2f s\n", n, s.base.c_str(), s.steps, model.num_modes(),
+                report.seconds);
+    std::printf("mode  variance            explained  cumulative\n");
+    for (int j = 0; j < model.variances.size(); ++j)
+      std::printf("%4d  %-18.12g  %9.6f  %10.6f\n", j + 1, model.variances(j), explained(j), cumulative(j));
+    if (!out.empty()) std::printf("wrote the model, mean, %d principal geodesics and summary.json to %s\n", modes,
+                                  out.c_str());
+  }
+  if (!converged) return ReportUnconverged("pga", message, s.output.dir, s.output.keep_unconverged);
+  return 0;
+}
+
+}  // namespace
+
+SceneTask PgaSceneTask() { return MakeSceneTask<PgaSettings>("pga"); }
+
+void RegisterPgaCommand(CLI::App* app) {
+  auto s = std::make_shared<PgaSettings>();
+  CLI::App* command = app->add_subcommand(
+      "pga",
+      "Principal geodesic analysis of SHAPE... at the base point: logarithms Log_m(s_i) (K-step geodesics from m), "
+      "their covariance in the metric g_m = 1/2 Hess_2 W[m, .], principal directions and variances, principal "
+      "geodesics Exp_m(t sigma_j u_j). Writes DIR/mean.EXT, DIR/mode_JJ_*.EXT, the model DIR/model/ (for "
+      "`shellspace project`) and DIR/summary.json.");
+  command->add_option("SHAPE", s->shapes, "the collection (OBJ or PLY, one connectivity)");
+  command->add_option("--base", s->base, "the base point m (same connectivity)");
+  command->add_option("--modes", s->modes, "principal geodesics of the first J modes (0: every mode)")
+      ->capture_default_str();
+  command->add_option("--steps,-K", s->steps, "steps K of every logarithm and exponential")->capture_default_str();
+  command->add_option("--weights", s->weights, "one weight a_i >= 0 per shape (normalized; default equal)");
+  command->add_option("--sigmas", s->sigmas, "the principal geodesics' shapes at these multiples of sigma_j")
+      ->capture_default_str();
+  s->material.AddTo(command);
+  AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
+  AddTermsFlag(command, &s->terms);
+  AddFixedFlags(command, &s->fixed, "file of zero-based vertex indices fixed (moving linearly) in every geodesic");
+  command->add_option("--tolerance", s->interpolation.relative_tolerance, "the logarithms' relative EL tolerance")
+      ->capture_default_str();
+  command->add_option("--max-iterations", s->interpolation.max_iterations, "per geodesic solve")
+      ->capture_default_str();
+  command->add_option("--threads", s->threads, "threads in total (the logarithms run concurrently)")
+      ->capture_default_str();
+  command->add_option("--out", s->output.dir, "write the mean, principal geodesics, model and summary.json");
+  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
+  command->add_flag("--quiet", s->output.quiet, "no progress on stderr");
+  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
+  command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
+  command->callback([s]() {
+    const int code = RunSettings(*s);
+    if (code != 0) throw CommandFailed{code};
+  });
+}
+
+}  // namespace cli
+}  // namespace shellspace

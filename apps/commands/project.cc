@@ -1,0 +1,157 @@
+// shellspace project SHAPE --model DIR: the shape's coordinates in a saved PGA model
+// and its reconstruction from the first J modes (pga.h, pga_model_io.h).
+// Settings come from the flags or from a scene (task "project", docs/scenes.md).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands/commands.h"
+#include "commands/scene.h"
+#include "shellspace/mesh_io.h"
+#include "shellspace/pga.h"
+#include "shellspace/pga_model_io.h"
+#include "shellspace/shape.h"
+
+namespace shellspace {
+namespace cli {
+namespace {
+
+struct ProjectSettings {
+  std::vector<std::string> shapes = std::vector<std::string>(1);  // the shape
+  std::string model;  // the model folder
+  int modes = 0;      // J (0: every mode of the model)
+  std::string accuracy = "default";
+  InterpolationOptions interpolation;
+  int threads = DefaultNumThreads();
+  OutputSettings output;
+  std::string save_scene;
+};
+
+void ReadScene(SceneReader& scene, ProjectSettings* s) {
+  ReadShapes(scene, &s->shapes, 1);
+  if (!scene.Has("model")) scene.Fail("model", "missing (the model folder `shellspace pga --out DIR` wrote)");
+  scene.FilePath("model", &s->model);
+  scene.Integer("modes", &s->modes, 0, 100000);
+  SceneReader solver = scene.Object("solver");
+  ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
+  solver.Number("tolerance", &s->interpolation.relative_tolerance, 0.0);
+  solver.Integer("max_iterations", &s->interpolation.max_iterations, 0);
+  solver.Integer("threads", &s->threads, 1, 256);
+  solver.Finish();
+  ReadOutput(scene, &s->output, true);
+}
+
+nlohmann::json WriteScene(const ProjectSettings& s) {
+  nlohmann::json scene = {{"task", "project"}};
+  WriteShapes(s.shapes, &scene);
+  scene["model"] = AbsolutePath(s.model);
+  scene["modes"] = s.modes;
+  scene["solver"] = {{"accuracy", s.accuracy},
+                     {"tolerance", s.interpolation.relative_tolerance},
+                     {"max_iterations", s.interpolation.max_iterations},
+                     {"threads", s.threads}};
+  WriteOutput(s.output, &scene);
+  return scene;
+}
+
+int RunSettings(const ProjectSettings& s) {
+  if (s.shapes[0].empty()) throw Error("project: give the SHAPE to project");
+  if (s.model.empty()) throw Error("project: give the model folder with --model DIR");
+  const PgaModel model = LoadModel(s.model);
+  const Topology topology = Topology::FromFaces(model.faces, static_cast<int>(model.mean.rows()));
+  const int modes = s.modes == 0 ? model.num_modes() : s.modes;
+  if (modes < 1 || modes > model.num_modes())
+    throw Error("--modes must be between 1 and the model's " + std::to_string(model.num_modes()) + " modes, got " +
+                std::to_string(modes));
+  const Positions shape = LoadCompatiblePositions(s.shapes[0], topology);
+  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
+  InterpolationOptions interpolation = s.interpolation;
+  interpolation.num_threads = s.threads;
+  interpolation.progress = ProgressPrinter(s.output.quiet || s.output.json);
+  ExtrapolationOptions extrapolation;
+  ApplyAccuracy(ParseName<Accuracy>(s.accuracy, "accuracy"), &extrapolation);
+  extrapolation.num_threads = s.threads;
+  const Projection p = Project(topology, model, shape, modes, interpolation, extrapolation);
+
+  const std::string out = OutputFolder(s.output.dir, p.converged, s.output.keep_unconverged);
+  std::vector<std::string> files;
+  if (!out.empty()) {
+    files.push_back(out + "/reconstruction." + MeshExtension(s.shapes[0]));
+    std::filesystem::create_directories(out);
+    WriteMesh(files.back(), p.reconstruction, model.faces);
+  }
+  Eigen::VectorXd in_sigmas(modes);
+  for (int j = 0; j < modes; ++j) in_sigmas(j) = p.coefficients(j) / std::sqrt(model.variances(j));
+  nlohmann::json summary = {
+      {"shape", AbsolutePath(s.shapes[0])},
+      {"model", AbsolutePath(s.model)},
+      {"modes", modes},
+      {"coefficients", std::vector<double>(p.coefficients.data(), p.coefficients.data() + modes)},
+      {"coefficients_in_sigmas", std::vector<double>(in_sigmas.data(), in_sigmas.data() + modes)},
+      {"error", p.error},
+      {"error_definition", "W[shape, reconstruction]"},
+      {"aligned_rms_distance", p.aligned_rms},
+      {"log_norm", p.log_norm},
+      {"residual_norm", p.residual_norm},
+      {"logarithm",
+       {{"path_energy", p.logarithm.path_energy},
+        {"iterations", p.logarithm.iterations},
+        {"el_residual", p.logarithm.el_residual},
+        {"converged", p.logarithm.converged},
+        {"seconds", p.logarithm.seconds}}},
+      {"exponential", {{"converged", p.exponential.converged}, {"seconds", p.exponential.seconds}}},
+      {"converged", p.converged},
+      {"message", p.message},
+      {"seconds", p.logarithm.seconds + p.exponential.seconds},
+      {"files", files}};
+  if (!out.empty()) WriteSummary(out, summary);
+  if (s.output.json) {
+    std::cout << summary.dump() << "\n";
+  } else {
+    std::printf("projection onto %d of %d modes: W[shape, reconstruction] %.6g, aligned RMS distance %.6g\n", modes,
+                model.num_modes(), p.error, p.aligned_rms);
+    for (int j = 0; j < modes; ++j)
+      std::printf("mode %3d  c = %-14.8g (%.4g sigma)\n", j + 1, p.coefficients(j), in_sigmas(j));
+    if (!out.empty()) std::printf("wrote reconstruction and summary.json to %s\n", out.c_str());
+  }
+  if (!p.converged) return ReportUnconverged("projection", p.message, s.output.dir, s.output.keep_unconverged);
+  return 0;
+}
+
+}  // namespace
+
+SceneTask ProjectSceneTask() { return MakeSceneTask<ProjectSettings>("project"); }
+
+void RegisterProjectCommand(CLI::App* app) {
+  auto s = std::make_shared<ProjectSettings>();
+  CLI::App* command = app->add_subcommand(
+      "project",
+      "Projects SHAPE onto the first J modes of a saved PGA model (`shellspace pga --out`): coefficients "
+      "c_j = g_m(Log_m(SHAPE), u_j), the reconstruction Exp_m(sum_j c_j u_j) and its error W[SHAPE, "
+      "reconstruction]. Writes DIR/reconstruction.EXT and DIR/summary.json.");
+  command->add_option("SHAPE", s->shapes[0], "the shape (OBJ or PLY, the model's connectivity)")->required();
+  command->add_option("--model", s->model, "the model folder (DIR/model of `shellspace pga --out DIR`)")->required();
+  command->add_option("--modes", s->modes, "J: project onto the first J modes (0: all)")->capture_default_str();
+  AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
+  command->add_option("--tolerance", s->interpolation.relative_tolerance, "the logarithm's relative EL tolerance")
+      ->capture_default_str();
+  command->add_option("--max-iterations", s->interpolation.max_iterations, "per geodesic solve")
+      ->capture_default_str();
+  command->add_option("--threads", s->threads, "threads")->capture_default_str();
+  command->add_option("--out", s->output.dir, "write DIR/reconstruction.EXT and DIR/summary.json");
+  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
+  command->add_flag("--quiet", s->output.quiet, "no progress on stderr");
+  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
+  command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
+  command->callback([s]() {
+    const int code = RunSettings(*s);
+    if (code != 0) throw CommandFailed{code};
+  });
+}
+
+}  // namespace cli
+}  // namespace shellspace
