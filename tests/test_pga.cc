@@ -2,6 +2,7 @@
 // geodesic gives one mode, all modes reconstruct the training shapes, the Gram matrix
 // of independent products, weights as repetitions, rigid invariance), the model's
 // round trip bit for bit, and one-line errors for bad input and bad model folders.
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -181,6 +182,41 @@ TEST_F(PgaTest, WarmStartsReachTheSameLogarithms) {
     EXPECT_NEAR(warm.gram(i, i), cold.gram(i, i), 1e-8 * cold.gram(i, i));
   }
   for (int j = 0; j < 4; ++j) EXPECT_NEAR(warm_model.variances(j), model.variances(j), 1e-8 * model.variances(0));
+}
+
+TEST_F(PgaTest, AtTheGeodesicMeanTheLogarithmsNearlyCancelAndWarmStartsAgree) {
+  GeodesicPgaOptions options_mean;
+  options_mean.pga = options;
+  options_mean.pga.weights = {1.0, 2.0, 1.0, 1.0};
+  const GeodesicPgaResult warm = GeodesicPga(topology, collection, material, options_mean);
+  ASSERT_TRUE(warm.converged) << warm.message;
+  options_mean.warm_start_from_mean = false;
+  const GeodesicPgaResult cold = GeodesicPga(topology, collection, material, options_mean);
+  ASSERT_TRUE(cold.converged) << cold.message;
+  // n - 1 modes. The n-th eigenvalue and sum_i a_i v_i are what the discrete mean's
+  // optimality leaves (its paths end in W[., m], the logarithms start with W[m, .]):
+  // a time-discretization error of second order, 4 times smaller with twice the steps.
+  EXPECT_EQ(warm.model.num_modes(), 3);
+  auto residuals = [&](const GeodesicPgaResult& r) {
+    Eigen::VectorXd sum = Eigen::VectorXd::Zero(3 * topology.num_vertices);
+    for (int i = 0; i < 4; ++i) sum += r.model.weights[i] * Flat(r.report.logs[i]);
+    const Eigen::SparseMatrix<double> metric = MetricMatrix(topology, r.model.mean, material);
+    return std::array<double, 2>{r.model.variances(3) / r.model.variances(0),
+                                 sum.dot(metric * sum) / r.model.variances.sum()};
+  };
+  options_mean.pga.num_steps = 4;
+  const std::array<double, 2> k2 = residuals(warm), k4 = residuals(GeodesicPga(topology, collection, material, options_mean));
+  EXPECT_LT(k2[0], 1e-2);
+  for (int q = 0; q < 2; ++q) {
+    EXPECT_GT(k2[q] / k4[q], 3.5) << q;
+    EXPECT_LT(k2[q] / k4[q], 4.5) << q;
+  }
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(warm.report.logarithms[i].warm_started);
+    EXPECT_NEAR(warm.report.gram(i, i), cold.report.gram(i, i), 1e-7 * cold.report.gram(i, i));
+  }
+  for (int j = 0; j < 4; ++j)
+    EXPECT_NEAR(warm.model.variances(j), cold.model.variances(j), 1e-7 * cold.model.variances(0));
 }
 
 // Same size and the same bytes (contiguous dense matrices).

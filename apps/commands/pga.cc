@@ -1,5 +1,5 @@
-// shellspace pga SHAPE...: principal geodesic analysis of a collection (pga.h) at a
-// given base point (--base) and the saved model (pga_model_io.h).
+// shellspace pga SHAPE...: principal geodesic analysis of a collection (pga.h) at its
+// geodesic mean (or at a given base point, --base) and the saved model (pga_model_io.h).
 // Settings come from the flags or from a scene (task "pga", docs/scenes.md).
 #include <cstdio>
 #include <filesystem>
@@ -22,7 +22,7 @@ namespace {
 
 struct PgaSettings {
   std::vector<std::string> shapes;
-  std::string base;          // the base point's mesh
+  std::string base;          // the base point's mesh (empty: the geodesic mean)
   int modes = 0;             // principal geodesics of the first J modes (0: every mode)
   int steps = 4;             // K of the logarithms and exponentials
   std::vector<double> weights;
@@ -81,15 +81,18 @@ int RunSettings(const PgaSettings& s) {
   const int n = static_cast<int>(s.shapes.size());
   if (n < 2) throw Error("pga needs at least 2 shapes, got " + std::to_string(n));
   if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
-  if (s.base.empty()) throw Error("pga: give the base point with --base FILE");
-  if (s.modes < 0 || s.modes > n) throw Error("--modes must be between 1 and " + std::to_string(n) +
-                                              " (the shapes' count), got " + std::to_string(s.modes));
+  // The logarithms at the mean of n shapes span n - 1 directions; at another base point n.
+  const int max_modes = s.base.empty() ? n - 1 : n;
+  if (s.modes < 0 || s.modes > max_modes)
+    throw Error("--modes must be between 1 and " + std::to_string(max_modes) + " (" +
+                (s.base.empty() ? "n - 1 at the mean of n = " : "the number of shapes, ") + std::to_string(n) +
+                "), got " + std::to_string(s.modes));
   if (!s.weights.empty() && static_cast<int>(s.weights.size()) != n)
     throw Error("--weights: " + std::to_string(s.weights.size()) + " weights for " + std::to_string(n) + " shapes");
   if (s.sigmas.empty()) throw Error("--sigmas: give at least one multiple of the standard deviation");
   const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, "pga");
   const InputShapes in = LoadInputShapes(s.shapes);
-  const Positions base = LoadCompatiblePositions(s.base, in.topology);
+  const Positions base = s.base.empty() ? in.shapes[0] : LoadCompatiblePositions(s.base, in.topology);
   PgaOptions options;
   options.num_steps = s.steps;
   options.weights = s.weights;
@@ -102,8 +105,23 @@ int RunSettings(const PgaSettings& s) {
   options.progress = ProgressPrinter(quiet);
   if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
 
-  PgaReport report;
-  const PgaModel model = PrincipalGeodesicAnalysis(in.topology, in.shapes, base, material, options, &report);
+  GeodesicPgaResult result;
+  if (s.base.empty()) {
+    GeodesicPgaOptions pipeline;
+    pipeline.pga = options;
+    pipeline.mean.relative_tolerance = s.interpolation.relative_tolerance;
+    pipeline.mean.absolute_tolerance = s.interpolation.absolute_tolerance;
+    pipeline.mean.max_iterations = s.interpolation.max_iterations;
+    pipeline.mean.num_threads = s.threads;
+    pipeline.mean.progress = options.progress;
+    result = GeodesicPga(in.topology, in.shapes, material, pipeline);
+  } else {
+    result.model = PrincipalGeodesicAnalysis(in.topology, in.shapes, base, material, options, &result.report);
+    result.converged = result.report.converged;
+    result.message = result.report.message;
+  }
+  const PgaModel& model = result.model;
+  const PgaReport& report = result.report;
   const int modes = s.modes == 0 ? model.num_modes() : s.modes;
   if (modes > model.num_modes())
     throw Error("--modes " + std::to_string(modes) + " exceeds the rank of the collection's logarithms (" +
@@ -116,9 +134,9 @@ int RunSettings(const PgaSettings& s) {
     exp_converged = exp_converged && ok;
     if (!quiet) std::cerr << "pga: principal geodesic of mode " << j + 1 << " of " << modes << "\n";
   }
-  const bool converged = report.converged && exp_converged;
-  const std::string message = !report.converged ? report.message
-                              : exp_converged   ? report.message
+  const bool converged = result.converged && exp_converged;
+  const std::string message = !result.converged ? result.message
+                              : exp_converged   ? result.message
                                                 : "a principal geodesic's exponential did not converge";
 
   const std::string out = OutputFolder(s.output.dir, converged, s.output.keep_unconverged);
@@ -163,7 +181,7 @@ int RunSettings(const PgaSettings& s) {
   Eigen::VectorXd cumulative = explained;
   for (int j = 1; j < cumulative.size(); ++j) cumulative(j) += cumulative(j - 1);
   nlohmann::json summary = {{"steps_K", s.steps},
-                            {"base", AbsolutePath(s.base)},
+                            {"base", s.base.empty() ? "geodesic mean" : AbsolutePath(s.base)},
                             {"shapes", n},
                             {"weights", model.weights},
                             {"variances", Vector(model.variances)},
@@ -180,13 +198,30 @@ int RunSettings(const PgaSettings& s) {
                             {"terms", s.terms},
                             {"accuracy", s.accuracy},
                             {"files", files}};
+  if (s.base.empty()) {
+    const MeanReport& mean = result.mean_report;
+    summary["mean"] = {{"objective", mean.objective},
+                       {"iterations", mean.iterations},
+                       {"elastic_average_iterations", mean.elastic_average_iterations},
+                       {"el_residual", mean.el_residual},
+                       {"energies", mean.energies},
+                       {"converged", mean.converged},
+                       {"termination", NameOf(mean.termination)},
+                       {"message", mean.message},
+                       {"seconds", mean.seconds}};
+    summary["seconds"] = mean.seconds + report.seconds;
+  }
   summary.update(ProblemJson(in.topology, options.fixed.mask, material));
   if (!out.empty()) WriteSummary(out, summary);
   if (s.output.json) {
     std::cout << summary.dump() << "\n";
   } else {
-    std::printf("PGA of %d shapes at %s, K = %d: %d modes, %.2f s\n", n, s.base.c_str(), s.steps, model.num_modes(),
-                report.seconds);
+    if (s.base.empty())
+      std::printf("geodesic mean: objective %.12g, %d iterations, EL residual %.3g, %.2f s\n",
+                  result.mean_report.objective, result.mean_report.iterations, result.mean_report.el_residual,
+                  result.mean_report.seconds);
+    std::printf("PGA of %d shapes at %s, K = %d: %d modes, %.2f s\n", n,
+                s.base.empty() ? "the geodesic mean" : s.base.c_str(), s.steps, model.num_modes(), report.seconds);
     std::printf("mode  variance            explained  cumulative\n");
     for (int j = 0; j < model.variances.size(); ++j)
       std::printf("%4d  %-18.12g  %9.6f  %10.6f\n", j + 1, model.variances(j), explained(j), cumulative(j));
@@ -205,12 +240,12 @@ void RegisterPgaCommand(CLI::App* app) {
   auto s = std::make_shared<PgaSettings>();
   CLI::App* command = app->add_subcommand(
       "pga",
-      "Principal geodesic analysis of SHAPE... at the base point: logarithms Log_m(s_i) (K-step geodesics from m), "
+      "Principal geodesic analysis of SHAPE... at their geodesic mean m (or --base): logarithms Log_m(s_i) (K-step geodesics from m), "
       "their covariance in the metric g_m = 1/2 Hess_2 W[m, .], principal directions and variances, principal "
       "geodesics Exp_m(t sigma_j u_j). Writes DIR/mean.EXT, DIR/mode_JJ_*.EXT, the model DIR/model/ (for "
       "`shellspace project`) and DIR/summary.json.");
   command->add_option("SHAPE", s->shapes, "the collection (OBJ or PLY, one connectivity)");
-  command->add_option("--base", s->base, "the base point m (same connectivity)");
+  command->add_option("--base", s->base, "the base point m (same connectivity; default: the geodesic mean)");
   command->add_option("--modes", s->modes, "principal geodesics of the first J modes (0: every mode)")
       ->capture_default_str();
   command->add_option("--steps,-K", s->steps, "steps K of every logarithm and exponential")->capture_default_str();

@@ -54,6 +54,7 @@
 #include "shellspace/fixed_vertices.h"
 #include "shellspace/interpolation.h"
 #include "shellspace/material.h"
+#include "shellspace/mean.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/termination.h"
 #include "shellspace/topology.h"
@@ -139,6 +140,28 @@ struct PgaReport {
 PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<Positions>& shapes,
                                    const Positions& base, const Material& material,
                                    const PgaOptions& options = PgaOptions(), PgaReport* report = nullptr);
+
+// PGA at the geodesic mean (mean.h) of the collection, the whole pipeline: the mean
+// with K = pga.num_steps steps per path (mean.weights and mean.fixed are pga's), then
+// PGA there with at most n - 1 modes. With warm_start_from_mean, each logarithm's
+// geodesic m -> s_i starts from the reversed path s_i -> m of the mean (the same K
+// shapes; W's asymmetry makes them differ by little).
+struct GeodesicPgaOptions {
+  PgaOptions pga;
+  MeanOptions mean;  // the mean's Newton settings (its weights and fixed vertices: pga's)
+  bool warm_start_from_mean = true;
+};
+struct GeodesicPgaResult {
+  PgaModel model;
+  GeodesicMeanResult mean;
+  MeanReport mean_report;
+  PgaReport report;
+  bool converged = false;  // the mean and every logarithm converged
+  std::string message;
+};
+// Errors as GeodesicMean and PrincipalGeodesicAnalysis.
+GeodesicPgaResult GeodesicPga(const Topology& topology, const std::vector<Positions>& shapes,
+                              const Material& material, const GeodesicPgaOptions& options = GeodesicPgaOptions());
 
 // The aligned discrete logarithm at the model's base point (see the top) with the
 // model's K, material and fixed vertices; `interpolation` as PgaOptions::interpolation.

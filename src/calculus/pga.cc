@@ -224,6 +224,28 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
   return model;
 }
 
+GeodesicPgaResult GeodesicPga(const Topology& topology, const std::vector<Positions>& shapes,
+                              const Material& material, const GeodesicPgaOptions& options) {
+  const int n = static_cast<int>(shapes.size());
+  if (n < 2) throw Error("pga: needs at least 2 shapes, got " + std::to_string(n));
+  GeodesicPgaResult result;
+  MeanOptions mean_options = options.mean;
+  mean_options.weights = options.pga.weights;
+  mean_options.fixed = {options.pga.fixed.mask, FixedMotion::kLinear};
+  result.mean = GeodesicMean(topology, shapes, options.pga.num_steps, material, mean_options, &result.mean_report);
+  PgaOptions pga = options.pga;
+  pga.max_modes = pga.max_modes > 0 ? std::min(pga.max_modes, n - 1) : n - 1;
+  if (options.warm_start_from_mean) {
+    pga.warm_starts.clear();
+    for (const Path& path : result.mean.paths) pga.warm_starts.emplace_back(path.rbegin(), path.rend());
+  }
+  result.model = PrincipalGeodesicAnalysis(topology, shapes, result.mean.mean, material, pga, &result.report);
+  result.converged = result.mean_report.converged && result.report.converged;
+  result.message = !result.mean_report.converged ? "the geodesic mean: " + result.mean_report.message
+                                                 : result.report.message;
+  return result;
+}
+
 Positions ModelLogarithm(const Topology& topology, const PgaModel& model, const Positions& shape,
                          const InterpolationOptions& interpolation, InterpolationReport* report, Path* path) {
   if (!topology.SameConnectivity(model.faces, static_cast<int>(model.mean.rows())))
