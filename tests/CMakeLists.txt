@@ -115,6 +115,11 @@ if(SHELLSPACE_BUILD_APPS)
   add_test(NAME browser_view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_view.sh
            $<TARGET_FILE:shellspace_cli> ${CMAKE_CURRENT_BINARY_DIR}/browser_view)
   set_tests_properties(browser_view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # pga and project end to end.
+  shellspace_test(test_cli_pga)
+  target_link_libraries(test_cli_pga PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_pga PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
+  add_dependencies(test_cli_pga shellspace_cli)
   # Non-converged runs leave --out alone unless --keep-unconverged.
   shellspace_test(test_cli_policy)
   target_link_libraries(test_cli_policy PRIVATE nlohmann_json::nlohmann_json)
