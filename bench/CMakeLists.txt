@@ -28,3 +28,9 @@ add_executable(study study.cc)
 target_link_libraries(study PRIVATE shellspace)
 target_compile_definitions(study PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                          SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# Statistical shape models: PGA against Euclidean PCA (docs/collections_evaluation.md).
+add_executable(pga_evaluation pga_evaluation.cc)
+target_link_libraries(pga_evaluation PRIVATE shellspace)
+target_compile_definitions(pga_evaluation PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                                  SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
