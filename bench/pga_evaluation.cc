@@ -185,10 +185,11 @@ void Evaluate(const Collection& c, const Settings& s) {
   cold.num_threads = 1;
   cold.interpolation.num_threads = 1;
   PrincipalGeodesicAnalysis(c.topology, c.shapes, full.model.mean, c.material, cold, &serial_report);
-  std::printf("Full model: geodesic mean %.2f s (%d Newton iterations after %d of the elastic average), "
-              "PGA %.2f s, in all %.2f s.\n\n",
-              full.mean_report.seconds, full.mean_report.iterations, full.mean_report.elastic_average_iterations,
-              full.report.seconds, seconds_full);
+  std::printf(
+      "Full model: geodesic mean %.2f s (%d Newton iterations after %d of the elastic average), "
+      "PGA %.2f s, in all %.2f s.\n\n",
+      full.mean_report.seconds, full.mean_report.iterations, full.mean_report.elastic_average_iterations,
+      full.report.seconds, seconds_full);
   std::printf("| logarithms m -> s_i | workers | Newton iterations | seconds |\n|---|---|---|---|\n");
   log_line("warm-started from the mean's paths", full.report);
   log_line("cold (linear blend)", cold_report);
@@ -198,8 +199,9 @@ void Evaluate(const Collection& c, const Settings& s) {
   // Compactness.
   const Eigen::VectorXd pga_fraction = full.model.ExplainedFractions();
   const Eigen::VectorXd pca_fraction = pca.variances / pca.variances.sum();
-  std::printf("| J | PGA variance | PGA cumulative | PCA variance (area-weighted, length^4) | PCA cumulative |\n"
-              "|---|---|---|---|---|\n");
+  std::printf(
+      "| J | PGA variance | PGA cumulative | PCA variance (area-weighted, length^4) | PCA cumulative |\n"
+      "|---|---|---|---|---|\n");
   double pga_cumulative = 0.0, pca_cumulative = 0.0;
   for (int j = 0; j < n - 1; ++j) {
     pga_cumulative += pga_fraction(j);
@@ -246,8 +248,9 @@ void Evaluate(const Collection& c, const Settings& s) {
   std::mt19937 rng(s.seed);
   std::normal_distribution<double> normal;
   std::printf("Specificity (%d samples per J, nearest training shape):\n\n", s.samples);
-  std::printf("| J | PGA W[s, sample] | PCA W[s, sample] | PGA RMS distance | PCA RMS distance |\n"
-              "|---|---|---|---|---|\n");
+  std::printf(
+      "| J | PGA W[s, sample] | PCA W[s, sample] | PGA RMS distance | PCA RMS distance |\n"
+      "|---|---|---|---|---|\n");
   start = Clock::now();
   for (int J = 1; J <= n - 1; ++J) {
     Errors pga_spec, pca_spec;
@@ -289,12 +292,18 @@ int main(int argc, char** argv) {
   double eta = -1.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--collection") collection = value;
-    else if (flag == "--K") settings.K = std::stoi(value);
-    else if (flag == "--samples") settings.samples = std::stoi(value);
-    else if (flag == "--seed") settings.seed = static_cast<unsigned>(std::stoul(value));
-    else if (flag == "--threads") settings.threads = std::stoi(value);
-    else if (flag == "--eta") eta = std::stod(value);
+    if (flag == "--collection")
+      collection = value;
+    else if (flag == "--K")
+      settings.K = std::stoi(value);
+    else if (flag == "--samples")
+      settings.samples = std::stoi(value);
+    else if (flag == "--seed")
+      settings.seed = static_cast<unsigned>(std::stoul(value));
+    else if (flag == "--threads")
+      settings.threads = std::stoi(value);
+    else if (flag == "--eta")
+      eta = std::stod(value);
     else {
       std::cerr << "pga_evaluation: unknown flag " << flag << "\n";
       return 2;

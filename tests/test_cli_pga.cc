@@ -74,7 +74,8 @@ TEST_F(CliPgaTest, PgaWritesTheModelThatProjectReads) {
 }
 
 TEST_F(CliPgaTest, AtAGivenBasePointEveryModeReconstructsTheTrainingShapes) {
-  const nlohmann::json pga = RunToolJson("pga " + shapes + " --steps 2 --base " + dir + "/base.obj --out " + dir + "/b");
+  const nlohmann::json pga =
+      RunToolJson("pga " + shapes + " --steps 2 --base " + dir + "/base.obj --out " + dir + "/b");
   ASSERT_TRUE(pga.value("converged", false)) << pga.dump();
   EXPECT_EQ(pga.at("rank"), 3);  // n logarithms at a point other than their mean
   for (const char* shape : {"a", "b", "c"}) {
@@ -87,15 +88,19 @@ TEST_F(CliPgaTest, AtAGivenBasePointEveryModeReconstructsTheTrainingShapes) {
 }
 
 TEST_F(CliPgaTest, ScenesRunThePgaAndProjectTasks) {
-  const ToolRun saved = RunTool("pga " + shapes + " --steps 2 --base " + dir + "/c.obj --weights 1 2 1 --quiet "
-                                "--save-scene " + dir + "/pga.json --out " + dir + "/flags");
+  const ToolRun saved = RunTool("pga " + shapes + " --steps 2 --base " + dir +
+                                "/c.obj --weights 1 2 1 --quiet "
+                                "--save-scene " +
+                                dir + "/pga.json --out " + dir + "/flags");
   ASSERT_EQ(saved.exit_code, 0) << saved.err;
   const nlohmann::json run = RunToolJson("run " + dir + "/pga.json --out " + dir + "/scene");
   const nlohmann::json flags = nlohmann::json::parse(testing::ReadFile(dir + "/flags/summary.json"));
   EXPECT_EQ(run.at("variances"), flags.at("variances"));
   EXPECT_EQ(run.at("rank"), 2);  // at an input: its logarithm vanishes
-  const ToolRun project = RunTool("project " + dir + "/a.obj --model " + dir + "/scene/model --modes 2 --quiet "
-                                  "--save-scene " + dir + "/project.json");
+  const ToolRun project = RunTool("project " + dir + "/a.obj --model " + dir +
+                                  "/scene/model --modes 2 --quiet "
+                                  "--save-scene " +
+                                  dir + "/project.json");
   ASSERT_EQ(project.exit_code, 0) << project.err;
   const nlohmann::json scene_project = RunToolJson("run " + dir + "/project.json");
   EXPECT_EQ(scene_project.at("modes"), 2);

@@ -65,7 +65,8 @@ TEST_F(PgaTest, ShapesOnOneGeodesicHaveOneMode) {
   EXPECT_LT(model.variances(1), 1e-9 * model.variances(0));
   EXPECT_GT(model.ExplainedFractions()(0), 1.0 - 1e-9);
   // u_1 = +-v / |v|_g, up to the rigid part the alignment removed from the logarithms.
-  const Eigen::VectorXd d = Flat(model.modes[0]) - Flat(v) / std::sqrt(gvv) * (Flat(model.modes[0]).dot(metric * Flat(v)) > 0 ? 1 : -1);
+  const Eigen::VectorXd d =
+      Flat(model.modes[0]) - Flat(v) / std::sqrt(gvv) * (Flat(model.modes[0]).dot(metric * Flat(v)) > 0 ? 1 : -1);
   EXPECT_LT(d.dot(metric * d), 1e-12);
   // One mode reconstructs every shape.
   for (int i = 0; i < 4; ++i) {
@@ -94,7 +95,8 @@ TEST_F(PgaTest, GramMatrixModesAndVariancesAgreeWithIndependentProducts) {
   };
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      EXPECT_NEAR(report.gram(i, j), product(report.logs[i], report.logs[j]), 1e-10 * report.gram.diagonal().maxCoeff());
+      EXPECT_NEAR(report.gram(i, j), product(report.logs[i], report.logs[j]),
+                  1e-10 * report.gram.diagonal().maxCoeff());
   // g_m-orthonormal modes; lambda_j = sum_i a_i g_m(v_i, u_j)^2; the eigenvalues sum to
   // sum_i a_i g_m(v_i, v_i) (the trace of the covariance).
   ASSERT_EQ(model.num_modes(), n);
@@ -130,7 +132,8 @@ TEST_F(PgaTest, AllModesReconstructTheTrainingShapes) {
 TEST_F(PgaTest, WeightsActAsRepetitionsAndZeroWeightsAsAbsence) {
   // Weights (2, 1) of (s_0, s_1) = equal weights of (s_0, s_0, s_1); weight 0 = absent.
   options.weights = {2.0, 1.0};
-  const PgaModel weighted = PrincipalGeodesicAnalysis(topology, {collection[0], collection[1]}, flat, material, options);
+  const PgaModel weighted =
+      PrincipalGeodesicAnalysis(topology, {collection[0], collection[1]}, flat, material, options);
   options.weights = {};
   const PgaModel repeated =
       PrincipalGeodesicAnalysis(topology, {collection[0], collection[0], collection[1]}, flat, material, options);
@@ -205,7 +208,8 @@ TEST_F(PgaTest, AtTheGeodesicMeanTheLogarithmsNearlyCancelAndWarmStartsAgree) {
                                  sum.dot(metric * sum) / r.model.variances.sum()};
   };
   options_mean.pga.num_steps = 4;
-  const std::array<double, 2> k2 = residuals(warm), k4 = residuals(GeodesicPga(topology, collection, material, options_mean));
+  const std::array<double, 2> k2 = residuals(warm),
+                              k4 = residuals(GeodesicPga(topology, collection, material, options_mean));
   EXPECT_LT(k2[0], 1e-2);
   for (int q = 0; q < 2; ++q) {
     EXPECT_GT(k2[q] / k4[q], 3.5) << q;
@@ -287,19 +291,29 @@ TEST_F(PgaTest, BadInputGivesOneLineErrors) {
   ExpectOneLineError([&] { PrincipalGeodesicAnalysis(topology, {collection[0]}, flat, material, options); },
                      "at least 2 shapes");
   const Positions fewer = collection[1].topRows(10);
-  ExpectOneLineError([&] { PrincipalGeodesicAnalysis(topology, {collection[0], fewer}, flat, material, options); },
-                     "shape 1 has 10 vertices");
+  ExpectOneLineError(
+      [&] {
+        PrincipalGeodesicAnalysis(topology, {collection[0], fewer}, flat, material, options);
+      },
+      "shape 1 has 10 vertices");
   options.weights = {1.0, -1.0};
   ExpectOneLineError(
-      [&] { PrincipalGeodesicAnalysis(topology, {collection[0], collection[1]}, flat, material, options); }, ">= 0");
+      [&] {
+        PrincipalGeodesicAnalysis(topology, {collection[0], collection[1]}, flat, material, options);
+      },
+      ">= 0");
   options.weights = {1.0};
   ExpectOneLineError(
-      [&] { PrincipalGeodesicAnalysis(topology, {collection[0], collection[1]}, flat, material, options); },
+      [&] {
+        PrincipalGeodesicAnalysis(topology, {collection[0], collection[1]}, flat, material, options);
+      },
       "1 weights for 2 shapes");
   options.weights = {};
   options.warm_starts = {Path(2, flat), Path(2, flat)};
   ExpectOneLineError(
-      [&] { PrincipalGeodesicAnalysis(topology, {collection[0], collection[1]}, flat, material, options); },
+      [&] {
+        PrincipalGeodesicAnalysis(topology, {collection[0], collection[1]}, flat, material, options);
+      },
       "warm start has 2 shapes for K + 1 = 3");
   options.warm_starts = {};
   options.max_modes = 1;

@@ -22,9 +22,9 @@ namespace {
 
 struct PgaSettings {
   std::vector<std::string> shapes;
-  std::string base;          // the base point's mesh (empty: the geodesic mean)
-  int modes = 0;             // principal geodesics of the first J modes (0: every mode)
-  int steps = 4;             // K of the logarithms and exponentials
+  std::string base;  // the base point's mesh (empty: the geodesic mean)
+  int modes = 0;     // principal geodesics of the first J modes (0: every mode)
+  int steps = 4;     // K of the logarithms and exponentials
   std::vector<double> weights;
   std::vector<double> sigmas = DefaultSigmaMultiples();
   MaterialOptions material;
@@ -152,17 +152,14 @@ int RunSettings(const PgaSettings& s) {
   const Eigen::VectorXd explained = model.ExplainedFractions();
   for (int j = 0; j < modes; ++j) {
     std::vector<std::string> written;
-    if (!out.empty())
-      {
+    if (!out.empty()) {
       char prefix[32];
       std::snprintf(prefix, sizeof(prefix), "mode_%02d", j + 1);
       written = WritePathShapes(out, geodesics[j], in.topology.faces, in.extension, prefix);
     }
     files.insert(files.end(), written.begin(), written.end());
-    principal.push_back({{"mode", j + 1},
-                         {"variance", model.variances(j)},
-                         {"sigma_multiples", s.sigmas},
-                         {"files", written}});
+    principal.push_back(
+        {{"mode", j + 1}, {"variance", model.variances(j)}, {"sigma_multiples", s.sigmas}, {"files", written}});
   }
   nlohmann::json logs = nlohmann::json::array();
   for (int i = 0; i < n; ++i) {
@@ -225,8 +222,8 @@ int RunSettings(const PgaSettings& s) {
     std::printf("mode  variance            explained  cumulative\n");
     for (int j = 0; j < model.variances.size(); ++j)
       std::printf("%4d  %-18.12g  %9.6f  %10.6f\n", j + 1, model.variances(j), explained(j), cumulative(j));
-    if (!out.empty()) std::printf("wrote the model, mean, %d principal geodesics and summary.json to %s\n", modes,
-                                  out.c_str());
+    if (!out.empty())
+      std::printf("wrote the model, mean, %d principal geodesics and summary.json to %s\n", modes, out.c_str());
   }
   if (!converged) return ReportUnconverged("pga", message, s.output.dir, s.output.keep_unconverged);
   return 0;
@@ -240,7 +237,8 @@ void RegisterPgaCommand(CLI::App* app) {
   auto s = std::make_shared<PgaSettings>();
   CLI::App* command = app->add_subcommand(
       "pga",
-      "Principal geodesic analysis of SHAPE... at their geodesic mean m (or --base): logarithms Log_m(s_i) (K-step geodesics from m), "
+      "Principal geodesic analysis of SHAPE... at their geodesic mean m (or --base): logarithms Log_m(s_i) (K-step "
+      "geodesics from m), "
       "their covariance in the metric g_m = 1/2 Hess_2 W[m, .], principal directions and variances, principal "
       "geodesics Exp_m(t sigma_j u_j). Writes DIR/mean.EXT, DIR/mode_JJ_*.EXT, the model DIR/model/ (for "
       "`shellspace project`) and DIR/summary.json.");
@@ -258,8 +256,7 @@ void RegisterPgaCommand(CLI::App* app) {
   AddFixedFlags(command, &s->fixed, "file of zero-based vertex indices fixed (moving linearly) in every geodesic");
   command->add_option("--tolerance", s->interpolation.relative_tolerance, "the logarithms' relative EL tolerance")
       ->capture_default_str();
-  command->add_option("--max-iterations", s->interpolation.max_iterations, "per geodesic solve")
-      ->capture_default_str();
+  command->add_option("--max-iterations", s->interpolation.max_iterations, "per geodesic solve")->capture_default_str();
   command->add_option("--threads", s->threads, "threads in total (the logarithms run concurrently)")
       ->capture_default_str();
   command->add_option("--out", s->output.dir, "write the mean, principal geodesics, model and summary.json");

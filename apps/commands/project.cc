@@ -22,8 +22,8 @@ namespace {
 
 struct ProjectSettings {
   std::vector<std::string> shapes = std::vector<std::string>(1);  // the shape
-  std::string model;  // the model folder
-  int modes = 0;      // J (0: every mode of the model)
+  std::string model;                                              // the model folder
+  int modes = 0;                                                  // J (0: every mode of the model)
   std::string accuracy = "default";
   InterpolationOptions interpolation;
   int threads = DefaultNumThreads();
@@ -139,8 +139,7 @@ void RegisterProjectCommand(CLI::App* app) {
   AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
   command->add_option("--tolerance", s->interpolation.relative_tolerance, "the logarithm's relative EL tolerance")
       ->capture_default_str();
-  command->add_option("--max-iterations", s->interpolation.max_iterations, "per geodesic solve")
-      ->capture_default_str();
+  command->add_option("--max-iterations", s->interpolation.max_iterations, "per geodesic solve")->capture_default_str();
   command->add_option("--threads", s->threads, "threads")->capture_default_str();
   command->add_option("--out", s->output.dir, "write DIR/reconstruction.EXT and DIR/summary.json");
   command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");

@@ -67,10 +67,10 @@ namespace shellspace {
 
 // A statistical shape model: what PGA computes and what SaveModel / LoadModel store.
 struct PgaModel {
-  Faces faces;         // the connectivity of the mean and of every shape it describes
-  Positions mean;      // the base point m (m x 3)
-  Material material;   // W of the metric, the logarithms and the exponentials
-  int num_steps = 4;   // K of every Log_m and Exp_m
+  Faces faces;        // the connectivity of the mean and of every shape it describes
+  Positions mean;     // the base point m (m x 3)
+  Material material;  // W of the metric, the logarithms and the exponentials
+  int num_steps = 4;  // K of every Log_m and Exp_m
   // Fixed vertices (motion kLinear in the logarithms' geodesics and in Exp_m, so a
   // fixed vertex of a reconstruction sits at m + its velocity); empty: none.
   std::vector<bool> fixed;
@@ -115,11 +115,11 @@ struct LogarithmInfo {
   bool converged = false;
   Termination termination = Termination::kConverged;
   std::string message;
-  int iterations = 0;          // Newton iterations of the final K-step solve
-  int coarse_iterations = 0;   // and of its coarse levels and continuation
-  double path_energy = 0.0;    // E_K of the geodesic m -> s_i
+  int iterations = 0;         // Newton iterations of the final K-step solve
+  int coarse_iterations = 0;  // and of its coarse levels and continuation
+  double path_energy = 0.0;   // E_K of the geodesic m -> s_i
   double el_residual = 0.0;
-  double norm = 0.0;           // sqrt(g_m(v_i, v_i))
+  double norm = 0.0;  // sqrt(g_m(v_i, v_i))
   bool warm_started = false;
   double seconds = 0.0;
 };
@@ -128,7 +128,7 @@ struct PgaReport {
   bool converged = false;  // every logarithm converged
   std::string message;     // the first failure, or a summary
   std::vector<LogarithmInfo> logarithms;
-  Eigen::MatrixXd gram;    // g_m(v_i, v_j), n x n
+  Eigen::MatrixXd gram;         // g_m(v_i, v_j), n x n
   std::vector<Positions> logs;  // v_i (m x 3 each)
   int workers = 1;              // concurrent logarithm solves
   double seconds = 0.0;
@@ -163,8 +163,8 @@ struct GeodesicPgaResult {
   std::string message;
 };
 // Errors as GeodesicMean and PrincipalGeodesicAnalysis.
-GeodesicPgaResult GeodesicPga(const Topology& topology, const std::vector<Positions>& shapes,
-                              const Material& material, const GeodesicPgaOptions& options = GeodesicPgaOptions());
+GeodesicPgaResult GeodesicPga(const Topology& topology, const std::vector<Positions>& shapes, const Material& material,
+                              const GeodesicPgaOptions& options = GeodesicPgaOptions());
 
 // The aligned discrete logarithm at the model's base point (see the top) with the
 // model's K, material and fixed vertices; `interpolation` as PgaOptions::interpolation.
@@ -196,7 +196,7 @@ struct Projection {
   double log_norm = 0.0;         // sqrt(g_m(v, v)) of v = Log_m(s)
   // sqrt(g_m(v, v) - sum_j c_j^2): the part of v the J modes do not describe.
   double residual_norm = 0.0;
-  bool converged = false;        // the logarithm and the exponential converged
+  bool converged = false;  // the logarithm and the exponential converged
   std::string message;
   InterpolationReport logarithm;
   ShootingReport exponential;

@@ -68,8 +68,8 @@ ExtrapolationOptions ExpOptions(const PgaModel& model, const ExtrapolationOption
 Positions AlignedLogarithm(const Topology& topology, const PgaModel& model, const Eigen::VectorXd& areas,
                            const Positions& shape, const InterpolationOptions& options, InterpolationReport* report,
                            Path* path_out, internal::PathNewtonCache* cache) {
-  Path path = internal::Interpolate(topology, model.mean, shape, model.num_steps, model.material, options, report,
-                                    cache);
+  Path path =
+      internal::Interpolate(topology, model.mean, shape, model.num_steps, model.material, options, report, cache);
   // Without fixed vertices q_1 is placed only up to a rigid motion (its gauge; W is
   // invariant under a rigid motion of each argument, so the moved path is a geodesic
   // too): take the placement closest to m. (K = 1: q_1 = s, moved likewise.)
@@ -121,7 +121,8 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
   material.Validate();
   const int n = static_cast<int>(shapes.size());
   if (n < 2) throw Error("pga: needs at least 2 shapes, got " + std::to_string(n));
-  if (options.num_steps < 1) throw Error("pga: the number of steps must be >= 1, got " + std::to_string(options.num_steps));
+  if (options.num_steps < 1)
+    throw Error("pga: the number of steps must be >= 1, got " + std::to_string(options.num_steps));
   if (!(options.rank_tolerance >= 0.0)) throw Error("pga: the rank tolerance must be >= 0");
   if (options.max_modes < 0) throw Error("pga: max_modes must be >= 0");
   CheckShape(topology, base, "the base point");
@@ -132,8 +133,8 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
                 " shapes");
   for (const Path& guess : options.warm_starts) {
     if (static_cast<int>(guess.size()) != options.num_steps + 1)
-      throw Error("pga: a warm start has " + std::to_string(guess.size()) + " shapes for K + 1 = " +
-                  std::to_string(options.num_steps + 1));
+      throw Error("pga: a warm start has " + std::to_string(guess.size()) +
+                  " shapes for K + 1 = " + std::to_string(options.num_steps + 1));
     for (const Positions& shape : guess) CheckShape(topology, shape, "a warm start's shape");
   }
 
@@ -217,15 +218,14 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
     }
   }
   report.converged = converged;
-  if (converged)
-    report.message = std::to_string(n) + " logarithms, " + std::to_string(model.num_modes()) + " modes";
+  if (converged) report.message = std::to_string(n) + " logarithms, " + std::to_string(model.num_modes()) + " modes";
   report.seconds = SecondsSince(start);
   if (report_out) *report_out = std::move(report);
   return model;
 }
 
-GeodesicPgaResult GeodesicPga(const Topology& topology, const std::vector<Positions>& shapes,
-                              const Material& material, const GeodesicPgaOptions& options) {
+GeodesicPgaResult GeodesicPga(const Topology& topology, const std::vector<Positions>& shapes, const Material& material,
+                              const GeodesicPgaOptions& options) {
   const int n = static_cast<int>(shapes.size());
   if (n < 2) throw Error("pga: needs at least 2 shapes, got " + std::to_string(n));
   GeodesicPgaResult result;
@@ -241,8 +241,8 @@ GeodesicPgaResult GeodesicPga(const Topology& topology, const std::vector<Positi
   }
   result.model = PrincipalGeodesicAnalysis(topology, shapes, result.mean.mean, material, pga, &result.report);
   result.converged = result.mean_report.converged && result.report.converged;
-  result.message = !result.mean_report.converged ? "the geodesic mean: " + result.mean_report.message
-                                                 : result.report.message;
+  result.message =
+      !result.mean_report.converged ? "the geodesic mean: " + result.mean_report.message : result.report.message;
   return result;
 }
 
@@ -273,8 +273,7 @@ std::vector<Positions> PrincipalGeodesic(const Topology& topology, const PgaMode
                                          const std::vector<double>& multiples,
                                          const ExtrapolationOptions& extrapolation, bool* converged) {
   if (mode < 0 || mode >= model.num_modes())
-    throw Error("pga: mode " + std::to_string(mode) + " of a model of " + std::to_string(model.num_modes()) +
-                " modes");
+    throw Error("pga: mode " + std::to_string(mode) + " of a model of " + std::to_string(model.num_modes()) + " modes");
   std::vector<Positions> shapes(multiples.size());
   std::vector<char> ok(multiples.size(), 0);
   const double sigma = std::sqrt(model.variances(mode));
@@ -316,7 +315,7 @@ Projection Project(const Topology& topology, const PgaModel& model, const Positi
   result.error = ElasticEnergy(topology, shape, result.reconstruction, model.material).total;
   result.aligned_rms = AlignedRmsDistance(topology, shape, result.reconstruction, !AnyFixed(model.fixed));
   result.converged = result.logarithm.converged && result.exponential.converged;
-  result.message = !result.logarithm.converged ? "logarithm: " + result.logarithm.message
+  result.message = !result.logarithm.converged     ? "logarithm: " + result.logarithm.message
                    : !result.exponential.converged ? "exponential: " + result.exponential.message
                                                    : "converged";
   return result;

@@ -92,7 +92,9 @@ void SaveModel(const std::string& folder, const PgaModel& model) {
       {"modes", model.num_modes()},
       {"steps_K", model.num_steps},
       {"material",
-       {{"mu", model.material.mu}, {"lambda", model.material.lambda}, {"bending_weight", model.material.bending_weight}}},
+       {{"mu", model.material.mu},
+        {"lambda", model.material.lambda},
+        {"bending_weight", model.material.bending_weight}}},
       {"weights", model.weights},
       {"variances", std::vector<double>(model.variances.data(), model.variances.data() + model.variances.size())},
       {"explained_fractions", std::vector<double>(explained.data(), explained.data() + explained.size())},
@@ -120,8 +122,8 @@ PgaModel LoadModel(const std::string& folder) {
     if (!json.is_object() || json.value("format", "") != kFormat)
       throw internal::FileError(json_path, std::string("not a PGA model (\"format\" is not \"") + kFormat + "\")");
     if (json.at("version").get<int>() != kVersion)
-      throw internal::FileError(json_path, "model version " + json.at("version").dump() + ", this build reads " +
-                                               std::to_string(kVersion));
+      throw internal::FileError(
+          json_path, "model version " + json.at("version").dump() + ", this build reads " + std::to_string(kVersion));
     vertices = json.at("vertices").get<std::int64_t>();
     num_modes = json.at("modes").get<std::int64_t>();
     model.num_steps = json.at("steps_K").get<int>();
@@ -154,8 +156,8 @@ PgaModel LoadModel(const std::string& folder) {
   if (!fs::exists(mean_path, error)) throw internal::FileError(mean_path, "missing (the model's mean)");
   MeshData mean = ReadMesh(mean_path);
   if (mean.vertices.rows() != vertices)
-    throw internal::FileError(mean_path, "has " + std::to_string(mean.vertices.rows()) +
-                                             " vertices, model.json says " + std::to_string(vertices));
+    throw internal::FileError(mean_path, "has " + std::to_string(mean.vertices.rows()) + " vertices, model.json says " +
+                                             std::to_string(vertices));
   model.mean = std::move(mean.vertices);
   model.faces = std::move(mean.faces);
 
