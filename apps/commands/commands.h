@@ -95,6 +95,8 @@ void RegisterRunCommand(CLI::App* app);  // run.cc: scene files (scene.h)
 // (modes.cc); their settings and scene tasks are next to them (scene.h).
 void RegisterTransportCommands(CLI::App* app);
 void RegisterModesCommand(CLI::App* app);
+// Collections: means (mean.cc).
+void RegisterMeanCommand(CLI::App* app);
 void RegisterRenderCommand(CLI::App* app);  // render.cc: pictures of an output folder
 // Principal geodesic analysis (pga.cc) and projection onto a saved model (project.cc).
 void RegisterPgaCommand(CLI::App* app);

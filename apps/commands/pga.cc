@@ -38,7 +38,7 @@ struct PgaSettings {
 };
 
 void ReadScene(SceneReader& scene, PgaSettings* s) {
-  ReadShapeCollection(scene, &s->shapes, 2);
+  ReadShapes(scene, &s->shapes, 2, true);
   scene.FilePath("base", &s->base);
   scene.Integer("modes", &s->modes, 0, 100000);
   scene.Integer("steps", &s->steps, 1, 100000);
