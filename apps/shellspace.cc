@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterRenderCommand(&app);
   shellspace::cli::RegisterPgaCommand(&app);
   shellspace::cli::RegisterProjectCommand(&app);
+  shellspace::cli::RegisterDistancesCommand(&app);
   try {
     std::string names;
     bool known = false;

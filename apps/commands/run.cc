@@ -17,7 +17,7 @@ namespace {
 std::vector<SceneTask> SceneTasks() {
   return {EnergySceneTask(),  InterpolateSceneTask(), ExtrapolateSceneTask(), TransportSceneTask(),
           CombineSceneTask(), HolonomySceneTask(), TriangleSceneTask(),    ModesSceneTask(),
-          MeanSceneTask(),    PgaSceneTask(),         ProjectSceneTask()};
+          MeanSceneTask(),    DistancesSceneTask(),   PgaSceneTask(),        ProjectSceneTask()};
 }
 
 struct RunArgs {
