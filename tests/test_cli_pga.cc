@@ -3,6 +3,7 @@
 // feeding `project`, scenes, and bad input that exits 1 with one line and writes nothing.
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -85,6 +86,16 @@ TEST_F(CliPgaTest, AtAGivenBasePointEveryModeReconstructsTheTrainingShapes) {
     EXPECT_LT(all.at("error").get<double>(), 1e-14) << shape;
     EXPECT_LT(all.at("aligned_rms_distance").get<double>(), 1e-7) << shape;
   }
+}
+
+TEST_F(CliPgaTest, AListFileGivesTheSameCollection) {
+  std::ofstream(dir + "/shapes.txt") << "# the collection\na.obj\n\nb.obj\n";
+  const nlohmann::json listed = RunToolJson("pga " + dir + "/c.obj --list " + dir + "/shapes.txt --steps 1 --base " +
+                                            dir + "/base.obj --bending-weight 0.01");
+  const nlohmann::json given = RunToolJson("pga " + dir + "/c.obj " + dir + "/a.obj " + dir +
+                                           "/b.obj --steps 1 --base " + dir + "/base.obj --bending-weight 0.01");
+  EXPECT_EQ(listed.at("variances"), given.at("variances"));
+  EXPECT_EQ(listed.at("logarithms").size(), 3u);
 }
 
 TEST_F(CliPgaTest, ScenesRunThePgaAndProjectTasks) {

@@ -3,7 +3,6 @@
 // Settings come from the flags or from a scene (task "pga", docs/scenes.md).
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,10 +20,10 @@ namespace cli {
 namespace {
 
 struct PgaSettings {
-  std::vector<std::string> shapes;
-  std::string base;  // the base point's mesh (empty: the geodesic mean)
-  int modes = 0;     // principal geodesics of the first J modes (0: every mode)
-  int steps = 4;     // K of the logarithms and exponentials
+  CollectionInputs inputs;  // SHAPE... and --list FILE
+  std::string base;         // the base point's mesh (empty: the geodesic mean)
+  int modes = 0;            // principal geodesics of the first J modes (0: every mode)
+  int steps = 4;            // K of the logarithms and exponentials
   std::vector<double> weights;
   std::vector<double> sigmas = DefaultSigmaMultiples();
   MaterialOptions material;
@@ -38,11 +37,11 @@ struct PgaSettings {
 };
 
 void ReadScene(SceneReader& scene, PgaSettings* s) {
-  ReadShapes(scene, &s->shapes, 2, true);
+  ReadCollection(scene, &s->inputs);
   scene.FilePath("base", &s->base);
   scene.Integer("modes", &s->modes, 0, 100000);
   scene.Integer("steps", &s->steps, 1, 100000);
-  if (scene.Has("weights")) scene.Numbers("weights", &s->weights, s->shapes.size());
+  scene.NumberList("weights", &s->weights, 1);
   scene.NumberList("sigmas", &s->sigmas, 1);
   ReadMaterial(scene, &s->material, &s->terms);
   ReadFixed(scene, &s->fixed);
@@ -58,7 +57,7 @@ void ReadScene(SceneReader& scene, PgaSettings* s) {
 
 nlohmann::json WriteScene(const PgaSettings& s) {
   nlohmann::json scene = {{"task", "pga"}};
-  WriteShapes(s.shapes, &scene);
+  WriteCollection(s.inputs, &scene);
   if (!s.base.empty()) scene["base"] = AbsolutePath(s.base);
   scene["modes"] = s.modes;
   scene["steps"] = s.steps;
@@ -78,8 +77,9 @@ nlohmann::json WriteScene(const PgaSettings& s) {
 nlohmann::json Vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
 int RunSettings(const PgaSettings& s) {
-  const int n = static_cast<int>(s.shapes.size());
-  if (n < 2) throw Error("pga needs at least 2 shapes, got " + std::to_string(n));
+  const std::vector<std::string> paths = s.inputs.Paths();
+  const int n = static_cast<int>(paths.size());
+  if (n < 2) throw Error("pga needs at least 2 shapes (SHAPE... or --list FILE), got " + std::to_string(n));
   if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
   // The logarithms at the mean of n shapes span n - 1 directions; at another base point n.
   const int max_modes = s.base.empty() ? n - 1 : n;
@@ -91,7 +91,7 @@ int RunSettings(const PgaSettings& s) {
     throw Error("--weights: " + std::to_string(s.weights.size()) + " weights for " + std::to_string(n) + " shapes");
   if (s.sigmas.empty()) throw Error("--sigmas: give at least one multiple of the standard deviation");
   const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, "pga");
-  const InputShapes in = LoadInputShapes(s.shapes);
+  const InputShapes in = LoadInputShapes(paths);
   const Positions base = s.base.empty() ? in.shapes[0] : LoadCompatiblePositions(s.base, in.topology);
   PgaOptions options;
   options.num_steps = s.steps;
@@ -102,7 +102,10 @@ int RunSettings(const PgaSettings& s) {
   options.num_threads = s.threads;
   options.extrapolation.num_threads = s.threads;
   const bool quiet = s.output.quiet || s.output.json;
-  options.progress = ProgressPrinter(quiet);
+  const ProgressWithTimeLeft log_progress("pga: logarithm", quiet);
+  options.progress = [&log_progress](int done, int total, const std::string& detail) {
+    log_progress(done, total, detail);
+  };
   if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
 
   GeodesicPgaResult result;
@@ -113,7 +116,7 @@ int RunSettings(const PgaSettings& s) {
     pipeline.mean.absolute_tolerance = s.interpolation.absolute_tolerance;
     pipeline.mean.max_iterations = s.interpolation.max_iterations;
     pipeline.mean.num_threads = s.threads;
-    pipeline.mean.progress = options.progress;
+    pipeline.mean.progress = ProgressPrinter(quiet);
     result = GeodesicPga(in.topology, in.shapes, material, pipeline);
   } else {
     result.model = PrincipalGeodesicAnalysis(in.topology, in.shapes, base, material, options, &result.report);
@@ -128,11 +131,12 @@ int RunSettings(const PgaSettings& s) {
                 std::to_string(model.num_modes()) + " modes)");
   std::vector<std::vector<Positions>> geodesics(modes);
   bool exp_converged = true;
+  const ProgressWithTimeLeft geodesic_progress("pga: principal geodesic", quiet);
   for (int j = 0; j < modes; ++j) {
     bool ok = true;
     geodesics[j] = PrincipalGeodesic(in.topology, model, j, s.sigmas, options.extrapolation, &ok);
     exp_converged = exp_converged && ok;
-    if (!quiet) std::cerr << "pga: principal geodesic of mode " << j + 1 << " of " << modes << "\n";
+    geodesic_progress(j + 1, modes, "mode " + std::to_string(j + 1) + (ok ? "" : ", NOT CONVERGED"));
   }
   const bool converged = result.converged && exp_converged;
   const std::string message = !result.converged ? result.message
@@ -164,7 +168,7 @@ int RunSettings(const PgaSettings& s) {
   nlohmann::json logs = nlohmann::json::array();
   for (int i = 0; i < n; ++i) {
     const LogarithmInfo& info = report.logarithms[i];
-    logs.push_back({{"shape", s.shapes[i]},
+    logs.push_back({{"shape", paths[i]},
                     {"weight", model.weights[i]},
                     {"path_energy", info.path_energy},
                     {"norm", info.norm},
@@ -209,24 +213,24 @@ int RunSettings(const PgaSettings& s) {
     summary["seconds"] = mean.seconds + report.seconds;
   }
   summary.update(ProblemJson(in.topology, options.fixed.mask, material));
-  if (!out.empty()) WriteSummary(out, summary);
-  if (s.output.json) {
-    std::cout << summary.dump() << "\n";
-  } else {
-    if (s.base.empty())
-      std::printf("geodesic mean: objective %.12g, %d iterations, EL residual %.3g, %.2f s\n",
+  std::string text;
+  char line[200];
+  if (s.base.empty()) {
+    std::snprintf(line, sizeof(line), "geodesic mean: objective %.12g, %d iterations, EL residual %.3g, %.2f s\n",
                   result.mean_report.objective, result.mean_report.iterations, result.mean_report.el_residual,
                   result.mean_report.seconds);
-    std::printf("PGA of %d shapes at %s, K = %d: %d modes, %.2f s\n", n,
-                s.base.empty() ? "the geodesic mean" : s.base.c_str(), s.steps, model.num_modes(), report.seconds);
-    std::printf("mode  variance            explained  cumulative\n");
-    for (int j = 0; j < model.variances.size(); ++j)
-      std::printf("%4d  %-18.12g  %9.6f  %10.6f\n", j + 1, model.variances(j), explained(j), cumulative(j));
-    if (!out.empty())
-      std::printf("wrote the model, mean, %d principal geodesics and summary.json to %s\n", modes, out.c_str());
+    text += line;
   }
-  if (!converged) return ReportUnconverged("pga", message, s.output.dir, s.output.keep_unconverged);
-  return 0;
+  std::snprintf(line, sizeof(line), "PGA of %d shapes at %s, K = %d: %d modes, %.2f s\n", n,
+                s.base.empty() ? "the geodesic mean" : s.base.c_str(), s.steps, model.num_modes(), report.seconds);
+  text += line;
+  text += "mode  variance            explained  cumulative\n";
+  for (int j = 0; j < model.variances.size(); ++j) {
+    std::snprintf(line, sizeof(line), "%4d  %-18.12g  %9.6f  %10.6f\n", j + 1, model.variances(j), explained(j),
+                  cumulative(j));
+    text += line;
+  }
+  return FinishRun(s.output, out, "pga", summary, converged, message, text);
 }
 
 }  // namespace
@@ -242,7 +246,7 @@ void RegisterPgaCommand(CLI::App* app) {
       "their covariance in the metric g_m = 1/2 Hess_2 W[m, .], principal directions and variances, principal "
       "geodesics Exp_m(t sigma_j u_j). Writes DIR/mean.EXT, DIR/mode_JJ_*.EXT, the model DIR/model/ (for "
       "`shellspace project`) and DIR/summary.json.");
-  command->add_option("SHAPE", s->shapes, "the collection (OBJ or PLY, one connectivity)");
+  s->inputs.AddTo(command, "the collection (OBJ or PLY, one connectivity)");
   command->add_option("--base", s->base, "the base point m (same connectivity; default: the geodesic mean)");
   command->add_option("--modes", s->modes, "principal geodesics of the first J modes (0: every mode)")
       ->capture_default_str();

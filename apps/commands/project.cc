@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -108,18 +107,17 @@ int RunSettings(const ProjectSettings& s) {
       {"message", p.message},
       {"seconds", p.logarithm.seconds + p.exponential.seconds},
       {"files", files}};
-  if (!out.empty()) WriteSummary(out, summary);
-  if (s.output.json) {
-    std::cout << summary.dump() << "\n";
-  } else {
-    std::printf("projection onto %d of %d modes: W[shape, reconstruction] %.6g, aligned RMS distance %.6g\n", modes,
+  std::string text;
+  char line[200];
+  std::snprintf(line, sizeof(line),
+                "projection onto %d of %d modes: W[shape, reconstruction] %.6g, aligned RMS distance %.6g\n", modes,
                 model.num_modes(), p.error, p.aligned_rms);
-    for (int j = 0; j < modes; ++j)
-      std::printf("mode %3d  c = %-14.8g (%.4g sigma)\n", j + 1, p.coefficients(j), in_sigmas(j));
-    if (!out.empty()) std::printf("wrote reconstruction and summary.json to %s\n", out.c_str());
+  text += line;
+  for (int j = 0; j < modes; ++j) {
+    std::snprintf(line, sizeof(line), "mode %3d  c = %-14.8g (%.4g sigma)\n", j + 1, p.coefficients(j), in_sigmas(j));
+    text += line;
   }
-  if (!p.converged) return ReportUnconverged("projection", p.message, s.output.dir, s.output.keep_unconverged);
-  return 0;
+  return FinishRun(s.output, out, "projection", summary, p.converged, p.message, text);
 }
 
 }  // namespace

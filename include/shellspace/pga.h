@@ -105,9 +105,9 @@ struct PgaOptions {
   // Threads in total: the logarithms run on min(num_threads, n) concurrent workers,
   // each solve with num_threads / workers threads.
   int num_threads = DefaultNumThreads();
-  // Called with a one-line message as each logarithm finishes (from the worker threads,
-  // one at a time; nullptr: silent).
-  std::function<void(const std::string&)> progress;
+  // Called as each logarithm finishes with (done, n, a one-line detail), from the
+  // worker that solved it, one call at a time (nullptr: silent).
+  std::function<void(int done, int total, const std::string& detail)> progress;
 };
 
 // One logarithm: how its geodesic solve went.

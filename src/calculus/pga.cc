@@ -177,11 +177,10 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
     if (options.progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       ++done;
-      char line[200];
-      std::snprintf(line, sizeof(line), "pga: logarithm %d of %d (shape %d): E_K %.6g, %d iterations, %.2f s%s", done,
-                    n, i, info.path_energy, info.iterations + info.coarse_iterations, info.seconds,
-                    info.converged ? "" : ", not converged");
-      options.progress(line);
+      char detail[200];
+      std::snprintf(detail, sizeof(detail), "shape %d, E_K %.6g, %d iterations, %.2f s%s", i, info.path_energy,
+                    info.iterations + info.coarse_iterations, info.seconds, info.converged ? "" : ", NOT CONVERGED");
+      options.progress(done, n, detail);
     }
   });
   report.seconds_logarithms = SecondsSince(logs_start);
