@@ -33,7 +33,7 @@ add_executable(bench_mean bench_mean.cc)
 target_link_libraries(bench_mean PRIVATE shellspace benchmark::benchmark)
 target_compile_definitions(bench_mean PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
-# Statistical shape models: PGA against Euclidean PCA (docs/collections_evaluation.md).
+# Statistical shape models: PGA against Euclidean PCA (docs/collections.md).
 add_executable(pga_evaluation pga_evaluation.cc)
 target_link_libraries(pga_evaluation PRIVATE shellspace)
 target_compile_definitions(pga_evaluation PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"

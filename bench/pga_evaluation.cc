@@ -1,4 +1,4 @@
-// The evaluation of statistical shape models (docs/collections_evaluation.md):
+// The evaluation of statistical shape models (docs/collections.md):
 // principal geodesic analysis at the geodesic mean (pga.h) against Euclidean PCA of
 // the vertex positions after rigid alignment, by compactness, generalization and
 // specificity, with one pair of error measures for both.
@@ -222,11 +222,17 @@ void Evaluate(const Collection& c, const Settings& s) {
       if (i != left) rest.push_back(c.shapes[i]);
     const GeodesicPgaResult model = GeodesicPga(c.topology, rest, c.material, options);
     const Pca pca_rest = FitPca(c, rest);
-    unconverged += !model.converged;
+    if (!model.converged) {
+      ++unconverged;
+      std::fprintf(stderr, "model without shape %d: %s\n", left, model.message.c_str());
+    }
     for (int J = 1; J <= loo_modes; ++J) {
       const Projection p =
           Project(c.topology, model.model, c.shapes[left], J, options.pga.interpolation, options.pga.extrapolation);
-      unconverged += !p.converged;
+      if (!p.converged) {
+        ++unconverged;
+        std::fprintf(stderr, "projection of shape %d on %d modes: %s\n", left, J, p.message.c_str());
+      }
       const Errors e = Measure(c, c.shapes[left], p.reconstruction);
       const Errors f = Measure(c, c.shapes[left], pca_rest.Reconstruct(c.shapes[left], J));
       pga_loo[J - 1].energy += e.energy / n;

@@ -1,6 +1,7 @@
 // shellspace pga SHAPE...: principal geodesic analysis of a collection (pga.h) at its
 // geodesic mean (or at a given base point, --base) and the saved model (pga_model_io.h).
 // Settings come from the flags or from a scene (task "pga", docs/scenes.md).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -99,6 +100,8 @@ int RunSettings(const PgaSettings& s) {
   options.fixed.mask = ResolveFixedMask(s.fixed, in.topology, base, "pga");
   options.interpolation = s.interpolation;
   ApplyAccuracy(ParseName<Accuracy>(s.accuracy, "accuracy"), &options.extrapolation);
+  // The preset caps a geodesic step's iterations; PGA's shots are longer (PgaOptions).
+  options.extrapolation.max_iterations = std::max(options.extrapolation.max_iterations, PgaOptions().extrapolation.max_iterations);
   options.num_threads = s.threads;
   options.extrapolation.num_threads = s.threads;
   const bool quiet = s.output.quiet || s.output.json;

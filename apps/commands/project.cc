@@ -1,6 +1,7 @@
 // shellspace project SHAPE --model DIR: the shape's coordinates in a saved PGA model
 // and its reconstruction from the first J modes (pga.h, pga_model_io.h).
 // Settings come from the flags or from a scene (task "project", docs/scenes.md).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -71,8 +72,10 @@ int RunSettings(const ProjectSettings& s) {
   InterpolationOptions interpolation = s.interpolation;
   interpolation.num_threads = s.threads;
   interpolation.progress = ProgressPrinter(s.output.quiet || s.output.json);
-  ExtrapolationOptions extrapolation;
+  ExtrapolationOptions extrapolation = PgaOptions().extrapolation;
   ApplyAccuracy(ParseName<Accuracy>(s.accuracy, "accuracy"), &extrapolation);
+  // The preset caps a geodesic step's iterations; PGA's shots are longer (PgaOptions).
+  extrapolation.max_iterations = std::max(extrapolation.max_iterations, PgaOptions().extrapolation.max_iterations);
   extrapolation.num_threads = s.threads;
   const Projection p = Project(topology, model, shape, modes, interpolation, extrapolation);
 

@@ -87,6 +87,7 @@ struct PgaModel {
 };
 
 struct PgaOptions {
+  PgaOptions() { extrapolation.max_iterations = 60; }
   int num_steps = 4;            // K of the logarithms and the exponentials (>= 1)
   std::vector<double> weights;  // a_i >= 0, not all zero, normalized; empty: equal
   double rank_tolerance = 1e-10;
@@ -97,7 +98,10 @@ struct PgaOptions {
   // The logarithms' geodesic solves (tolerances, Newton settings); their fixed vertices
   // and initial guess are set from `fixed` and `warm_starts`, their threads as below.
   InterpolationOptions interpolation;
-  // The exponentials (principal geodesics, reconstructions); fixed as above.
+  // The exponentials (principal geodesics, reconstructions); fixed as above. Their
+  // velocities reach several standard deviations, far longer steps than a geodesic's:
+  // where the quasi-Newton stalls, Newton continues from its best iterate and may need
+  // more than ExtrapolationOptions' 20 iterations, so 60 here.
   ExtrapolationOptions extrapolation;
   // Optional, one per shape: a path of K + 1 shapes from m to s_i that starts the
   // logarithm's geodesic solve (e.g. the reversed paths of the geodesic mean).
@@ -176,14 +180,14 @@ Positions ModelLogarithm(const Topology& topology, const PgaModel& model, const 
 // Exp_m(sum_j coefficients_j u_j) (coefficients.size() <= num_modes), K steps: the
 // shape the coefficients describe. `report` (optional) tells how the shot went.
 Positions ModelShape(const Topology& topology, const PgaModel& model, const Eigen::VectorXd& coefficients,
-                     const ExtrapolationOptions& extrapolation = ExtrapolationOptions(),
+                     const ExtrapolationOptions& extrapolation = PgaOptions().extrapolation,
                      ShootingReport* report = nullptr);
 
 // The principal geodesic of mode j (0-based): Exp_m(t sigma_j u_j) for each t in
 // `multiples` (of the standard deviation sigma_j), in that order.
 std::vector<Positions> PrincipalGeodesic(const Topology& topology, const PgaModel& model, int mode,
                                          const std::vector<double>& multiples,
-                                         const ExtrapolationOptions& extrapolation = ExtrapolationOptions(),
+                                         const ExtrapolationOptions& extrapolation = PgaOptions().extrapolation,
                                          bool* converged = nullptr);
 // The default multiples: -2, -1, 1, 2.
 std::vector<double> DefaultSigmaMultiples();
@@ -206,7 +210,7 @@ struct Projection {
 // otherwise a one-line Error) and reconstructs it. Errors as PrincipalGeodesicAnalysis.
 Projection Project(const Topology& topology, const PgaModel& model, const Positions& shape, int num_modes,
                    const InterpolationOptions& interpolation = InterpolationOptions(),
-                   const ExtrapolationOptions& extrapolation = ExtrapolationOptions());
+                   const ExtrapolationOptions& extrapolation = PgaOptions().extrapolation);
 
 // The rigid-motion-invariant distance of Projection::aligned_rms between shapes a and b:
 // sqrt(sum_v w_v |a_v - b'_v|^2 / sum_v w_v), b' = b rigidly aligned onto a (Kabsch,
