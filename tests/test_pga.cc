@@ -166,6 +166,28 @@ TEST_F(PgaTest, RigidMotionsOfTheInputsChangeNeitherVariancesNorModes) {
   }
 }
 
+TEST_F(PgaTest, ConcurrentLogarithmsGiveTheSameModelBitForBit) {
+  // 1, 2 and 4 workers (one solver thread each): each geodesic is solved the same way
+  // whichever worker and Newton structure it gets.
+  std::vector<PgaModel> models;
+  std::vector<int> workers;
+  for (int threads : {1, 2, 4}) {
+    options.num_threads = threads;
+    PgaReport report;
+    models.push_back(PrincipalGeodesicAnalysis(topology, collection, flat, material, options, &report));
+    workers.push_back(report.workers);
+  }
+  EXPECT_EQ(workers, (std::vector<int>{1, 2, 4}));
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_EQ(std::memcmp(models[k].variances.data(), models[0].variances.data(), sizeof(double) * 4), 0) << k;
+    for (int j = 0; j < 4; ++j)
+      EXPECT_EQ(std::memcmp(models[k].modes[j].data(), models[0].modes[j].data(),
+                            sizeof(double) * models[0].modes[j].size()),
+                0)
+          << k << " " << j;
+  }
+}
+
 TEST_F(PgaTest, WarmStartsReachTheSameLogarithms) {
   PgaReport cold;
   const PgaModel model = PrincipalGeodesicAnalysis(topology, collection, flat, material, options, &cold);

@@ -5,9 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <mutex>
-#include <numeric>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -80,27 +78,15 @@ Positions AlignedLogarithm(const Topology& topology, const PgaModel& model, cons
 }
 
 // Runs task(i, threads_per_task, worker) for i = 0 .. n - 1 on min(num_threads, n)
-// workers; the first exception of any task is rethrown after all have finished.
+// workers; returns the number of workers.
 template <typename Task>
 int RunConcurrently(int num_threads, int n, const Task& task) {
   const int workers = std::max(1, std::min(num_threads, n));
   const int per_task = std::max(1, num_threads / workers);
-  std::exception_ptr failure;
-  std::mutex mutex;
   // The tasks' own solvers run on per_task threads; OpenBLAS's threads would
   // oversubscribe the cores next to `workers` of them.
   internal::SerialBlas serial_blas(workers);
-  internal::RunOnThreads(workers, [&](int worker) {
-    for (int i = worker; i < n; i += workers) {
-      try {
-        task(i, per_task, worker);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-      }
-    }
-  });
-  if (failure) std::rethrow_exception(failure);
+  internal::ForEachConcurrently(workers, n, [&](int i, int worker) { task(i, per_task, worker); });
   return workers;
 }
 

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -34,6 +36,27 @@ void ForEachOnThreads(int num_threads, int n, const Fn& fn) {
   RunOnThreads(threads, [&](int t) {
     for (int i = t; i < n; i += threads) fn(i);
   });
+}
+
+// Runs task(i, worker) for i = 0 .. n - 1 on `workers` threads (worker in [0, workers):
+// a worker's state, e.g. a solver structure, serves every task it runs), the tasks dealt
+// round-robin. A task's exception does not stop the others; the first one is rethrown
+// once all have finished.
+template <typename Task>
+void ForEachConcurrently(int workers, int n, const Task& task) {
+  std::exception_ptr failure;
+  std::mutex mutex;
+  RunOnThreads(workers, [&](int worker) {
+    for (int i = worker; i < n; i += workers) {
+      try {
+        task(i, worker);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  });
+  if (failure) std::rethrow_exception(failure);
 }
 
 // Runs fn(thread, begin, end) over [0, n) split into contiguous chunks, one per thread
