@@ -243,6 +243,13 @@ TEST_F(PgaTest, AtTheGeodesicMeanTheLogarithmsNearlyCancelAndWarmStartsAgree) {
   }
   for (int j = 0; j < 4; ++j)
     EXPECT_NEAR(warm.model.variances(j), cold.model.variances(j), 1e-7 * cold.model.variances(0));
+  // A zero weight: the mean has no path to that shape, its logarithm starts cold.
+  options_mean.warm_start_from_mean = true;
+  options_mean.pga.num_steps = 2;
+  options_mean.pga.weights = {1.0, 1.0, 0.0, 1.0};
+  const GeodesicPgaResult zero = GeodesicPga(topology, collection, material, options_mean);
+  ASSERT_TRUE(zero.converged) << zero.message;
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(zero.report.logarithms[i].warm_started, i != 2) << i;
 }
 
 // Same size and the same bytes (contiguous dense matrices).

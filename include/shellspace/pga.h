@@ -104,7 +104,8 @@ struct PgaOptions {
   // more than ExtrapolationOptions' 20 iterations, so 60 here.
   ExtrapolationOptions extrapolation;
   // Optional, one per shape: a path of K + 1 shapes from m to s_i that starts the
-  // logarithm's geodesic solve (e.g. the reversed paths of the geodesic mean).
+  // logarithm's geodesic solve (e.g. the reversed paths of the geodesic mean; an empty
+  // path: none for that shape, as the mean has for a zero weight).
   std::vector<Path> warm_starts;
   // Threads in total: the logarithms run on min(num_threads, n) concurrent workers,
   // each solve with num_threads / workers threads.

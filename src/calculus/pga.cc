@@ -118,6 +118,7 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
     throw Error("pga: " + std::to_string(options.warm_starts.size()) + " warm starts for " + std::to_string(n) +
                 " shapes");
   for (const Path& guess : options.warm_starts) {
+    if (guess.empty()) continue;
     if (static_cast<int>(guess.size()) != options.num_steps + 1)
       throw Error("pga: a warm start has " + std::to_string(guess.size()) +
                   " shapes for K + 1 = " + std::to_string(options.num_steps + 1));
@@ -147,7 +148,8 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
     InterpolationOptions solve = log_options;
     solve.num_threads = threads;
     solve.progress = nullptr;
-    if (!options.warm_starts.empty()) solve.initial_guess = options.warm_starts[i];
+    const bool warm = !options.warm_starts.empty() && !options.warm_starts[i].empty();
+    if (warm) solve.initial_guess = options.warm_starts[i];
     InterpolationReport log_report;
     report.logs[i] = AlignedLogarithm(topology, model, areas, shapes[i], solve, &log_report, nullptr, &caches[worker]);
     LogarithmInfo& info = report.logarithms[i];
@@ -158,7 +160,7 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
     info.coarse_iterations = log_report.coarse_iterations;
     info.path_energy = log_report.path_energy;
     info.el_residual = log_report.el_residual;
-    info.warm_started = !options.warm_starts.empty();
+    info.warm_started = warm;
     info.seconds = SecondsSince(log_start);
     if (options.progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
