@@ -24,13 +24,13 @@
 //    is the variance along u_j (units: mu length^2, like an energy). Explained fraction:
 //    lambda_j / sum_k lambda_k.
 //  - Rank: the modes kept are those with lambda_j > rank_tolerance * lambda_1, at most
-//    max_modes (the n logarithms at the mean of n shapes span n - 1 directions up
-//    to the time discretization: the geodesic mean's pipeline keeps n - 1, and the
-//    n-th direction's variance, the residual of the discrete mean's optimality, falls
-//    as 1/K^2; at another base point all n directions are kept, and projecting a
-//    training shape onto all of them reconstructs it to the solvers' tolerance). Infinitesimal
-//    rigid motions are the kernel of G, so the Gram matrix ignores them and a mode
-//    has no rigid part beyond what the aligned logarithms carry.
+//    max_modes. The n logarithms at the mean of n shapes span n - 1 directions up to
+//    the time discretization: the geodesic mean's pipeline keeps n - 1, and the n-th
+//    direction's variance, the residual of the discrete mean's optimality, falls as
+//    1/K^2. At another base point all n directions are kept, and projecting a training
+//    shape onto all of them reconstructs it to the solvers' tolerance. Infinitesimal
+//    rigid motions are the kernel of G, so the Gram matrix ignores them and a mode has
+//    no rigid part beyond what the aligned logarithms carry.
 //  - Principal geodesics: Exp_m(t sigma_j u_j), sigma_j = sqrt(lambda_j), for t in a
 //    list of multiples of the standard deviation (default -2, -1, 1, 2).
 //  - Projection of a shape s onto the first J modes: v = Log_m(s) (aligned as above),
