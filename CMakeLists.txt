@@ -76,6 +76,7 @@ add_library(shellspace
   src/solvers/metric_cholesky.cc
   src/solvers/anderson.cc
   src/calculus/transport.cc
+  src/calculus/distance_matrix.cc
   src/calculus/eigenmodes.cc
   src/calculus/mean.cc
   src/energy/dissipation.cc
@@ -119,6 +120,7 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/transport.cc
     apps/commands/modes.cc
     apps/commands/mean.cc
+    apps/commands/distances.cc
     apps/commands/scene.cc
     apps/commands/run.cc
     apps/commands/render.cc)
