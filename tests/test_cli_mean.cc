@@ -64,6 +64,18 @@ TEST(CliMean, GeodesicMeanWritesEveryPath) {
   EXPECT_NEAR(summary["objective"].get<double>(), objective, 1e-10 * objective);
 }
 
+TEST(CliMean, ListOfTheShippedCollection) {
+  // The shapes of --list follow the positional ones: the flat plate twice weighs it double.
+  const std::string list = DataPath("collection/shapes.txt");
+  const nlohmann::json listed = RunToolJson("mean --list " + list + " --geodesic --steps 2");
+  ASSERT_TRUE(listed.value("converged", false)) << listed.dump();
+  ASSERT_EQ(listed["inputs"].size(), 10u);
+  const nlohmann::json both = RunToolJson("mean " + DataPath("collection/flat.obj") + " --list " + list);
+  ASSERT_EQ(both["inputs"].size(), 11u);
+  EXPECT_DOUBLE_EQ(both["inputs"][0]["weight"].get<double>(), 1.0 / 11);
+  EXPECT_EQ(both["inputs"][0]["file"], both["inputs"][1]["file"]);
+}
+
 TEST(CliMean, SceneTaskReproducesTheRun) {
   const std::string dir = testing::TempDir();
   const nlohmann::json direct =
