@@ -16,6 +16,7 @@
 #include "shellspace/elastic_energy.h"
 #include "shellspace/interpolation.h"
 #include "shellspace/material.h"
+#include "shellspace/mean.h"
 #include "shellspace/names.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
@@ -41,9 +42,10 @@ struct MaterialOptions {
 // explicit flags win over the preset. (Scenes: ReadAccuracy in scene.h.)
 void AddAccuracyFlag(CLI::App* command, std::string* accuracy, std::function<void(Accuracy)> apply);
 
-// --tolerance, --absolute-tolerance, --max-iterations of interpolations (the
-// InterpolationOptions fields of the same names; scenes: ReadTolerances in scene.h).
+// --tolerance, --absolute-tolerance, --max-iterations of interpolations and means (the
+// options' fields of the same names; scenes: ReadTolerances in scene.h).
 void AddToleranceFlags(CLI::App* command, InterpolationOptions* options);
+void AddToleranceFlags(CLI::App* command, MeanOptions* options);
 
 // --terms both|membrane of the solving commands (energy also has "bending").
 void AddTermsFlag(CLI::App* command, std::string* terms);

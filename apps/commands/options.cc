@@ -61,19 +61,40 @@ void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::functio
   if (apply) apply(ParseName<Accuracy>(*accuracy, "accuracy"));
 }
 
+namespace {
+
+// --tolerance (relative to `scale`), --absolute-tolerance, --max-iterations.
+void AddStoppingFlags(CLI::App* command, double* relative, double* absolute, int* max_iterations,
+                      const std::string& scale) {
+  command->add_option("--tolerance", *relative, "stop at a residual <= this x " + scale)->capture_default_str();
+  command->add_option("--absolute-tolerance", *absolute, "absolute floor of the tolerance")->capture_default_str();
+  command->add_option("--max-iterations", *max_iterations, "per Newton solve")->capture_default_str();
+}
+
+void ReadStopping(SceneReader& solver, double* relative, double* absolute, int* max_iterations) {
+  solver.Number("tolerance", relative, 0.0);
+  solver.Number("absolute_tolerance", absolute, 0.0);
+  solver.Integer("max_iterations", max_iterations, 0);
+}
+
+}  // namespace
+
 void AddToleranceFlags(CLI::App* command, InterpolationOptions* options) {
-  command->add_option("--tolerance", options->relative_tolerance,
-                      "stop at EL residual <= this x EL residual of the linear blend")
-      ->capture_default_str();
-  command->add_option("--absolute-tolerance", options->absolute_tolerance, "absolute floor of the EL tolerance")
-      ->capture_default_str();
-  command->add_option("--max-iterations", options->max_iterations, "per solve")->capture_default_str();
+  AddStoppingFlags(command, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
+                   "the EL residual of the linear blend");
+}
+
+void AddToleranceFlags(CLI::App* command, MeanOptions* options) {
+  AddStoppingFlags(command, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
+                   "the gradient's max-norm at the start");
 }
 
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options) {
-  solver.Number("tolerance", &options->relative_tolerance, 0.0);
-  solver.Number("absolute_tolerance", &options->absolute_tolerance, 0.0);
-  solver.Integer("max_iterations", &options->max_iterations, 0);
+  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations);
+}
+
+void ReadTolerances(SceneReader& solver, MeanOptions* options) {
+  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations);
 }
 
 }  // namespace cli

@@ -147,15 +147,15 @@ Material EffectiveMaterial(const MaterialOptions& material, Terms terms, bool al
 void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::function<void(Accuracy)>& apply);
 
 // The solver section's "tolerance", "absolute_tolerance" and "max_iterations" of an
-// interpolation (absent: unchanged). Defined in options.cc next to AddToleranceFlags.
+// interpolation or a mean (absent: unchanged). Defined in options.cc next to AddToleranceFlags.
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options);
+void ReadTolerances(SceneReader& solver, MeanOptions* options);
 
 // The shared sections. Read*: from the scene's top-level reader; Write*: into the
 // scene object. Paths are written absolute, so a saved scene runs from anywhere.
-// "shapes": exactly `count` mesh files, or at least `count` with `at_least`, each
-// existing (kAnyNumberOfShapes: any number).
+// ReadShapes: exactly `count` mesh files, each existing (kAnyNumberOfShapes: any number).
 constexpr size_t kAnyNumberOfShapes = std::numeric_limits<size_t>::max();
-void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count, bool at_least = false);
+void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count);
 void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene);
 // A collection task's inputs: "shapes" (any number of mesh files) and "list" (a shape
 // list file, CollectionInputs in commands.h); at least one of them, every file existing.
