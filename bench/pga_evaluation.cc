@@ -4,7 +4,7 @@
 // specificity, with one pair of error measures for both.
 //
 //   pga_evaluation --collection faces|plates|FOLDER [--K K] [--samples N] [--seed S]
-//                  [--threads T] [--eta ETA]
+//                  [--threads T] [--eta ETA] [--logarithms-only 1]
 //
 // Collections: "faces": ../shared/data/faces/*.ply (7118 vertices), eta = 1/3, the outer
 // boundary loop fixed (absent: prints "skipped" to stderr, exit 0); "plates": the shapes of
@@ -31,7 +31,8 @@
 //    PCA: mean + sum c_j e_j; the error to the nearest training shape (min over the
 //    shapes of each measure), averaged over the samples.
 // Also measured: the logarithms warm-started from the mean's reversed paths against
-// cold ones (iterations, seconds) and on 1 worker against concurrent workers.
+// cold ones (iterations, seconds), concurrent workers against one worker on every
+// thread and one on one thread; --logarithms-only 1 stops after these.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -147,6 +148,7 @@ Pca FitPca(const Collection& c, const std::vector<Positions>& shapes) {
 struct Settings {
   int K = 2, samples = 10, threads = DefaultNumThreads();
   unsigned seed = 1;
+  bool logarithms_only = false;
 };
 
 GeodesicPgaOptions PipelineOptions(const Collection& c, const Settings& s) {
@@ -180,10 +182,11 @@ void Evaluate(const Collection& c, const Settings& s) {
   };
   PgaOptions cold = options.pga;
   cold.max_modes = n - 1;
-  PgaReport cold_report, serial_report;
+  PgaReport cold_report, one_worker_report, serial_report;
   PrincipalGeodesicAnalysis(c.topology, c.shapes, full.model.mean, c.material, cold, &cold_report);
+  cold.num_workers = 1;
+  PrincipalGeodesicAnalysis(c.topology, c.shapes, full.model.mean, c.material, cold, &one_worker_report);
   cold.num_threads = 1;
-  cold.interpolation.num_threads = 1;
   PrincipalGeodesicAnalysis(c.topology, c.shapes, full.model.mean, c.material, cold, &serial_report);
   std::printf(
       "Full model: geodesic mean %.2f s (%d Newton iterations after %d of the elastic average), "
@@ -193,8 +196,11 @@ void Evaluate(const Collection& c, const Settings& s) {
   std::printf("| logarithms m -> s_i | workers | Newton iterations | seconds |\n|---|---|---|---|\n");
   log_line("warm-started from the mean's paths", full.report);
   log_line("cold (linear blend)", cold_report);
+  log_line("cold, one worker on every thread", one_worker_report);
   log_line("cold, one worker, one thread", serial_report);
   std::printf("\n");
+
+  if (s.logarithms_only) return;
 
   // Compactness.
   const Eigen::VectorXd pga_fraction = full.model.ExplainedFractions();
@@ -308,6 +314,8 @@ int main(int argc, char** argv) {
       settings.seed = static_cast<unsigned>(std::stoul(value));
     else if (flag == "--threads")
       settings.threads = std::stoi(value);
+    else if (flag == "--logarithms-only")
+      settings.logarithms_only = value == "1";
     else if (flag == "--eta")
       eta = std::stod(value);
     else {

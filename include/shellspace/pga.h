@@ -40,7 +40,7 @@
 //    r onto s; both are invariant under rigid motions of s and r.
 //
 // Cost: n geodesic solves (Interpolate with K steps; run concurrently on
-// min(num_threads, n) workers, each reusing one Newton structure, i.e. pattern and
+// PgaOptions::num_workers workers, each reusing one Newton structure, i.e. pattern and
 // symbolic analyses, across its geodesics), one metric assembly, an n x n eigenproblem,
 // and one discrete exponential (K - 1 extrapolation steps) per principal geodesic shape
 // or reconstruction.
@@ -107,9 +107,12 @@ struct PgaOptions {
   // logarithm's geodesic solve (e.g. the reversed paths of the geodesic mean; an empty
   // path: none for that shape, as the mean has for a zero weight).
   std::vector<Path> warm_starts;
-  // Threads in total: the logarithms run on min(num_threads, n) concurrent workers,
-  // each solve with num_threads / workers threads.
+  // Threads in total: the logarithms run on `num_workers` concurrent workers (0:
+  // min(num_threads, n)), each solve with num_threads / workers threads. One worker on
+  // every thread suits large meshes where concurrent solves compete for memory
+  // bandwidth; docs/collections.md.
   int num_threads = DefaultNumThreads();
+  int num_workers = 0;
   // Called as each logarithm finishes with (done, n, a one-line detail), from the
   // worker that solved it, one call at a time (nullptr: silent).
   std::function<void(int done, int total, const std::string& detail)> progress;

@@ -77,11 +77,16 @@ Positions AlignedLogarithm(const Topology& topology, const PgaModel& model, cons
   return velocity;
 }
 
-// Runs task(i, threads_per_task, worker) for i = 0 .. n - 1 on min(num_threads, n)
-// workers; returns the number of workers.
+// The number of concurrent workers for n tasks: `requested` (0: min(num_threads, n)),
+// at most n.
+int Workers(int num_threads, int requested, int n) {
+  return std::max(1, std::min(requested > 0 ? requested : num_threads, n));
+}
+
+// Runs task(i, threads_per_task, worker) for i = 0 .. n - 1 on `workers` workers, each
+// task's solver on num_threads / workers threads; returns the number of workers.
 template <typename Task>
-int RunConcurrently(int num_threads, int n, const Task& task) {
-  const int workers = std::max(1, std::min(num_threads, n));
+int RunConcurrently(int num_threads, int workers, int n, const Task& task) {
   const int per_task = std::max(1, num_threads / workers);
   // The tasks' own solvers run on per_task threads; OpenBLAS's threads would
   // oversubscribe the cores next to `workers` of them.
@@ -138,12 +143,12 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
   report.logs.resize(n);
   const Eigen::VectorXd areas = LumpedVertexAreas(topology, base);
   const InterpolationOptions log_options = LogOptions(model, options.interpolation);
-  const int workers = std::max(1, std::min(options.num_threads, n));
+  const int workers = Workers(options.num_threads, options.num_workers, n);
   std::vector<internal::PathNewtonCache> caches(workers);
   std::mutex progress_mutex;
   int done = 0;
   const Clock::time_point logs_start = Clock::now();
-  report.workers = RunConcurrently(options.num_threads, n, [&](int i, int threads, int worker) {
+  report.workers = RunConcurrently(options.num_threads, workers, n, [&](int i, int threads, int worker) {
     const Clock::time_point log_start = Clock::now();
     InterpolationOptions solve = log_options;
     solve.num_threads = threads;
@@ -264,7 +269,9 @@ std::vector<Positions> PrincipalGeodesic(const Topology& topology, const PgaMode
   std::vector<Positions> shapes(multiples.size());
   std::vector<char> ok(multiples.size(), 0);
   const double sigma = std::sqrt(model.variances(mode));
-  RunConcurrently(extrapolation.num_threads, static_cast<int>(multiples.size()), [&](int i, int threads, int) {
+  const int count = static_cast<int>(multiples.size());
+  RunConcurrently(extrapolation.num_threads, Workers(extrapolation.num_threads, 0, count), count,
+                  [&](int i, int threads, int) {
     Eigen::VectorXd c = Eigen::VectorXd::Zero(mode + 1);
     c(mode) = multiples[i] * sigma;
     ExtrapolationOptions options = extrapolation;
