@@ -129,6 +129,27 @@ TEST_F(PgaTest, AllModesReconstructTheTrainingShapes) {
   }
 }
 
+TEST_F(PgaTest, PrincipalGeodesicShapesHaveTheirCoordinatesInTheModel) {
+  // Exp_m(t sigma_j u_j) projects back onto c = t sigma_j e_j: Log_m inverts Exp_m.
+  const PgaModel model = PrincipalGeodesicAnalysis(topology, collection, BendPlate(flat, 0.1), material, options);
+  const std::vector<double> multiples = {-1.5, 1.0};
+  for (int j : {0, 2}) {
+    bool converged = false;
+    const std::vector<Positions> shapes =
+        PrincipalGeodesic(topology, model, j, multiples, options.extrapolation, &converged);
+    ASSERT_TRUE(converged);
+    ASSERT_EQ(shapes.size(), 2u);
+    const double sigma = std::sqrt(model.variances(j));
+    for (int k = 0; k < 2; ++k) {
+      const Projection p = Project(topology, model, shapes[k], model.num_modes());
+      ASSERT_TRUE(p.converged) << p.message;
+      for (int i = 0; i < model.num_modes(); ++i)
+        EXPECT_NEAR(p.coefficients(i), i == j ? multiples[k] * sigma : 0.0, 1e-6 * sigma) << j << " " << k << " " << i;
+      EXPECT_LT(p.error, 1e-14);
+    }
+  }
+}
+
 TEST_F(PgaTest, WeightsActAsRepetitionsAndZeroWeightsAsAbsence) {
   // Weights (2, 1) of (s_0, s_1) = equal weights of (s_0, s_0, s_1); weight 0 = absent.
   options.weights = {2.0, 1.0};

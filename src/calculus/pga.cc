@@ -270,8 +270,7 @@ std::vector<Positions> PrincipalGeodesic(const Topology& topology, const PgaMode
   std::vector<char> ok(multiples.size(), 0);
   const double sigma = std::sqrt(model.variances(mode));
   const int count = static_cast<int>(multiples.size());
-  RunConcurrently(extrapolation.num_threads, Workers(extrapolation.num_threads, 0, count), count,
-                  [&](int i, int threads, int) {
+  auto shoot = [&](int i, int threads, int) {
     Eigen::VectorXd c = Eigen::VectorXd::Zero(mode + 1);
     c(mode) = multiples[i] * sigma;
     ExtrapolationOptions options = extrapolation;
@@ -280,7 +279,8 @@ std::vector<Positions> PrincipalGeodesic(const Topology& topology, const PgaMode
     ShootingReport report;
     shapes[i] = ModelShape(topology, model, c, options, &report);
     ok[i] = report.converged;
-  });
+  };
+  RunConcurrently(extrapolation.num_threads, Workers(extrapolation.num_threads, 0, count), count, shoot);
   if (converged) *converged = std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
   return shapes;
 }
