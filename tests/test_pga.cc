@@ -185,6 +185,14 @@ TEST_F(PgaTest, RigidMotionsOfTheInputsChangeNeitherVariancesNorModes) {
     EXPECT_LT(std::sqrt(Flat(d).dot(metric * Flat(d))), 1e-5) << j;
     EXPECT_LT(d.rowwise().norm().maxCoeff(), 1e-4 * model.modes[j].rowwise().norm().maxCoeff()) << j;
   }
+  // A projected shape's coordinates and errors do not see its placement either.
+  const Positions shape = BendPlate(AddBump(flat, 0.04, 0.3), 0.3, 0.1);
+  const Projection p = Project(topology, model, shape, 2);
+  const Projection q = Project(topology, model, testing::RandomRigidMotion(shape, &rng), 2);
+  ASSERT_TRUE(p.converged && q.converged);
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(q.coefficients(j), p.coefficients(j), 1e-7 * p.log_norm) << j;
+  EXPECT_NEAR(q.error, p.error, 1e-6 * p.error);
+  EXPECT_NEAR(q.aligned_rms, p.aligned_rms, 1e-6 * p.aligned_rms);
 }
 
 TEST_F(PgaTest, ConcurrentLogarithmsGiveTheSameModelBitForBit) {
