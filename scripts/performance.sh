@@ -18,7 +18,7 @@ while [ $# -gt 0 ]; do
 done
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build" -j2 --target shellspace_cli bench_energy bench_interpolation bench_extrapolation \
-      bench_transport bench_scene
+      bench_transport bench_scene bench_mean
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 rows="$work/rows"
@@ -57,6 +57,10 @@ row combine "combining two variations of the plate, methods A, B, C" "$cli" comb
 row holonomy "holonomy around a geodesic triangle of plates" "$cli" holonomy --json
 row triangle "geodesic triangle of plates and its barycenter" "$cli" triangle --json
 row modes "6 eigenmodes of the metric, hexagon with bump, and a shot" "$cli" modes --json
+# Collections: the shipped plate collection (data/collection, 10 plates of 289 vertices).
+row mean "elastic average of the plate collection" "$cli" mean --list data/collection/shapes.txt --json
+row geodesic_mean "geodesic mean of the plate collection, K = 2" \
+    "$cli" mean --list data/collection/shapes.txt --geodesic --steps 2 --json
 
 # The derivatives of W (bench_energy: the faces neutral -> smile where present, else an
 # 85 x 85 plate rolled by pi).
@@ -99,6 +103,14 @@ if [ $faces = 1 ]; then
   step_row StepNewtonLUReuse "faces extrapolation step, Newton keeping its LU"
   step_row StepQuasiNewtonLinearBoundary "faces extrapolation step, quasi-Newton, boundary fixed and moving linearly"
   step_row StepCeres "faces extrapolation step, Ceres least squares"
+  # The means of the four faces (bench_mean): each next to what its speed target compares it with.
+  mean_row() {
+    row "facesmean_$1" "$2" "$build/bench/bench_mean" "--benchmark_filter=^BM_$1/" --benchmark_format=json
+  }
+  mean_row ElasticAverage "faces elastic average of the four faces"
+  mean_row InterpolationNewtonIterationK2 "one Newton iteration of the faces geodesic neutral -> smile, K = 2"
+  mean_row GeodesicMean "faces geodesic mean of the four faces, K = 4"
+  mean_row GeodesicsFromElasticAverage "faces elastic average, then the four geodesics to it one after another, K = 4"
   # Schild's ladder: disgust along the 4-step geodesic neutral -> smile (paper Fig. 1).
   row faces_transport "faces transport, disgust along neutral -> smile, 4 rungs, K = 4" \
       "$build/bench/bench_transport" 4 1
@@ -170,6 +182,23 @@ def parse(rid, out):
         d = cli_json(out)
         values = ", ".join(f"{m['eigenvalue']:.4g}" for m in d["modes"][:3])
         return f"eigenvalues {values}, ...", d["seconds"] + d["shot"]["seconds"]
+    if rid in ("mean", "geodesic_mean"):
+        d = cli_json(out)
+        extra = f" + {d['elastic_average_iterations'] + d['coarse_iterations']} start" if rid == "geodesic_mean" else ""
+        return (f"objective {d['objective']:.10g}, {d['iterations']}{extra} iterations, "
+                f"gradient {sci(d['el_residual'])}"), d["seconds"]
+    if rid.startswith("facesmean_"):
+        b = json.loads(out)["benchmarks"][0]
+        unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]
+        if "error_message" in b:
+            return b["error_message"], None
+        if "objective" not in b:
+            return f"{int(b['iterations'])} iterations in {b['solve_seconds']:.3g} s: time per iteration", \
+                b["real_time"] * unit
+        start = f" + {int(b['average_iterations'])} of its elastic average" if "average_iterations" in b else ""
+        gradient = f", gradient {sci(b['el_residual'])}" if "el_residual" in b else ""
+        return (f"objective {b['objective']:.10g}, {int(b['iterations'])}{start} iterations{gradient}"), \
+            b["real_time"] * unit
     if rid.startswith("energy_") or (rid.startswith("faces_") and out.lstrip().startswith("{")):
         d = json.loads(out)
         b = d["benchmarks"][0]
@@ -239,7 +268,8 @@ lines.append("The benchmark binaries (`build/bench/`): `bench_energy` times `W` 
              "against the full model with only the mouth free; `bench_extrapolation` one extrapolation step on "
              "the faces with every solver, free and with the boundary fixed; `bench_transport [RUNGS] [EPSILON] "
              "[--no-warm-start] [--preview | --reference]` Schild's ladder on the faces with the time split of "
-             "every geodesic.")
+             "every geodesic; `bench_mean` the means of the four faces next to one K = 2 Newton iteration and to the "
+             "elastic average followed by the four geodesics to it.")
 print("\n".join(lines))
 PYTHON
 cp "$work/performance.md" docs/performance.md
