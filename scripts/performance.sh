@@ -61,6 +61,8 @@ row modes "6 eigenmodes of the metric, hexagon with bump, and a shot" "$cli" mod
 row mean "elastic average of the plate collection" "$cli" mean --list data/collection/shapes.txt --json
 row geodesic_mean "geodesic mean of the plate collection, K = 2" \
     "$cli" mean --list data/collection/shapes.txt --geodesic --steps 2 --json
+row pga "PGA of the plate collection at its geodesic mean, K = 2 (one principal geodesic)" \
+    "$cli" pga --list data/collection/shapes.txt --steps 2 --modes 1 --json
 
 # The derivatives of W (bench_energy: the faces neutral -> smile where present, else an
 # 85 x 85 plate rolled by pi).
@@ -187,6 +189,12 @@ def parse(rid, out):
         extra = f" + {d['elastic_average_iterations'] + d['coarse_iterations']} start" if rid == "geodesic_mean" else ""
         return (f"objective {d['objective']:.10g}, {d['iterations']}{extra} iterations, "
                 f"gradient {sci(d['el_residual'])}"), d["seconds"]
+    if rid == "pga":
+        d = cli_json(out)
+        explained = ", ".join(f"{x:.3g}" for x in d["explained_fractions"][:3])
+        return (f"explained {explained}, ...; mean {d['mean']['iterations']} iterations, "
+                f"{sum(l['iterations'] + l['coarse_iterations'] for l in d['logarithms'])} for the logarithms"), \
+            d["seconds"]
     if rid.startswith("facesmean_"):
         b = json.loads(out)["benchmarks"][0]
         unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]
