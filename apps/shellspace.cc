@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterModesCommand(&app);
   shellspace::cli::RegisterMeanCommand(&app);
   shellspace::cli::RegisterRenderCommand(&app);
+  shellspace::cli::RegisterPgaCommand(&app);
+  shellspace::cli::RegisterProjectCommand(&app);
   shellspace::cli::RegisterDistancesCommand(&app);
   try {
     std::string names;

@@ -77,6 +77,7 @@ shellspace_test(test_transport)
 shellspace_test(test_distances)
 shellspace_test(test_procedural)
 shellspace_test(test_eigenmodes)
+shellspace_test(test_pga)
 shellspace_test(test_scene)
 # Numerical stability at the extremes.
 shellspace_test(test_extremes)
@@ -116,6 +117,11 @@ if(SHELLSPACE_BUILD_APPS)
   add_test(NAME browser_view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_view.sh
            $<TARGET_FILE:shellspace_cli> ${CMAKE_CURRENT_BINARY_DIR}/browser_view)
   set_tests_properties(browser_view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # pga and project end to end.
+  shellspace_test(test_cli_pga)
+  target_link_libraries(test_cli_pga PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_pga PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
+  add_dependencies(test_cli_pga shellspace_cli)
   # `distances` and the --list input of the collection commands.
   shellspace_test(test_cli_distances)
   target_link_libraries(test_cli_distances PRIVATE nlohmann_json::nlohmann_json)

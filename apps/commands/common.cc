@@ -30,6 +30,27 @@ InputShapes LoadInputShapes(const std::vector<std::string>& paths) {
   return inputs;
 }
 
+std::string WriteShape(const std::string& dir, const std::string& name, const Positions& shape, const InputShapes& in) {
+  if (dir.empty()) return "";
+  CreateOutputFolder(dir);
+  const std::string path = dir + "/" + name + "." + in.extension;
+  WriteMesh(path, shape, in.topology.faces);
+  return path;
+}
+
+int FinishRun(const OutputSettings& output, const std::string& out, const char* what, const nlohmann::json& summary,
+              bool converged, const std::string& message, const std::string& text) {
+  if (!out.empty()) WriteSummary(out, summary);
+  if (output.json) {
+    std::cout << summary.dump() << "\n";
+  } else {
+    std::printf("%s", text.c_str());
+    if (!out.empty()) std::printf("wrote the shapes and summary.json to %s\n", out.c_str());
+  }
+  if (!converged) return ReportUnconverged(what, message, output.dir, output.keep_unconverged);
+  return 0;
+}
+
 std::vector<std::string> ReadShapeList(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw Error(file + ": cannot read the shape list");
@@ -96,27 +117,6 @@ std::string ProgressWithTimeLeft::Line(const std::string& what, int done, int to
   line += " (" + Duration(elapsed) + " elapsed";
   if (done > 0 && done < total) line += ", about " + Duration(elapsed * (total - done) / done) + " left";
   return line + ")";
-}
-
-std::string WriteShape(const std::string& dir, const std::string& name, const Positions& shape, const InputShapes& in) {
-  if (dir.empty()) return "";
-  CreateOutputFolder(dir);
-  const std::string path = dir + "/" + name + "." + in.extension;
-  WriteMesh(path, shape, in.topology.faces);
-  return path;
-}
-
-int FinishRun(const OutputSettings& output, const std::string& out, const char* what, const nlohmann::json& summary,
-              bool converged, const std::string& message, const std::string& text) {
-  if (!out.empty()) WriteSummary(out, summary);
-  if (output.json) {
-    std::cout << summary.dump() << "\n";
-  } else {
-    std::printf("%s", text.c_str());
-    if (!out.empty()) std::printf("wrote the shapes and summary.json to %s\n", out.c_str());
-  }
-  if (!converged) return ReportUnconverged(what, message, output.dir, output.keep_unconverged);
-  return 0;
 }
 
 nlohmann::json EnergyJson(const EnergySplit& energy) {

@@ -19,7 +19,7 @@ namespace cli {
 namespace {
 
 struct MeanSettings {
-  std::vector<std::string> shapes;
+  CollectionInputs inputs;
   std::vector<double> weights;  // empty: equal
   bool geodesic = false;
   int steps = 4;  // K of each path (--geodesic)
@@ -36,8 +36,8 @@ struct MeanSettings {
 
 void ReadScene(SceneReader& scene, MeanSettings* s) {
   s->where = "mean";
-  ReadShapes(scene, &s->shapes, 1, true);
-  if (scene.Has("weights")) scene.Numbers("weights", &s->weights, s->shapes.size());
+  ReadCollection(scene, &s->inputs);
+  if (scene.Has("weights")) scene.Numbers("weights", &s->weights, s->inputs.Paths().size());
   scene.Bool("geodesic", &s->geodesic);
   scene.Integer("steps", &s->steps, 1, 100000);
   ReadMaterial(scene, &s->material, &s->terms);
@@ -47,9 +47,7 @@ void ReadScene(SceneReader& scene, MeanSettings* s) {
   solver.Choice("hessian", &s->hessian, Names<HessianSource>());
   solver.Choice("linear_solver", &s->linear_solver, Names<NewtonLinearSolver>());
   solver.Choice("ordering", &s->ordering, Names<FillOrdering>());
-  solver.Number("tolerance", &s->defaults.relative_tolerance, 0.0);
-  solver.Number("absolute_tolerance", &s->defaults.absolute_tolerance, 0.0);
-  solver.Integer("max_iterations", &s->defaults.max_iterations, 0);
+  ReadTolerances(solver, &s->defaults);
   solver.Integer("threads", &s->defaults.num_threads, 1, 256);
   solver.Bool("reduce_model", &s->defaults.reduce_model);
   solver.Finish();
@@ -58,7 +56,7 @@ void ReadScene(SceneReader& scene, MeanSettings* s) {
 
 nlohmann::json WriteScene(const MeanSettings& s) {
   nlohmann::json scene = {{"task", "mean"}};
-  WriteShapes(s.shapes, &scene);
+  WriteCollection(s.inputs, &scene);
   if (!s.weights.empty()) scene["weights"] = s.weights;
   scene["geodesic"] = s.geodesic;
   scene["steps"] = s.steps;
@@ -79,13 +77,14 @@ nlohmann::json WriteScene(const MeanSettings& s) {
 
 int RunSettings(const MeanSettings& settings) {
   const MeanSettings& s = settings;
-  if (s.shapes.empty()) throw Error("mean: give at least one shape");
-  if (!s.weights.empty() && s.weights.size() != s.shapes.size())
-    throw Error("mean: " + std::to_string(s.weights.size()) + " weights for " + std::to_string(s.shapes.size()) +
+  const std::vector<std::string> paths = s.inputs.Paths();
+  if (paths.empty()) throw Error("mean: give at least one shape (SHAPE... or --list FILE)");
+  if (!s.weights.empty() && s.weights.size() != paths.size())
+    throw Error("mean: " + std::to_string(s.weights.size()) + " weights for " + std::to_string(paths.size()) +
                 " shapes");
   if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
   const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, s.where);
-  const InputShapes in = LoadInputShapes(s.shapes);
+  const InputShapes in = LoadInputShapes(paths);
   MeanOptions options = s.defaults;
   options.weights = s.weights;
   options.fixed.mask = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
@@ -107,16 +106,17 @@ int RunSettings(const MeanSettings& settings) {
     files.push_back(WriteShape(out, "mean", result.mean, in));
     for (std::size_t i = 0; i < result.paths.size(); ++i) {
       if (result.paths[i].empty()) continue;  // a zero weight: no path
-      const int digits = std::max<int>(2, static_cast<int>(std::to_string(result.paths.size() - 1).size()));
-      char folder[64];
-      std::snprintf(folder, sizeof(folder), "/path_%0*zu", digits, i);
-      for (const std::string& f : WritePathShapes(out + folder, result.paths[i], in.topology.faces, in.extension))
+      // path_II, zero-padded to sort.
+      const std::string number = std::to_string(i);
+      const std::size_t digits = std::max<std::size_t>(2, std::to_string(result.paths.size() - 1).size());
+      const std::string folder = out + "/path_" + std::string(digits - number.size(), '0') + number;
+      for (const std::string& f : WritePathShapes(folder, result.paths[i], in.topology.faces, in.extension))
         files.push_back(f);
     }
   }
   nlohmann::json inputs = nlohmann::json::array();
   for (std::size_t i = 0; i < in.shapes.size(); ++i)
-    inputs.push_back({{"file", s.shapes[i]}, {"weight", report.weights[i]}, {"energy", report.energies[i]}});
+    inputs.push_back({{"file", paths[i]}, {"weight", report.weights[i]}, {"energy", report.energies[i]}});
   nlohmann::json summary = {{"mean", s.geodesic ? "geodesic" : "elastic"},
                             {"objective", report.objective},
                             {"converged", report.converged},
@@ -136,7 +136,7 @@ int RunSettings(const MeanSettings& settings) {
     summary["elastic_average_iterations"] = report.elastic_average_iterations;
     summary["coarse_iterations"] = report.coarse_iterations;
   } else {
-    summary["start"] = report.start_index >= 0 ? nlohmann::json(s.shapes[report.start_index])
+    summary["start"] = report.start_index >= 0 ? nlohmann::json(paths[report.start_index])
                                                : nlohmann::json(s.defaults.initial_mean.size() ? "given" : "average");
   }
   summary.update(ProblemJson(in.topology, options.fixed.mask, material));
@@ -158,7 +158,7 @@ void RegisterMeanCommand(CLI::App* app) {
       "mean",
       "Elastic average argmin_s sum_i a_i W[s_i, s] of the shapes (the inputs deformed into the mean), or with "
       "--geodesic their geodesic (Frechet) mean argmin sum_i a_i E_K[s_i, ..., s].");
-  command->add_option("SHAPE", s->shapes, "the shapes (OBJ or PLY), one connectivity")->required();
+  s->inputs.AddTo(command, "the shapes (OBJ or PLY), one connectivity");
   command->add_option("--weights", s->weights, "a_i >= 0, one per shape (normalized; default: equal)");
   command->add_flag("--geodesic", s->geodesic, "the geodesic mean, with discrete paths of --steps K from each shape");
   command->add_option("--steps,-K", s->steps, "steps K of each path (--geodesic)")->capture_default_str();
@@ -182,12 +182,7 @@ void RegisterMeanCommand(CLI::App* app) {
   command->add_option("--ordering", s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis")
       ->check(CLI::IsMember(Names<FillOrdering>()))
       ->capture_default_str();
-  command->add_option("--tolerance", s->defaults.relative_tolerance,
-                      "stop at a gradient max-norm <= this x its value at the start")
-      ->capture_default_str();
-  command->add_option("--absolute-tolerance", s->defaults.absolute_tolerance, "absolute floor of the tolerance")
-      ->capture_default_str();
-  command->add_option("--max-iterations", s->defaults.max_iterations, "per Newton solve")->capture_default_str();
+  AddToleranceFlags(command, &s->defaults);
   command->add_option("--threads", s->defaults.num_threads, "threads of the Newton solver")->capture_default_str();
   command->add_flag_callback("--full-model", [s]() { s->defaults.reduce_model = false; },
                              "model every vertex and element, also those the fixed vertices make constant");

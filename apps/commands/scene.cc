@@ -140,11 +140,23 @@ void SceneReader::Numbers(const std::string& key, std::vector<double>* value, si
   const nlohmann::json* v = Get(key, nlohmann::json::value_t::array, "an array of numbers");
   if (!v) return;
   if (v->size() != size) Fail(key, "expected " + std::to_string(size) + " numbers, got " + std::to_string(v->size()));
+  ReadNumbers(key, *v, value);
+}
+
+void SceneReader::NumberList(const std::string& key, std::vector<double>* value, size_t min_size) {
+  const nlohmann::json* v = Get(key, nlohmann::json::value_t::array, "an array of numbers");
+  if (!v) return;
+  if (v->size() < min_size)
+    Fail(key, "expected at least " + std::to_string(min_size) + " numbers, got " + std::to_string(v->size()));
+  ReadNumbers(key, *v, value);
+}
+
+void SceneReader::ReadNumbers(const std::string& key, const nlohmann::json& v, std::vector<double>* value) const {
   value->clear();
-  for (size_t i = 0; i < v->size(); ++i) {
-    if (!(*v)[i].is_number() || !std::isfinite((*v)[i].get<double>()))
-      Fail(key + "[" + std::to_string(i) + "]", "expected a finite number, got " + Show((*v)[i]));
-    value->push_back((*v)[i].get<double>());
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+      Fail(key + "[" + std::to_string(i) + "]", "expected a finite number, got " + Show(v[i]));
+    value->push_back(v[i].get<double>());
   }
 }
 
@@ -331,12 +343,11 @@ Material EffectiveMaterial(const MaterialOptions& options, Terms terms, bool all
 
 // ---------------------------------------------------------------- shared sections
 
-void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count, bool at_least) {
-  const std::string expected = (at_least ? "at least " : "") + std::to_string(count);
-  if (!scene.Has("shapes")) scene.Fail("shapes", "missing (the " + expected + " input meshes)");
+void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count) {
+  if (!scene.Has("shapes")) scene.Fail("shapes", "missing (the " + std::to_string(count) + " input meshes)");
   scene.FilePaths("shapes", shapes);
-  if (at_least ? shapes->size() < count : shapes->size() != count)
-    scene.Fail("shapes", "expected " + expected + " mesh files, got " + std::to_string(shapes->size()));
+  if (count != kAnyNumberOfShapes && shapes->size() != count)
+    scene.Fail("shapes", "expected " + std::to_string(count) + " mesh files, got " + std::to_string(shapes->size()));
   for (size_t i = 0; i < shapes->size(); ++i) {
     // The error_code overload: a name the file system cannot even look up (a component
     // beyond NAME_MAX; found by scripts/fuzz.sh) is "not found", not an exception.
@@ -356,7 +367,7 @@ void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene) 
 void ReadCollection(SceneReader& scene, CollectionInputs* inputs) {
   if (!scene.Has("shapes") && !scene.Has("list"))
     scene.Fail("shapes", "missing (the input meshes, or a shape list file in \"list\")");
-  if (scene.Has("shapes")) ReadShapes(scene, &inputs->shapes, 0, true);
+  if (scene.Has("shapes")) ReadShapes(scene, &inputs->shapes, kAnyNumberOfShapes);
   scene.FilePath("list", &inputs->list);
   std::error_code error;
   if (!inputs->list.empty() && !std::filesystem::exists(inputs->list, error))

@@ -54,6 +54,8 @@ class SceneReader {
   void FilePaths(const std::string& key, std::vector<std::string>* value);
   void Integers(const std::string& key, std::vector<int>* value, int min, int max);
   void Numbers(const std::string& key, std::vector<double>* value, size_t size);
+  // Any number of them, at least min_size.
+  void NumberList(const std::string& key, std::vector<double>* value, size_t min_size);
   // A nested object (absent: an empty one) or an array of objects.
   SceneReader Object(const std::string& key);
   std::vector<SceneReader> Objects(const std::string& key);
@@ -68,6 +70,7 @@ class SceneReader {
  private:
   const nlohmann::json* Get(const std::string& key, nlohmann::json::value_t type, const char* type_name);
   std::string KeyPath(const std::string& key) const;
+  void ReadNumbers(const std::string& key, const nlohmann::json& v, std::vector<double>* value) const;
 
   nlohmann::json value_;
   std::string file_, path_, base_dir_;
@@ -144,13 +147,15 @@ Material EffectiveMaterial(const MaterialOptions& material, Terms terms, bool al
 void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::function<void(Accuracy)>& apply);
 
 // The solver section's "tolerance", "absolute_tolerance" and "max_iterations" of an
-// interpolation (absent: unchanged). Defined in options.cc next to AddToleranceFlags.
+// interpolation or a mean (absent: unchanged). Defined in options.cc next to AddToleranceFlags.
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options);
+void ReadTolerances(SceneReader& solver, MeanOptions* options);
 
 // The shared sections. Read*: from the scene's top-level reader; Write*: into the
 // scene object. Paths are written absolute, so a saved scene runs from anywhere.
-// "shapes": exactly `count` mesh files, or at least `count` with `at_least`.
-void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count, bool at_least = false);
+// ReadShapes: exactly `count` mesh files, each existing (kAnyNumberOfShapes: any number).
+constexpr size_t kAnyNumberOfShapes = std::numeric_limits<size_t>::max();
+void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count);
 void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene);
 // A collection task's inputs: "shapes" (any number of mesh files) and "list" (a shape
 // list file, CollectionInputs in commands.h); at least one of them, every file existing.
@@ -219,8 +224,10 @@ SceneTask CombineSceneTask();
 SceneTask HolonomySceneTask();
 SceneTask TriangleSceneTask();
 SceneTask ModesSceneTask();  // modes.cc
-SceneTask DistancesSceneTask();  // distances.cc
 SceneTask MeanSceneTask();   // mean.cc
+SceneTask DistancesSceneTask();  // distances.cc
+SceneTask PgaSceneTask();    // pga.cc
+SceneTask ProjectSceneTask();  // project.cc
 
 // The path as given, made absolute (for saved scenes).
 std::string AbsolutePath(const std::string& path);
