@@ -16,8 +16,6 @@
 //    matrix / (pairs_sum_1 / cores), the matrix's time against a perfect division of
 //    the single-threaded solves among the cores, and `ratio_default` = matrix /
 //    pairs_sum, against interpolating every pair one by one with the defaults.
-#include <filesystem>
-#include <iostream>
 #include <string>
 #include <vector>
 
@@ -25,39 +23,15 @@
 
 #include "shellspace/distances.h"
 #include "shellspace/interpolation.h"
-#include "shellspace/shape.h"
-#include "shellspace/vertex_selection.h"
+#include "faces.h"
 
 namespace shellspace {
 namespace {
 
-struct Faces {
-  bool present = false;
-  Topology topology;
-  std::vector<Positions> shapes;
-  std::vector<bool> boundary;  // the outer boundary loop (through vertex 6137)
-  Material material{1.0, 1.0, 1.0 / 3.0};
-};
-
-const Faces& GetFaces() {
-  static const Faces faces = [] {
-    const std::string dir = std::string(SHELLSPACE_SHARED_DATA_DIR) + "/faces/";
-    Faces f;
-    if (!std::filesystem::exists(dir + "neutral.ply")) return f;
-    Shape neutral = LoadShape(dir + "neutral.ply");
-    f.topology = std::move(neutral.topology);
-    f.shapes.push_back(std::move(neutral.positions));
-    for (const char* name : {"smile", "disgust", "surprise"})
-      f.shapes.push_back(LoadCompatiblePositions(dir + name + ".ply", f.topology));
-    f.boundary = VertexMask(BoundaryVertices(f.topology, 6137), f.topology.num_vertices);
-    f.present = true;
-    return f;
-  }();
-  return faces;
-}
+const Material kMaterial{1.0, 1.0, 1.0 / 3.0};
 
 bool SkipWithoutFaces(benchmark::State& state) {
-  if (GetFaces().present) return false;
+  if (LoadFaces().present) return false;
   state.SkipWithError("../shared/data/faces absent, nothing to measure");
   return true;
 }
@@ -71,7 +45,7 @@ DistanceMatrixOptions DistanceOptions(int workers, int threads) {
   options.num_steps = kDistanceSteps;
   options.num_workers = workers;
   options.interpolation.num_threads = threads;
-  options.interpolation.fixed.mask = GetFaces().boundary;
+  options.interpolation.fixed.mask = LoadFaces().boundary;
   return options;
 }
 
@@ -86,10 +60,10 @@ void ReportMatrix(benchmark::State& state, const DistanceMatrix& d) {
 
 void BM_DistanceMatrix(benchmark::State& state) {
   if (SkipWithoutFaces(state)) return;
-  const Faces& f = GetFaces();
+  const BenchFaces& f = LoadFaces();
   const DistanceMatrixOptions options = DistanceOptions(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   DistanceMatrix d;
-  for (auto _ : state) d = ComputeDistanceMatrix(f.topology, f.shapes, f.material, options);
+  for (auto _ : state) d = ComputeDistanceMatrix(f.topology, f.shapes, kMaterial, options);
   ReportMatrix(state, d);
 }
 BENCHMARK(BM_DistanceMatrix)
@@ -104,7 +78,7 @@ BENCHMARK(BM_DistanceMatrix)
 
 void BM_DistanceMatrixAgainstPairs(benchmark::State& state) {
   if (SkipWithoutFaces(state)) return;
-  const Faces& f = GetFaces();
+  const BenchFaces& f = LoadFaces();
   const DistanceMatrixOptions options = DistanceOptions(DistanceMatrixOptions::kAutomatic, 1);
   // The pairs one after another, each a fresh Interpolate with `threads` threads.
   auto pairs_sum = [&f, &options](int threads) {
@@ -114,7 +88,7 @@ void BM_DistanceMatrixAgainstPairs(benchmark::State& state) {
     for (size_t i = 0; i < f.shapes.size(); ++i) {
       for (size_t j = i + 1; j < f.shapes.size(); ++j) {
         InterpolationReport r;
-        Interpolate(f.topology, f.shapes[i], f.shapes[j], kDistanceSteps, f.material, single, &r);
+        Interpolate(f.topology, f.shapes[i], f.shapes[j], kDistanceSteps, kMaterial, single, &r);
         sum += r.seconds;
       }
     }
@@ -125,7 +99,7 @@ void BM_DistanceMatrixAgainstPairs(benchmark::State& state) {
   for (auto _ : state) {
     sum_1 = pairs_sum(1);
     sum_default = pairs_sum(InterpolationOptions().num_threads);
-    d = ComputeDistanceMatrix(f.topology, f.shapes, f.material, options);
+    d = ComputeDistanceMatrix(f.topology, f.shapes, kMaterial, options);
   }
   const int cores = DefaultNumThreads();
   state.counters["pairs_sum_1"] = sum_1;

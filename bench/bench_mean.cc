@@ -10,7 +10,6 @@
 // Counters: Newton iterations, the objective, EL residuals. Each benchmark runs its solve
 // once per repetition (seconds-long solves; --benchmark_repetitions for statistics).
 // Skips every benchmark when the faces are absent.
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -20,50 +19,27 @@
 #include "shellspace/mean.h"
 #include "shellspace/shape.h"
 #include "shellspace/vertex_selection.h"
+#include "faces.h"
 
 namespace shellspace {
 namespace {
 
-struct Faces {
-  Topology topology;
-  std::vector<Positions> shapes;  // neutral, smile, disgust, surprise
-  std::vector<bool> boundary;
-  bool present = false;
-};
-
-const Faces& LoadFaces() {
-  static const Faces faces = [] {
-    Faces f;
-    const std::string dir = std::string(SHELLSPACE_SHARED_DATA_DIR) + "/faces/";
-    if (!std::ifstream(dir + "neutral.ply")) return f;
-    Shape neutral = LoadShape(dir + "neutral.ply");
-    f.topology = std::move(neutral.topology);
-    f.shapes.push_back(std::move(neutral.positions));
-    for (const char* name : {"smile", "disgust", "surprise"})
-      f.shapes.push_back(LoadCompatiblePositions(dir + name + ".ply", f.topology));
-    f.boundary = VertexMask(BoundaryVertices(f.topology, 6137), f.topology.num_vertices);
-    f.present = true;
-    return f;
-  }();
-  return faces;
-}
-
 const Material kMaterial{1.0, 1.0, 1.0 / 3.0};
 
-MeanOptions FacesMeanOptions(const Faces& faces) {
+MeanOptions FacesMeanOptions(const BenchFaces& faces) {
   MeanOptions options;
   options.fixed.mask = faces.boundary;
   return options;
 }
 
-bool Skip(benchmark::State& state, const Faces& faces) {
+bool Skip(benchmark::State& state, const BenchFaces& faces) {
   if (faces.present) return false;
   state.SkipWithError("the faces are not in ../shared/data/faces");
   return true;
 }
 
 void BM_ElasticAverage(benchmark::State& state) {
-  const Faces& faces = LoadFaces();
+  const BenchFaces& faces = LoadFaces();
   if (Skip(state, faces)) return;
   MeanReport report;
   for (auto _ : state) ElasticAverage(faces.topology, faces.shapes, kMaterial, FacesMeanOptions(faces), &report);
@@ -75,7 +51,7 @@ void BM_ElasticAverage(benchmark::State& state) {
 BENCHMARK(BM_ElasticAverage)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 void BM_InterpolationNewtonIterationK2(benchmark::State& state) {
-  const Faces& faces = LoadFaces();
+  const BenchFaces& faces = LoadFaces();
   if (Skip(state, faces)) return;
   InterpolationOptions options;
   options.fixed.mask = faces.boundary;
@@ -90,7 +66,7 @@ void BM_InterpolationNewtonIterationK2(benchmark::State& state) {
 BENCHMARK(BM_InterpolationNewtonIterationK2)->Unit(benchmark::kSecond)->Iterations(1)->UseManualTime();
 
 void BM_GeodesicMean(benchmark::State& state) {
-  const Faces& faces = LoadFaces();
+  const BenchFaces& faces = LoadFaces();
   if (Skip(state, faces)) return;
   const int K = static_cast<int>(state.range(0));
   MeanReport report;
@@ -104,7 +80,7 @@ void BM_GeodesicMean(benchmark::State& state) {
 BENCHMARK(BM_GeodesicMean)->Arg(4)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 void BM_GeodesicsFromElasticAverage(benchmark::State& state) {
-  const Faces& faces = LoadFaces();
+  const BenchFaces& faces = LoadFaces();
   if (Skip(state, faces)) return;
   const int K = static_cast<int>(state.range(0));
   InterpolationOptions options;
