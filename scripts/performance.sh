@@ -18,7 +18,7 @@ while [ $# -gt 0 ]; do
 done
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build" -j2 --target shellspace_cli bench_energy bench_interpolation bench_extrapolation \
-      bench_transport bench_scene bench_mean
+      bench_transport bench_scene bench_mean bench_collections
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 rows="$work/rows"
@@ -63,6 +63,8 @@ row geodesic_mean "geodesic mean of the plate collection, K = 2" \
     "$cli" mean --list data/collection/shapes.txt --geodesic --steps 2 --json
 row pga "PGA of the plate collection at its geodesic mean, K = 2 (one principal geodesic)" \
     "$cli" pga --list data/collection/shapes.txt --steps 2 --modes 1 --json
+row distances "distance matrix of the plate collection, K = 2 (45 pairs)" \
+    "$cli" distances --list data/collection/shapes.txt --steps 2 --json
 
 # The derivatives of W (bench_energy: the faces neutral -> smile where present, else an
 # 85 x 85 plate rolled by pi).
@@ -113,6 +115,9 @@ if [ $faces = 1 ]; then
   mean_row InterpolationNewtonIterationK2 "one Newton iteration of the faces geodesic neutral -> smile, K = 2"
   mean_row GeodesicMean "faces geodesic mean of the four faces, K = 4"
   mean_row GeodesicsFromElasticAverage "faces elastic average, then the four geodesics to it one after another, K = 4"
+  # The faces' 4 x 4 distance matrix (bench_collections), K = 4, next to its pairs' single solves.
+  row facesdist_matrix "faces distance matrix of the four faces, K = 4 (6 pairs)" \
+      "$build/bench/bench_collections" "--benchmark_filter=^BM_DistanceMatrixAgainstPairs/" --benchmark_format=json
   # Schild's ladder: disgust along the 4-step geodesic neutral -> smile (paper Fig. 1).
   row faces_transport "faces transport, disgust along neutral -> smile, 4 rungs, K = 4" \
       "$build/bench/bench_transport" 4 1
@@ -195,6 +200,19 @@ def parse(rid, out):
         return (f"explained {explained}, ...; mean {d['mean']['iterations']} iterations, "
                 f"{sum(l['iterations'] + l['coarse_iterations'] for l in d['logarithms'])} for the logarithms"), \
             d["seconds"]
+    if rid == "distances":
+        d = cli_json(out)
+        iterations = sum(p["iterations"] + p["coarse_iterations"] for p in d["pairs"])
+        largest = max(max(row) for row in d["distances"])
+        return (f"{len(d['pairs'])} pairs, {iterations} iterations, largest distance {largest:.4g}, "
+                f"{d['workers']} workers"), d["seconds"]
+    if rid == "facesdist_matrix":
+        b = json.loads(out)["benchmarks"][0]
+        if "error_message" in b:
+            return b["error_message"], None
+        return (f"{int(b['workers'])} workers; its pairs one by one {b['pairs_sum_1']:.3g} s on 1 thread, "
+                f"{b['pairs_sum']:.3g} s on {int(b['cores'])}; matrix / (pairs on 1 thread / cores) "
+                f"{b['ratio']:.3g}"), b["matrix"]
     if rid.startswith("facesmean_"):
         b = json.loads(out)["benchmarks"][0]
         unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]
