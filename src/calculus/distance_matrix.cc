@@ -1,14 +1,12 @@
 #include "shellspace/distances.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <mutex>
-#include <thread>
 
 #include "calculus/interpolation_cache.h"
+#include "core/parallel.h"
 #include "linalg/serial_threads.h"
 #include "solvers/path_newton.h"
 
@@ -98,52 +96,36 @@ DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector
 
   // OpenBLAS held at one thread while the workers' solves run next to each other.
   internal::SerialBlas serial_blas(result.num_workers * threads_per_pair);
-  std::atomic<int> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex mutex;  // guards `error`, `done` and the progress callback
+  std::mutex mutex;  // guards `done` and the progress callback
   int done = 0;
-  auto work = [&]() {
-    internal::PathNewtonCache cache;  // this worker's Newton structure, pair to pair
-    try {
-      for (int p; !failed && (p = next++) < total;) {
-        DistancePair& pair = result.pairs[p];
-        InterpolationReport report;
-        internal::Interpolate(topology, shapes[pair.from], shapes[pair.to], options.num_steps, material, interpolation,
-                              &report, &cache);
-        pair.converged = report.converged;
-        pair.termination = report.termination;
-        pair.message = report.message;
-        pair.iterations = report.iterations;
-        pair.coarse_iterations = report.coarse_iterations;
-        pair.el_residual = report.el_residual;
-        pair.energy = report.path_energy;
-        pair.distance = std::sqrt(report.path_energy);
-        pair.length = report.length;
-        pair.seconds = report.seconds;
-        std::lock_guard<std::mutex> lock(mutex);
-        ++done;
-        if (options.progress) {
-          DistanceProgress progress;
-          progress.done = done;
-          progress.total = total;
-          progress.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-          progress.remaining = progress.elapsed * (total - done) / done;
-          progress.pair = &pair;
-          options.progress(progress);
-        }
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-      failed = true;
+  std::vector<internal::PathNewtonCache> caches(result.num_workers);  // each worker's Newton structure, pair to pair
+  internal::ForEachConcurrently(result.num_workers, total, [&](int p, int worker) {
+    DistancePair& pair = result.pairs[p];
+    InterpolationReport report;
+    internal::Interpolate(topology, shapes[pair.from], shapes[pair.to], options.num_steps, material, interpolation,
+                          &report, &caches[worker]);
+    pair.converged = report.converged;
+    pair.termination = report.termination;
+    pair.message = report.message;
+    pair.iterations = report.iterations;
+    pair.coarse_iterations = report.coarse_iterations;
+    pair.el_residual = report.el_residual;
+    pair.energy = report.path_energy;
+    pair.distance = std::sqrt(report.path_energy);
+    pair.length = report.length;
+    pair.seconds = report.seconds;
+    std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (options.progress) {
+      DistanceProgress progress;
+      progress.done = done;
+      progress.total = total;
+      progress.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      progress.remaining = progress.elapsed * (total - done) / done;
+      progress.pair = &pair;
+      options.progress(progress);
     }
-  };
-  std::vector<std::thread> workers;
-  for (int w = 1; w < result.num_workers; ++w) workers.emplace_back(work);
-  work();  // the calling thread is the first worker
-  for (std::thread& worker : workers) worker.join();
-  if (error) std::rethrow_exception(error);
+  });
 
   FillMatrices(n, options.both_directions, &result);
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();

@@ -3,6 +3,7 @@
 #define SHELLSPACE_SRC_PARALLEL_H_
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <exception>
 #include <mutex>
@@ -39,15 +40,17 @@ void ForEachOnThreads(int num_threads, int n, const Fn& fn) {
 }
 
 // Runs task(i, worker) for i = 0 .. n - 1 on `workers` threads (worker in [0, workers):
-// a worker's state, e.g. a solver structure, serves every task it runs), the tasks dealt
-// round-robin. A task's exception does not stop the others; the first one is rethrown
-// once all have finished.
+// a worker's state, e.g. a solver structure, serves every task it runs), each worker
+// taking the next task as it becomes free (tasks of unequal cost, such as geodesic
+// solves, keep every worker busy). A task's exception does not stop the others; the
+// first one is rethrown once all have finished.
 template <typename Task>
 void ForEachConcurrently(int workers, int n, const Task& task) {
   std::exception_ptr failure;
   std::mutex mutex;
+  std::atomic<int> next{0};
   RunOnThreads(workers, [&](int worker) {
-    for (int i = worker; i < n; i += workers) {
+    for (int i; (i = next++) < n;) {
       try {
         task(i, worker);
       } catch (...) {
