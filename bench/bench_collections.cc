@@ -16,6 +16,10 @@
 //    matrix / (pairs_sum_1 / cores), the matrix's time against a perfect division of
 //    the single-threaded solves among the cores, and `ratio_default` = matrix /
 //    pairs_sum, against interpolating every pair one by one with the defaults.
+//
+// Principal geodesic analysis (shellspace/pga.h), K = 4:
+//  - PgaLeaveOneOutProjection: for each face, the model of the other three at their
+//    geodesic mean, and the left-out face projected onto its two modes.
 #include <string>
 #include <vector>
 
@@ -23,6 +27,7 @@
 
 #include "shellspace/distances.h"
 #include "shellspace/interpolation.h"
+#include "shellspace/pga.h"
 #include "faces.h"
 
 namespace shellspace {
@@ -111,6 +116,44 @@ void BM_DistanceMatrixAgainstPairs(benchmark::State& state) {
   ReportMatrix(state, d);
 }
 BENCHMARK(BM_DistanceMatrixAgainstPairs)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kSecond);
+
+// ---------------------------------------------------------------- principal geodesic analysis
+
+// PGA with projection of each face left out: for each of the four faces, the model of the
+// other three at their geodesic mean (K = 4, warm-started logarithms, 2 modes), then the
+// left-out face projected onto both modes. Counters: mean W[s, r] of the projections,
+// the Newton iterations of the means and of the logarithms, and converged.
+void BM_PgaLeaveOneOutProjection(benchmark::State& state) {
+  if (SkipWithoutFaces(state)) return;
+  const BenchFaces& f = LoadFaces();
+  GeodesicPgaOptions options;
+  options.pga.num_steps = kDistanceSteps;
+  options.pga.fixed.mask = f.boundary;
+  double error = 0.0, mean_iterations = 0.0, log_iterations = 0.0;
+  bool converged = true;
+  for (auto _ : state) {
+    error = mean_iterations = log_iterations = 0.0;
+    converged = true;
+    for (std::size_t out = 0; out < f.shapes.size(); ++out) {
+      std::vector<Positions> training;
+      for (std::size_t i = 0; i < f.shapes.size(); ++i)
+        if (i != out) training.push_back(f.shapes[i]);
+      const GeodesicPgaResult pga = GeodesicPga(f.topology, training, kMaterial, options);
+      const Projection projection = Project(f.topology, pga.model, f.shapes[out], pga.model.num_modes(),
+                                            options.pga.interpolation, options.pga.extrapolation);
+      error += projection.error / f.shapes.size();
+      mean_iterations += pga.mean_report.iterations + pga.mean_report.coarse_iterations +
+                         pga.mean_report.elastic_average_iterations;
+      for (const LogarithmInfo& log : pga.report.logarithms) log_iterations += log.iterations + log.coarse_iterations;
+      converged = converged && pga.converged && projection.converged;
+    }
+  }
+  state.counters["error_W"] = error;
+  state.counters["mean_iterations"] = mean_iterations;
+  state.counters["log_iterations"] = log_iterations;
+  state.counters["converged"] = converged;
+}
+BENCHMARK(BM_PgaLeaveOneOutProjection)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kSecond);
 
 }  // namespace
 }  // namespace shellspace
