@@ -118,6 +118,9 @@ if [ $faces = 1 ]; then
   # The faces' 4 x 4 distance matrix (bench_collections), K = 4, next to its pairs' single solves.
   row facesdist_matrix "faces distance matrix of the four faces, K = 4 (6 pairs)" \
       "$build/bench/bench_collections" "--benchmark_filter=^BM_DistanceMatrixAgainstPairs/" --benchmark_format=json
+  # PGA with projection of each face left out (bench_collections), K = 4.
+  row facespga_loo "faces PGA of each three faces at their geodesic mean, the fourth projected, K = 4" \
+      "$build/bench/bench_collections" "--benchmark_filter=^BM_PgaLeaveOneOutProjection/" --benchmark_format=json
   # Schild's ladder: disgust along the 4-step geodesic neutral -> smile (paper Fig. 1).
   row faces_transport "faces transport, disgust along neutral -> smile, 4 rungs, K = 4" \
       "$build/bench/bench_transport" 4 1
@@ -213,6 +216,14 @@ def parse(rid, out):
         return (f"{int(b['workers'])} workers; its pairs one by one {b['pairs_sum_1']:.3g} s on 1 thread, "
                 f"{b['pairs_sum']:.3g} s on {int(b['cores'])}; matrix / (pairs on 1 thread / cores) "
                 f"{b['ratio']:.3g}"), b["matrix"]
+    if rid == "facespga_loo":
+        b = json.loads(out)["benchmarks"][0]
+        unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]
+        if "error_message" in b:
+            return b["error_message"], None
+        return (f"mean W[s, r] {b['error_W']:.6g} on 2 modes; {int(b['mean_iterations'])} Newton iterations of the "
+                f"means, {int(b['log_iterations'])} of the logarithms, converged {int(b['converged'])}"), \
+            b["real_time"] * unit
     if rid.startswith("facesmean_"):
         b = json.loads(out)["benchmarks"][0]
         unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]
