@@ -306,7 +306,9 @@ lines.append("The benchmark binaries (`build/bench/`): `bench_energy` times `W` 
              "the faces with every solver, free and with the boundary fixed; `bench_transport [RUNGS] [EPSILON] "
              "[--no-warm-start] [--preview | --reference]` Schild's ladder on the faces with the time split of "
              "every geodesic; `bench_mean` the means of the four faces next to one K = 2 Newton iteration and to the "
-             "elastic average followed by the four geodesics to it.")
+             "elastic average followed by the four geodesics to it; `bench_collections` the faces' distance matrix "
+             "with every worker and thread setting next to its pairs' single solves, and PGA with projection of "
+             "each face left out.")
 print("\n".join(lines))
 PYTHON
 cp "$work/performance.md" docs/performance.md
