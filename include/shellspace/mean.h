@@ -21,10 +21,13 @@
 // mean) passes over the elements, one (resp. n (K - 1) + 1) sparse block
 // factorizations when they are refreshed, and a few CG iterations.
 //
+// The geodesic mean starts from the elastic average with loosely solved geodesics
+// s_i -> average as paths, coarse to fine in K (MeanOptions::coarse_to_fine).
 // Convergence is judged, as for interpolation, by the max-norm of the objective's
 // gradient over the coordinates of the non-fixed vertices of every free shape (the
-// hand-derived reference), relative to its value at the start, with an absolute floor
-// and the rounding floor of Newton (interpolation.h).
+// hand-derived reference), relative to its value at the start (elastic average) or with
+// linear paths from the inputs to the starting mean (geodesic mean), with an absolute
+// floor and the rounding floor of Newton (interpolation.h).
 #ifndef SHELLSPACE_MEAN_H_
 #define SHELLSPACE_MEAN_H_
 
