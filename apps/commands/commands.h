@@ -47,6 +47,13 @@ void AddAccuracyFlag(CLI::App* command, std::string* accuracy, std::function<voi
 void AddToleranceFlags(CLI::App* command, InterpolationOptions* options);
 void AddToleranceFlags(CLI::App* command, MeanOptions* options);
 
+// --FLAG NAME for an option enum: one of Names<Enum>() (names.h) into *value, its
+// current value shown as the default.
+template <typename Enum>
+CLI::Option* AddChoice(CLI::App* command, const std::string& flag, std::string* value, const std::string& help) {
+  return command->add_option(flag, *value, help)->check(CLI::IsMember(Names<Enum>()))->capture_default_str();
+}
+
 // --terms both|membrane of the solving commands (energy also has "bending").
 void AddTermsFlag(CLI::App* command, std::string* terms);
 

@@ -30,6 +30,14 @@ InputShapes LoadInputShapes(const std::vector<std::string>& paths) {
   return inputs;
 }
 
+void AddOutputFlags(CLI::App* command, OutputSettings* output, const std::string& out_help,
+                    const std::string& progress, const std::string& json_details) {
+  command->add_option("--out", output->dir, out_help);
+  command->add_flag("--json", output->json, "print the summary as one JSON object (and no progress)" + json_details);
+  command->add_flag("--quiet", output->quiet, "no " + (progress.empty() ? "" : progress + " ") + "progress on stderr");
+  AddKeepUnconvergedFlag(command, &output->keep_unconverged);
+}
+
 std::string WriteShape(const std::string& dir, const std::string& name, const Positions& shape, const InputShapes& in) {
   if (dir.empty()) return "";
   CreateOutputFolder(dir);

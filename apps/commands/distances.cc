@@ -194,10 +194,7 @@ void RegisterDistancesCommand(CLI::App* app) {
   command->add_option("--workers", s->options.num_workers,
                       "pairs solved at once (0: hardware threads / --threads); the results do not depend on it")
       ->capture_default_str();
-  command->add_option("--out", s->output.dir, "write DIR/energies.csv, DIR/distances.csv and DIR/summary.json");
-  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
-  command->add_flag("--quiet", s->output.quiet, "no per-pair progress on stderr");
-  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
+  AddOutputFlags(command, &s->output, "write DIR/energies.csv, DIR/distances.csv and DIR/summary.json", "per-pair");
   command->callback([s]() {
     const int code = RunSettings(*s);
     if (code != 0) throw CommandFailed{code};

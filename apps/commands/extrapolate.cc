@@ -187,24 +187,17 @@ void RegisterExtrapolateCommand(CLI::App* app) {
   AddTermsFlag(command, &s->terms);
   AddFixedFlags(command, &s->fixed,
                 "file of zero-based vertex indices that keep their position of s_1 in every later shape");
-  command->add_option("--out", s->output.dir,
-                      "write DIR/shape_00.EXT .. shape_{N+1}.EXT (format of S0) and DIR/summary.json");
-  command->add_flag("--json", s->output.json,
-                    "print the summary as one JSON object (and no progress): steps [{shape, membrane, bending, total, "
-                    "iterations, residual, seconds, ...}], initial {membrane, bending, total}, converged, ...");
-  command->add_flag("--quiet", s->output.quiet, "no per-step progress on stderr");
-  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
-  command->add_option("--fixed-motion", s->fixed_motion,
-                      "hold: fixed vertices keep their position of s_k in s_{k+1}; linear: they continue linearly "
-                      "(2 s_k - s_{k-1}), as interpolation moves them")
-      ->check(CLI::IsMember(Names<FixedMotion>()))
-      ->capture_default_str();
-  command->add_option("--solver", s->solver,
-                      "quasi-newton: Anderson-accelerated iteration on one Cholesky of the metric at s_k (fastest, "
-                      "Newton fallback); lu: Newton with UMFPACK's sparse LU of the reduced Jacobian; ceres: the "
-                      "least-squares formulation solved by Ceres (Gauss-Newton on the normal equations, slowest)")
-      ->check(CLI::IsMember(Names<ExtrapolationSolver>()))
-      ->capture_default_str();
+  AddOutputFlags(command, &s->output, "write DIR/shape_00.EXT .. shape_{N+1}.EXT (format of S0) and DIR/summary.json",
+                 "per-step",
+                 ": steps [{shape, membrane, bending, total, iterations, residual, seconds, ...}], initial {membrane, "
+                 "bending, total}, converged, ...");
+  AddChoice<FixedMotion>(command, "--fixed-motion", &s->fixed_motion,
+      "hold: fixed vertices keep their position of s_k in s_{k+1}; linear: they continue linearly "
+      "(2 s_k - s_{k-1}), as interpolation moves them");
+  AddChoice<ExtrapolationSolver>(command, "--solver", &s->solver,
+      "quasi-newton: Anderson-accelerated iteration on one Cholesky of the metric at s_k (fastest, "
+      "Newton fallback); lu: Newton with UMFPACK's sparse LU of the reduced Jacobian; ceres: the "
+      "least-squares formulation solved by Ceres (Gauss-Newton on the normal equations, slowest)");
   command->add_flag("--reuse-factorization", s->defaults.reuse_factorization,
                     "lu: keep the LU while that is cheaper (chord steps; linear convergence, fewer factorizations)");
   command->add_option("--tolerance", s->defaults.relative_tolerance,

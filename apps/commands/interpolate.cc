@@ -185,26 +185,15 @@ void RegisterInterpolateCommand(CLI::App* app) {
   AddTermsFlag(command, &s->terms);
   AddFixedFlags(command, &s->fixed,
                 "file of zero-based vertex indices held in every shape at their linear blend of A and B");
-  command->add_option("--out", s->output.dir, "write DIR/shape_00.EXT .. shape_K.EXT and DIR/summary.json");
-  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
-  command->add_flag("--quiet", s->output.quiet, "no per-iteration progress on stderr");
-  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
-  command->add_option("--solver", s->solver, "newton (exact Newton) or ceres (trust region, Gauss-Newton)")
-      ->check(CLI::IsMember(Names<InterpolationSolver>()))
-      ->capture_default_str();
-  command->add_option("--hessian", s->hessian, "Newton's Hessian: hand (hand-derived) or autodiff (nested Jets)")
-      ->check(CLI::IsMember(Names<HessianSource>()))
-      ->capture_default_str();
-  command->add_option("--linear-solver", s->linear_solver,
-                      "Newton's linear solver: pcg (CG, per-shape Cholesky preconditioner) or cholesky")
-      ->check(CLI::IsMember(Names<NewtonLinearSolver>()))
-      ->capture_default_str();
-  command->add_option("--ordering", s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis")
-      ->check(CLI::IsMember(Names<FillOrdering>()))
-      ->capture_default_str();
-  command->add_option("--init", s->init, "initial path: linear (blend) or paper (A..A,B + Gauss-Seidel)")
-      ->check(CLI::IsMember(Names<InitialPath>()))
-      ->capture_default_str();
+  AddOutputFlags(command, &s->output, "write DIR/shape_00.EXT .. shape_K.EXT and DIR/summary.json", "per-iteration");
+  AddChoice<InterpolationSolver>(command, "--solver", &s->solver,
+      "newton (exact Newton) or ceres (trust region, Gauss-Newton)");
+  AddChoice<HessianSource>(command, "--hessian", &s->hessian,
+      "Newton's Hessian: hand (hand-derived) or autodiff (nested Jets)");
+  AddChoice<NewtonLinearSolver>(command, "--linear-solver", &s->linear_solver,
+      "Newton's linear solver: pcg (CG, per-shape Cholesky preconditioner) or cholesky");
+  AddChoice<FillOrdering>(command, "--ordering", &s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis");
+  AddChoice<InitialPath>(command, "--init", &s->init, "initial path: linear (blend) or paper (A..A,B + Gauss-Seidel)");
   command->add_flag_callback("--no-coarse-to-fine", [s]() { s->coarse_to_fine = false; },
                              "do not solve with K/2 steps first");
   command->add_option("--continuation", s->defaults.continuation_levels,

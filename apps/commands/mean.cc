@@ -167,21 +167,13 @@ void RegisterMeanCommand(CLI::App* app) {
   AddTermsFlag(command, &s->terms);
   AddFixedFlags(command, &s->fixed,
                 "file of zero-based vertex indices held at their weighted average (and linear along the paths)");
-  command->add_option("--out", s->output.dir,
-                      "write DIR/mean.EXT, with --geodesic DIR/path_II/shape_KK.EXT, and DIR/summary.json");
-  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
-  command->add_flag("--quiet", s->output.quiet, "no per-iteration progress on stderr");
-  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
-  command->add_option("--hessian", s->hessian, "Newton's Hessian: hand (hand-derived) or autodiff (nested Jets)")
-      ->check(CLI::IsMember(Names<HessianSource>()))
-      ->capture_default_str();
-  command->add_option("--linear-solver", s->linear_solver,
-                      "the elastic average's linear solver: pcg or cholesky (the geodesic mean always uses pcg)")
-      ->check(CLI::IsMember(Names<NewtonLinearSolver>()))
-      ->capture_default_str();
-  command->add_option("--ordering", s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis")
-      ->check(CLI::IsMember(Names<FillOrdering>()))
-      ->capture_default_str();
+  AddOutputFlags(command, &s->output,
+      "write DIR/mean.EXT, with --geodesic DIR/path_II/shape_KK.EXT, and DIR/summary.json", "per-iteration");
+  AddChoice<HessianSource>(command, "--hessian", &s->hessian,
+      "Newton's Hessian: hand (hand-derived) or autodiff (nested Jets)");
+  AddChoice<NewtonLinearSolver>(command, "--linear-solver", &s->linear_solver,
+      "the elastic average's linear solver: pcg or cholesky (the geodesic mean always uses pcg)");
+  AddChoice<FillOrdering>(command, "--ordering", &s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis");
   AddToleranceFlags(command, &s->defaults);
   command->add_option("--threads", s->defaults.num_threads, "threads of the Newton solver")->capture_default_str();
   command->add_flag_callback("--full-model", [s]() { s->defaults.reduce_model = false; },

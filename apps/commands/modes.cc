@@ -179,19 +179,14 @@ void RegisterModesCommand(CLI::App* app) {
   command->add_option("SHAPE", s->shapes[0], "the shape (OBJ or PLY)");
   command->add_option("--modes", s->modes, "number of non-trivial modes")->capture_default_str();
   command->add_flag("--plain", s->plain, "solve G v = lambda v (no mass matrix)");
-  command->add_option("--hessian", s->hessian, "hand (hand-derived) or autodiff (nested Jets)")
-      ->check(CLI::IsMember(Names<HessianSource>()))
-      ->capture_default_str();
+  AddChoice<HessianSource>(command, "--hessian", &s->hessian, "hand (hand-derived) or autodiff (nested Jets)");
   command->add_option("--shoot", s->shoot_mode, "shoot along this mode (0-based)");
   command->add_option("--amplitude", s->amplitude, "M-norm of the initial velocity")->capture_default_str();
   command->add_option("--shoot-steps", s->shoot_steps, "steps K of the exponential map")->capture_default_str();
   s->material.AddTo(command);
   AddAccuracyFlag(command, &s->accuracy, nullptr);
   AddTermsFlag(command, &s->terms);
-  command->add_option("--out", s->output.dir, "write the modes, the shot and DIR/summary.json");
-  command->add_flag("--json", s->output.json, "print the summary as one JSON object");
-  command->add_flag("--quiet", s->output.quiet, "no progress on stderr");
-  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
+  AddOutputFlags(command, &s->output, "write the modes, the shot and DIR/summary.json", "");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
   command->callback([s]() {
     const int code = RunSettings(*s);

@@ -266,10 +266,7 @@ void RegisterPgaCommand(CLI::App* app) {
   command->add_option("--max-iterations", s->interpolation.max_iterations, "per geodesic solve")->capture_default_str();
   command->add_option("--threads", s->threads, "threads in total (the logarithms run concurrently)")
       ->capture_default_str();
-  command->add_option("--out", s->output.dir, "write the mean, principal geodesics, model and summary.json");
-  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
-  command->add_flag("--quiet", s->output.quiet, "no progress on stderr");
-  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
+  AddOutputFlags(command, &s->output, "write the mean, principal geodesics, model and summary.json", "");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
   command->callback([s]() {
     const int code = RunSettings(*s);

@@ -121,6 +121,12 @@ struct OutputSettings {
   bool keep_unconverged = false;  // write dir also when the run did not converge (OutputFolder)
 };
 
+// --out DIR (help `out_help`), --json (the summary as one JSON object and no progress;
+// `json_details` appended to its help), --quiet (no `progress` progress, e.g.
+// "per-iteration"; "" for any) and --keep-unconverged, into `output`.
+void AddOutputFlags(CLI::App* command, OutputSettings* output, const std::string& out_help,
+                    const std::string& progress, const std::string& json_details = "");
+
 // Writes DIR/NAME.EXT in the inputs' format (the folder created) and returns its path;
 // writes nothing and returns "" for an empty `dir` (OutputFolder's "nothing may be
 // written").

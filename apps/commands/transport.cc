@@ -279,9 +279,8 @@ void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
   AddTermsFlag(command, &s->terms);
   AddFixedFlags(command, &s->fixed,
                 "file of zero-based vertex indices moved linearly in every geodesic (s_D = s_B + s_C - s_A)");
-  command->add_option("--solver", s->solver, "geodesics: newton (exact Newton) or ceres (Gauss-Newton)")
-      ->check(CLI::IsMember(Names<InterpolationSolver>()))
-      ->capture_default_str();
+  AddChoice<InterpolationSolver>(command, "--solver", &s->solver,
+      "geodesics: newton (exact Newton) or ceres (Gauss-Newton)");
   char tolerance[32];
   std::snprintf(tolerance, sizeof(tolerance), "%g",
                 s->absolute_tolerance.value_or(TransportOptions().interpolation.absolute_tolerance));
@@ -292,10 +291,7 @@ void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
                                "solve every rung's geodesics from scratch");
     command->add_flag("--reuse-factorization", s->reuse_factorization, "extrapolation: keep the LU while cheaper");
   }
-  command->add_option("--out", s->output.dir, "write the shapes and DIR/summary.json");
-  command->add_flag("--json", s->output.json, "print the summary as one JSON object (and no progress)");
-  command->add_flag("--quiet", s->output.quiet, "no per-rung progress on stderr");
-  AddKeepUnconvergedFlag(command, &s->output.keep_unconverged);
+  AddOutputFlags(command, &s->output, "write the shapes and DIR/summary.json", "per-rung");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
 }
 
