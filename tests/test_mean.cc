@@ -219,7 +219,7 @@ TEST(GeodesicMean, OfTwoShapesIsNearTheMidpointOfTheirGeodesic) {
     const Path geodesic = Interpolate(c.topology, a, b, 2 * K, kMaterial, options);
     const double gap = testing::AlignedDistance(geodesic[K], result.mean);
     const double size = testing::AlignedDistance(a, b);
-    EXPECT_LE(gap, 0.05 * size) << scale;
+    EXPECT_LE(gap, 0.01 * size) << scale;
     if (previous_gap > 0.0) EXPECT_LT(gap, 0.35 * previous_gap);  // second order: about 1/4 (first: 1/2)
     previous_gap = gap;
   }

@@ -48,9 +48,7 @@ void ReadScene(SceneReader& scene, PgaSettings* s) {
   ReadFixed(scene, &s->fixed);
   SceneReader solver = scene.Object("solver");
   ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
-  solver.Number("tolerance", &s->interpolation.relative_tolerance, 0.0);
-  solver.Number("absolute_tolerance", &s->interpolation.absolute_tolerance, 0.0);
-  solver.Integer("max_iterations", &s->interpolation.max_iterations, 0);
+  ReadTolerances(solver, &s->interpolation);
   solver.Integer("threads", &s->threads, 1, 256);
   solver.Finish();
   ReadOutput(scene, &s->output, true);
@@ -261,9 +259,7 @@ void RegisterPgaCommand(CLI::App* app) {
   AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
   AddTermsFlag(command, &s->terms);
   AddFixedFlags(command, &s->fixed, "file of zero-based vertex indices fixed (moving linearly) in every geodesic");
-  command->add_option("--tolerance", s->interpolation.relative_tolerance, "the logarithms' relative EL tolerance")
-      ->capture_default_str();
-  command->add_option("--max-iterations", s->interpolation.max_iterations, "per geodesic solve")->capture_default_str();
+  AddToleranceFlags(command, &s->interpolation);
   command->add_option("--threads", s->threads, "threads in total (the logarithms run concurrently)")
       ->capture_default_str();
   AddOutputFlags(command, &s->output, "write the mean, principal geodesics, model and summary.json", "");

@@ -38,8 +38,7 @@ void ReadScene(SceneReader& scene, ProjectSettings* s) {
   scene.Integer("modes", &s->modes, 0, 100000);
   SceneReader solver = scene.Object("solver");
   ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
-  solver.Number("tolerance", &s->interpolation.relative_tolerance, 0.0);
-  solver.Integer("max_iterations", &s->interpolation.max_iterations, 0);
+  ReadTolerances(solver, &s->interpolation);
   solver.Integer("threads", &s->threads, 1, 256);
   solver.Finish();
   ReadOutput(scene, &s->output, true);
@@ -52,6 +51,7 @@ nlohmann::json WriteScene(const ProjectSettings& s) {
   scene["modes"] = s.modes;
   scene["solver"] = {{"accuracy", s.accuracy},
                      {"tolerance", s.interpolation.relative_tolerance},
+                     {"absolute_tolerance", s.interpolation.absolute_tolerance},
                      {"max_iterations", s.interpolation.max_iterations},
                      {"threads", s.threads}};
   WriteOutput(s.output, &scene);
@@ -138,9 +138,7 @@ void RegisterProjectCommand(CLI::App* app) {
   command->add_option("--model", s->model, "the model folder (DIR/model of `shellspace pga --out DIR`)")->required();
   command->add_option("--modes", s->modes, "J: project onto the first J modes (0: all)")->capture_default_str();
   AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
-  command->add_option("--tolerance", s->interpolation.relative_tolerance, "the logarithm's relative EL tolerance")
-      ->capture_default_str();
-  command->add_option("--max-iterations", s->interpolation.max_iterations, "per geodesic solve")->capture_default_str();
+  AddToleranceFlags(command, &s->interpolation);
   command->add_option("--threads", s->threads, "threads")->capture_default_str();
   AddOutputFlags(command, &s->output, "write DIR/reconstruction.EXT and DIR/summary.json", "");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");

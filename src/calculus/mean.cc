@@ -347,14 +347,11 @@ GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Posi
       if (!path.empty()) result.mean = path.back();
   }
   if (report) {
-    *report = MeanReport();
-    report->converged = final_report.converged;
-    report->termination = final_report.termination;
-    report->message = final_report.message;
-    report->iterations = final_report.iterations;
-    report->initial_el_residual = final_report.initial_el_residual;
-    report->el_residual = final_report.el_residual;
-    report->tolerance = final_report.tolerance;
+    // The final solve's convergence (the elastic average's for K = 1); the rest is the mean's.
+    *report = final_report;
+    report->start_index = -1;
+    report->energies.clear();
+    report->objective = 0.0;
     report->elastic_average_iterations = elastic_average_iterations;
     report->coarse_iterations = coarse_iterations;
     report->weights = weights;
