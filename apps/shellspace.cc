@@ -1,22 +1,51 @@
 // The shellspace command-line tool. Each subcommand lives in its own file under
 // apps/commands/ and registers itself here; this file only parses and reports errors.
 //
-// Exit codes: 0 success, 1 a shellspace error (bad input, failed computation),
-// 2 a command-line usage error, 3 a solve that did not converge (nothing is written
-// into --out unless --keep-unconverged: OutputFolder in commands/commands.h). Errors
-// are one line on stderr.
+// Exit codes: 0 success, 1 a shellspace error (bad input, failed computation, not
+// enough memory), 2 a command-line usage error, 3 a solve that did not converge
+// (nothing is written into --out unless --keep-unconverged: OutputFolder in
+// commands/commands.h). Errors are one line on stderr.
+//
+// --max-input-size SIZE (any subcommand; default: the environment variable
+// SHELLSPACE_MAX_INPUT_SIZE, else 1 GiB) sets the input file limit of
+// shellspace/input_files.h.
+#include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "commands/commands.h"
+#include "shellspace/input_files.h"
 #include "shellspace/types.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"shellspace: geodesic calculus in the space of thin shells"};
   app.require_subcommand(1);
+  // Subcommands inherit fallthrough, so the one global flag works after any of them.
+  app.fallthrough();
+  std::string max_input_size;
+  app.add_option("--max-input-size", max_input_size,
+                 "largest input file read, in bytes or with K, M, G (default: $SHELLSPACE_MAX_INPUT_SIZE, else 1G)")
+      ->type_name("SIZE");
+  // Applied before any subcommand's callback runs (they read the files).
+  app.parse_complete_callback([&max_input_size]() {
+    const char* from_environment = std::getenv("SHELLSPACE_MAX_INPUT_SIZE");
+    std::string size = max_input_size;
+    std::string source = "--max-input-size";
+    if (size.empty() && from_environment != nullptr && *from_environment != '\0') {
+      size = from_environment;
+      source = "SHELLSPACE_MAX_INPUT_SIZE";
+    }
+    if (size.empty()) return;
+    try {
+      shellspace::SetMaxInputFileSize(shellspace::ParseByteSize(size));
+    } catch (const shellspace::Error& e) {
+      throw CLI::ValidationError(source, e.what());
+    }
+  });
   shellspace::cli::RegisterEnergyCommand(&app);
   shellspace::cli::RegisterInterpolateCommand(&app);
   shellspace::cli::RegisterExtrapolateCommand(&app);
@@ -51,6 +80,10 @@ int main(int argc, char** argv) {
     return e.exit_code;
   } catch (const shellspace::Error& e) {
     std::cerr << "shellspace: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "shellspace: error: out of memory (the inputs need more memory than this machine gives the "
+                 "process)\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "shellspace: internal error: " << e.what() << "\n";

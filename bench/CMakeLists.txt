@@ -42,3 +42,7 @@ add_executable(pga_evaluation pga_evaluation.cc)
 target_link_libraries(pga_evaluation PRIVATE shellspace)
 target_compile_definitions(pga_evaluation PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                                   SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# Peak memory of ReadMesh against file and mesh size, each read in its own process.
+add_executable(bench_read_memory bench_read_memory.cc)
+target_link_libraries(bench_read_memory PRIVATE shellspace)

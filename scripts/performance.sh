@@ -18,7 +18,7 @@ while [ $# -gt 0 ]; do
 done
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build" -j2 --target shellspace_cli bench_energy bench_interpolation bench_extrapolation \
-      bench_transport bench_scene bench_mean bench_collections
+      bench_transport bench_scene bench_mean bench_collections bench_read_memory
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 rows="$work/rows"
@@ -65,6 +65,11 @@ row pga "PGA of the plate collection at its geodesic mean, K = 2 (one principal 
     "$cli" pga --list data/collection/shapes.txt --steps 2 --modes 1 --json
 row distances "distance matrix of the plate collection, K = 2 (45 pairs)" \
     "$cli" distances --list data/collection/shapes.txt --steps 2 --json
+
+# Peak memory of reading a mesh (bench_read_memory: each file read in a process of its
+# own; its peak MB column is the writing parent's, the result has the readers').
+row read_memory "peak memory of ReadMesh, a grid of 1M vertices and 2M triangles in each format, \
+and LoadShape refusing 1M unused vertices" "$build/bench/bench_read_memory" 1000000
 
 # The derivatives of W (bench_energy: the faces neutral -> smile where present, else an
 # 85 x 85 plate rolled by pi).
@@ -209,6 +214,14 @@ def parse(rid, out):
         largest = max(max(row) for row in d["distances"])
         return (f"{len(d['pairs'])} pairs, {iterations} iterations, largest distance {largest:.4g}, "
                 f"{d['workers']} workers"), d["seconds"]
+    if rid == "read_memory":
+        parts, seconds = [], 0.0
+        for line in out.strip().splitlines():
+            d = json.loads(line)
+            seconds += d["seconds"]
+            parts.append(f"{d['format']} {d['peak_mb']:.1f} MB for a {d['file_mb']:.0f} MB file "
+                         f"(mesh {d['mesh_mb']:.1f} MB)")
+        return "; ".join(parts), seconds
     if rid == "facesdist_matrix":
         b = json.loads(out)["benchmarks"][0]
         if "error_message" in b:

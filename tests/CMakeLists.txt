@@ -4,16 +4,19 @@ include(GoogleTest)
 # Tests that read third-party meshes look for them here and skip when absent.
 set(SHELLSPACE_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
 
+# shellspace_test(NAME [PROPERTIES ...]): extra arguments go to gtest_discover_tests.
 function(shellspace_test name)
   add_executable(${name} ${name}.cc test_util.cc)
   target_link_libraries(${name} PRIVATE shellspace GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SHELLSPACE_SHARED_DATA_DIR="${SHELLSPACE_SHARED_DATA}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${ARGN})
 endfunction()
 
 shellspace_test(test_mesh_io)
+# FIFOs among the inputs: a reader that blocks fails by the timeout instead of hanging.
+shellspace_test(test_input_files PROPERTIES TIMEOUT 60)
 shellspace_test(test_topology)
 shellspace_test(test_vertex_selection)
 shellspace_test(test_reference)
@@ -132,6 +135,11 @@ if(SHELLSPACE_BUILD_APPS)
   target_link_libraries(test_cli_mean PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_cli_mean PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
   add_dependencies(test_cli_mean shellspace_cli)
+  # Hostile input paths (FIFOs, /dev/zero, folders, size limit) through every command that reads.
+  shellspace_test(test_cli_paths PROPERTIES TIMEOUT 120)
+  target_link_libraries(test_cli_paths PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_paths PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
+  add_dependencies(test_cli_paths shellspace_cli)
   shellspace_test(test_cli_policy)
   target_link_libraries(test_cli_policy PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_cli_policy PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")

@@ -155,7 +155,7 @@ TEST(CliDistances, BadListsAndTooFewShapesAreOneLineErrorsThatWriteNothing) {
                                    dir + "/absent.txt: cannot read the shape list");
   const std::string list = WriteList(dir, {"# a missing mesh on line 3", RelativeToLists(dir, "flat.obj"), "missing.obj"});
   ExpectOneLineErrorWritingNothing("distances " + Collection("bent_x.obj") + " --list " + list,
-                                   list + ":3: " + dir + "/lists/missing.obj: No such file or directory");
+                                   list + ":3: " + dir + "/lists/missing.obj: file does not exist");
   ExpectOneLineErrorWritingNothing("distances " + Collection("bent_x.obj"),
                                    "need at least 2 shapes (SHAPE... or --list FILE), got 1");
   ExpectOneLineErrorWritingNothing("distances " + Collection("flat.obj") + " " + testing::DataPath("hexagon.obj"),

@@ -293,7 +293,7 @@ TEST(CliScene, MalformedScenesFailWithOneLineAndWriteNothing) {
       {interpolate(R"("material": {"bending_weight": 1, "thickness": 1})"), "material.thickness"},
       {R"({"task": "interpolate", "steps": 0, )" + shapes + "}", "steps: must be in [1, 100000]"},
       {R"({"task": "interpolate", "shapes": [")" + plate + R"("]})", "shapes: expected 2 mesh files"},
-      {R"({"task": "interpolate", "shapes": ["nonexistent.obj", ")" + bent + R"("]})", "nonexistent.obj: no such file"},
+      {R"({"task": "interpolate", "shapes": ["nonexistent.obj", ")" + bent + R"("]})", "nonexistent.obj: file does not exist"},
       {R"({"task": "interpolate", "shapes": [")" + plate + R"(", ")" + testing::DataPath("hexagon.obj") + R"("]})",
        "hexagon.obj"},  // another connectivity
       {R"({"task": "transmogrify", )" + shapes + "}", "task: 'transmogrify' is not one of"},

@@ -7,10 +7,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "commands/commands.h"
 #include "commands/scene.h"
 
+#include "shellspace/input_files.h"
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
 #include "io/file_io.h"
@@ -60,23 +62,30 @@ int FinishRun(const OutputSettings& output, const std::string& out, const char* 
 }
 
 std::vector<std::string> ReadShapeList(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw Error(file + ": cannot read the shape list");
-  const std::filesystem::path folder = std::filesystem::path(file).parent_path();
+  std::string text;
+  try {
+    text = internal::ReadInputFile(file, /*allow_standard_input=*/true);
+  } catch (const Error& e) {
+    throw Error(file + ": cannot read the shape list (" + internal::ReasonOf(e, file) + ")");
+  }
+  const std::string name_in_errors = file == "-" ? "standard input" : file;
+  // Names from standard input are relative to the working folder.
+  const std::filesystem::path folder = file == "-" ? std::filesystem::path() : std::filesystem::path(file).parent_path();
   std::vector<std::string> paths;
+  std::istringstream in(text);
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
     const size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     const std::string name = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
-    const std::filesystem::path path = folder / name;  // (an absolute name replaces the folder)
-    std::error_code error;  // (a name the file system cannot look up is an error too, as in scenes)
-    if (!std::filesystem::is_regular_file(path, error))
-      throw Error(file + ":" + std::to_string(number) + ": " + path.string() + ": " +
-                  (error ? error.message() : std::string("not a file")));
-    paths.push_back(path.lexically_normal().string());
+    const std::string path = (folder / name).lexically_normal().string();  // (an absolute name replaces the folder)
+    try {
+      CheckInputFile(path);
+    } catch (const Error& e) {
+      throw Error(name_in_errors + ":" + std::to_string(number) + ": " + path + ": " + internal::ReasonOf(e, path));
+    }
+    paths.push_back(path);
   }
-  if (in.bad()) throw Error(file + ": cannot read the shape list");
   return paths;
 }
 

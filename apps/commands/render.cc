@@ -63,10 +63,14 @@ struct RenderSettings {
 };
 
 nlohmann::json ReadJsonFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot be read");
+  std::string text;
   try {
-    return nlohmann::json::parse(in);
+    text = internal::ReadInputFile(path);
+  } catch (const Error& e) {
+    throw Error(path + ": cannot be read (" + internal::ReasonOf(e, path) + ")");
+  }
+  try {
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw Error(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }

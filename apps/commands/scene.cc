@@ -7,6 +7,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "shellspace/input_files.h"
 #include "shellspace/mesh_io.h"
 #include "shellspace/path_io.h"
 #include "io/file_io.h"
@@ -184,9 +185,13 @@ void SceneReader::Finish() const {
 }
 
 SceneReader OpenScene(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw Error(file + ": cannot open scene file");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text;
+  try {
+    text = internal::ReadInputFile(file, /*allow_standard_input=*/true);
+  } catch (const Error& e) {
+    throw Error(file + ": cannot open scene file (" + internal::ReasonOf(e, file) + ")");
+  }
+  if (file == "-") return ParseScene(text, "standard input", ".");
   const std::string base = std::filesystem::path(file).parent_path().string();
   return ParseScene(text, file, base.empty() ? "." : base);
 }
@@ -343,19 +348,20 @@ Material EffectiveMaterial(const MaterialOptions& options, Terms terms, bool all
 
 // ---------------------------------------------------------------- shared sections
 
+void CheckSceneFile(const SceneReader& scene, const std::string& key, const std::string& path) {
+  try {
+    CheckInputFile(path);
+  } catch (const Error& e) {
+    scene.Fail(key, path + ": " + internal::ReasonOf(e, path));
+  }
+}
+
 void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count) {
   if (!scene.Has("shapes")) scene.Fail("shapes", "missing (the " + std::to_string(count) + " input meshes)");
   scene.FilePaths("shapes", shapes);
   if (count != kAnyNumberOfShapes && shapes->size() != count)
     scene.Fail("shapes", "expected " + std::to_string(count) + " mesh files, got " + std::to_string(shapes->size()));
-  for (size_t i = 0; i < shapes->size(); ++i) {
-    // The error_code overload: a name the file system cannot even look up (a component
-    // beyond NAME_MAX; found by scripts/fuzz.sh) is "not found", not an exception.
-    std::error_code error;
-    if (!std::filesystem::exists((*shapes)[i], error))
-      scene.Fail("shapes[" + std::to_string(i) + "]",
-                 (*shapes)[i] + ": " + (error ? error.message() : std::string("no such file")));
-  }
+  for (size_t i = 0; i < shapes->size(); ++i) CheckSceneFile(scene, "shapes[" + std::to_string(i) + "]", (*shapes)[i]);
 }
 
 void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene) {
@@ -369,9 +375,13 @@ void ReadCollection(SceneReader& scene, CollectionInputs* inputs) {
     scene.Fail("shapes", "missing (the input meshes, or a shape list file in \"list\")");
   if (scene.Has("shapes")) ReadShapes(scene, &inputs->shapes, kAnyNumberOfShapes);
   scene.FilePath("list", &inputs->list);
-  std::error_code error;
-  if (!inputs->list.empty() && !std::filesystem::exists(inputs->list, error))
-    scene.Fail("list", inputs->list + ": " + (error ? error.message() : std::string("no such file")));
+  if (inputs->list.empty()) return;
+  CheckSceneFile(scene, "list", inputs->list);
+  try {
+    ReadShapeList(inputs->list);  // and every file it names
+  } catch (const Error& e) {
+    scene.Fail("list", e.what());
+  }
 }
 
 void WriteCollection(const CollectionInputs& inputs, nlohmann::json* scene) {
@@ -408,6 +418,8 @@ void ReadSelection(SceneReader s, VertexSelection* selection, bool* given) {
   if (given) *given = true;
   s.Integers("indices", &selection->indices, 0, std::numeric_limits<int>::max());
   s.FilePaths("files", &selection->files);
+  for (size_t i = 0; i < selection->files.size(); ++i)
+    CheckSceneFile(s, "files[" + std::to_string(i) + "]", selection->files[i]);
   s.Bool("boundary", &selection->boundary);
   s.Integers("boundary_loops", &selection->loops_through, 0, std::numeric_limits<int>::max());
   for (SceneReader ring : s.Objects("rings")) {

@@ -78,7 +78,8 @@ class SceneReader {
 };
 
 // Parses FILE as a scene (syntax errors name the file, line and column) and returns
-// the reader of its top-level object.
+// the reader of its top-level object. "-" reads the scene from standard input
+// (relative paths in it are then relative to the working folder).
 SceneReader OpenScene(const std::string& file);
 // The same for scene text already in memory: `file` names it in messages, relative
 // file names resolve against `base_dir`.
@@ -159,12 +160,17 @@ void ReadTolerances(SceneReader& solver, MeanOptions* options);
 
 // The shared sections. Read*: from the scene's top-level reader; Write*: into the
 // scene object. Paths are written absolute, so a saved scene runs from anywhere.
-// ReadShapes: exactly `count` mesh files, each existing (kAnyNumberOfShapes: any number).
+// Every file a scene names is checked as the run's reader will check it
+// (CheckSceneFile: it exists and is a regular, readable file within the input size
+// limit, shellspace/input_files.h), so that `run --check` finds what the run would.
+void CheckSceneFile(const SceneReader& scene, const std::string& key, const std::string& path);
+// ReadShapes: exactly `count` mesh files, each checked (kAnyNumberOfShapes: any number).
 constexpr size_t kAnyNumberOfShapes = std::numeric_limits<size_t>::max();
 void ReadShapes(SceneReader& scene, std::vector<std::string>* shapes, size_t count);
 void WriteShapes(const std::vector<std::string>& shapes, nlohmann::json* scene);
 // A collection task's inputs: "shapes" (any number of mesh files) and "list" (a shape
-// list file, CollectionInputs in commands.h); at least one of them, every file existing.
+// list file, CollectionInputs in commands.h); at least one of them, the list and every
+// file it names checked.
 void ReadCollection(SceneReader& scene, CollectionInputs* inputs);
 void WriteCollection(const CollectionInputs& inputs, nlohmann::json* scene);
 void ReadMaterial(SceneReader& scene, MaterialOptions* material, std::string* terms);

@@ -34,11 +34,26 @@ struct MeshData : TriangleMesh {
   std::vector<std::string> notes;
 };
 
-// Reads an OBJ or PLY file (by extension, case-insensitive). Rejects unreadable,
-// empty, truncated or malformed files, unknown extensions, faces with fewer than
-// three vertices, out-of-range indices and non-finite coordinates. Polygons with
+struct ReadMeshOptions {
+  // Reject a vertex that no face uses ("vertex V is not used by any face", as
+  // Topology::FromFaces says), found before the mesh is stored.
+  bool require_all_vertices_used = false;
+};
+
+// Reads an OBJ or PLY file (by extension, case-insensitive). Rejects what
+// shellspace/input_files.h refuses (anything but a regular file within the size
+// limit), empty, truncated or malformed files, unknown extensions, faces with fewer
+// than three vertices, out-of-range indices and non-finite coordinates. Polygons with
 // more than three vertices are fan-triangulated and reported in `notes`.
+//
+// Cost: two streaming passes over the file through a 1 MiB buffer; the first checks
+// everything and counts, the second stores (an OBJ face that refers to a vertex
+// further down the file adds a checking pass in between). Peak memory is the returned
+// mesh (24 bytes per vertex, 12 per triangle) plus one bit per vertex and the buffer,
+// whatever the file's size, and a file that fails a check fails before the mesh is
+// allocated. Running out of memory is an Error naming the file, not std::bad_alloc.
 MeshData ReadMesh(const std::string& path);
+MeshData ReadMesh(const std::string& path, const ReadMeshOptions& options);
 
 // Writes positions and faces. Throws shellspace::Error on failure (folder missing,
 // not writable, non-finite coordinates, indices out of range).

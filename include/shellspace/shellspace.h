@@ -16,6 +16,7 @@
 #include "shellspace/extrapolation.h"
 #include "shellspace/fixed_vertices.h"
 #include "shellspace/gauge.h"
+#include "shellspace/input_files.h"
 #include "shellspace/interpolation.h"
 #include "shellspace/material.h"
 #include "shellspace/mean.h"

@@ -32,7 +32,9 @@ std::string FaceDifference(const Faces& faces, const Topology& topology) {
 }  // namespace
 
 Shape LoadShape(const std::string& path) {
-  MeshData mesh = ReadMesh(path);
+  ReadMeshOptions options;
+  options.require_all_vertices_used = true;  // found while reading, before the mesh is stored
+  MeshData mesh = ReadMesh(path, options);
   Shape shape;
   try {
     shape.topology = Topology::FromFaces(mesh.faces, static_cast<int>(mesh.vertices.rows()));

@@ -14,18 +14,32 @@
 namespace shellspace {
 
 std::vector<int> ReadVertexIndexFile(const std::string& path, int num_vertices) {
-  std::ifstream in(path);
-  if (!in) throw internal::FileError(path, "cannot open vertex index file");
+  std::string text;
+  try {
+    text = internal::ReadInputFile(path);
+  } catch (const Error& e) {
+    throw internal::FileError(path, "cannot open vertex index file (" + internal::ReasonOf(e, path) + ")");
+  }
   std::vector<int> indices;
-  std::string line;
-  for (int line_number = 1; std::getline(in, line); ++line_number) {
-    line = line.substr(0, line.find('#'));
-    std::istringstream tokens(line);
-    std::string token;
-    while (tokens >> token) {
+  int line_number = 1;
+  std::size_t pos = 0;
+  const auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
+  while (pos < text.size()) {
+    const char c = text[pos];
+    if (c == '\n') {
+      ++line_number, ++pos;
+    } else if (c == '#') {
+      pos = std::min(text.find('\n', pos), text.size());
+    } else if (is_space(c)) {
+      ++pos;
+    } else {
+      std::size_t end = pos;
+      while (end < text.size() && text[end] != '\n' && text[end] != '#' && !is_space(text[end])) ++end;
+      const std::string token = text.substr(pos, end - pos);
+      pos = end;
       long long value = -1;
-      const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
-      if (error != std::errc() || end != token.data() + token.size() || value < 0) {
+      const auto [stop, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+      if (error != std::errc() || stop != token.data() + token.size() || value < 0) {
         throw internal::FileError(path, "line " + std::to_string(line_number) + ": '" + token +
                                   "' is not a non-negative vertex index");
       }
@@ -36,7 +50,6 @@ std::vector<int> ReadVertexIndexFile(const std::string& path, int num_vertices) 
       indices.push_back(static_cast<int>(value));
     }
   }
-  if (in.bad()) throw internal::FileError(path, "read error");
   return indices;
 }
 

@@ -1,24 +1,31 @@
 // shellspace/mesh_io.cc
 //
-// OBJ and PLY reading and writing on top of CGAL's polygon-soup I/O. CGAL parses
-// and formats the numbers; this file adds what CGAL 5.5's readers leave out.
+// OBJ and PLY reading, and writing on top of CGAL's polygon-soup I/O.
+//
+// Reading streams the file (io/file_io.h's checked InputFile) through one buffer in
+// two passes: the first checks every value and index and counts vertices and
+// triangles, the second stores straight into the Positions and Faces it returns. So
+// the memory a read needs is the mesh's, whatever the file holds, and a bad file is
+// refused before anything large is allocated. The readers accept and refuse what
+// CGAL 5.5's readers, which shellspace used before, read correctly, and refuse what
+// those misread:
 //
 // PLY: CGAL trusts the header. It fills a missing x/y/z with 0, dereferences null
 // when x/y/z is not float/double, misaligns every later value after a property
 // type it does not know, resizes a face to whatever length a list claims (one bad
 // 32-bit length is a multi-gigabyte allocation), and loops over an element count
-// without looking at the file size. So the header is parsed and the body is walked
-// here first (no allocation, O(file size)), and CGAL only sees files it can read.
+// without looking at the file size. Here element counts are checked against the
+// file size first, and every list length against the bytes left.
 //
 // OBJ: CGAL stops reading a face line at the first malformed token and keeps the
 // indices before it, reads "f 1 2 3.5" as (1, 2, 3), treats index 0 as relative,
 // reads tab-separated faces as one vertex, misses an index one past the end, and
-// rejects polylines ('l'). So 'v' and 'f' lines are checked here first, tabs become
-// spaces and 'l' lines comments.
+// rejects polylines ('l'). Here every face token must be a whole index, tabs are
+// white space and 'l' lines are ignored (with a note); the statements CGAL ignores
+// are ignored, any other is an error.
 //
-// Everything CGAL returns is then validated (face sizes, index ranges, finite
-// coordinates) and polygons are fan-triangulated. CGAL prints nothing: every call
-// passes verbose(false), and the stream overload of read_PLY defaults to verbose.
+// Writing checks the mesh (face sizes, index ranges, finite coordinates) and prints
+// nothing: every CGAL call passes verbose(false).
 #include "shellspace/mesh_io.h"
 
 #include <CGAL/IO/OBJ.h>
@@ -185,30 +192,219 @@ void CheckFinite(const Positions& vertices) {
 }
 
 // ---------------------------------------------------------------------------
-// Whole-file input and a stream over it for CGAL.
+// Streaming input: the file through one fixed buffer.
 
-std::string ReadFileContents(const std::string& path) {
-  std::error_code ec;
-  const fs::file_status status = fs::status(path, ec);
-  if (!fs::exists(status)) Fail("file does not exist");
-  if (fs::is_directory(status)) Fail("is a directory, not a mesh file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(std::string("cannot open file for reading (") + std::strerror(errno) + ")");
-  std::string data;
-  char chunk[1 << 16];
-  while (in.read(chunk, sizeof(chunk)) || in.gcount() > 0) data.append(chunk, in.gcount());
-  if (in.bad()) Fail("error while reading the file");
-  if (data.empty()) Fail("empty file");
-  return data;
+// Tokens (numbers, OBJ keywords and indices) longer than the buffer are refused
+// rather than buffered; PLY header lines longer than kMaxHeaderLine likewise.
+constexpr std::size_t kBufferSize = std::size_t{1} << 20;
+constexpr std::size_t kMaxHeaderLine = std::size_t{1} << 16;
+
+// The bytes of an InputFile through a buffer of kBufferSize. A view it returns stays
+// valid until the next call that reads.
+class ByteReader {
+ public:
+  explicit ByteReader(internal::InputFile* file) : file_(file), buffer_(kBufferSize) {}
+
+  void Rewind() {
+    file_->Rewind();
+    begin_ = end_ = 0;
+    offset_ = 0;
+  }
+  // The file offset of the next byte, and the file's size.
+  std::uint64_t offset() const { return offset_; }
+  std::uint64_t size() const { return file_->size(); }
+  std::uint64_t left() const { return size() - std::min(offset_, size()); }
+  bool AtEnd() { return Ensure(1) == 0; }
+
+  // Skips white space (not '\n' unless `across_lines`), then returns the token up to
+  // the next white space: "" at the end of the file, or of the line.
+  std::string_view Token(bool across_lines) {
+    for (;;) {
+      while (begin_ < end_ && IsSpace(buffer_[begin_]) && (across_lines || buffer_[begin_] != '\n')) Consume(1);
+      if (begin_ < end_ || Ensure(1) == 0) break;
+    }
+    if (begin_ == end_ || IsSpace(buffer_[begin_])) return {};
+    std::size_t length = 1;
+    for (;;) {
+      while (begin_ + length < end_ && !IsSpace(buffer_[begin_ + length])) ++length;
+      if (begin_ + length < end_) break;
+      if (length >= buffer_.size()) {
+        Fail("a token of more than " + std::to_string(buffer_.size()) + " bytes at byte " + std::to_string(offset_));
+      }
+      if (Ensure(length + 1) <= length) break;  // the file ends with the token
+    }
+    const std::string_view token(buffer_.data() + begin_, length);
+    Consume(length);
+    return token;
+  }
+
+  // Consumes the rest of the line and its '\n'.
+  void SkipLine() {
+    while (Ensure(1) > 0) {
+      const void* newline = std::memchr(buffer_.data() + begin_, '\n', end_ - begin_);
+      if (newline != nullptr) {
+        Consume(static_cast<const char*>(newline) - (buffer_.data() + begin_) + 1);
+        return;
+      }
+      Consume(end_ - begin_);
+    }
+  }
+
+  // The next line without its '\n'; false at the end of the file. A line longer than
+  // `max_length` sets *too_long (and is cut there).
+  bool Line(std::string* line, std::size_t max_length, bool* too_long) {
+    line->clear();
+    *too_long = false;
+    if (Ensure(1) == 0) return false;
+    while (Ensure(1) > 0) {
+      const std::size_t available = end_ - begin_;
+      const char* start = buffer_.data() + begin_;
+      const void* newline = std::memchr(start, '\n', available);
+      const std::size_t take = newline ? static_cast<const char*>(newline) - start : available;
+      if (line->size() + take > max_length) {
+        line->append(start, max_length - line->size());
+        *too_long = true;
+        return true;
+      }
+      line->append(start, take);
+      Consume(take + (newline ? 1 : 0));
+      if (newline) break;
+    }
+    return true;
+  }
+
+  // The next `n` bytes (n <= 8), consumed; nullptr if fewer are left.
+  const char* Bytes(std::size_t n) {
+    if (Ensure(n) < n) return nullptr;
+    const char* bytes = buffer_.data() + begin_;
+    Consume(n);
+    return bytes;
+  }
+
+  // Skips `n` bytes; false if fewer are left.
+  bool Skip(std::uint64_t n) {
+    while (n > 0) {
+      const std::size_t available = Ensure(1);
+      if (available == 0) return false;
+      const std::size_t step = static_cast<std::size_t>(std::min<std::uint64_t>(n, available));
+      Consume(step);
+      n -= step;
+    }
+    return true;
+  }
+
+ private:
+  // Makes min(n, bytes left) bytes available at begin_; returns how many are.
+  std::size_t Ensure(std::size_t n) {
+    if (end_ - begin_ >= n) return end_ - begin_;
+    std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+    while (end_ < n) {
+      const std::size_t got = file_->Read(buffer_.data() + end_, buffer_.size() - end_);
+      if (got == 0) break;
+      end_ += got;
+    }
+    return end_;
+  }
+  void Consume(std::size_t n) {
+    begin_ += n;
+    offset_ += n;
+  }
+
+  internal::InputFile* file_;
+  std::vector<char> buffer_;
+  std::size_t begin_ = 0, end_ = 0;
+  std::uint64_t offset_ = 0;
+};
+
+// ---------------------------------------------------------------------------
+// What the passes over a file share.
+
+[[noreturn]] void FailChanged() { Fail("the file changed while it was being read"); }
+
+[[noreturn]] void FailOutOfRange(long long face, long long index, long long num_vertices) {
+  Fail("face " + std::to_string(face) + " has vertex index " + std::to_string(index) + " out of range [0, " +
+       std::to_string(num_vertices) + ")");
 }
 
-// A read-only streambuf over bytes already in memory: CGAL parses the buffer that
-// was checked, without a copy, and the read position tells where CGAL stopped.
-class MemoryBuffer : public std::streambuf {
- public:
-  explicit MemoryBuffer(std::string& data) { setg(data.data(), data.data(), data.data() + data.size()); }
-  std::size_t offset() const { return static_cast<std::size_t>(gptr() - eback()); }
+void CheckVertexCount(std::uint64_t vertices) {
+  if (vertices > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+    Fail("too many vertices (" + std::to_string(vertices) + ")");
+  }
+}
+
+// Counts of a pass; the storing pass must see what the first one did.
+struct PassCounts {
+  std::uint64_t vertices = 0, faces = 0, triangles = 0;
+  std::uint64_t polygons = 0;  // faces with more than 3 vertices
+  bool operator==(const PassCounts& o) const {
+    return vertices == o.vertices && faces == o.faces && triangles == o.triangles && polygons == o.polygons;
+  }
 };
+
+// The fan (c0, c1, c2), (c0, c2, c3), ... of one face, written into `mesh` (if any)
+// as the corners arrive.
+class FaceFan {
+ public:
+  FaceFan(MeshData* mesh, std::uint64_t first_triangle) : mesh_(mesh), next_(first_triangle) {}
+  void Add(int corner) {
+    if (mesh_ != nullptr && corners_ >= 2) {
+      if (next_ >= static_cast<std::uint64_t>(mesh_->faces.rows())) FailChanged();
+      mesh_->faces.row(static_cast<Eigen::Index>(next_)) << first_, previous_, corner;
+    }
+    if (corners_ >= 2) ++next_;
+    if (corners_ == 0) first_ = corner;
+    previous_ = corner;
+    ++corners_;
+  }
+  // Checks the face's size and adds it to the counts.
+  void Finish(PassCounts* counts) const {
+    if (corners_ < 3) {
+      Fail("face " + std::to_string(counts->faces) + " has only " + std::to_string(corners_) + " vertices");
+    }
+    ++counts->faces;
+    counts->triangles += corners_ - 2;
+    if (corners_ > 3) ++counts->polygons;
+  }
+
+ private:
+  MeshData* mesh_;
+  std::uint64_t next_;
+  std::uint64_t corners_ = 0;
+  int first_ = 0, previous_ = 0;
+};
+
+void MarkUsed(std::vector<bool>* used, long long index) {
+  if (used != nullptr && static_cast<std::size_t>(index) < used->size()) (*used)[index] = true;
+}
+
+void CheckAllUsed(const std::vector<bool>& used) {
+  const auto unused = std::find(used.begin(), used.end(), false);
+  if (unused != used.end()) {
+    Fail("vertex " + std::to_string(unused - used.begin()) + " is not used by any face");
+  }
+}
+
+// The mesh the storing pass fills, or an Error if there is not enough memory for it.
+MeshData AllocateMesh(const PassCounts& counts) {
+  MeshData mesh;
+  try {
+    mesh.vertices.resize(static_cast<Eigen::Index>(counts.vertices), 3);
+    mesh.faces.resize(static_cast<Eigen::Index>(counts.triangles), 3);
+  } catch (const std::bad_alloc&) {
+    Fail("not enough memory for its " + std::to_string(counts.vertices) + " vertices and " +
+         std::to_string(counts.triangles) + " triangles");
+  }
+  return mesh;
+}
+
+void AddTriangulationNote(const PassCounts& counts, MeshData* mesh) {
+  if (counts.polygons == 0) return;
+  mesh->notes.push_back("triangulated " + std::to_string(counts.polygons) +
+                        " polygons with more than 3 vertices into " +
+                        std::to_string(counts.triangles - (counts.faces - counts.polygons)) + " triangles");
+}
 
 // ---------------------------------------------------------------------------
 // PLY header.
@@ -293,17 +489,18 @@ PlyProperty ParsePlyProperty(Tokenizer* tokens, int line_number) {
   return property;
 }
 
-PlyHeader ParsePlyHeader(std::string_view data) {
+PlyHeader ParsePlyHeader(ByteReader* in) {
   PlyHeader header;
-  std::size_t pos = 0;
-  for (int line_number = 1; pos < data.size(); ++line_number) {
-    std::size_t end = data.find('\n', pos);
-    if (end == std::string_view::npos) end = data.size();
-    Tokenizer tokens(data.substr(pos, end - pos));
-    pos = end + 1;
+  std::string text;
+  bool too_long = false;
+  for (int line_number = 1; in->Line(&text, kMaxHeaderLine, &too_long); ++line_number) {
+    if (too_long && line_number > 1) {
+      FailHeader(line_number, "longer than " + std::to_string(kMaxHeaderLine) + " bytes");
+    }
+    Tokenizer tokens(text);
     const std::string_view keyword = tokens.Next();
     if (line_number == 1) {
-      if (keyword != "ply") Fail("not a PLY file (it does not start with a 'ply' line)");
+      if (keyword != "ply" || too_long) Fail("not a PLY file (it does not start with a 'ply' line)");
     } else if (line_number == 2) {
       const std::string_view format = tokens.Next();
       if (keyword != "format" || tokens.Next().empty()) {
@@ -335,7 +532,7 @@ PlyHeader ParsePlyHeader(std::string_view data) {
       if (header.elements.empty()) FailHeader(line_number, "property before any element");
       header.elements.back().properties.push_back(ParsePlyProperty(&tokens, line_number));
     } else if (keyword == "end_header") {
-      header.body_begin = std::min(pos, data.size());
+      header.body_begin = in->offset();
       return header;
     } else if (keyword.empty()) {
       FailHeader(line_number, "empty line");  // CGAL rejects these too
@@ -401,7 +598,9 @@ void CheckPlyHeaderForCgal(const PlyHeader& header) {
 }
 
 // ---------------------------------------------------------------------------
-// PLY body walk: checks that every value CGAL will read is there and readable.
+// PLY body: every value is checked as CGAL's operator>> (ASCII) would read it, and
+// what shellspace keeps (x, y, z of the vertex elements, the index lists of the face
+// elements, in the order CGAL reads them) is stored by the last pass.
 
 std::string ItemName(const PlyElement& element, std::uint64_t item) {
   return element.name + " " + std::to_string(item);
@@ -417,55 +616,39 @@ std::string ItemName(const PlyElement& element, std::uint64_t item) {
   Fail("malformed PLY data: " + ItemName(element, item) + ", property '" + property.name + "': " + problem);
 }
 
+// One PLY value: `real` for float and double, `integer` for the integer types.
+struct PlyValue {
+  double real = 0;
+  long long integer = 0;
+};
+
 // One ASCII value of `type`, as CGAL's operator>> will read it.
-void CheckAsciiValue(const PlyElement& element, std::uint64_t item, const PlyProperty& property,
-                     const PlyType& type, std::string_view token) {
+PlyValue ReadAsciiValue(const PlyElement& element, std::uint64_t item, const PlyProperty& property,
+                        const PlyType& type, std::string_view token) {
   if (token.empty()) FailTruncated(element, item);
+  PlyValue value;
   bool finite = true;
   if (type.is_real) {
-    double value = 0;
     float value32 = 0;
-    const bool ok = type.size == 8 ? ParseReal(token, &value) : ParseReal(token, &value32);
+    const bool ok = type.size == 8 ? ParseReal(token, &value.real) : ParseReal(token, &value32);
     if (!ok) FailMalformed(element, item, property, Quoted(token) + " is not a number");
-    finite = type.size == 8 ? std::isfinite(value) : std::isfinite(value32);
+    if (type.size == 4) value.real = value32;  // CGAL reads a float, then widens it
+    finite = std::isfinite(value.real);
   } else {
-    long long value = 0;
-    if (!ParseInteger(token, &value)) {
+    if (!ParseInteger(token, &value.integer)) {
       FailMalformed(element, item, property, Quoted(token) + " is not an integer");
     }
-    if (value < type.min || value > type.max) {
+    if (value.integer < type.min || value.integer > type.max) {
       FailMalformed(element, item, property, Quoted(token) + " is out of range for " + type.name);
     }
   }
-  if (finite) return;
+  if (finite) return value;
   if (element.IsVertex() && property.count_type == nullptr) {
     for (int axis = 0; axis < 3; ++axis) {
       if (property.name == AxisName(axis)) Fail(NonFiniteCoordinate(item, axis, std::string(token)));
     }
   }
   FailMalformed(element, item, property, Quoted(token) + " is not finite (unreadable in ASCII PLY)");
-}
-
-void CheckAsciiPlyBody(const PlyHeader& header, std::string_view data, bool* trailing_data) {
-  Tokenizer tokens(data, header.body_begin);
-  for (const PlyElement& element : header.elements) {
-    for (std::uint64_t item = 0; item < element.count; ++item) {
-      for (const PlyProperty& property : element.properties) {
-        if (property.count_type == nullptr) {
-          CheckAsciiValue(element, item, property, *property.type, tokens.Next());
-          continue;
-        }
-        const std::string_view length_token = tokens.Next();
-        CheckAsciiValue(element, item, property, *property.count_type, length_token);
-        long long length = 0;
-        ParseInteger(length_token, &length);
-        for (long long entry = 0; entry < length; ++entry) {
-          CheckAsciiValue(element, item, property, *property.type, tokens.Next());
-        }
-      }
-    }
-  }
-  *trailing_data = !tokens.Next().empty();
 }
 
 // An integer of PLY type `type` stored at `bytes` in the file's byte order.
@@ -480,178 +663,267 @@ long long ReadBinaryInteger(const char* bytes, const PlyType& type, bool big_end
   return static_cast<long long>(value);
 }
 
-void CheckBinaryPlyBody(const PlyHeader& header, std::string_view data, bool* trailing_data) {
+bool HostIsBigEndian() {
+  const std::uint16_t one = 1;
+  unsigned char first = 0;
+  std::memcpy(&first, &one, 1);
+  return first == 0;
+}
+
+// A float or double stored at `bytes` in the file's byte order, widened to double.
+double ReadBinaryReal(const char* bytes, const PlyType& type, bool big_endian) {
+  char raw[8];
+  std::memcpy(raw, bytes, type.size);
+  if (big_endian != HostIsBigEndian()) std::reverse(raw, raw + type.size);
+  if (type.size == 8) {
+    double value;
+    std::memcpy(&value, raw, 8);
+    return value;
+  }
+  float value;
+  std::memcpy(&value, raw, 4);
+  return value;
+}
+
+// The face element's index list that CGAL reads: vertex_indices, else vertex_index.
+const PlyProperty* FaceIndices(const PlyElement& element) {
+  for (const char* name : {"vertex_indices", "vertex_index"}) {
+    const PlyProperty* p = element.Find(name);
+    if (p != nullptr && p->count_type != nullptr && IsPlyInt32(p->type)) return p;
+  }
+  return nullptr;
+}
+
+// One pass over the body of a PLY file with `num_vertices` vertices in all (checked
+// by CheckPlyCounts): checks every value and index, marks the used vertices in
+// `used` (if not null) and stores the mesh into `mesh` (if not null, sized by an
+// earlier pass). Sets *trailing_data when bytes follow the last element.
+PassCounts PlyPass(const PlyHeader& header, ByteReader* in, std::uint64_t num_vertices, std::vector<bool>* used,
+                   MeshData* mesh, bool* trailing_data) {
+  const bool ascii = header.format == PlyFormat::kAscii;
   const bool big_endian = header.format == PlyFormat::kBinaryBigEndian;
-  std::uint64_t pos = header.body_begin;
+  // The next value of `type`, checked.
+  const auto value = [&](const PlyElement& element, std::uint64_t item, const PlyProperty& property,
+                         const PlyType& type) {
+    if (ascii) return ReadAsciiValue(element, item, property, type, in->Token(true));
+    const char* bytes = in->Bytes(static_cast<std::size_t>(type.size));
+    if (bytes == nullptr) FailTruncated(element, item);
+    PlyValue v;
+    if (type.is_real) {
+      v.real = ReadBinaryReal(bytes, type, big_endian);
+    } else {
+      v.integer = ReadBinaryInteger(bytes, type, big_endian);
+    }
+    return v;
+  };
+  PassCounts counts;
   for (const PlyElement& element : header.elements) {
-    const bool fixed_size = std::none_of(element.properties.begin(), element.properties.end(),
-                                         [](const PlyProperty& p) { return p.count_type != nullptr; });
-    if (fixed_size) {  // skip the whole element at once
+    const bool is_vertex = element.IsVertex();
+    const PlyProperty* indices = element.IsFace() ? FaceIndices(element) : nullptr;
+    const bool lists = std::any_of(element.properties.begin(), element.properties.end(),
+                                   [](const PlyProperty& p) { return p.count_type != nullptr; });
+    if (!ascii && !is_vertex && indices == nullptr && !lists) {  // nothing to keep: skip it whole
       std::uint64_t item_bytes = 0;
       for (const PlyProperty& property : element.properties) item_bytes += property.type->size;
-      const std::uint64_t remaining = data.size() - pos;
-      if (item_bytes > 0 && element.count > remaining / item_bytes) {
-        FailTruncated(element, remaining / item_bytes);
-      }
-      pos += element.count * item_bytes;
+      if (item_bytes > 0 && element.count > in->left() / item_bytes) FailTruncated(element, in->left() / item_bytes);
+      in->Skip(element.count * item_bytes);
       continue;
     }
+    const PlyProperty* axes[3] = {nullptr, nullptr, nullptr};
+    if (is_vertex) {
+      for (int axis = 0; axis < 3; ++axis) axes[axis] = element.Find(AxisName(axis));
+    }
     for (std::uint64_t item = 0; item < element.count; ++item) {
+      double xyz[3] = {0, 0, 0};
+      FaceFan fan(mesh, counts.triangles);
       for (const PlyProperty& property : element.properties) {
-        std::uint64_t length = 1;
-        if (property.count_type != nullptr) {
-          if (data.size() - pos < static_cast<std::uint64_t>(property.count_type->size)) {
-            FailTruncated(element, item);
+        if (property.count_type == nullptr) {
+          const PlyValue v = value(element, item, property, *property.type);
+          for (int axis = 0; axis < 3; ++axis) {
+            if (&property == axes[axis]) xyz[axis] = v.real;
           }
-          const long long signed_length =
-              ReadBinaryInteger(data.data() + pos, *property.count_type, big_endian);
-          if (signed_length < 0) {
-            FailMalformed(element, item, property, "negative list length " + std::to_string(signed_length));
-          }
-          pos += property.count_type->size;
-          length = static_cast<std::uint64_t>(signed_length);
+          continue;
         }
-        // The check that keeps CGAL from allocating what a corrupt length claims.
-        if (length > (data.size() - pos) / property.type->size) FailTruncated(element, item);
-        pos += length * property.type->size;
+        const long long length = value(element, item, property, *property.count_type).integer;
+        if (length < 0) FailMalformed(element, item, property, "negative list length " + std::to_string(length));
+        // The check that keeps a corrupt length from meaning billions of iterations.
+        if (!ascii && static_cast<std::uint64_t>(length) > in->left() / property.type->size) {
+          FailTruncated(element, item);
+        }
+        for (long long entry = 0; entry < length; ++entry) {
+          const long long index = value(element, item, property, *property.type).integer;
+          if (&property != indices) continue;
+          if (index < 0 || static_cast<std::uint64_t>(index) >= num_vertices) {
+            FailOutOfRange(static_cast<long long>(counts.faces), index, static_cast<long long>(num_vertices));
+          }
+          MarkUsed(used, index);
+          fan.Add(static_cast<int>(index));
+        }
       }
+      if (is_vertex) {
+        for (int axis = 0; axis < 3; ++axis) {
+          if (!std::isfinite(xyz[axis])) {
+            Fail(NonFiniteCoordinate(static_cast<long long>(counts.vertices), axis, FormatDouble(xyz[axis])));
+          }
+        }
+        if (mesh != nullptr) {
+          if (counts.vertices >= static_cast<std::uint64_t>(mesh->vertices.rows())) FailChanged();
+          mesh->vertices.row(static_cast<Eigen::Index>(counts.vertices)) << xyz[0], xyz[1], xyz[2];
+        }
+        ++counts.vertices;
+      }
+      if (indices != nullptr) fan.Finish(&counts);
     }
   }
-  *trailing_data = pos < data.size();
+  *trailing_data = ascii ? !in->Token(true).empty() : in->left() > 0;
+  return counts;
+}
+
+MeshData ReadPly(ByteReader* in, const ReadMeshOptions& options) {
+  const PlyHeader header = ParsePlyHeader(in);
+  CheckPlyCounts(header, in->size());
+  CheckPlyHeaderForCgal(header);
+  std::uint64_t num_vertices = 0;
+  for (const PlyElement& element : header.elements) {
+    if (element.IsVertex()) num_vertices += element.count;  // no overflow: CheckPlyCounts bounds the sum
+  }
+  CheckVertexCount(num_vertices);
+  if (num_vertices == 0) Fail("mesh has no vertices");
+  std::vector<bool> used(options.require_all_vertices_used ? num_vertices : 0, false);
+  bool trailing_data = false;
+  const PassCounts counts =
+      PlyPass(header, in, num_vertices, options.require_all_vertices_used ? &used : nullptr, nullptr, &trailing_data);
+  if (counts.faces == 0) Fail("mesh has no faces");
+  if (options.require_all_vertices_used) CheckAllUsed(used);
+
+  MeshData mesh = AllocateMesh(counts);
+  in->Rewind();
+  ParsePlyHeader(in);
+  if (!(PlyPass(header, in, num_vertices, nullptr, &mesh, &trailing_data) == counts)) FailChanged();
+  if (trailing_data) mesh.notes.push_back("ignored data after the last PLY element");
+  AddTriangulationNote(counts, &mesh);
+  return mesh;
 }
 
 // ---------------------------------------------------------------------------
-// Format readers: bytes to a polygon soup, or an Error.
+// OBJ: the statements CGAL's reader knows, read as it reads them (see the file
+// comment for where it goes wrong and what is done instead).
 
-PolygonSoup ReadPlySoup(std::string& data, std::vector<std::string>* notes) {
-  const PlyHeader header = ParsePlyHeader(data);
-  CheckPlyCounts(header, data.size());
-  CheckPlyHeaderForCgal(header);
-  bool trailing_data = false;
-  if (header.format == PlyFormat::kAscii) {
-    CheckAsciiPlyBody(header, data, &trailing_data);
-  } else {
-    CheckBinaryPlyBody(header, data, &trailing_data);
-  }
-  if (trailing_data) notes->push_back("ignored data after the last PLY element");
-
-  PolygonSoup soup;
-  MemoryBuffer buffer(data);
-  std::istream stream(&buffer);
-  if (!CGAL::IO::read_PLY(stream, soup.points, soup.polygons, CGAL::parameters::verbose(false))) {
-    // Our checks passed, so this is a number operator>> refused, e.g. "0x1p3".
-    Fail("malformed PLY data (CGAL's reader stopped after " + std::to_string(soup.points.size()) +
-         " vertices and " + std::to_string(soup.polygons.size()) + " faces)");
-  }
-  return soup;
+// Statements CGAL accepts and ignores.
+bool IsIgnoredObjStatement(std::string_view s) {
+  static constexpr std::string_view kIgnored[] = {
+      "vt", "vn", "vp", "bevel", "lod", "ctech", "c_interp", "usemap", "usemtl", "stech", "d_interp", "mtllib",
+      "shadow_obj", "trace_obj", "o", "g", "s", "p", "cstype", "deg", "step", "bmat", "con", "curv", "curv2",
+      "surf", "parm", "trim", "hole", "scrv", "sp", "end", "surf_1", "q0_1", "q1_1", "curv2d_1", "surf_2", "q0_2",
+      "q1_2", "curv2d_2", "bsp", "bzp", "cdc", "cdp", "res"};
+  return std::find(std::begin(kIgnored), std::end(kIgnored), s) != std::end(kIgnored);
 }
 
-void CheckObjVertex(Tokenizer* tokens, int vertex, int line_number) {
-  const std::string where = " (line " + std::to_string(line_number) + ")";
+void ReadObjVertex(ByteReader* in, std::uint64_t vertex, int line_number, double* xyz) {
+  const auto where = [line_number]() { return " (line " + std::to_string(line_number) + ")"; };
   for (int axis = 0; axis < 3; ++axis) {
-    const std::string_view token = tokens->Next();
-    if (token.empty()) Fail("vertex " + std::to_string(vertex) + " has fewer than 3 coordinates" + where);
-    double value = 0;
-    if (!ParseReal(token, &value)) {
-      Fail("vertex " + std::to_string(vertex) + " has a malformed coordinate " + Quoted(token) + where);
+    const std::string_view token = in->Token(false);
+    if (token.empty()) Fail("vertex " + std::to_string(vertex) + " has fewer than 3 coordinates" + where());
+    if (!ParseReal(token, &xyz[axis])) {
+      Fail("vertex " + std::to_string(vertex) + " has a malformed coordinate " + Quoted(token) + where());
     }
-    if (!std::isfinite(value)) Fail(NonFiniteCoordinate(vertex, axis, std::string(token)) + where);
-  }
-}
-
-// "f v", "f v/vt", "f v//vn", "f v/vt/vn" with nonzero, possibly negative, v.
-void CheckObjFace(Tokenizer* tokens, int line_number) {
-  for (std::string_view token = tokens->Next(); !token.empty() && token[0] != '#'; token = tokens->Next()) {
-    const std::size_t slash = std::min(token.find('/'), token.size());
-    long long index = 0;
-    const bool valid = ParseInteger(token.substr(0, slash), &index) && index != 0 &&
-                       std::abs(index) <= std::numeric_limits<int>::max() &&
-                       token.find_first_not_of("0123456789-/", slash) == std::string_view::npos;
-    if (!valid) {
-      Fail("line " + std::to_string(line_number) + ": invalid face vertex " + Quoted(token) +
-           " (OBJ indices are nonzero integers, negative ones relative)");
+    if (!std::isfinite(xyz[axis])) {
+      Fail(NonFiniteCoordinate(static_cast<long long>(vertex), axis, std::string(token)) + where());
     }
   }
 }
 
-// Checks 'v' and 'f' lines and rewrites what CGAL misreads (see the file comment).
-void PrepareObjText(std::string* data, std::vector<std::string>* notes) {
-  int vertices = 0;
+// The vertex number of a face corner "v", "v/vt", "v//vn", "v/vt/vn": nonzero,
+// possibly negative (relative).
+long long ObjCorner(std::string_view token, int line_number) {
+  const std::size_t slash = std::min(token.find('/'), token.size());
+  long long index = 0;
+  const bool valid = ParseInteger(token.substr(0, slash), &index) && index != 0 &&
+                     std::abs(index) <= std::numeric_limits<int>::max() &&
+                     token.find_first_not_of("0123456789-/", slash) == std::string_view::npos;
+  if (!valid) {
+    Fail("line " + std::to_string(line_number) + ": invalid face vertex " + Quoted(token) +
+         " (OBJ indices are nonzero integers, negative ones relative)");
+  }
+  return index;
+}
+
+struct ObjPassResult {
+  PassCounts counts;
+  bool forward = false;  // a face refers to a vertex further down the file
   int polylines = 0;
-  std::size_t pos = 0;
-  for (int line_number = 1; pos < data->size(); ++line_number) {
-    std::size_t end = data->find('\n', pos);
-    if (end == std::string::npos) end = data->size();
-    std::replace(data->begin() + pos, data->begin() + end, '\t', ' ');
-    const std::string_view line(data->data() + pos, end - pos);
-    Tokenizer tokens(line);
-    const std::string_view keyword = tokens.Next();
+};
+
+// One pass over an OBJ file. `num_vertices` < 0: the first pass, which counts the
+// vertices (indices beyond them are forward references, checked by a later pass);
+// else every index is checked against it. Marks used vertices in `used` (the first
+// pass grows it, one entry per vertex) and stores into `mesh` (sized by the first
+// pass), each if not null.
+ObjPassResult ObjPass(ByteReader* in, long long num_vertices, std::vector<bool>* used, MeshData* mesh) {
+  ObjPassResult result;
+  PassCounts& counts = result.counts;
+  for (int line_number = 1; !in->AtEnd(); ++line_number, in->SkipLine()) {
+    const std::string_view keyword = in->Token(false);
+    if (keyword.empty()) continue;
     if (keyword == "v") {
-      CheckObjVertex(&tokens, vertices++, line_number);
+      double xyz[3];
+      ReadObjVertex(in, counts.vertices, line_number, xyz);
+      if (mesh != nullptr) {
+        if (counts.vertices >= static_cast<std::uint64_t>(mesh->vertices.rows())) FailChanged();
+        mesh->vertices.row(static_cast<Eigen::Index>(counts.vertices)) << xyz[0], xyz[1], xyz[2];
+      }
+      if (num_vertices < 0 && used != nullptr) used->push_back(false);
+      CheckVertexCount(++counts.vertices);
     } else if (keyword == "f") {
-      CheckObjFace(&tokens, line_number);
+      FaceFan fan(mesh, counts.triangles);
+      for (std::string_view token = in->Token(false); !token.empty() && token[0] != '#'; token = in->Token(false)) {
+        const long long written = ObjCorner(token, line_number);
+        const long long so_far = static_cast<long long>(counts.vertices);
+        const long long index = written > 0 ? written - 1 : so_far + written;
+        if (index < 0) FailOutOfRange(static_cast<long long>(counts.faces), index, so_far);
+        if (num_vertices >= 0 && index >= num_vertices) {
+          FailOutOfRange(static_cast<long long>(counts.faces), index, num_vertices);
+        }
+        result.forward = result.forward || index >= so_far;
+        MarkUsed(used, index);
+        fan.Add(static_cast<int>(index));
+      }
+      fan.Finish(&counts);
     } else if (keyword == "l") {
-      (*data)[pos + (keyword.data() - line.data())] = '#';
-      ++polylines;
+      ++result.polylines;  // CGAL refuses polylines; a surface mesh has no use for them
+    } else if (keyword[0] != '#' && !IsIgnoredObjStatement(keyword)) {
+      Fail("line " + std::to_string(line_number) + ": unsupported OBJ statement " + Quoted(keyword));
     }
-    pos = end + 1;
   }
-  if (polylines > 0) notes->push_back("ignored " + std::to_string(polylines) + " polyline ('l') statements");
+  return result;
 }
 
-// The statement on the line CGAL read last: the one holding byte `offset - 1`.
-[[noreturn]] void FailObjStatement(const std::string& data, std::size_t offset) {
-  const std::size_t last = std::min(std::max<std::size_t>(offset, 1), data.size()) - 1;
-  const int line = 1 + static_cast<int>(std::count(data.begin(), data.begin() + last, '\n'));
-  const std::size_t begin = last == 0 ? 0 : data.rfind('\n', last - 1) + 1;  // npos + 1 == 0
-  const std::string_view statement = Tokenizer(std::string_view(data).substr(begin)).Next();
-  Fail("line " + std::to_string(line) + ": unsupported OBJ statement " + Quoted(statement));
-}
+MeshData ReadObj(ByteReader* in, const ReadMeshOptions& options) {
+  std::vector<bool> used;
+  std::vector<bool>* marks = options.require_all_vertices_used ? &used : nullptr;
+  const ObjPassResult first = ObjPass(in, -1, marks, nullptr);
+  const PassCounts& counts = first.counts;
+  if (counts.vertices == 0) Fail("mesh has no vertices");
+  if (counts.faces == 0) Fail("mesh has no faces");
+  const long long num_vertices = static_cast<long long>(counts.vertices);
+  if (first.forward) {  // check the forward references (and mark them) before allocating
+    in->Rewind();
+    if (!(ObjPass(in, num_vertices, marks, nullptr).counts == counts)) FailChanged();
+  }
+  if (marks != nullptr) CheckAllUsed(used);
 
-PolygonSoup ReadObjSoup(std::string& data, std::vector<std::string>* notes) {
-  PrepareObjText(&data, notes);
-  PolygonSoup soup;
-  MemoryBuffer buffer(data);
-  std::istream stream(&buffer);
-  if (CGAL::IO::read_OBJ(stream, soup.points, soup.polygons, CGAL::parameters::verbose(false))) return soup;
-  // CGAL stops at the first statement it does not know. Having read everything, it
-  // fails on an empty soup or an index beyond the vertices: CheckSoup says which.
-  if (buffer.offset() == data.size()) CheckSoup(soup);
-  FailObjStatement(data, buffer.offset());
+  MeshData mesh = AllocateMesh(counts);
+  in->Rewind();
+  if (!(ObjPass(in, num_vertices, nullptr, &mesh).counts == counts)) FailChanged();
+  if (first.polylines > 0) {
+    mesh.notes.push_back("ignored " + std::to_string(first.polylines) + " polyline ('l') statements");
+  }
+  AddTriangulationNote(counts, &mesh);
+  return mesh;
 }
 
 // ---------------------------------------------------------------------------
 // Conversion between soups and shellspace meshes.
-
-// Fan-triangulates polygons (v0, v1, v2), (v0, v2, v3), ...; the soup is checked.
-MeshData ToMeshData(const PolygonSoup& soup) {
-  MeshData mesh;
-  mesh.vertices.resize(static_cast<Eigen::Index>(soup.points.size()), 3);
-  for (std::size_t v = 0; v < soup.points.size(); ++v) {
-    const Point& p = soup.points[v];
-    mesh.vertices.row(static_cast<Eigen::Index>(v)) << p.x(), p.y(), p.z();
-  }
-  std::size_t num_triangles = 0;
-  std::size_t num_polygons = 0;
-  for (const Polygon& polygon : soup.polygons) {
-    num_triangles += polygon.size() - 2;
-    num_polygons += polygon.size() > 3 ? 1 : 0;
-  }
-  mesh.faces.resize(static_cast<Eigen::Index>(num_triangles), 3);
-  Eigen::Index t = 0;
-  for (const Polygon& polygon : soup.polygons) {
-    for (std::size_t corner = 1; corner + 1 < polygon.size(); ++corner, ++t) {
-      mesh.faces.row(t) << static_cast<int>(polygon[0]), static_cast<int>(polygon[corner]),
-          static_cast<int>(polygon[corner + 1]);
-    }
-  }
-  if (num_polygons > 0) {
-    mesh.notes.push_back(
-        "triangulated " + std::to_string(num_polygons) + " polygons with more than 3 vertices into " +
-        std::to_string(num_triangles - (soup.polygons.size() - num_polygons)) + " triangles");
-  }
-  return mesh;
-}
 
 PolygonSoup ToPolygonSoup(const Positions& vertices, const Faces& faces) {
   PolygonSoup soup;
@@ -698,29 +970,25 @@ bool WriteSoup(std::ostream& out, const PolygonSoup& soup, MeshFormat format) {
 
 }  // namespace
 
-MeshData ReadMesh(const std::string& path) {
+MeshData ReadMesh(const std::string& path) { return ReadMesh(path, ReadMeshOptions()); }
+
+MeshData ReadMesh(const std::string& path, const ReadMeshOptions& options) {
+  const std::string extension = MeshExtension(path);
+  if (extension != "obj" && extension != "ply") {
+    throw internal::FileError(path, "unsupported mesh file extension '" + extension + "' (expected .obj or .ply)");
+  }
+  internal::InputFile file(path);  // its errors name the path
   try {
-    const std::string extension = MeshExtension(path);
-    if (extension != "obj" && extension != "ply") {
-      Fail("unsupported mesh file extension '" + extension + "' (expected .obj or .ply)");
-    }
-    std::string data = ReadFileContents(path);
-    std::vector<std::string> notes;
-    PolygonSoup soup;
-    try {
-      soup = extension == "obj" ? ReadObjSoup(data, &notes) : ReadPlySoup(data, &notes);
-    } catch (const Error&) {
-      throw;
-    } catch (const std::exception& e) {  // e.g. std::bad_alloc from CGAL
-      Fail(std::string("reading failed (") + e.what() + ")");
-    }
-    CheckSoup(soup);
-    MeshData mesh = ToMeshData(soup);
-    CheckFinite(mesh.vertices);
-    mesh.notes.insert(mesh.notes.begin(), notes.begin(), notes.end());
-    return mesh;
+    if (file.size() == 0) Fail("empty file");
+    ByteReader in(&file);
+    return extension == "obj" ? ReadObj(&in, options) : ReadPly(&in, options);
   } catch (const Error& e) {
-    throw internal::FileError(path, e.what());
+    // The file's own read errors already start with the path; the parsers' do not.
+    const std::string message = e.what();
+    if (message.rfind(path + ": ", 0) == 0) throw;
+    throw internal::FileError(path, message);
+  } catch (const std::bad_alloc&) {
+    throw internal::FileError(path, "not enough memory to read it");
   }
 }
 

@@ -57,9 +57,11 @@ std::string ModesBytes(const PgaModel& model) {
 }
 
 std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw internal::FileError(path, "cannot open (missing or unreadable)");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  try {
+    return internal::ReadInputFile(path);
+  } catch (const Error& e) {
+    throw internal::FileError(path, "cannot open (" + internal::ReasonOf(e, path) + ")");
+  }
 }
 
 }  // namespace
