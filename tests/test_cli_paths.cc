@@ -136,5 +136,17 @@ TEST_F(HostilePathTest, ScenesAndListsFromStandardInput) {
   ExpectOneLineError(listed, "standard input:2: " + dir_ + "/absent.obj: file does not exist", "mean --list -");
 }
 
+// Running out of memory (here: 100001 shapes of a geodesic under a 1 GB address space)
+// is the documented one-line error and exit code 1, not "internal error: std::bad_alloc".
+TEST(CliMemory, OutOfMemoryIsTheDocumentedError) {
+#ifdef SHELLSPACE_SANITIZED
+  GTEST_SKIP() << "a sanitizer build needs more address space than the cap leaves";
+#endif
+  const ToolRun run = testing::RunProgram(
+      "sh", "-c 'ulimit -v 1000000 && exec " SHELLSPACE_TOOL " interpolate " + testing::DataPath("hexagon.obj") + " " +
+                testing::DataPath("hexagon_bump.obj") + " --steps 100000 --quiet'");
+  ExpectOneLineError(run, "shellspace: error: out of memory", "interpolate --steps 100000 in 1 GB");
+}
+
 }  // namespace
 }  // namespace shellspace

@@ -4,7 +4,10 @@
 // promises beyond test_mesh_io (unused vertices, forward references, long tokens).
 // The FIFO cases must return at once; ctest's TIMEOUT on this test catches a hang.
 #include <gtest/gtest.h>
+#include <malloc.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -179,6 +182,49 @@ TEST(StreamingReader, SkipsLongCommentLinesAndPolygonsAcrossItsBuffer) {
   EXPECT_EQ(mesh.vertices(n - 1, 0), n - 1);
   ASSERT_EQ(mesh.notes.size(), 1u);
   EXPECT_NE(mesh.notes[0].find("triangulated 1 polygons"), std::string::npos) << mesh.notes[0];
+}
+
+// Where the mesh does not fit in memory, ReadMesh throws its Error naming the file
+// (not std::bad_alloc). In a child process whose address space is capped a few MB
+// above what it uses, a binary PLY of 500000 vertices (a 12 MB mesh) cannot be stored.
+TEST(StreamingReader, RunningOutOfMemoryIsAnErrorNamingTheFile) {
+  const int num_vertices = 500000;
+  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(num_vertices) +
+                    "\nproperty double x\nproperty double y\nproperty double z\nelement face 1\n"
+                    "property list uchar int vertex_indices\nend_header\n";
+  ply.append(std::size_t{24} * num_vertices, '\0');
+  ply.push_back('\3');
+  for (int v = 0; v < 3; ++v) ply.append(std::string("\0\0\0\0", 4).replace(0, 1, 1, static_cast<char>(v)));
+  const std::string path = WriteFile(testing::TempDir() + "/large.ply", ply);
+  ASSERT_EQ(ReadMesh(path).vertices.rows(), num_vertices);  // uncapped, it reads
+
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // Large blocks from fresh mappings, not from what earlier tests freed on the heap.
+    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+    malloc_trim(0);
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    long long vm_kb = 0;
+    while (std::getline(status, line))
+      if (line.rfind("VmSize:", 0) == 0) vm_kb = std::atoll(line.c_str() + 7);
+    const rlimit cap = {static_cast<rlim_t>((vm_kb + 4096) * 1024), static_cast<rlim_t>((vm_kb + 4096) * 1024)};
+    if (vm_kb == 0 || setrlimit(RLIMIT_AS, &cap) != 0) _exit(2);
+    try {
+      ReadMesh(path);
+    } catch (const Error& e) {
+      const std::string message = e.what();
+      _exit(message.rfind(path + ": not enough memory", 0) == 0 ? 0 : 3);
+    } catch (...) {
+      _exit(4);
+    }
+    _exit(5);  // it fit after all
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "2: no cap, 3: another Error, 4: another exception, 5: no error";
 }
 
 }  // namespace

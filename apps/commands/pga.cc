@@ -40,6 +40,7 @@ struct PgaSettings {
 void ReadScene(SceneReader& scene, PgaSettings* s) {
   ReadCollection(scene, &s->inputs);
   scene.FilePath("base", &s->base);
+  if (!s->base.empty()) CheckSceneFile(scene, "base", s->base);
   scene.Integer("modes", &s->modes, 0, 100000);
   scene.Integer("steps", &s->steps, 1, 100000);
   scene.NumberList("weights", &s->weights, 1);

@@ -35,6 +35,9 @@ void ReadScene(SceneReader& scene, ProjectSettings* s) {
   ReadShapes(scene, &s->shapes, 1);
   if (!scene.Has("model")) scene.Fail("model", "missing (the model folder `shellspace pga --out DIR` wrote)");
   scene.FilePath("model", &s->model);
+  // The files LoadModel reads (pga_model_io.h), checked as it will read them.
+  for (const char* file : {"model.json", "mean.ply", "modes.bin"})
+    CheckSceneFile(scene, "model", s->model + "/" + file);
   scene.Integer("modes", &s->modes, 0, 100000);
   SceneReader solver = scene.Object("solver");
   ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
