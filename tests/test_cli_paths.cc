@@ -139,8 +139,8 @@ TEST_F(HostilePathTest, ScenesAndListsFromStandardInput) {
 // Running out of memory (here: 100001 shapes of a geodesic under a 1 GB address space)
 // is the documented one-line error and exit code 1, not "internal error: std::bad_alloc".
 TEST(CliMemory, OutOfMemoryIsTheDocumentedError) {
-#ifdef SHELLSPACE_SANITIZED
-  GTEST_SKIP() << "a sanitizer build needs more address space than the cap leaves";
+#ifdef __SANITIZE_ADDRESS__  // (scripts/sanitize.sh)
+  GTEST_SKIP() << "AddressSanitizer's shadow memory needs more address space than the cap leaves";
 #endif
   const ToolRun run = testing::RunProgram(
       "sh", "-c 'ulimit -v 1000000 && exec " SHELLSPACE_TOOL " interpolate " + testing::DataPath("hexagon.obj") + " " +

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -185,10 +186,15 @@ TEST(StreamingReader, SkipsLongCommentLinesAndPolygonsAcrossItsBuffer) {
 }
 
 // Where the mesh does not fit in memory, ReadMesh throws its Error naming the file
-// (not std::bad_alloc). In a child process whose address space is capped a few MB
-// above what it uses, a binary PLY of 500000 vertices (a 12 MB mesh) cannot be stored.
+// (not std::bad_alloc). In a child process whose address space is capped 4 MB above
+// what it has mapped, a binary PLY whose mesh is larger than that plus the heap's free
+// space (what earlier tests freed is reused without new mappings) cannot be stored.
 TEST(StreamingReader, RunningOutOfMemoryIsAnErrorNamingTheFile) {
-  const int num_vertices = 500000;
+#ifdef __SANITIZE_ADDRESS__  // (scripts/sanitize.sh)
+  GTEST_SKIP() << "AddressSanitizer's shadow memory needs more address space than the cap leaves";
+#endif
+  const std::size_t free_heap = mallinfo2().fordblks;
+  const int num_vertices = static_cast<int>(std::max<std::size_t>(500000, (free_heap + (16 << 20)) / 24));
   std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(num_vertices) +
                     "\nproperty double x\nproperty double y\nproperty double z\nelement face 1\n"
                     "property list uchar int vertex_indices\nend_header\n";
@@ -196,7 +202,6 @@ TEST(StreamingReader, RunningOutOfMemoryIsAnErrorNamingTheFile) {
   ply.push_back('\3');
   for (int v = 0; v < 3; ++v) ply.append(std::string("\0\0\0\0", 4).replace(0, 1, 1, static_cast<char>(v)));
   const std::string path = WriteFile(testing::TempDir() + "/large.ply", ply);
-  ASSERT_EQ(ReadMesh(path).vertices.rows(), num_vertices);  // uncapped, it reads
 
   const pid_t child = fork();
   ASSERT_GE(child, 0);
@@ -225,6 +230,7 @@ TEST(StreamingReader, RunningOutOfMemoryIsAnErrorNamingTheFile) {
   ASSERT_EQ(waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0) << "2: no cap, 3: another Error, 4: another exception, 5: no error";
+  EXPECT_EQ(ReadMesh(path).vertices.rows(), num_vertices);  // uncapped, it reads
 }
 
 }  // namespace
