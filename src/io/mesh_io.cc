@@ -44,6 +44,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <streambuf>
 #include <string>
@@ -203,7 +204,8 @@ constexpr std::size_t kMaxHeaderLine = std::size_t{1} << 16;
 // valid until the next call that reads.
 class ByteReader {
  public:
-  explicit ByteReader(internal::InputFile* file) : file_(file), buffer_(kBufferSize) {}
+  // The buffer is left uninitialized: a small file touches only the pages it fills.
+  explicit ByteReader(internal::InputFile* file) : file_(file), buffer_(new char[kBufferSize]) {}
 
   void Rewind() {
     file_->Rewind();
@@ -228,12 +230,12 @@ class ByteReader {
     for (;;) {
       while (begin_ + length < end_ && !IsSpace(buffer_[begin_ + length])) ++length;
       if (begin_ + length < end_) break;
-      if (length >= buffer_.size()) {
-        Fail("a token of more than " + std::to_string(buffer_.size()) + " bytes at byte " + std::to_string(offset_));
+      if (length >= kBufferSize) {
+        Fail("a token of more than " + std::to_string(kBufferSize) + " bytes at byte " + std::to_string(offset_));
       }
       if (Ensure(length + 1) <= length) break;  // the file ends with the token
     }
-    const std::string_view token(buffer_.data() + begin_, length);
+    const std::string_view token(buffer_.get() + begin_, length);
     Consume(length);
     return token;
   }
@@ -241,9 +243,9 @@ class ByteReader {
   // Consumes the rest of the line and its '\n'.
   void SkipLine() {
     while (Ensure(1) > 0) {
-      const void* newline = std::memchr(buffer_.data() + begin_, '\n', end_ - begin_);
+      const void* newline = std::memchr(buffer_.get() + begin_, '\n', end_ - begin_);
       if (newline != nullptr) {
-        Consume(static_cast<const char*>(newline) - (buffer_.data() + begin_) + 1);
+        Consume(static_cast<const char*>(newline) - (buffer_.get() + begin_) + 1);
         return;
       }
       Consume(end_ - begin_);
@@ -258,7 +260,7 @@ class ByteReader {
     if (Ensure(1) == 0) return false;
     while (Ensure(1) > 0) {
       const std::size_t available = end_ - begin_;
-      const char* start = buffer_.data() + begin_;
+      const char* start = buffer_.get() + begin_;
       const void* newline = std::memchr(start, '\n', available);
       const std::size_t take = newline ? static_cast<const char*>(newline) - start : available;
       if (line->size() + take > max_length) {
@@ -276,7 +278,7 @@ class ByteReader {
   // The next `n` bytes (n <= 8), consumed; nullptr if fewer are left.
   const char* Bytes(std::size_t n) {
     if (Ensure(n) < n) return nullptr;
-    const char* bytes = buffer_.data() + begin_;
+    const char* bytes = buffer_.get() + begin_;
     Consume(n);
     return bytes;
   }
@@ -297,11 +299,11 @@ class ByteReader {
   // Makes min(n, bytes left) bytes available at begin_; returns how many are.
   std::size_t Ensure(std::size_t n) {
     if (end_ - begin_ >= n) return end_ - begin_;
-    std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
+    std::memmove(buffer_.get(), buffer_.get() + begin_, end_ - begin_);
     end_ -= begin_;
     begin_ = 0;
     while (end_ < n) {
-      const std::size_t got = file_->Read(buffer_.data() + end_, buffer_.size() - end_);
+      const std::size_t got = file_->Read(buffer_.get() + end_, kBufferSize - end_);
       if (got == 0) break;
       end_ += got;
     }
@@ -313,7 +315,7 @@ class ByteReader {
   }
 
   internal::InputFile* file_;
-  std::vector<char> buffer_;
+  std::unique_ptr<char[]> buffer_;
   std::size_t begin_ = 0, end_ = 0;
   std::uint64_t offset_ = 0;
 };
