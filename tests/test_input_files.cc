@@ -6,12 +6,15 @@
 #include <gtest/gtest.h>
 #include <malloc.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -86,6 +89,19 @@ TEST(InputFiles, RefusesADirectory) {
   const std::string path = testing::TempDir() + "/x.obj";
   fs::create_directory(path);
   ExpectEveryReaderRefuses(path, "is a directory, not a regular file");
+}
+
+TEST(InputFiles, RefusesASocket) {
+  const std::string path = testing::TempDir() + "/socket.obj";
+  const int fd = socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  ASSERT_LT(path.size(), sizeof(address.sun_path));
+  std::strcpy(address.sun_path, path.c_str());
+  ASSERT_EQ(bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)), 0);
+  ExpectEveryReaderRefuses(path, "is a socket, not a regular file");
+  close(fd);
 }
 
 TEST(InputFiles, RefusesMissingFilesAndBrokenLinks) {

@@ -36,7 +36,7 @@ class InputFile {
   std::size_t Read(char* buffer, std::size_t n);
   // Back to the start of the file.
   void Rewind();
-  // All size() bytes from the current offset on (fewer if the file shrank).
+  // The bytes from the current offset up to size() (fewer if the file shrank).
   std::string ReadRest();
 
  private:
