@@ -313,7 +313,7 @@ TEST_F(MeshIoTest, ObjWithNormalsTexturesSlashesTabsAndRelativeIndices) {
                              "v 1 0 0" + eol + "v\t1\t1\t0" + eol + "v 0 1 0 1.0" + eol + "vt 0 0" + eol +
                              "vn 0 0 1" + eol + "g group" + eol + "usemtl material" + eol + "s off" + eol +
                              "f 1/1/1 2/1/1 3/1/1" + eol +          // (0, 1, 2)
-                             "f 1//1\t3//1\t4//1" + eol +           // (0, 2, 3), tab separated
+                             "f 1//1\t3//1\v4//1" + eol +           // (0, 2, 3), tab and vertical-tab separated
                              "f 2/1 3/1 4/1" + eol +                // (1, 2, 3)
                              "f -4 -3 -1" + eol +                   // relative to 4 vertices: (0, 1, 3)
                              "l 1 2 3" + eol +                      // a polyline, ignored

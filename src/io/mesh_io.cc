@@ -20,9 +20,10 @@
 // OBJ: CGAL stops reading a face line at the first malformed token and keeps the
 // indices before it, reads "f 1 2 3.5" as (1, 2, 3), treats index 0 as relative,
 // reads tab-separated faces as one vertex, misses an index one past the end, and
-// rejects polylines ('l'). Here every face token must be a whole index, tabs are
-// white space and 'l' lines are ignored (with a note); the statements CGAL ignores
-// are ignored, any other is an error.
+// rejects polylines ('l'); it also skips from an index to the next ' ' only, so an
+// index after a '\v', '\f' or '\r' is lost. Here every face token must be a whole
+// index, all white space separates tokens and 'l' lines are ignored (with a note); the
+// statements CGAL ignores are ignored, any other is an error.
 //
 // Writing checks the mesh (face sizes, index ranges, finite coordinates) and prints
 // nothing: every CGAL call passes verbose(false).
