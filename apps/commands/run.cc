@@ -65,7 +65,8 @@ void RegisterRunCommand(CLI::App* app) {
   command->add_flag("--quiet", args->overrides.quiet, "no progress on stderr (sets output.quiet)");
   command->add_flag("--keep-unconverged", args->overrides.keep_unconverged,
                     "write the outputs even if the solve does not converge (sets output.keep_unconverged)");
-  command->add_flag("--check", args->check, "only check the scene (keys, values, shape files exist), run nothing");
+  command->add_flag("--check", args->check,
+                    "only check the scene (keys, values, and every file it names as the run would), run nothing");
   command->callback([args]() {
     const int code = RunScene(*args);
     if (code != 0) throw CommandFailed{code};

@@ -218,8 +218,8 @@ SceneTask MakeSceneTask(const std::string& name) {
           }};
 }
 
-// Checks a whole scene (task, description and the task's keys; the shape files must
-// exist) without computing: `shellspace run --check`, and the scene fuzzer.
+// Checks a whole scene (task, description and the task's keys; every file it names as
+// CheckSceneFile does) without computing: `shellspace run --check`, and the scene fuzzer.
 void CheckScene(SceneReader& scene);  // run.cc
 
 // {"variables", "vertices", "membrane_blocks", "bending_blocks"} and a one-line
