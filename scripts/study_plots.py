@@ -98,7 +98,7 @@ def main():
               "excluded), peak MB the process's peak resident memory.")
     md.append("")
     md.append("Errors are against a reference solution of the same scene solved with `--accuracy reference` "
-              "(tolerances 0: Newton stops at its rounding floor) on the finest setting of the table: relative "
+              "(Newton continues past the default tolerance to its rounding floor) on the finest setting of the table: relative "
               "path-energy error |E - E_ref| / E_ref; midpoint distance = max vertex distance between the midpoints "
               "s_{K/2} after the best rigid alignment (each inner shape's rigid placement is a gauge), over the "
               "bounding-box diagonal of A; EL residual = max-norm of the path-energy gradient over the free "

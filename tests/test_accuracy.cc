@@ -54,9 +54,12 @@ TEST(Accuracy, PresetsAreOrdered) {
   ApplyAccuracy(Accuracy::kDefault, &d);
   ApplyAccuracy(Accuracy::kReference, &r);
   EXPECT_GT(p.relative_tolerance, d.relative_tolerance);
-  EXPECT_GT(d.relative_tolerance, r.relative_tolerance);
-  EXPECT_EQ(r.relative_tolerance, 0.0);
-  EXPECT_EQ(r.absolute_tolerance, 0.0);
+  // Reference continues from the default tolerances to the rounding floor.
+  EXPECT_EQ(d.relative_tolerance, r.relative_tolerance);
+  EXPECT_EQ(d.absolute_tolerance, r.absolute_tolerance);
+  EXPECT_FALSE(p.continue_to_rounding_floor || d.continue_to_rounding_floor);
+  EXPECT_TRUE(r.continue_to_rounding_floor);
+  EXPECT_GT(r.max_iterations, d.max_iterations);
   ExtrapolationOptions ep, er;
   ApplyAccuracy(Accuracy::kPreview, &ep);
   ApplyAccuracy(Accuracy::kReference, &er);
@@ -97,6 +100,32 @@ TEST(Accuracy, ReferenceReachesTheRoundingFloorAndBoundsTheOthers) {
   const double e_ref = reports[2].path_energy;
   EXPECT_LT(std::abs(reports[1].path_energy - e_ref), 1e-12 * e_ref);
   EXPECT_LT(std::abs(reports[0].path_energy - e_ref), 1e-6 * e_ref);
+}
+
+// Reference continues from where default stops and keeps its best iterate, so it can
+// end no less accurate, whatever rounding (BLAS threads, libm) decides past the
+// tolerance; and it is reported converged at the floor or stalled there.
+TEST(Accuracy, ReferenceNeverEndsAboveDefault) {
+  const Shape a = LoadShape(DataPath("plate.obj"));
+  const Positions b = LoadCompatiblePositions(DataPath("plate_bent.obj"), a.topology);
+  for (const double eta : {1e-3, 1.0}) {
+    for (const int K : {2, 4}) {
+      const Material material{1.0, 1.0, eta};
+      InterpolationReport reports[2];
+      const Accuracy levels[2] = {Accuracy::kDefault, Accuracy::kReference};
+      for (int i = 0; i < 2; ++i) {
+        InterpolationOptions options;
+        ApplyAccuracy(levels[i], &options);
+        Interpolate(a.topology, a.positions, b, K, material, options, &reports[i]);
+        ASSERT_TRUE(reports[i].converged) << NameOf(levels[i]) << ": " << reports[i].message;
+      }
+      EXPECT_LE(reports[1].el_residual, reports[0].el_residual) << "eta " << eta << ", K " << K;
+      EXPECT_GE(reports[1].iterations, reports[0].iterations) << "eta " << eta << ", K " << K;
+      EXPECT_TRUE(reports[1].termination == Termination::kRoundingFloor ||
+                  reports[1].termination == Termination::kStalled)
+          << reports[1].message;
+    }
+  }
 }
 
 TEST(Accuracy, ReferenceExtrapolationConverges) {

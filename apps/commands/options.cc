@@ -50,7 +50,7 @@ void AddAccuracyFlag(CLI::App* command, std::string* accuracy, std::function<voi
             if (apply) apply(ParseName<Accuracy>(value, "accuracy"));
           },
           "preset of tolerances and iteration caps: preview (fast, loose), default, or reference (tightest "
-          "certifiable: tolerances 0, stops at the rounding floor); explicit tolerance flags win (docs/study/study.md)")
+          "certifiable: Newton runs on to its rounding floor); explicit tolerance flags win (docs/study/study.md)")
       ->check(CLI::IsMember(Names<Accuracy>()))
       ->default_str(*accuracy);
 }
@@ -63,15 +63,24 @@ void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::functio
 
 namespace {
 
-// --tolerance (relative to `scale`), --absolute-tolerance, --max-iterations.
+// --tolerance (relative to `scale`), --absolute-tolerance, --max-iterations. An
+// explicit tolerance wins over the reference preset's continuation past it
+// (`continue_to_floor`), in either order: the preset's flag is parsed first.
 void AddStoppingFlags(CLI::App* command, double* relative, double* absolute, int* max_iterations,
-                      const std::string& scale) {
-  command->add_option("--tolerance", *relative, "stop at a residual <= this x " + scale)->capture_default_str();
-  command->add_option("--absolute-tolerance", *absolute, "absolute floor of the tolerance")->capture_default_str();
+                      bool* continue_to_floor, const std::string& scale) {
+  auto explicit_tolerance = [continue_to_floor](const std::string&) { *continue_to_floor = false; };
+  command->add_option("--tolerance", *relative, "stop at a residual <= this x " + scale)
+      ->capture_default_str()
+      ->each(explicit_tolerance);
+  command->add_option("--absolute-tolerance", *absolute, "absolute floor of the tolerance")
+      ->capture_default_str()
+      ->each(explicit_tolerance);
   command->add_option("--max-iterations", *max_iterations, "per Newton solve")->capture_default_str();
 }
 
-void ReadStopping(SceneReader& solver, double* relative, double* absolute, int* max_iterations) {
+void ReadStopping(SceneReader& solver, double* relative, double* absolute, int* max_iterations,
+                  bool* continue_to_floor) {
+  if (solver.Has("tolerance") || solver.Has("absolute_tolerance")) *continue_to_floor = false;
   solver.Number("tolerance", relative, 0.0);
   solver.Number("absolute_tolerance", absolute, 0.0);
   solver.Integer("max_iterations", max_iterations, 0);
@@ -81,20 +90,22 @@ void ReadStopping(SceneReader& solver, double* relative, double* absolute, int* 
 
 void AddToleranceFlags(CLI::App* command, InterpolationOptions* options) {
   AddStoppingFlags(command, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
-                   "the EL residual of the linear blend");
+                   &options->continue_to_rounding_floor, "the EL residual of the linear blend");
 }
 
 void AddToleranceFlags(CLI::App* command, MeanOptions* options) {
   AddStoppingFlags(command, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
-                   "the gradient's max-norm at the start");
+                   &options->continue_to_rounding_floor, "the gradient's max-norm at the start");
 }
 
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options) {
-  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations);
+  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
+               &options->continue_to_rounding_floor);
 }
 
 void ReadTolerances(SceneReader& solver, MeanOptions* options) {
-  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations);
+  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
+               &options->continue_to_rounding_floor);
 }
 
 }  // namespace cli

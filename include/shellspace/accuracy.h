@@ -13,10 +13,12 @@
 //  - kDefault: the options structs' defaults (InterpolationOptions: EL 1e-10 relative,
 //    1e-12 absolute; ExtrapolationOptions: 1e-12 relative; EigenmodeOptions 1e-10;
 //    TransportOptions: as it documents).
-//  - kReference: the tightest residual the solvers can certify: relative and absolute
-//    tolerances 0, so Newton (interpolation, extrapolation) runs until its rounding
-//    floor (interpolation.h, extrapolation.h) and reports "converged to the rounding
-//    floor"; more iterations allowed. Eigenmodes: Ritz tolerance 1e-14.
+//  - kReference: the tightest residual the solvers can certify. Interpolation and the
+//    means keep the default tolerances and continue from them to Newton's rounding
+//    floor (continue_to_rounding_floor, interpolation.h), returning the iterate of
+//    least residual: by construction never less accurate than kDefault. Extrapolation:
+//    relative and absolute tolerances 0, so its Newton runs until its rounding floor
+//    (extrapolation.h). More iterations allowed. Eigenmodes: Ritz tolerance 1e-14.
 //
 // The default is the cheapest setting that reaches the rounding floor on the study's
 // scenes (one quadratic Newton iteration separates it from preview), and preview the

@@ -138,6 +138,12 @@ struct InterpolationOptions {
   bool reduce_model = true;
   double relative_tolerance = 1e-10;
   double absolute_tolerance = 1e-12;
+  // Once the tolerance is reached, Newton goes on to its rounding floor (or a stall at
+  // the rounding level) and returns the iterate of least EL residual: never less
+  // accurate than stopping at the tolerance, since the iterates up to there are the
+  // same. Only the last solve continues (not continuation or coarse levels); the
+  // Ceres solver runs with a tolerance of 0 instead. Accuracy::kReference sets it.
+  bool continue_to_rounding_floor = false;
   // Per Newton solve (each continuation level, coarse level and the last solve). The
   // bending-dominated extremes (the plate bent by 0.6 at eta = 1e2,
   // tests/test_extremes.cc) need a couple of hundred iterations, most of them

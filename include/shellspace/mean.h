@@ -69,6 +69,8 @@ struct MeanOptions {
   bool coarse_to_fine = true;
   double relative_tolerance = 1e-10;
   double absolute_tolerance = 1e-12;
+  // As InterpolationOptions' (the final joint solve only).
+  bool continue_to_rounding_floor = false;
   int max_iterations = 300;
   int num_threads = DefaultNumThreads();
   // Called once per Newton iteration with a one-line message (nullptr: silent).

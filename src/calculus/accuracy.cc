@@ -8,8 +8,7 @@ namespace {
 
 // The stopping fields every preset sets, relative to `defaults`: preview loosens the
 // relative tolerance to `preview_relative`; reference sets both tolerances to 0 (Newton
-// then stops at its rounding floor, path_newton.cc and extrapolation.h) and allows
-// twice the iterations.
+// then stops at its rounding floor, extrapolation.h) and allows twice the iterations.
 template <typename Options>
 void ApplyStopping(Accuracy accuracy, const Options& defaults, double preview_relative, Options* options) {
   options->relative_tolerance = defaults.relative_tolerance;
@@ -26,8 +25,18 @@ void ApplyStopping(Accuracy accuracy, const Options& defaults, double preview_re
 
 // Interpolation presets relative to a given set of defaults (InterpolationOptions' or
 // TransportOptions' geodesics).
+// Path Newton (interpolation, the means): reference keeps the default tolerances and
+// continues from them to the rounding floor, so that it never ends less accurate than
+// default does, whatever rounding decides past the tolerance.
+template <typename Options>
+void ApplyPathStopping(Accuracy accuracy, const Options& defaults, Options* options) {
+  ApplyStopping(accuracy == Accuracy::kReference ? Accuracy::kDefault : accuracy, defaults, 1e-4, options);
+  options->continue_to_rounding_floor = accuracy == Accuracy::kReference;
+  if (accuracy == Accuracy::kReference) options->max_iterations = 2 * defaults.max_iterations;
+}
+
 void ApplyInterpolation(Accuracy accuracy, const InterpolationOptions& defaults, InterpolationOptions* options) {
-  ApplyStopping(accuracy, defaults, 1e-4, options);
+  ApplyPathStopping(accuracy, defaults, options);
 }
 
 }  // namespace
@@ -36,7 +45,7 @@ void ApplyAccuracy(Accuracy accuracy, InterpolationOptions* options) {
   ApplyInterpolation(accuracy, InterpolationOptions(), options);
 }
 
-void ApplyAccuracy(Accuracy accuracy, MeanOptions* options) { ApplyStopping(accuracy, MeanOptions(), 1e-4, options); }
+void ApplyAccuracy(Accuracy accuracy, MeanOptions* options) { ApplyPathStopping(accuracy, MeanOptions(), options); }
 
 void ApplyAccuracy(Accuracy accuracy, ExtrapolationOptions* options) {
   const ExtrapolationOptions defaults;

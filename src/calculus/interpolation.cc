@@ -114,6 +114,11 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   problem.SetDroppedEnergy(*path);
   internal::NewtonOptions newton;
   newton.tolerance = tolerance;
+  newton.continue_to_rounding_floor = options.continue_to_rounding_floor;
+  // The best iterate by the residual the report gives.
+  newton.continued_residual = [&](const Path& p) {
+    return PathEulerLagrangeResidual(topology, p, material, options.fixed.mask, options.num_threads);
+  };
   newton.linear_solver = options.linear_solver;
   newton.ordering = internal::CholeskyOrderingOf(options.ordering);
   newton.max_iterations = options.max_iterations;
@@ -243,7 +248,7 @@ SolveResult SolvePath(const Topology& topology, const Material& material, const 
   const double tolerance = Tolerance(topology, material, options, *path);
   return options.solver == InterpolationSolver::kNewton
              ? SolvePathNewton(topology, material, options, tolerance, path, cache)
-             : SolvePathCeres(topology, material, options, tolerance, path);
+             : SolvePathCeres(topology, material, options, options.continue_to_rounding_floor ? 0.0 : tolerance, path);
 }
 
 // The paper's initial path: A, ..., A, B, then Gauss-Seidel sweeps that replace each
@@ -255,6 +260,7 @@ void PaperScheme(const Topology& topology, const Material& material, const Inter
   PlaceFixedVertices(options.fixed.mask, path);
   InterpolationOptions local = options;
   local.progress = nullptr;
+  local.continue_to_rounding_floor = false;
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     for (int parity : {1, 0}) {
       for (int k = 1; k < num_steps; ++k) {
@@ -277,6 +283,7 @@ Path RefineByMidpoints(const Topology& topology, const Material& material, const
   InterpolationOptions local = options;
   local.progress = nullptr;
   local.coarse_to_fine = false;
+  local.continue_to_rounding_floor = false;
   // An initial guess only: the K-step solve corrects it at a fraction of the cost.
   local.relative_tolerance = std::max(options.relative_tolerance, kMidpointRelativeTolerance);
   for (int j = 0; j <= coarse_steps; ++j) path[2 * j] = coarse[j];
@@ -344,6 +351,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     InterpolationOptions stiffer_options = options;
     stiffer_options.continuation_levels = options.continuation_levels - 1;
     stiffer_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
+    stiffer_options.continue_to_rounding_floor = false;
     if (options.progress) {
       char line[120];
       std::snprintf(line, sizeof(line), "continuation: solving with bending weight %.3g", stiffer.bending_weight);
@@ -355,6 +363,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     if (options.progress) options.progress("coarse to fine: solving with K = " + std::to_string(num_steps / 2));
     InterpolationOptions coarse_options = options;
     coarse_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
+    coarse_options.continue_to_rounding_floor = false;
     // For K = 4 the coarse solve and the midpoints all have one inner shape: one
     // Newton structure serves them.
     PathNewtonCache coarse_cache;

@@ -134,6 +134,7 @@ NewtonResult SolveGraph(const Topology& topology, const Material& material, cons
   result.tolerance = std::max(options.relative_tolerance * (std::isfinite(el) ? el : 0.0), options.absolute_tolerance);
   internal::NewtonOptions newton;
   newton.tolerance = result.tolerance;
+  newton.continue_to_rounding_floor = options.continue_to_rounding_floor;
   newton.linear_solver = linear_solver;
   newton.ordering = internal::CholeskyOrderingOf(options.ordering);
   newton.max_iterations = options.max_iterations;
@@ -277,6 +278,7 @@ std::vector<Path> InitialPaths(const Topology& topology, const std::vector<Posit
     std::vector<Path> coarse = InitialPaths(topology, shapes, weights, K / 2, material, options, mean, iterations);
     MeanOptions coarse_options = options;
     coarse_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
+    coarse_options.continue_to_rounding_floor = false;
     if (options.progress) options.progress("geodesic mean: solving with K = " + std::to_string(K / 2));
     const NewtonResult r = SolveJointPaths(topology, shapes, weights, material, coarse_options, &coarse);
     *iterations += r.newton.iterations;
@@ -330,7 +332,9 @@ GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Posi
   Positions mean = options.initial_mean;
   if (mean.size() == 0 || K == 1) {
     if (options.progress && K > 1) options.progress("geodesic mean: starting from the elastic average");
-    mean = ElasticAverage(topology, shapes, material, options, &final_report);
+    MeanOptions start_options = options;  // a start only, unless it is the result (K = 1)
+    if (K > 1) start_options.continue_to_rounding_floor = false;
+    mean = ElasticAverage(topology, shapes, material, start_options, &final_report);
     if (K > 1) elastic_average_iterations = final_report.iterations;
   }
   result.paths.resize(n);

@@ -303,6 +303,11 @@ class NewtonMinimizer {
   // The stopping tests at the start of an iteration: EL within the requested
   // tolerance, or stalled at its rounding level.
   bool Stopped();
+  // continue_to_rounding_floor: the requested tolerance is reached; from here the
+  // target is 0 and the iterate of least EL residual is kept.
+  void BeginContinuation();
+  void KeepBestIterate();
+  void FinishContinuation();
   // The factors (fresh or kept) and the direction.
   void ComputeStep(NewtonStep* step);
   bool ReuseFactors() const;
@@ -336,6 +341,12 @@ class NewtonMinimizer {
   Eigen::SparseMatrix<double> hessian_, gauss_newton_matrix_;
   double energy_ = 0.0, el_ = 0.0;
   double tolerance_ = 0.0;  // the requested one or the rounding floor
+  double target_ = 0.0;     // the requested tolerance; 0 once continuing past it
+  double floor_ = 0.0;      // the rounding floor at the initial path
+  // continue_to_rounding_floor: past the requested tolerance, the best iterate so far.
+  bool continuing_ = false;
+  Path best_path_;
+  double best_energy_ = 0.0, best_el_of_path_ = 0.0, best_residual_ = 0.0, tolerance_el_ = 0.0;
   double initial_gradient_norm_ = 0.0, previous_gradient_norm_ = 0.0;
   double cg_work_since_factorization_ = 0.0;  // kBlockPcg: CG flops with the current factors
   bool last_solve_clean_ = false;             // the last CG solve reached its forcing residual
@@ -370,7 +381,9 @@ bool NewtonMinimizer::Start() {
   // does not).
   const double floor = std::max(GradientRoundingFloor(scale),
                                 UpperSymmetricRoundingFloor(hessian_, problem_.CoordinateMagnitudes(*path_)));
-  tolerance_ = std::max(options_.tolerance, floor);
+  target_ = options_.tolerance;
+  floor_ = floor;
+  tolerance_ = std::max(target_, floor);
   report_.tolerance = tolerance_;
   initial_gradient_norm_ = gradient_.norm();
   if (!state_) own_system_ = std::make_unique<NewtonSystem>(problem_, options_.linear_solver, options_.ordering);
@@ -380,7 +393,11 @@ bool NewtonMinimizer::Start() {
 }
 
 bool NewtonMinimizer::Stopped() {
-  if (el_ <= options_.tolerance) {
+  if (el_ <= target_) {
+    if (options_.continue_to_rounding_floor && !continuing_) {
+      BeginContinuation();
+      return false;
+    }
     report_.converged = true;
     report_.termination = Termination::kConverged;
     char buffer[200];
@@ -451,7 +468,7 @@ double NewtonMinimizer::Forcing(bool reuse) const {
     forcing = std::min(forcing, std::pow(gradient_norm / previous_gradient_norm_, 2));
   // No tighter than reaching the requested tolerance needs: the step's linear model
   // then leaves a residual of a tenth of it (2-norm, above EL's max-norm).
-  if (gradient_norm > 0.0) forcing = std::max(forcing, kToleranceForcing * options_.tolerance / gradient_norm);
+  if (gradient_norm > 0.0) forcing = std::max(forcing, kToleranceForcing * target_ / gradient_norm);
   forcing = std::clamp(forcing, kTightForcing, 0.1);
   if (tight_forcing_) forcing = kTightForcing;
   return forcing;
@@ -513,7 +530,7 @@ bool NewtonMinimizer::ConvergedAtFloor(double slope) {
       // With slivers, whose |H| grows like 1/gap^3, the floor is a worst case and can be large.
       std::snprintf(buffer, sizeof(buffer),
                     "converged to the rounding floor: EL residual %.3g <= floor %.3g (requested %.3g)", el_,
-                    tolerance_, options_.tolerance);
+                    tolerance_, target_);
       report_.message = buffer;
       return true;
     }
@@ -565,14 +582,14 @@ void NewtonMinimizer::EvaluateNewIterate(const NewtonStep& step, double alpha) {
   const std::vector<double>& history = report_.el_history;
   const bool quadratic = step.newton && alpha == 1.0 && history.size() >= 2;
   const double last = history.back(), before = quadratic ? history[history.size() - 2] : 0.0;
-  const bool predicted = quadratic && std::pow(last, 3) <= options_.tolerance * std::pow(before, 2);
+  const bool predicted = quadratic && std::pow(last, 3) <= target_ * std::pow(before, 2);
   const bool chord_possible =
       quadratic && system_->block_preconditioned() && !chord_step_ && last <= kChordReduction * before;
   const bool gradient_first = predicted || chord_possible;
   energy_ = problem_.Evaluate(*path_, &gradient_, &el_, gradient_first ? nullptr : &hessian_);
-  const bool chord = chord_possible && el_ > options_.tolerance && el_ <= kChordReduction * last &&
-                     el_ * (el_ / last) <= options_.tolerance / kChordSafety;
-  if (gradient_first && el_ > options_.tolerance && !chord)
+  const bool chord = chord_possible && el_ > target_ && el_ <= kChordReduction * last &&
+                     el_ * (el_ / last) <= target_ / kChordSafety;
+  if (gradient_first && el_ > target_ && !chord)
     energy_ = problem_.Evaluate(*path_, &gradient_, &el_, &hessian_);
   chord_step_ = chord;
   report_.chord_iterations += chord;
@@ -589,7 +606,7 @@ void NewtonMinimizer::EvaluateNewIterate(const NewtonStep& step, double alpha) {
 // evaluation, at most once per solve.
 bool NewtonMinimizer::TakeBackLooseStep(const NewtonStep& step, double alpha, Path* previous) {
   if (!(system_->block_preconditioned() && step.newton && !step.cg.negative_curvature && !tight_forcing_ &&
-        step.forcing > kTightForcing && report_.el_history.back() <= 1e3 * tolerance_ && el_ > options_.tolerance &&
+        step.forcing > kTightForcing && report_.el_history.back() <= 1e3 * tolerance_ && el_ > target_ &&
         el_ > 0.5 * report_.el_history.back()))
     return false;
   char buffer[200];
@@ -640,6 +657,55 @@ std::string NewtonMinimizer::IndefiniteNote() const {
          "wrinkling; a larger bending weight, more iterations or more continuation levels may converge";
 }
 
+// The iterates up to the requested tolerance are those of a solve without the
+// continuation (same forcing, same stopping tests), so the iterate returned is never
+// less accurate than that solve's: a reference solve cannot end above a default one,
+// whatever rounding decides after the tolerance.
+void NewtonMinimizer::BeginContinuation() {
+  continuing_ = true;
+  tolerance_el_ = el_;
+  target_ = 0.0;
+  tolerance_ = floor_;
+  report_.tolerance = tolerance_;
+  stalled_ = 0;
+  best_el_ = el_;
+  best_residual_ = std::numeric_limits<double>::infinity();
+  KeepBestIterate();
+  char buffer[200];
+  std::snprintf(buffer, sizeof(buffer), "EL residual %.3e within the requested tolerance: continuing to the rounding floor %.3e",
+                el_, floor_);
+  Say(buffer);
+}
+
+void NewtonMinimizer::KeepBestIterate() {
+  if (!continuing_) return;
+  const double residual = options_.continued_residual ? options_.continued_residual(*path_) : el_;
+  if (!(residual < best_residual_)) return;
+  best_path_ = *path_;
+  best_energy_ = energy_;
+  best_el_of_path_ = el_;
+  best_residual_ = residual;
+}
+
+// Whatever ended the continuation (the floor, a stall, the line search, the
+// iteration limit), the solve has converged: the best iterate is returned.
+void NewtonMinimizer::FinishContinuation() {
+  const std::string ending = report_.message;
+  *path_ = std::move(best_path_);
+  energy_ = best_energy_;
+  el_ = best_el_of_path_;
+  report_.converged = true;
+  report_.termination =
+      report_.termination == Termination::kRoundingFloor || report_.termination == Termination::kConverged
+          ? Termination::kRoundingFloor
+          : Termination::kStalled;
+  char buffer[200];
+  std::snprintf(buffer, sizeof(buffer),
+                "converged: EL residual %.3g (%.3g at the requested tolerance, rounding floor %.3g); continuation ended: ",
+                el_, tolerance_el_, floor_);
+  report_.message = buffer + ending;
+}
+
 NewtonReport NewtonMinimizer::Run() {
   start_ = Clock::now();
   SerialBlas serial_blas(problem_.num_threads());
@@ -680,8 +746,10 @@ NewtonReport NewtonMinimizer::Run() {
       chord_step_ = false;
     if (TakeBackLooseStep(step, alpha, &previous)) continue;
     UpdateStall(step);
+    KeepBestIterate();
     SayIteration(chord_now, step, alpha);
   }
+  if (continuing_) FinishContinuation();
   report_.el_residual = el_;
   report_.energy = energy_;
   report_.seconds_total = SecondsSince(start_);

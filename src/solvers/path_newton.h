@@ -46,6 +46,14 @@ struct NewtonOptions {
   // absolute element contributions to one gradient entry and 2 eps max_i sum_j |H_ij|
   // |x_j| at the initial path (below it the residual is noise).
   double tolerance = 1e-12;
+  // Once EL is within `tolerance`, go on with a target of 0 until the rounding floor
+  // (or a stall at the rounding level) and return the iterate of least EL residual:
+  // never less accurate than stopping at `tolerance` (the iterates up to there are the
+  // same). The report's termination is then kRoundingFloor or kStalled, converged.
+  bool continue_to_rounding_floor = false;
+  // The residual that picks that iterate, where the caller reports another than the
+  // solver's EL (which agrees to rounding); null: the solver's EL.
+  std::function<double(const Path&)> continued_residual;
   CholeskyOrdering ordering = CholeskyOrdering::kCholmodDefault;  // of every factorization
   int max_iterations = 200;
   int num_threads = 2;
