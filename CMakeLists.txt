@@ -112,6 +112,10 @@ target_link_libraries(shellspace PUBLIC Ceres::ceres Eigen3::Eigen shellspace::S
 target_compile_features(shellspace PUBLIC cxx_std_17)
 target_compile_options(shellspace PRIVATE -Wall -Wextra)
 
+include(GNUInstallDirs)
+# Install rules without a COMPONENT belong to the tool's package (shellspace_runtime).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME shellspace_runtime)
+
 if(SHELLSPACE_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_executable(shellspace_cli
@@ -129,16 +133,55 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/run.cc
     apps/commands/render.cc
     apps/commands/pga.cc
-    apps/commands/project.cc)
+    apps/commands/project.cc
+    apps/commands/completion.cc)
   # The CLI writes its files with the library's atomic writer (src/io/file_io.h).
   target_include_directories(shellspace_cli PRIVATE apps ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  # The shipped meshes the commands' built-in examples read.
-  target_compile_definitions(shellspace_cli PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-  # `shellspace render` runs this renderer (the tool is not installed, so the source path).
-  target_compile_definitions(shellspace_cli PRIVATE SHELLSPACE_RENDER_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/render.py")
-  set_target_properties(shellspace_cli PROPERTIES OUTPUT_NAME shellspace)
+  # The tool finds its shared files (render.py, data/) relative to its own executable,
+  # BINDIR/SHELLSPACE_SHARE_FROM_BIN (ShareDir in apps/commands/commands.h), never by a
+  # source path. The build tree mirrors the install layout: build/BINDIR/shellspace
+  # (build/shellspace links to it) and build/DATADIR/shellspace/{render.py,data},
+  # symbolic links into the source tree made at configure time, so that edits to the
+  # renderer and the shipped meshes take effect without a build.
+  foreach(dir BINDIR DATADIR)
+    if(IS_ABSOLUTE "${CMAKE_INSTALL_${dir}}")
+      message(FATAL_ERROR "CMAKE_INSTALL_${dir} must be relative to the prefix (the tool finds its data relative to itself)")
+    endif()
+  endforeach()
+  file(RELATIVE_PATH SHELLSPACE_SHARE_FROM_BIN /prefix/${CMAKE_INSTALL_BINDIR} /prefix/${CMAKE_INSTALL_DATADIR}/shellspace)
+  set(SHELLSPACE_BUILD_SHARE ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/shellspace)
+  file(MAKE_DIRECTORY ${SHELLSPACE_BUILD_SHARE})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/scripts/render.py ${SHELLSPACE_BUILD_SHARE}/render.py SYMBOLIC)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/data ${SHELLSPACE_BUILD_SHARE}/data SYMBOLIC)
+  file(CREATE_LINK ${CMAKE_INSTALL_BINDIR}/shellspace ${PROJECT_BINARY_DIR}/shellspace SYMBOLIC)
+  target_compile_definitions(shellspace_cli PRIVATE SHELLSPACE_SHARE_FROM_BIN="${SHELLSPACE_SHARE_FROM_BIN}"
+                                                    SHELLSPACE_VERSION="${PROJECT_VERSION}")
+  set_target_properties(shellspace_cli PROPERTIES OUTPUT_NAME shellspace
+                        RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_BINDIR})
   target_link_libraries(shellspace_cli PRIVATE shellspace CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_options(shellspace_cli PRIVATE -Wall -Wextra)
+
+  # The bash completion (`shellspace completion bash`) and the man page (help2man on
+  # --help, with cmake/shellspace.h2m), generated from the built tool.
+  find_program(SHELLSPACE_HELP2MAN help2man)
+  find_program(SHELLSPACE_GZIP gzip)
+  if(NOT SHELLSPACE_HELP2MAN OR NOT SHELLSPACE_GZIP)
+    message(STATUS "help2man or gzip not found (Debian: help2man): no man page")
+  endif()
+  set(SHELLSPACE_COMPLETION ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/bash-completion/completions/shellspace)
+  set(cli_files ${SHELLSPACE_COMPLETION})
+  if(SHELLSPACE_HELP2MAN AND SHELLSPACE_GZIP)
+    set(SHELLSPACE_MAN_PAGE ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_MANDIR}/man1/shellspace.1.gz)
+    list(APPEND cli_files ${SHELLSPACE_MAN_PAGE})
+  endif()
+  add_custom_command(OUTPUT ${cli_files}
+    COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:shellspace_cli> -DCOMPLETION=${SHELLSPACE_COMPLETION}
+            -DMAN_PAGE=${SHELLSPACE_MAN_PAGE} -DHELP2MAN=${SHELLSPACE_HELP2MAN} -DGZIP=${SHELLSPACE_GZIP}
+            -DINCLUDE=${PROJECT_SOURCE_DIR}/cmake/shellspace.h2m -DVERSION=${PROJECT_VERSION}
+            -P ${PROJECT_SOURCE_DIR}/cmake/generate_cli_files.cmake
+    DEPENDS shellspace_cli ${PROJECT_SOURCE_DIR}/cmake/generate_cli_files.cmake ${PROJECT_SOURCE_DIR}/cmake/shellspace.h2m
+    COMMENT "Generating the bash completion and the man page of shellspace" VERBATIM)
+  add_custom_target(shellspace_cli_files ALL DEPENDS ${cli_files})
 
   # Writes the procedural meshes shipped under data/.
   add_executable(shellspace_make_data apps/make_data.cc)
@@ -151,7 +194,6 @@ endif()
 
 # Install: headers, the library and the CMake package (find_package(shellspace CONFIG),
 # target shellspace::shellspace); all in the component shellspace_development.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(SHELLSPACE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/shellspace)
 set(SHELLSPACE_CERES_MIN_VERSION 2.1)
@@ -170,6 +212,54 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/shellspaceConfigVersion.c
 install(FILES ${PROJECT_BINARY_DIR}/shellspaceConfig.cmake ${PROJECT_BINARY_DIR}/shellspaceConfigVersion.cmake
               cmake/shellspaceSuiteSparse.cmake
         DESTINATION ${SHELLSPACE_CMAKE_DIR} COMPONENT shellspace_development)
+
+# The tool, its renderer, the shipped meshes and scenes (PREFIX/share/shellspace/data
+# mirrors data/, so the scenes' relative mesh paths hold), the bash completion, the
+# man page and the docs: the component shellspace_runtime.
+if(SHELLSPACE_BUILD_APPS)
+  install(TARGETS shellspace_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT shellspace_runtime)
+  install(PROGRAMS scripts/render.py DESTINATION ${CMAKE_INSTALL_DATADIR}/shellspace COMPONENT shellspace_runtime)
+  install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/shellspace/data COMPONENT shellspace_runtime)
+  install(FILES ${SHELLSPACE_COMPLETION} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+          COMPONENT shellspace_runtime)
+  if(SHELLSPACE_MAN_PAGE)
+    install(FILES ${SHELLSPACE_MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT shellspace_runtime)
+  endif()
+  install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT shellspace_runtime)
+  install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs COMPONENT shellspace_runtime
+          PATTERN Doxyfile EXCLUDE PATTERN "*.sh" EXCLUDE PATTERN "*.py" EXCLUDE)
+endif()
+
+# Debian packages (cpack -G DEB in the build folder, docs/install.md): one per
+# component, shellspace (the tool and everything else installed without a COMPONENT)
+# and shellspace-dev (headers, library, CMake package). The tool's library
+# dependencies come from dpkg-shlibdeps (Debian: dpkg-dev); render's are explicit.
+set(CPACK_PACKAGE_NAME shellspace)
+set(CPACK_PACKAGE_VENDOR "The shellspace developers")
+set(CPACK_PACKAGE_CONTACT "The shellspace developers")
+set(CPACK_GENERATOR DEB)
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_RELEASE 1)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_SHELLSPACE_RUNTIME_PACKAGE_NAME shellspace)
+set(CPACK_COMPONENT_SHELLSPACE_RUNTIME_DESCRIPTION
+    "command-line tool for geodesic calculus in the space of thin shells\nshellspace computes discrete geodesics, extrapolation, parallel transport, means, distance matrices and principal geodesic analysis of triangle meshes with an elastic thin-shell energy as the metric, and renders the results.")
+find_program(SHELLSPACE_DPKG_SHLIBDEPS dpkg-shlibdeps)
+if(SHELLSPACE_DPKG_SHLIBDEPS)
+  set(CPACK_DEBIAN_SHELLSPACE_RUNTIME_PACKAGE_SHLIBDEPS ON)
+else()
+  message(STATUS "dpkg-shlibdeps not found (Debian: dpkg-dev): the .deb would lack its library dependencies")
+endif()
+set(CPACK_DEBIAN_SHELLSPACE_RUNTIME_PACKAGE_DEPENDS "python3, python3-numpy, python3-matplotlib, libjs-three")
+set(CPACK_DEBIAN_SHELLSPACE_DEVELOPMENT_PACKAGE_NAME shellspace-dev)
+set(CPACK_COMPONENT_SHELLSPACE_DEVELOPMENT_DESCRIPTION
+    "C++ library for geodesic calculus in the space of thin shells (development files)\nThe headers, the static library libshellspace.a and the CMake package (find_package(shellspace CONFIG), target shellspace::shellspace).")
+set(CPACK_DEBIAN_SHELLSPACE_DEVELOPMENT_PACKAGE_DEPENDS
+    "libceres-dev (>= ${SHELLSPACE_CERES_MIN_VERSION}), libeigen3-dev (>= ${SHELLSPACE_EIGEN_MIN_VERSION}), libsuitesparse-dev")
+set(CPACK_DEBIAN_SHELLSPACE_DEVELOPMENT_PACKAGE_SECTION libdevel)
+include(CPack)
 
 if(SHELLSPACE_BUILD_TESTS)
   enable_testing()

@@ -15,7 +15,10 @@
 #include "shellspace/types.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"shellspace: geodesic calculus in the space of thin shells"};
+  // Named here, not after argv[0], so that --help (and the man page made from it) reads
+  // "shellspace" wherever the tool lies.
+  CLI::App app{"shellspace: geodesic calculus in the space of thin shells", "shellspace"};
+  app.set_version_flag("--version", "shellspace " SHELLSPACE_VERSION);
   app.require_subcommand(1);
   shellspace::cli::RegisterEnergyCommand(&app);
   shellspace::cli::RegisterInterpolateCommand(&app);
@@ -28,11 +31,12 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterPgaCommand(&app);
   shellspace::cli::RegisterProjectCommand(&app);
   shellspace::cli::RegisterDistancesCommand(&app);
+  shellspace::cli::RegisterCompletionCommand(&app);  // last: it lists the others
   try {
     std::string names;
     bool known = false;
     for (const CLI::App* command : app.get_subcommands({})) {
-      names += (names.empty() ? "" : ", ") + command->get_name();
+      if (!command->get_group().empty()) names += (names.empty() ? "" : ", ") + command->get_name();
       known = known || (argc > 1 && command->get_name() == argv[1]);
     }
     if (argc > 1 && argv[1][0] != '-' && !known) {
@@ -43,6 +47,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "shellspace: error: " << e.what() << " (see --help)\n";

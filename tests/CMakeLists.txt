@@ -63,6 +63,28 @@ add_test(NAME install_consumer
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
 endif()
 
+# The installed tool (tests/install_tool/run.cmake): install into a temporary prefix,
+# move it, run energy, the built-in interpolate example, render, scenes, the completion
+# and the man page from another working directory; and the Debian packages of this
+# build (package.cmake: cpack -G DEB, their files and Depends).
+if(SHELLSPACE_BUILD_APPS)
+  if(SHELLSPACE_MAN_PAGE)
+    set(man_page ON)
+  else()
+    set(man_page OFF)
+  endif()
+  add_test(NAME install_tool
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_tool
+                   -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION} -DMAN_PAGE=${man_page}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_tool/run.cmake)
+  set_tests_properties(install_tool PROPERTIES TIMEOUT 300)
+  add_test(NAME package_deb
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_deb
+                   -DCPACK=${CMAKE_CPACK_COMMAND} -DMAN_PAGE=${man_page}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_tool/package.cmake)
+  set_tests_properties(package_deb PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "-- skipped: ")
+endif()
+
 # The umbrella header shellspace/shellspace.h includes every public header (the
 # install_consumer test compiles against it).
 add_test(NAME umbrella_header

@@ -63,6 +63,16 @@ struct CommandFailed {
   int exit_code;
 };
 
+// The tool's shared files, found relative to the running executable (/proc/self/exe,
+// symbolic links resolved), never by a source path: EXE_DIR/SHELLSPACE_SHARE_FROM_BIN,
+// PREFIX/share/shellspace for PREFIX/bin/shellspace. The build tree mirrors that layout
+// (build/bin/shellspace, build/share/shellspace: CMakeLists.txt). It holds render.py
+// (the renderer of `render`) and data/ (the shipped meshes, data/collection and
+// data/scenes, whose relative mesh paths stay valid there).
+std::string ShareDir();
+// ShareDir()/data/NAME, a mesh of a built-in example; a one-line error if it is missing.
+std::string ShippedMesh(const std::string& name);
+
 // Input shapes that share one connectivity, read from files (notes printed to stderr).
 struct InputShapes {
   Topology topology;
@@ -153,6 +163,9 @@ void RegisterRenderCommand(CLI::App* app);  // render.cc: pictures of an output 
 // Principal geodesic analysis (pga.cc) and projection onto a saved model (project.cc).
 void RegisterPgaCommand(CLI::App* app);
 void RegisterProjectCommand(CLI::App* app);
+// `shellspace completion bash` (completion.cc, hidden): the bash completion script,
+// generated from the options registered on `app` (call it after all the others).
+void RegisterCompletionCommand(CLI::App* app);
 
 }  // namespace cli
 }  // namespace shellspace

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <system_error>
 
 #include "commands/commands.h"
 #include "commands/scene.h"
@@ -18,6 +19,21 @@
 
 namespace shellspace {
 namespace cli {
+
+std::string ShareDir() {
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error) throw Error("cannot find the running shellspace executable (/proc/self/exe: " + error.message() + ")");
+  return (exe.parent_path() / SHELLSPACE_SHARE_FROM_BIN).lexically_normal().string();
+}
+
+std::string ShippedMesh(const std::string& name) {
+  const std::string path = ShareDir() + "/data/" + name;
+  if (!std::filesystem::is_regular_file(path))
+    throw Error("the built-in example's mesh " + path +
+                " is missing (give the shapes, or install the tool with cmake --install)");
+  return path;
+}
 
 InputShapes LoadInputShapes(const std::vector<std::string>& paths) {
   InputShapes inputs;

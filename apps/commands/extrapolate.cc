@@ -19,8 +19,8 @@ namespace {
 
 // The example run without S0 and S1: s_0 = the shipped flat hexagon, s_1 a tenth of
 // the way (linear blend) to the shipped bump; 9 steps then reach about the bump.
-const std::string kExampleS0 = std::string(SHELLSPACE_DATA_DIR) + "/hexagon.obj";
-const std::string kExampleTarget = std::string(SHELLSPACE_DATA_DIR) + "/hexagon_bump.obj";
+const char* kExampleS0 = "hexagon.obj";  // shipped meshes (ShippedMesh)
+const char* kExampleTarget = "hexagon_bump.obj";
 constexpr double kExampleFraction = 0.1;
 
 struct ExtrapolateSettings {
@@ -123,10 +123,10 @@ nlohmann::json Summary(const ExtrapolateSettings& s, const InputShapes& in, cons
 int RunSettings(const ExtrapolateSettings& settings) {
   ExtrapolateSettings s = settings;
   if (s.shapes.empty()) {
-    s.shapes = {kExampleS0, kExampleTarget};
+    s.shapes = {ShippedMesh(kExampleS0), ShippedMesh(kExampleTarget)};
     s.first_step = kExampleFraction;
-    std::cerr << "shellspace: example: s_0 = " << kExampleS0 << ", s_1 = s_0 + " << kExampleFraction << " ("
-              << kExampleTarget << " - s_0), --steps " << s.steps << "\n";
+    std::cerr << "shellspace: example: s_0 = " << s.shapes[0] << ", s_1 = s_0 + " << kExampleFraction << " ("
+              << s.shapes[1] << " - s_0), --steps " << s.steps << "\n";
   }
   if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
   const Material material = EffectiveMaterial(s.material, ParseTerms(s.terms), false, s.where);

@@ -18,8 +18,8 @@ namespace cli {
 namespace {
 
 // The example run without A and B: shipped meshes.
-const std::string kExampleA = std::string(SHELLSPACE_DATA_DIR) + "/plate.obj";
-const std::string kExampleB = std::string(SHELLSPACE_DATA_DIR) + "/plate_bent.obj";
+const char* kExampleA = "plate.obj";  // shipped meshes (ShippedMesh)
+const char* kExampleB = "plate_bent.obj";
 
 struct InterpolateSettings {
   std::vector<std::string> shapes;  // A, B (flags: empty runs the example)
@@ -120,7 +120,7 @@ nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, cons
 int RunSettings(const InterpolateSettings& settings) {
   InterpolateSettings s = settings;
   if (s.shapes.empty()) {
-    s.shapes = {kExampleA, kExampleB};
+    s.shapes = {ShippedMesh(kExampleA), ShippedMesh(kExampleB)};
     std::cerr << "shellspace: example: interpolate " << s.shapes[0] << " " << s.shapes[1] << " --steps " << s.steps
               << "\n";
   }

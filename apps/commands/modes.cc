@@ -19,7 +19,7 @@ namespace shellspace {
 namespace cli {
 namespace {
 
-const std::string kExampleShape = std::string(SHELLSPACE_DATA_DIR) + "/hexagon_bump.obj";
+const char* kExampleShape = "hexagon_bump.obj";  // a shipped mesh (ShippedMesh)
 
 struct ModesSettings {
   std::vector<std::string> shapes = std::vector<std::string>(1);  // the shape (flags: "" runs the example)
@@ -69,7 +69,7 @@ nlohmann::json WriteScene(const ModesSettings& s) {
 int RunSettings(const ModesSettings& settings) {
   ModesSettings s = settings;
   if (s.shapes[0].empty()) {
-    s.shapes[0] = kExampleShape;
+    s.shapes[0] = ShippedMesh(kExampleShape);
     if (s.shoot_mode < 0) s.shoot_mode = 1;
     std::cerr << "shellspace: example: modes " << s.shapes[0] << " --shoot " << s.shoot_mode << "\n";
   }

@@ -3,7 +3,8 @@
 // Reads DIR/summary.json (material, per-step energies) and the shapes it lists,
 // computes the per-face dissipation of every step k, W[s_{k-1}, s_k]
 // (shellspace/dissipation.h), writes it as side files and runs the Python renderer
-// (scripts/render.py, matplotlib and an inlined three.js) for
+// (scripts/render.py, installed as SHARE/render.py: ShareDir in commands.h;
+// matplotlib and an inlined three.js) for
 //   DIR/strip.png        the shapes side by side, coloured by local dissipation;
 //   DIR/dissipation.png  the per-step dissipation, stacked membrane and bending;
 //   DIR/view.html        a self-contained interactive view (slider over the shapes).
@@ -184,6 +185,15 @@ struct ScratchDir {
 int Render(const RenderSettings& s) {
   const std::string dir = s.dir;
   if (!fs::is_directory(dir)) throw Error(dir + ": no such folder (give the --out folder of interpolate or extrapolate)");
+  // The renderer, checked before anything is written; it lies next to the shipped data
+  // (ShareDir), in the build tree as in an installation.
+  const char* python_env = std::getenv("SHELLSPACE_PYTHON");
+  const std::string python = python_env && *python_env ? python_env : "/usr/bin/python3";
+  const std::string script = ShareDir() + "/render.py";
+  if (!s.data_only && access(python.c_str(), X_OK) != 0)
+    throw Error("render: cannot run " + python + " (install python3 and python3-matplotlib, or set SHELLSPACE_PYTHON)");
+  if (!s.data_only && access(script.c_str(), R_OK) != 0)
+    throw Error("render: the renderer " + script + " is missing (install the tool with cmake --install)");
   const std::string summary_path = (fs::path(dir) / "summary.json").string();
   if (!fs::exists(summary_path))
     throw Error(summary_path + ": missing (render reads the material and step energies from the summary that "
@@ -267,15 +277,11 @@ int Render(const RenderSettings& s) {
   const std::string geometry_path = scratch.path + "/geometry.json";
   internal::WriteTextFileAtomically(geometry_path, geometry.dump());
 
-  const char* python_env = std::getenv("SHELLSPACE_PYTHON");
-  const std::string python = python_env && *python_env ? python_env : "/usr/bin/python3";
-  if (access(python.c_str(), X_OK) != 0)
-    throw Error("render: cannot run " + python + " (install python3 and python3-matplotlib, or set SHELLSPACE_PYTHON)");
   const auto or_default = [&](const std::string& value, const char* name) {
     return value.empty() ? (fs::path(dir) / name).string() : value;
   };
   std::vector<std::string> args = {python,
-                                   SHELLSPACE_RENDER_SCRIPT,
+                                   script,
                                    dir,
                                    "--geometry",
                                    geometry_path,
@@ -294,8 +300,8 @@ int Render(const RenderSettings& s) {
   }
   if (s.density) args.push_back("--density");
   const int code = RunProcess(args);
-  if (code == 127) throw Error("render: cannot run " + python + " " + SHELLSPACE_RENDER_SCRIPT);
-  if (code != 0) throw Error("render: the renderer (" + std::string(SHELLSPACE_RENDER_SCRIPT) + ") failed, exit code " +
+  if (code == 127) throw Error("render: cannot run " + python + " " + script);
+  if (code != 0) throw Error("render: the renderer (" + script + ") failed, exit code " +
                              std::to_string(code) + " (its message is above)");
   return 0;
 }

@@ -26,11 +26,12 @@ namespace shellspace {
 namespace cli {
 namespace {
 
-const std::string kPlate = std::string(SHELLSPACE_DATA_DIR) + "/plate.obj";
-const std::string kPlateBent = std::string(SHELLSPACE_DATA_DIR) + "/plate_bent.obj";
-const std::string kPlateRolled = std::string(SHELLSPACE_DATA_DIR) + "/plate_rolled.obj";
+// The examples' shipped meshes (ShippedMesh).
+const char* kPlate = "plate.obj";
+const char* kPlateBent = "plate_bent.obj";
+const char* kPlateRolled = "plate_rolled.obj";
 // The examples' variation of the plate (apps/make_data.cc).
-const std::string kPlateBump = std::string(SHELLSPACE_DATA_DIR) + "/plate_bump.obj";
+const char* kPlateBump = "plate_bump.obj";
 const char* kExampleVariation = "plate + 0.05 sin(pi x) sin(pi y) in z";
 // The holonomy example's triangle: the plate and this fraction of the way to the bent
 // and to the rolled plate.
@@ -183,7 +184,8 @@ bool UseExample(LadderSettings* s, const std::vector<std::string>& example, cons
   const size_t given = std::count_if(s->shapes.begin(), s->shapes.end(), [](const std::string& f) { return !f.empty(); });
   if (given == s->shapes.size()) return false;
   if (given > 0) throw Error("give " + names + ", or none (to run the shipped example)");
-  s->shapes = example;
+  s->shapes.clear();
+  for (const std::string& name : example) s->shapes.push_back(ShippedMesh(name));
   return true;
 }
 
@@ -298,7 +300,7 @@ void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
 int RunSettings(const TransportSettings& settings) {
   TransportSettings s = settings;
   if (UseExample(&s, {kPlate, kPlateBent, kPlateBump}, "BASE, TARGET and VARIATION"))
-    std::cerr << "shellspace: example: transport " << kPlate << " -> " << kPlateBent << ", variation "
+    std::cerr << "shellspace: example: transport " << s.shapes[0] << " -> " << s.shapes[1] << ", variation "
               << kExampleVariation << "\n";
   if (s.rungs < 1) throw Error("--rungs must be >= 1, got " + std::to_string(s.rungs));
   const LadderRun run = PrepareLadder(s, "transport");
@@ -336,7 +338,7 @@ int RunSettings(const TransportSettings& settings) {
 int RunSettings(const CombineSettings& settings) {
   CombineSettings s = settings;
   if (UseExample(&s, {kPlate, kPlateBent, kPlateBump}, "S, S1 and S2"))
-    std::cerr << "shellspace: example: combine s = " << kPlate << ", s' = " << kPlateBent << ", s'' = "
+    std::cerr << "shellspace: example: combine s = " << s.shapes[0] << ", s' = " << s.shapes[1] << ", s'' = "
               << kExampleVariation << "\n";
   using Method = NamedValue<CombineMethod>;
   std::vector<Method> methods;
@@ -389,7 +391,7 @@ int RunSettings(const HolonomySettings& settings) {
   if (UseExample(&s, {kPlate, kPlateBent, kPlateRolled, kPlateBump}, "V0, V1, V2 and VARIATION")) {
     s.fraction = kExampleFraction;
     std::cerr << "shellspace: example: holonomy around plate, " << kExampleFraction << " of the way to "
-              << kPlateBent << " and to " << kPlateRolled << "; variation " << kExampleVariation << "\n";
+              << s.shapes[1] << " and to " << s.shapes[2] << "; variation " << kExampleVariation << "\n";
   }
   const LadderRun run = PrepareLadder(s, "holonomy", s.fraction);
   const InputShapes& in = run.in;
@@ -421,7 +423,7 @@ int RunSettings(const TriangleSettings& settings) {
   if (UseExample(&s, {kPlate, kPlateBent, kPlateRolled}, "V0, V1 and V2")) {
     s.fraction = kExampleFraction;
     std::cerr << "shellspace: example: geodesic triangle of the plate, " << kExampleFraction << " of the way to "
-              << kPlateBent << " and to " << kPlateRolled << "\n";
+              << s.shapes[1] << " and to " << s.shapes[2] << "\n";
   }
   if (s.steps < 1) throw Error("--steps must be >= 1, got " + std::to_string(s.steps));
   if (s.edge_steps < 1) throw Error("--edge-steps must be >= 1, got " + std::to_string(s.edge_steps));
