@@ -11,6 +11,7 @@ SHELLSPACE_PACKAGES=(
   time  # /usr/bin/time -v: peak memory in scripts/performance.sh
   libspectra-dev
   python3-matplotlib libjs-three chromium  # shellspace render and its browser test
+  dpkg-dev help2man  # the .deb (dpkg-shlibdeps) and the man page
 )
 missing=()
 for p in "${SHELLSPACE_PACKAGES[@]}"; do
