@@ -18,6 +18,7 @@ set(elsewhere ${WORK_DIR}/elsewhere)
 set(tool ${prefix}/bin/shellspace)
 set(share ${prefix}/share/shellspace)
 file(MAKE_DIRECTORY ${elsewhere} ${WORK_DIR}/moved)
+include(${CMAKE_CURRENT_LIST_DIR}/expect.cmake)
 
 # Runs a command in ${elsewhere}; fails unless it exits with `expect` (0 unless given
 # as EXPECT N); sets ${name}_out and ${name}_err.
@@ -34,13 +35,6 @@ function(step name)
   endif()
   set(${name}_out "${out}" PARENT_SCOPE)
   set(${name}_err "${err}" PARENT_SCOPE)
-endfunction()
-
-function(expect_contains what text needle)
-  string(FIND "${text}" "${needle}" at)
-  if(at EQUAL -1)
-    message(FATAL_ERROR "${what}: expected '${needle}' in:\n${text}")
-  endif()
 endfunction()
 
 function(expect_file path)
@@ -67,13 +61,8 @@ endif()
 
 # The tool has no source path compiled in for its data or its renderer.
 file(STRINGS ${tool} strings REGEX "${SOURCE_DIR}")
-foreach(s IN LISTS strings)
-  foreach(forbidden ${SOURCE_DIR}/data ${SOURCE_DIR}/scripts)
-    string(FIND "${s}" "${forbidden}" at)
-    if(NOT at EQUAL -1)
-      message(FATAL_ERROR "the installed tool refers to ${forbidden}: ${s}")
-    endif()
-  endforeach()
+foreach(forbidden ${SOURCE_DIR}/data ${SOURCE_DIR}/scripts)
+  expect_lacks("the installed tool's strings" "${strings}" "${forbidden}")
 endforeach()
 
 step(version COMMAND ${tool} --version)
@@ -134,10 +123,7 @@ if(MAN_PAGE)
   expect_contains("man page" "${man}" ".TH SHELLSPACE")
   expect_contains("man page" "${man}" "interpolate")
   expect_contains("man page" "${man}" "share/shellspace/data")
-  string(FIND "${man}" "${BUILD_DIR}" at)
-  if(NOT at EQUAL -1)
-    message(FATAL_ERROR "the man page names the build folder ${BUILD_DIR}")
-  endif()
+  expect_lacks("man page" "${man}" "${BUILD_DIR}")
 endif()
 
 # The executable alone, without its shared files: one line naming what is missing.
