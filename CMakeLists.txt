@@ -245,7 +245,10 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_STRIP_FILES ON)
 set(CPACK_DEBIAN_SHELLSPACE_RUNTIME_PACKAGE_NAME shellspace)
 set(CPACK_COMPONENT_SHELLSPACE_RUNTIME_DESCRIPTION
-    "command-line tool for geodesic calculus in the space of thin shells\nshellspace computes discrete geodesics, extrapolation, parallel transport, means, distance matrices and principal geodesic analysis of triangle meshes with an elastic thin-shell energy as the metric, and renders the results.")
+    "command-line tool for geodesic calculus in the space of thin shells
+shellspace computes discrete geodesics, extrapolation, parallel transport,
+means, distance matrices and principal geodesic analysis of triangle meshes,
+with a thin-shell elastic energy as the metric, and renders the results.")
 find_program(SHELLSPACE_DPKG_SHLIBDEPS dpkg-shlibdeps)
 if(SHELLSPACE_DPKG_SHLIBDEPS)
   set(CPACK_DEBIAN_SHELLSPACE_RUNTIME_PACKAGE_SHLIBDEPS ON)
@@ -255,7 +258,9 @@ endif()
 set(CPACK_DEBIAN_SHELLSPACE_RUNTIME_PACKAGE_DEPENDS "python3, python3-numpy, python3-matplotlib, libjs-three")
 set(CPACK_DEBIAN_SHELLSPACE_DEVELOPMENT_PACKAGE_NAME shellspace-dev)
 set(CPACK_COMPONENT_SHELLSPACE_DEVELOPMENT_DESCRIPTION
-    "C++ library for geodesic calculus in the space of thin shells (development files)\nThe headers, the static library libshellspace.a and the CMake package (find_package(shellspace CONFIG), target shellspace::shellspace).")
+    "C++ library for geodesic calculus in the space of thin shells (development)
+The headers, the static library libshellspace.a and the CMake package
+(find_package(shellspace CONFIG), target shellspace::shellspace).")
 set(CPACK_DEBIAN_SHELLSPACE_DEVELOPMENT_PACKAGE_DEPENDS
     "libceres-dev (>= ${SHELLSPACE_CERES_MIN_VERSION}), libeigen3-dev (>= ${SHELLSPACE_EIGEN_MIN_VERSION}), libsuitesparse-dev")
 set(CPACK_DEBIAN_SHELLSPACE_DEVELOPMENT_PACKAGE_SECTION libdevel)
