@@ -60,7 +60,8 @@ if(EXISTS ${prefix}/include OR EXISTS ${prefix}/lib)
 endif()
 
 # The tool has no source path compiled in for its data or its renderer.
-file(STRINGS ${tool} strings REGEX "${SOURCE_DIR}")
+string(REGEX REPLACE "([][+.*?()^$|\\])" "\\\\\\1" source_pattern "${SOURCE_DIR}")
+file(STRINGS ${tool} strings REGEX "${source_pattern}")
 foreach(forbidden ${SOURCE_DIR}/data ${SOURCE_DIR}/scripts)
   expect_lacks("the installed tool's strings" "${strings}" "${forbidden}")
 endforeach()
