@@ -102,6 +102,44 @@ TEST(CliPolicy, SceneRunFollowsThePolicyAndItsKey) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/out/shape_01.obj"));
 }
 
+// An --out that cannot be written fails before the solve (no progress line is
+// printed) with one error line, and the check leaves nothing behind; likewise a
+// scene's output.dir.
+TEST(CliPolicy, UnwritableOutputFailsBeforeTheRun) {
+  const std::string dir = testing::TempDir();
+  std::ofstream(dir + "/a_file") << "in the way\n";
+  const std::string below_file = dir + "/a_file/out";
+  const std::string plates = testing::DataPath("plate.obj") + " " + testing::DataPath("plate_bent.obj");
+  for (const std::string command :
+       {"interpolate " + plates + " --steps 4", "extrapolate " + kHexagons + " --steps 2",
+        "mean " + kHexagons + " --geodesic --steps 2", "distances " + kHexagons + " --steps 2"}) {
+    for (const std::string out : {below_file, dir + "/a_file"}) {
+      const ToolRun run = RunTool(command + " --out " + out);
+      EXPECT_EQ(run.exit_code, 1) << command << ": " << run.err;
+      EXPECT_EQ(CountLines(run.err), 1) << command << ": " << run.err;
+      EXPECT_NE(run.err.find(out + ": cannot create output folder"), std::string::npos) << run.err;
+    }
+  }
+  const std::string scene = dir + "/s.json";
+  std::ofstream(scene) << nlohmann::json{{"task", "interpolate"},
+                                         {"shapes", {testing::DataPath("plate.obj"), testing::DataPath("plate_bent.obj")}},
+                                         {"steps", 4},
+                                         {"output", {{"dir", below_file}}}}
+                              .dump();
+  const ToolRun from_scene = RunTool("run " + scene);
+  EXPECT_EQ(from_scene.exit_code, 1) << from_scene.err;
+  EXPECT_EQ(CountLines(from_scene.err), 1) << from_scene.err;
+  EXPECT_NE(from_scene.err.find(below_file + ": cannot create output folder"), std::string::npos) << from_scene.err;
+  const ToolRun overridden = RunTool("run " + scene + " --quiet --out " + dir + "/good");
+  EXPECT_EQ(overridden.exit_code, 0) << overridden.err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/good/summary.json"));
+  // The probes are gone: only what the test made is there.
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"a_file", "good", "s.json"}));
+}
+
 TEST(CliPolicy, EverySolvingCommandTakesTheFlag) {
   for (const char* command : {"interpolate", "extrapolate", "transport", "combine", "holonomy", "triangle", "modes", "distances", "run"}) {
     const ToolRun help = RunTool(std::string(command) + " --help");

@@ -130,6 +130,11 @@ void WriteSummary(const std::string& folder, const nlohmann::json& summary);
 std::string OutputFolder(const std::string& dir, bool converged, bool keep_unconverged);
 // Creates output folder `dir` and its parents if missing (a one-line error if it cannot).
 void CreateOutputFolder(const std::string& dir);
+// Before any work: throws the one-line error CreateOutputFolder or a write into `dir`
+// would give at the end of a run (a file in the way, a folder that cannot be written
+// or created). Creates nothing: it probes with a temporary folder it removes. Cost: a
+// few system calls.
+void CheckOutputFolder(const std::string& dir);
 // The one error line of an unconverged run ("WHAT did not converge: MESSAGE", and
 // whether DIR was left alone or has the unconverged result); returns exit code 3.
 int ReportUnconverged(const std::string& what, const std::string& message, const std::string& dir,

@@ -1,9 +1,13 @@
 // What the subcommands share: loading inputs, JSON output, progress.
+#include <stdlib.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -48,7 +52,9 @@ InputShapes LoadInputShapes(const std::vector<std::string>& paths) {
 
 void AddOutputFlags(CLI::App* command, OutputSettings* output, const std::string& out_help,
                     const std::string& progress, const std::string& json_details) {
-  command->add_option("--out", output->dir, out_help);
+  // Checked when parsed, before the run: a folder that cannot be written fails now,
+  // not after the solve.
+  command->add_option("--out", output->dir, out_help)->each([](const std::string& dir) { CheckOutputFolder(dir); });
   command->add_flag("--json", output->json, "print the summary as one JSON object (and no progress)" + json_details);
   command->add_flag("--quiet", output->quiet, "no " + (progress.empty() ? "" : progress + " ") + "progress on stderr");
   AddKeepUnconvergedFlag(command, &output->keep_unconverged);
@@ -153,6 +159,27 @@ void WriteSummary(const std::string& folder, const nlohmann::json& summary) {
 
 std::string OutputFolder(const std::string& dir, bool converged, bool keep_unconverged) {
   return converged || keep_unconverged ? dir : "";
+}
+
+void CheckOutputFolder(const std::string& dir) {
+  if (dir.empty()) return;
+  namespace fs = std::filesystem;
+  std::error_code error;
+  fs::path existing = fs::absolute(dir, error).lexically_normal();
+  if (error) throw internal::FileError(dir, "cannot use as output folder (" + error.message() + ")");
+  // The deepest part of the path that exists: the folders below it would be created.
+  while (!fs::exists(fs::symlink_status(existing, error)) && existing.has_relative_path())
+    existing = existing.parent_path();
+  if (!fs::is_directory(existing, error))
+    throw internal::FileError(dir, "cannot create output folder (" + existing.string() + " is not a folder)");
+  // access() says yes to root everywhere; a folder actually made answers for read-only
+  // file systems and /proc-like trees too.
+  std::string probe = (existing / ".shellspace_probe_XXXXXX").string();
+  if (!mkdtemp(probe.data()))
+    throw internal::FileError(dir, std::string(fs::equivalent(existing, dir, error) ? "cannot write into output folder ("
+                                                                                    : "cannot create output folder (") +
+                                       std::strerror(errno) + ")");
+  rmdir(probe.c_str());
 }
 
 void CreateOutputFolder(const std::string& dir) {

@@ -200,6 +200,7 @@ SceneTask MakeSceneTask(const std::string& name) {
             scene.Finish();
             overrides.ApplyTo(&settings.output);
             try {
+              CheckOutputFolder(settings.output.dir);
               return RunSettings(settings);
             } catch (const Error& e) {
               throw Error(scene.file() + ": " + e.what());
