@@ -91,6 +91,7 @@ add_library(shellspace
   src/linalg/fill_ordering.cc
   src/linalg/supernodal_cholesky.cc
   src/linalg/umfpack_lu.cc
+  src/linalg/memory_budget.cc
   src/core/names.cc
   src/core/fixed_vertices.cc
   src/solvers/ceres_termination.cc

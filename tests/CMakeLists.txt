@@ -47,6 +47,8 @@ target_include_directories(test_block_pcg PRIVATE ${PROJECT_SOURCE_DIR}/src)
 shellspace_test(test_vertex_dofs)
 target_include_directories(test_vertex_dofs PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # The parallel supernodal triangular solve (src/linalg/supernodal_solve.h), against cholmod_solve2.
+shellspace_test(test_memory_budget)
+target_include_directories(test_memory_budget PRIVATE ${PROJECT_SOURCE_DIR}/src)
 shellspace_test(test_supernodal_solve)
 target_include_directories(test_supernodal_solve PRIVATE ${PROJECT_SOURCE_DIR}/src)
 

@@ -1,5 +1,9 @@
 #include "linalg/supernodal_cholesky.h"
 
+#include <string>
+
+#include "linalg/memory_budget.h"
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -52,6 +56,17 @@ bool SupernodalCholesky::Analyze(const cholmod_sparse& a) {
   if (factor_ != nullptr) cholmod_free_factor(&factor_, context_.get());
   factor_ = cholmod_analyze(const_cast<cholmod_sparse*>(&a), context_.get());
   if (factor_ == nullptr) return false;
+  // The numeric factor's values (a supernodal factor's dense blocks, xsize, or the
+  // factor's non-zeros) and a row index per non-zero at most.
+  const double values = factor_->is_super ? static_cast<double>(factor_->xsize) : context_->lnz;
+  const double bytes = values * sizeof(double) + context_->lnz * sizeof(int);
+  try {
+    CheckFitsInMemory(bytes, "a sparse Cholesky factor of " + std::to_string(factor_->n) + " unknowns (" +
+                                 std::to_string(static_cast<long long>(context_->lnz)) + " non-zeros)");
+  } catch (...) {
+    cholmod_free_factor(&factor_, context_.get());
+    throw;
+  }
   if (options_.advise_huge_pages) {
     // The numeric factor allocated now (CHOLMOD leaves it uninitialized) and advised
     // before the factorization first writes it.

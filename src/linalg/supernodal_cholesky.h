@@ -60,7 +60,8 @@ class SupernodalCholesky {
   SupernodalCholesky(const SupernodalCholesky&) = delete;
   SupernodalCholesky& operator=(const SupernodalCholesky&) = delete;
 
-  // The symbolic analysis of a's pattern, replacing an earlier one. False if CHOLMOD fails.
+  // The symbolic analysis of a's pattern, replacing an earlier one. False if CHOLMOD
+  // fails; throws Error if the numeric factor would not fit in memory (memory_budget.h).
   bool Analyze(const cholmod_sparse& a);
   bool analyzed() const { return factor_ != nullptr; }
 

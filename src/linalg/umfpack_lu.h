@@ -35,7 +35,8 @@ class UmfpackLu {
   UmfpackLu& operator=(const UmfpackLu&) = delete;
 
   // The symbolic analysis on the first call, the numeric factorization on every call.
-  // False if UMFPACK fails or A is singular.
+  // False if UMFPACK fails or A is singular; throws Error if the first factorization
+  // would not fit in memory (memory_budget.h).
   bool Factorize(int n, const int* ap, const int* ai, const double* ax);
   // x = A^{-1} b for the last factorized A; false if UMFPACK fails.
   bool Solve(const Eigen::VectorXd& b, Eigen::VectorXd* x);
