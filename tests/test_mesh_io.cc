@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -741,7 +742,31 @@ TEST_F(MeshIoShape, LoadCompatiblePositions) {
   const TriangleMesh other = Grid(2, 3);  // also 12 vertices
   WriteMesh(PathOf("other.ply"), other.vertices, other.faces);
   EXPECT_EQ(error(PathOf("other.ply")),
-            PathOf("other.ply") + ": face 0 is (0, 1, 4) but in the reference mesh it is (0, 1, 5)");
+            PathOf("other.ply") + ": face 0 (0, 1, 4) is not a triangle of the reference mesh");
+
+  // The same oriented triangles, shuffled and rotated cyclically, are the same surface.
+  std::vector<int> order(grid.faces.rows());
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), rng);
+  Faces same = grid.faces(order, Eigen::all);
+  for (Eigen::Index f = 0; f < same.rows(); ++f)
+    for (int r = 0; r < f % 3; ++r) same.row(f) = Eigen::RowVector3i(same(f, 1), same(f, 2), same(f, 0)).eval();
+  ASSERT_NE(same, grid.faces);
+  WriteMesh(PathOf("rotated.obj"), moved, same);
+  EXPECT_EQ(LoadCompatiblePositions(PathOf("rotated.obj"), reference.topology), moved);
+  // A reversed triangle, or one listed twice (in place of another), is not.
+  Faces reversed = same;
+  reversed.row(4) = Eigen::RowVector3i(same(4, 2), same(4, 1), same(4, 0)).eval();
+  WriteMesh(PathOf("reversed.obj"), moved, reversed);
+  EXPECT_EQ(error(PathOf("reversed.obj")),
+            PathOf("reversed.obj") + ": face 4 " + "(" + std::to_string(reversed(4, 0)) + ", " +
+                std::to_string(reversed(4, 1)) + ", " + std::to_string(reversed(4, 2)) +
+                ") has the opposite orientation of the reference mesh's triangle");
+  Faces repeated = grid.faces;
+  repeated.row(7) = grid.faces.row(2);
+  WriteMesh(PathOf("repeated.obj"), moved, repeated);
+  EXPECT_EQ(error(PathOf("repeated.obj")).find(PathOf("repeated.obj") + ": face 7 "), 0u)
+      << error(PathOf("repeated.obj"));
 
   const TriangleMesh smaller = Grid(2, 2);
   WriteMesh(PathOf("smaller.ply"), smaller.vertices, smaller.faces);

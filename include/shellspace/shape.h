@@ -23,8 +23,11 @@ struct Shape {
 // "a.ply: edge (3, 7) has 3 faces (non-manifold)".
 Shape LoadShape(const std::string& path);
 
-// Reads a mesh that must share `topology` (same vertex count and face list); throws
-// shellspace::Error naming the file and the difference otherwise.
+// Reads a mesh that must share `topology`: the same vertex count and the same oriented
+// triangles, in any order and with their vertices rotated cyclically ((8, 7, 5) is
+// (5, 8, 7)); throws shellspace::Error naming the file and the first face that differs
+// otherwise (not a triangle of the reference, reversed, or repeated). Cost: O(m log m)
+// for m faces where the face lists are not identical.
 Positions LoadCompatiblePositions(const std::string& path, const Topology& topology);
 
 }  // namespace shellspace
