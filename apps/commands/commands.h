@@ -63,6 +63,16 @@ struct CommandFailed {
   int exit_code;
 };
 
+// The tool's shared files, found relative to the running executable (/proc/self/exe,
+// symbolic links resolved), never by a source path: EXE_DIR/SHELLSPACE_SHARE_FROM_BIN,
+// PREFIX/share/shellspace for PREFIX/bin/shellspace. The build tree mirrors that layout
+// (build/bin/shellspace, build/share/shellspace: CMakeLists.txt). It holds render.py
+// (the renderer of `render`) and data/ (the shipped meshes, data/collection and
+// data/scenes, whose relative mesh paths stay valid there).
+std::string ShareDir();
+// ShareDir()/data/NAME, a mesh of a built-in example; a one-line error if it is missing.
+std::string ShippedMesh(const std::string& name);
+
 // Input shapes that share one connectivity, read from files (notes printed to stderr).
 struct InputShapes {
   Topology topology;
@@ -120,6 +130,11 @@ void WriteSummary(const std::string& folder, const nlohmann::json& summary);
 std::string OutputFolder(const std::string& dir, bool converged, bool keep_unconverged);
 // Creates output folder `dir` and its parents if missing (a one-line error if it cannot).
 void CreateOutputFolder(const std::string& dir);
+// Before any work: throws the one-line error CreateOutputFolder or a write into `dir`
+// would give at the end of a run (a file in the way, a folder that cannot be written
+// or created). Creates nothing: it probes with a temporary folder it removes. Cost: a
+// few system calls.
+void CheckOutputFolder(const std::string& dir);
 // The one error line of an unconverged run ("WHAT did not converge: MESSAGE", and
 // whether DIR was left alone or has the unconverged result); returns exit code 3.
 int ReportUnconverged(const std::string& what, const std::string& message, const std::string& dir,
@@ -153,6 +168,9 @@ void RegisterRenderCommand(CLI::App* app);  // render.cc: pictures of an output 
 // Principal geodesic analysis (pga.cc) and projection onto a saved model (project.cc).
 void RegisterPgaCommand(CLI::App* app);
 void RegisterProjectCommand(CLI::App* app);
+// `shellspace completion bash` (completion.cc, hidden): the bash completion script,
+// generated from the options registered on `app` (call it after all the others).
+void RegisterCompletionCommand(CLI::App* app);
 
 }  // namespace cli
 }  // namespace shellspace
