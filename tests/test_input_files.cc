@@ -33,15 +33,7 @@ namespace fs = std::filesystem;
 
 const char kTriangleObj[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 
-// The message of the Error `read` throws, or "(no error)".
-std::string ErrorOf(const std::function<void()>& read) {
-  try {
-    read();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::ErrorOf;
 
 // One line, starting with the path, containing `words`.
 void ExpectFileError(const std::string& message, const std::string& path, const std::string& words) {

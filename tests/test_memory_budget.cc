@@ -24,14 +24,7 @@ struct BudgetLimit {
   ~BudgetLimit() { internal::SetMemoryBudgetLimit(0.0); }
 };
 
-std::string ErrorOf(const std::function<void()>& run) {
-  try {
-    run();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 TEST(MemoryBudget, SystemFigureIsPositiveAndALimitReplacesIt) {
   EXPECT_GT(internal::MemoryBudgetBytes(), 0.0);

@@ -2,6 +2,7 @@
 #ifndef SHELLSPACE_TESTS_TEST_UTIL_H_
 #define SHELLSPACE_TESTS_TEST_UTIL_H_
 
+#include <functional>
 #include <random>
 #include <string>
 
@@ -28,6 +29,9 @@ double AlignedDistance(const Positions& a, const Positions& b);
 
 // A fresh empty temporary directory (removed by the OS, not by the test).
 std::string TempDir();
+
+// The message of the shellspace::Error `run` throws, or "(no error)".
+std::string ErrorOf(const std::function<void()>& run);
 
 // The contents of a file ("" if it cannot be read).
 std::string ReadFile(const std::string& path);

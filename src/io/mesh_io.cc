@@ -6,9 +6,8 @@
 // two passes: the first checks every value and index and counts vertices and
 // triangles, the second stores straight into the Positions and Faces it returns. So
 // the memory a read needs is the mesh's, whatever the file holds, and a bad file is
-// refused before anything large is allocated. The readers accept and refuse what
-// CGAL 5.5's readers, which shellspace used before, read correctly, and refuse what
-// those misread:
+// refused before anything large is allocated. The readers accept what CGAL 5.5's
+// readers read correctly and refuse what those misread:
 //
 // PLY: CGAL trusts the header. It fills a missing x/y/z with 0, dereferences null
 // when x/y/z is not float/double, misaligns every later value after a property
