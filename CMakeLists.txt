@@ -96,6 +96,7 @@ add_library(shellspace
   src/solvers/ceres_termination.cc
   src/calculus/pga.cc
   src/io/pga_model_io.cc
+  src/io/summary_json.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "io/summary_json.h"
 #include "shellspace/accuracy.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/interpolation.h"
@@ -105,8 +106,12 @@ class ProgressWithTimeLeft {
   std::chrono::steady_clock::time_point start_;
 };
 
-// {"membrane", "bending", "total"} of an energy split.
-nlohmann::json EnergyJson(const EnergySplit& energy);
+// The summaries' pieces and builders, shared with the Python module (io/summary_json.h).
+using internal::EnergyJson;
+using internal::ModelSizeJson;
+using internal::PeakMemoryMegabytes;
+using internal::ProblemJson;
+using internal::SummaryRun;
 
 // Writes DIR/summary.json (pretty, full precision) atomically.
 void WriteSummary(const std::string& folder, const nlohmann::json& summary);
@@ -126,13 +131,6 @@ int ReportUnconverged(const std::string& what, const std::string& message, const
                       bool keep_unconverged);
 // --keep-unconverged.
 void AddKeepUnconvergedFlag(CLI::App* command, bool* keep_unconverged);
-
-// The summary keys every solving command shares: peak_memory_mb, vertices, faces,
-// fixed_vertices (count in the mask) and material {mu, lambda, bending_weight}.
-nlohmann::json ProblemJson(const Topology& topology, const std::vector<bool>& fixed, const Material& material);
-
-// The process's peak resident memory so far, in MB.
-double PeakMemoryMegabytes();
 
 // One-line progress messages to stderr, or nothing when quiet.
 std::function<void(const std::string&)> ProgressPrinter(bool quiet);

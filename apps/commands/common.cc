@@ -1,6 +1,4 @@
 // What the subcommands share: loading inputs, JSON output, progress.
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -127,10 +125,6 @@ std::string ProgressWithTimeLeft::Line(const std::string& what, int done, int to
   return line + ")";
 }
 
-nlohmann::json EnergyJson(const EnergySplit& energy) {
-  return {{"membrane", energy.membrane}, {"bending", energy.bending}, {"total", energy.total}};
-}
-
 void WriteSummary(const std::string& folder, const nlohmann::json& summary) {
   internal::WriteTextFileAtomically(folder + "/summary.json", summary.dump(2) + "\n");
 }
@@ -158,20 +152,6 @@ int ReportUnconverged(const std::string& what, const std::string& message, const
 void AddKeepUnconvergedFlag(CLI::App* command, bool* keep_unconverged) {
   command->add_flag("--keep-unconverged", *keep_unconverged,
                     "write --out even if the solve does not converge (summary: \"converged\": false; exit code 3)");
-}
-
-nlohmann::json ProblemJson(const Topology& topology, const std::vector<bool>& fixed, const Material& material) {
-  return {{"peak_memory_mb", PeakMemoryMegabytes()},
-          {"vertices", topology.num_vertices},
-          {"faces", topology.num_faces()},
-          {"fixed_vertices", std::count(fixed.begin(), fixed.end(), true)},
-          {"material", {{"mu", material.mu}, {"lambda", material.lambda}, {"bending_weight", material.bending_weight}}}};
-}
-
-double PeakMemoryMegabytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;  // kilobytes on Linux
 }
 
 std::function<void(const std::string&)> ProgressPrinter(bool quiet) {

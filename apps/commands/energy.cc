@@ -48,19 +48,9 @@ int RunSettings(const EnergySettings& s) {
   ElasticEnergyOptions options;
   options.membrane = terms != Terms::kBending;
   const EnergySplit energy = ElasticEnergy(shape.topology, shape.positions, deformed, material, options);
-  // Elements evaluated per term, next to the full model's.
-  const int faces = shape.topology.num_faces(), hinges = static_cast<int>(shape.topology.hinges.size());
-  const bool bending = options.bending && material.bending_weight > 0.0;
-  const nlohmann::json out = {{"membrane", energy.membrane},
-                              {"bending", energy.bending},
-                              {"total", energy.total},
-                              {"vertices", shape.topology.num_vertices},
-                              {"faces", faces},
-                              {"terms", s.terms},
-                              {"model",
-                               {{"modelled", {{"membrane_blocks", options.membrane ? faces : 0},
-                                              {"bending_blocks", bending ? hinges : 0}}},
-                                {"full", {{"membrane_blocks", faces}, {"bending_blocks", hinges}}}}}};
+  const int faces = shape.topology.num_faces();
+  const nlohmann::json out = internal::EnergySummaryJson(shape.topology, energy, s.terms, options.membrane,
+                                                         options.bending && material.bending_weight > 0.0);
   if (!s.output.dir.empty()) WriteSummary(s.output.dir, out);
   if (s.output.json) {
     std::cout << out.dump() << "\n";

@@ -83,41 +83,8 @@ nlohmann::json WriteScene(const ExtrapolateSettings& s) {
 nlohmann::json Summary(const ExtrapolateSettings& s, const InputShapes& in, const Material& material,
                        const ExtrapolationOptions& options, const ShootingReport& report,
                        const std::vector<std::string>& files) {
-  nlohmann::json steps = nlohmann::json::array();
-  for (const ShootingStep& step : report.steps) {
-    steps.push_back({{"shape", step.shape},
-                     {"membrane", step.energy.membrane},
-                     {"bending", step.energy.bending},
-                     {"total", step.energy.total},
-                     {"iterations", step.solve.iterations},
-                     {"factorizations", step.solve.factorizations},
-                     {"fallback", step.solve.fallback},
-                     {"residual", step.solve.residual},
-                     {"initial_residual", step.solve.initial_residual},
-                     {"tolerance", step.solve.tolerance},
-                     {"converged", step.solve.converged},
-                     {"termination", NameOf(step.solve.termination)},
-                     {"seconds", step.solve.seconds},
-                     {"seconds_split",
-                      {{"evaluation", step.solve.seconds_derivatives},
-                       {"linear_solver", step.solve.seconds_linear_solves}}}});
-  }
-  nlohmann::json summary = {
-          {"steps", steps},
-          {"initial", EnergyJson(report.initial_energy)},
-          {"converged", report.converged},
-          {"termination", NameOf(report.termination)},
-          {"message", report.message},
-          {"seconds", report.seconds},
-          {"terms", s.terms},
-          {"solver", s.solver},
-          {"accuracy", s.accuracy},
-          {"reuse_factorization", options.reuse_factorization},
-          {"fixed_motion", NameOf(options.fixed.motion)},
-          {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
-          {"files", files}};
-  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
-  return summary;
+  return internal::ShootingSummaryJson(
+      report, options, {in.topology, options.fixed.mask, material, s.terms, s.solver, s.accuracy, files});
 }
 
 int RunSettings(const ExtrapolateSettings& settings) {

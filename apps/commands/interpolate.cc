@@ -85,36 +85,8 @@ nlohmann::json WriteScene(const InterpolateSettings& s) {
 nlohmann::json Summary(const InterpolateSettings& s, const InputShapes& in, const Material& material,
                        const InterpolationOptions& options, const InterpolationReport& report,
                        const std::vector<std::string>& files) {
-  const int K = s.steps;
-  nlohmann::json steps = nlohmann::json::array();
-  for (const EnergySplit& w : report.steps) {
-    // Dissipation of step k: K^2 W[s_{k-1}, s_k], constant along a geodesic.
-    steps.push_back({{"membrane", K * K * w.membrane}, {"bending", K * K * w.bending}, {"total", K * K * w.total}});
-  }
-  nlohmann::json summary = {
-          {"steps_K", K},
-          {"path_energy", report.path_energy},
-          {"length", report.length},
-          {"steps", steps},
-          {"converged", report.converged},
-          {"termination", NameOf(report.termination)},
-          {"message", report.message},
-          {"iterations", report.iterations},
-          {"el_residual", report.el_residual},
-          {"initial_el_residual", report.initial_el_residual},
-          {"seconds", report.seconds},
-          {"seconds_split",
-           {{"derivatives", report.seconds_derivatives},
-            {"linear_solves", report.seconds_linear_solves},
-            {"line_search", report.seconds_line_search}}},
-          {"coarse_iterations", report.coarse_iterations},
-          {"terms", s.terms},
-          {"solver", s.solver},
-          {"accuracy", s.accuracy},
-          {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
-          {"files", files}};
-  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
-  return summary;
+  return internal::InterpolationSummaryJson(
+      s.steps, report, {in.topology, options.fixed.mask, material, s.terms, s.solver, s.accuracy, files});
 }
 
 int RunSettings(const InterpolateSettings& settings) {

@@ -114,32 +114,9 @@ int RunSettings(const MeanSettings& settings) {
         files.push_back(f);
     }
   }
-  nlohmann::json inputs = nlohmann::json::array();
-  for (std::size_t i = 0; i < in.shapes.size(); ++i)
-    inputs.push_back({{"file", paths[i]}, {"weight", report.weights[i]}, {"energy", report.energies[i]}});
-  nlohmann::json summary = {{"mean", s.geodesic ? "geodesic" : "elastic"},
-                            {"objective", report.objective},
-                            {"converged", report.converged},
-                            {"termination", NameOf(report.termination)},
-                            {"message", report.message},
-                            {"iterations", report.iterations},
-                            {"el_residual", report.el_residual},
-                            {"initial_el_residual", report.initial_el_residual},
-                            {"tolerance", report.tolerance},
-                            {"seconds", report.seconds},
-                            {"inputs", inputs},
-                            {"accuracy", s.accuracy},
-                            {"terms", s.terms},
-                            {"files", files}};
-  if (s.geodesic) {
-    summary["steps_K"] = s.steps;
-    summary["elastic_average_iterations"] = report.elastic_average_iterations;
-    summary["coarse_iterations"] = report.coarse_iterations;
-  } else {
-    summary["start"] = report.start_index >= 0 ? nlohmann::json(paths[report.start_index])
-                                               : nlohmann::json(s.defaults.initial_mean.size() ? "given" : "average");
-  }
-  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
+  const nlohmann::json summary =
+      internal::MeanSummaryJson(s.geodesic, s.steps, report, paths, s.defaults.initial_mean.size() != 0,
+                                {in.topology, options.fixed.mask, material, s.terms, "", s.accuracy, files});
   char text[400];
   std::snprintf(text, sizeof(text), "%s of %zu shapes: objective %.12g, %d iterations, EL residual %.3g, %.2f s\n%s\n",
                 s.geodesic ? "geodesic mean" : "elastic average", in.shapes.size(), report.objective,

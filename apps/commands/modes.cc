@@ -98,7 +98,7 @@ int RunSettings(const ModesSettings& settings) {
   const bool converged = s.shoot_mode < 0 || report.converged;
   const std::string out = OutputFolder(s.output.dir, converged, s.output.keep_unconverged);
   std::vector<std::string> files;
-  nlohmann::json modes = nlohmann::json::array();
+  std::vector<std::string> mode_files;
   for (int i = 0; i < s.modes; ++i) {
     std::string file;
     if (!out.empty()) {
@@ -110,22 +110,11 @@ int RunSettings(const ModesSettings& settings) {
       WriteMesh(file, in.shapes[0] + scale * e.modes[i], in.topology.faces);
       files.push_back(file);
     }
-    modes.push_back({{"eigenvalue", e.values[i]}, {"file", file}});
+    mode_files.push_back(file);
   }
-  nlohmann::json summary = {{"modes", modes},
-                            {"rigid_eigenvalues", std::vector<double>(e.rigid_values.data(),
-                                                                      e.rigid_values.data() + e.rigid_values.size())},
-                            {"problem", s.plain ? "plain: G v = lambda v" : "generalized: G v = lambda M v, lumped areas"},
-                            {"metric", "G = 1/2 d_2^2 W[s, s]"},
-                            {"hessian", s.hessian},
-                            {"accuracy", s.accuracy},
-                            {"shift", e.shift},
-                            {"restarts", e.iterations},
-                            {"operations", e.operations},
-                            {"seconds", e.seconds},
-                            {"vertices", in.topology.num_vertices},
-                            {"material", {{"mu", material.mu}, {"lambda", material.lambda},
-                                          {"bending_weight", material.bending_weight}}}};
+  const std::vector<bool> no_fixed;
+  nlohmann::json summary = internal::ModesSummaryJson(e, options, mode_files, s.hessian,
+                                                      {in.topology, no_fixed, material, s.terms, "", s.accuracy, {}});
   std::string message;
   if (s.shoot_mode >= 0) {
     nlohmann::json steps = nlohmann::json::array();

@@ -476,13 +476,6 @@ void WriteOutput(const OutputSettings& output, nlohmann::json* scene) {
   (*scene)["output"] = o;
 }
 
-nlohmann::json ModelSizeJson(const ModelSize& size) {
-  return {{"variables", size.variables},
-          {"vertices", size.vertices},
-          {"membrane_blocks", size.membrane_blocks},
-          {"bending_blocks", size.bending_blocks}};
-}
-
 std::string ModelSizeLine(const ModelSize& modelled, const ModelSize& full) {
   auto pair = [](long long a, long long b) { return std::to_string(a) + " of " + std::to_string(b); };
   return pair(modelled.variables, full.variables) + " variables, " + pair(modelled.membrane_blocks, full.membrane_blocks) +

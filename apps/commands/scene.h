@@ -216,9 +216,7 @@ SceneTask MakeSceneTask(const std::string& name) {
 // exist) without computing: `shellspace run --check`, and the scene fuzzer.
 void CheckScene(SceneReader& scene);  // run.cc
 
-// {"variables", "vertices", "membrane_blocks", "bending_blocks"} and a one-line
-// "modelled of full" comparison for the text output.
-nlohmann::json ModelSizeJson(const ModelSize& size);
+// A one-line "modelled of full" comparison of model sizes for the text output.
 std::string ModelSizeLine(const ModelSize& modelled, const ModelSize& full);
 
 // The tasks of the subcommands (defined next to them); run.cc lists them.

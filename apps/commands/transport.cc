@@ -220,46 +220,9 @@ LadderRun PrepareLadder(const LadderSettings& s, const std::string& task, double
   return run;
 }
 
-nlohmann::json RungsJson(const TransportResult& r) {
-  nlohmann::json rungs = nlohmann::json::array();
-  for (const ParallelogramReport& p : r.rungs) {
-    nlohmann::json extrapolation = nlohmann::json::array();
-    for (const ExtrapolationReport& e : p.extrapolation)
-      extrapolation.push_back({{"iterations", e.iterations}, {"residual", e.residual}, {"seconds", e.seconds}});
-    rungs.push_back({{"converged", p.converged},
-                     {"termination", NameOf(p.termination)},
-                     {"seconds", p.seconds},
-                     {"diagonal",
-                      {{"iterations", p.diagonal.iterations + p.diagonal.coarse_iterations},
-                       {"el_residual", p.diagonal.el_residual},
-                       {"path_energy", p.diagonal.path_energy},
-                       {"seconds", p.diagonal.seconds}}},
-                     {"half",
-                      {{"iterations", p.half.iterations + p.half.coarse_iterations},
-                       {"el_residual", p.half.el_residual},
-                       {"seconds", p.half.seconds}}},
-                     {"extrapolation", extrapolation}});
-  }
-  return rungs;
-}
-
-// What every ladder summary has: settings, the result's energies, convergence, timing.
-nlohmann::json LadderJson(const LadderSettings& s, const InputShapes& in, const Material& material,
-                          const TransportOptions& options, const TransportResult& r, const Positions& base_end) {
-  nlohmann::json summary = {
-          {"steps_K", s.steps},
-          {"epsilon", s.epsilon},
-          {"rungs", RungsJson(r)},
-          {"transported_energy", EnergyJson(ElasticEnergy(in.topology, base_end, r.shape, material))},
-          {"max_displacement", r.variation.rowwise().norm().maxCoeff()},
-          {"converged", r.converged},
-          {"termination", NameOf(r.termination)},
-          {"message", r.message},
-          {"seconds", r.seconds},
-          {"solver", s.solver},
-          {"accuracy", s.accuracy}};
-  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
-  return summary;
+// The summary's settings of a ladder run.
+SummaryRun LadderSummaryRun(const LadderSettings& s, const LadderRun& run, std::vector<std::string> files = {}) {
+  return {run.in.topology, run.options.fixed.mask, run.material, s.terms, s.solver, s.accuracy, std::move(files)};
 }
 
 // The flags of every ladder command; `ladder` false for the triangle (no
@@ -316,13 +279,8 @@ int RunSettings(const TransportSettings& settings) {
     files = WritePathShapes(out, base, in.topology.faces, in.extension, "base");
     files.push_back(WriteShape(out, "transported", r.shape, in));
   }
-  nlohmann::json summary = LadderJson(s, in, run.material, options, r, base.back());
-  summary["num_rungs"] = s.rungs;
-  summary["base_path_energy"] = base_report.path_energy;
-  summary["base_seconds"] = base_report.seconds;
-  summary["variation_energy"] = EnergyJson(ElasticEnergy(in.topology, in.shapes[0], in.shapes[2], run.material));
-  summary["files"] = files;
-  summary["converged"] = converged;  // the base geodesic's too
+  const nlohmann::json summary = internal::TransportSummaryJson(options, s.rungs, base_report, base.back(), r,
+                                                                in.shapes[0], in.shapes[2], LadderSummaryRun(s, run, files));
   char text[400];
   std::snprintf(text, sizeof(text),
                 "transported along %d rungs (K = %d, eps = %g): W[target, transported] %.12g (variation W %.12g), "
@@ -355,8 +313,7 @@ int RunSettings(const CombineSettings& settings) {
     if (options.progress) options.progress(std::string("method ") + m.name);
     const CombineResult r = Combine(in.topology, in.shapes[0], in.shapes[1], in.shapes[2], m.value, s.rungs,
                                     run.material, options);
-    nlohmann::json j = LadderJson(s, in, run.material, options, r.transport, r.base.back());
-    j["energy_from_s"] = EnergyJson(ElasticEnergy(in.topology, in.shapes[0], r.transport.shape, run.material));
+    const nlohmann::json j = internal::CombineMethodJson(options, r, in.shapes[0], LadderSummaryRun(s, run));
     results[m.name] = j;
     shapes.push_back(r.transport.shape);
     if (!r.transport.converged && converged) {
@@ -403,12 +360,8 @@ int RunSettings(const HolonomySettings& settings) {
     files = WritePathShapes(out, h.loop, in.topology.faces, in.extension, "loop");
     files.push_back(WriteShape(out, "returned", h.returned, in));
   }
-  nlohmann::json summary = LadderJson(s, in, run.material, options, h.transport, in.shapes[0]);
-  summary["edge_steps"] = s.edge_steps;
-  summary["holonomy_l2"] = h.distance;
-  summary["variation_l2"] = h.variation_norm;
-  summary["relative_holonomy"] = h.distance / h.variation_norm;
-  summary["files"] = files;
+  const nlohmann::json summary =
+      internal::HolonomySummaryJson(options, s.edge_steps, in.shapes[0], h, LadderSummaryRun(s, run, files));
   char text[300];
   std::snprintf(text, sizeof(text), "holonomy: L2 distance %.6e of a variation of L2 norm %.6e (relative %.3e), %.2f s\n%s\n",
                 h.distance, h.variation_norm, h.distance / h.variation_norm, h.transport.seconds,
@@ -441,27 +394,10 @@ int RunSettings(const TriangleSettings& settings) {
       }
     files.push_back(WriteShape(out, "barycenter", t.barycenter, in));
   }
-  nlohmann::json points = nlohmann::json::array();
   int farther = 0;
-  for (const TriangleEdgePoint& p : t.points) {
-    points.push_back({{"edge", p.edge}, {"t", p.t}, {"distance", p.distance}, {"flat", p.flat},
-                      {"excess", p.distance - p.flat}});
-    farther += p.distance > p.flat;
-  }
-  nlohmann::json summary = {{"edge_steps", s.edge_steps},
-                            {"spoke_steps", s.steps},
-                            {"edge_lengths", t.edge_lengths},
-                            {"vertex_distances", t.vertex_distances},
-                            {"objective", t.objective},
-                            {"points", points},
-                            {"converged", t.converged},
-                            {"termination", NameOf(t.termination)},
-                            {"message", t.message},
-                            {"seconds", t.seconds},
-                            {"solver", s.solver},
-                            {"accuracy", s.accuracy},
-                            {"files", files}};
-  summary.update(ProblemJson(in.topology, run.options.fixed.mask, run.material));
+  for (const TriangleEdgePoint& p : t.points) farther += p.distance > p.flat;
+  const nlohmann::json summary =
+      internal::TriangleSummaryJson(s.edge_steps, s.steps, t, LadderSummaryRun(s, run, files));
   char text[400];
   std::snprintf(text, sizeof(text),
                 "geodesic triangle: edge lengths %.6g %.6g %.6g; barycenter at distances %.6g %.6g %.6g from the "

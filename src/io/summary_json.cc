@@ -1,0 +1,292 @@
+// The JSON summaries of the computations (summary_json.h).
+#include "io/summary_json.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+
+#include "shellspace/names.h"
+
+namespace shellspace {
+namespace internal {
+
+nlohmann::json EnergyJson(const EnergySplit& energy) {
+  return {{"membrane", energy.membrane}, {"bending", energy.bending}, {"total", energy.total}};
+}
+
+nlohmann::json ModelSizeJson(const ModelSize& size) {
+  return {{"variables", size.variables},
+          {"vertices", size.vertices},
+          {"membrane_blocks", size.membrane_blocks},
+          {"bending_blocks", size.bending_blocks}};
+}
+
+double PeakMemoryMegabytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // kilobytes on Linux
+}
+
+namespace {
+
+nlohmann::json MaterialJson(const Material& material) {
+  return {{"mu", material.mu}, {"lambda", material.lambda}, {"bending_weight", material.bending_weight}};
+}
+
+}  // namespace
+
+nlohmann::json ProblemJson(const Topology& topology, const std::vector<bool>& fixed, const Material& material) {
+  return {{"peak_memory_mb", PeakMemoryMegabytes()},
+          {"vertices", topology.num_vertices},
+          {"faces", topology.num_faces()},
+          {"fixed_vertices", std::count(fixed.begin(), fixed.end(), true)},
+          {"material", MaterialJson(material)}};
+}
+
+nlohmann::json EnergySummaryJson(const Topology& topology, const EnergySplit& energy, const std::string& terms,
+                                 bool membrane, bool bending) {
+  // Elements evaluated per term, next to the full model's.
+  const int faces = topology.num_faces(), hinges = static_cast<int>(topology.hinges.size());
+  return {{"membrane", energy.membrane},
+          {"bending", energy.bending},
+          {"total", energy.total},
+          {"vertices", topology.num_vertices},
+          {"faces", faces},
+          {"terms", terms},
+          {"model",
+           {{"modelled", {{"membrane_blocks", membrane ? faces : 0}, {"bending_blocks", bending ? hinges : 0}}},
+            {"full", {{"membrane_blocks", faces}, {"bending_blocks", hinges}}}}}};
+}
+
+nlohmann::json InterpolationSummaryJson(int num_steps, const InterpolationReport& report, const SummaryRun& run) {
+  const int K = num_steps;
+  nlohmann::json steps = nlohmann::json::array();
+  for (const EnergySplit& w : report.steps) {
+    // Dissipation of step k: K^2 W[s_{k-1}, s_k], constant along a geodesic.
+    steps.push_back({{"membrane", K * K * w.membrane}, {"bending", K * K * w.bending}, {"total", K * K * w.total}});
+  }
+  nlohmann::json summary = {
+          {"steps_K", K},
+          {"path_energy", report.path_energy},
+          {"length", report.length},
+          {"steps", steps},
+          {"converged", report.converged},
+          {"termination", NameOf(report.termination)},
+          {"message", report.message},
+          {"iterations", report.iterations},
+          {"el_residual", report.el_residual},
+          {"initial_el_residual", report.initial_el_residual},
+          {"seconds", report.seconds},
+          {"seconds_split",
+           {{"derivatives", report.seconds_derivatives},
+            {"linear_solves", report.seconds_linear_solves},
+            {"line_search", report.seconds_line_search}}},
+          {"coarse_iterations", report.coarse_iterations},
+          {"terms", run.terms},
+          {"solver", run.solver},
+          {"accuracy", run.accuracy},
+          {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
+          {"files", run.files}};
+  summary.update(ProblemJson(run.topology, run.fixed, run.material));
+  return summary;
+}
+
+nlohmann::json ShootingSummaryJson(const ShootingReport& report, const ExtrapolationOptions& options,
+                                   const SummaryRun& run) {
+  nlohmann::json steps = nlohmann::json::array();
+  for (const ShootingStep& step : report.steps) {
+    steps.push_back({{"shape", step.shape},
+                     {"membrane", step.energy.membrane},
+                     {"bending", step.energy.bending},
+                     {"total", step.energy.total},
+                     {"iterations", step.solve.iterations},
+                     {"factorizations", step.solve.factorizations},
+                     {"fallback", step.solve.fallback},
+                     {"residual", step.solve.residual},
+                     {"initial_residual", step.solve.initial_residual},
+                     {"tolerance", step.solve.tolerance},
+                     {"converged", step.solve.converged},
+                     {"termination", NameOf(step.solve.termination)},
+                     {"seconds", step.solve.seconds},
+                     {"seconds_split",
+                      {{"evaluation", step.solve.seconds_derivatives},
+                       {"linear_solver", step.solve.seconds_linear_solves}}}});
+  }
+  nlohmann::json summary = {
+          {"steps", steps},
+          {"initial", EnergyJson(report.initial_energy)},
+          {"converged", report.converged},
+          {"termination", NameOf(report.termination)},
+          {"message", report.message},
+          {"seconds", report.seconds},
+          {"terms", run.terms},
+          {"solver", run.solver},
+          {"accuracy", run.accuracy},
+          {"reuse_factorization", options.reuse_factorization},
+          {"fixed_motion", NameOf(options.fixed.motion)},
+          {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
+          {"files", run.files}};
+  summary.update(ProblemJson(run.topology, run.fixed, run.material));
+  return summary;
+}
+
+namespace {
+
+nlohmann::json RungsJson(const TransportResult& r) {
+  nlohmann::json rungs = nlohmann::json::array();
+  for (const ParallelogramReport& p : r.rungs) {
+    nlohmann::json extrapolation = nlohmann::json::array();
+    for (const ExtrapolationReport& e : p.extrapolation)
+      extrapolation.push_back({{"iterations", e.iterations}, {"residual", e.residual}, {"seconds", e.seconds}});
+    rungs.push_back({{"converged", p.converged},
+                     {"termination", NameOf(p.termination)},
+                     {"seconds", p.seconds},
+                     {"diagonal",
+                      {{"iterations", p.diagonal.iterations + p.diagonal.coarse_iterations},
+                       {"el_residual", p.diagonal.el_residual},
+                       {"path_energy", p.diagonal.path_energy},
+                       {"seconds", p.diagonal.seconds}}},
+                     {"half",
+                      {{"iterations", p.half.iterations + p.half.coarse_iterations},
+                       {"el_residual", p.half.el_residual},
+                       {"seconds", p.half.seconds}}},
+                     {"extrapolation", extrapolation}});
+  }
+  return rungs;
+}
+
+}  // namespace
+
+nlohmann::json LadderSummaryJson(const TransportOptions& options, const TransportResult& r, const Positions& base_end,
+                                 const SummaryRun& run) {
+  nlohmann::json summary = {
+          {"steps_K", options.num_steps},
+          {"epsilon", options.epsilon},
+          {"rungs", RungsJson(r)},
+          {"transported_energy", EnergyJson(ElasticEnergy(run.topology, base_end, r.shape, run.material))},
+          {"max_displacement", r.variation.rowwise().norm().maxCoeff()},
+          {"converged", r.converged},
+          {"termination", NameOf(r.termination)},
+          {"message", r.message},
+          {"seconds", r.seconds},
+          {"solver", run.solver},
+          {"accuracy", run.accuracy}};
+  summary.update(ProblemJson(run.topology, run.fixed, run.material));
+  return summary;
+}
+
+nlohmann::json TransportSummaryJson(const TransportOptions& options, int num_rungs,
+                                    const InterpolationReport& base_report, const Positions& base_end,
+                                    const TransportResult& result, const Positions& base_shape,
+                                    const Positions& variation_shape, const SummaryRun& run) {
+  nlohmann::json summary = LadderSummaryJson(options, result, base_end, run);
+  summary["num_rungs"] = num_rungs;
+  summary["base_path_energy"] = base_report.path_energy;
+  summary["base_seconds"] = base_report.seconds;
+  summary["variation_energy"] = EnergyJson(ElasticEnergy(run.topology, base_shape, variation_shape, run.material));
+  summary["files"] = run.files;
+  summary["converged"] = base_report.converged && result.converged;  // the base geodesic's too
+  return summary;
+}
+
+nlohmann::json HolonomySummaryJson(const TransportOptions& options, int num_edge_steps, const Positions& v0,
+                                   const HolonomyResult& h, const SummaryRun& run) {
+  nlohmann::json summary = LadderSummaryJson(options, h.transport, v0, run);
+  summary["edge_steps"] = num_edge_steps;
+  summary["holonomy_l2"] = h.distance;
+  summary["variation_l2"] = h.variation_norm;
+  summary["relative_holonomy"] = h.distance / h.variation_norm;
+  summary["files"] = run.files;
+  return summary;
+}
+
+nlohmann::json CombineMethodJson(const TransportOptions& options, const CombineResult& r, const Positions& s,
+                                 const SummaryRun& run) {
+  nlohmann::json summary = LadderSummaryJson(options, r.transport, r.base.back(), run);
+  summary["energy_from_s"] = EnergyJson(ElasticEnergy(run.topology, s, r.transport.shape, run.material));
+  return summary;
+}
+
+nlohmann::json TriangleSummaryJson(int num_edge_steps, int num_spoke_steps, const TriangleResult& t,
+                                   const SummaryRun& run) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const TriangleEdgePoint& p : t.points)
+    points.push_back({{"edge", p.edge}, {"t", p.t}, {"distance", p.distance}, {"flat", p.flat},
+                      {"excess", p.distance - p.flat}});
+  nlohmann::json summary = {{"edge_steps", num_edge_steps},
+                            {"spoke_steps", num_spoke_steps},
+                            {"edge_lengths", t.edge_lengths},
+                            {"vertex_distances", t.vertex_distances},
+                            {"objective", t.objective},
+                            {"points", points},
+                            {"converged", t.converged},
+                            {"termination", NameOf(t.termination)},
+                            {"message", t.message},
+                            {"seconds", t.seconds},
+                            {"solver", run.solver},
+                            {"accuracy", run.accuracy},
+                            {"files", run.files}};
+  summary.update(ProblemJson(run.topology, run.fixed, run.material));
+  return summary;
+}
+
+nlohmann::json ModesSummaryJson(const Eigenmodes& e, const EigenmodeOptions& options,
+                                const std::vector<std::string>& mode_files, const std::string& hessian,
+                                const SummaryRun& run) {
+  nlohmann::json modes = nlohmann::json::array();
+  for (int i = 0; i < static_cast<int>(e.values.size()); ++i)
+    modes.push_back({{"eigenvalue", e.values[i]}, {"file", i < static_cast<int>(mode_files.size()) ? mode_files[i] : ""}});
+  return {{"modes", modes},
+          {"rigid_eigenvalues",
+           std::vector<double>(e.rigid_values.data(), e.rigid_values.data() + e.rigid_values.size())},
+          {"problem", options.generalized ? "generalized: G v = lambda M v, lumped areas" : "plain: G v = lambda v"},
+          {"metric", "G = 1/2 d_2^2 W[s, s]"},
+          {"hessian", hessian},
+          {"accuracy", run.accuracy},
+          {"shift", e.shift},
+          {"restarts", e.iterations},
+          {"operations", e.operations},
+          {"seconds", e.seconds},
+          {"vertices", run.topology.num_vertices},
+          {"material", MaterialJson(run.material)},
+          {"converged", true},  // (MetricEigenmodes throws where Spectra does not converge)
+          {"files", run.files}};
+}
+
+nlohmann::json MeanSummaryJson(bool geodesic, int num_steps, const MeanReport& report,
+                               const std::vector<std::string>& inputs_named, bool initial_mean_given,
+                               const SummaryRun& run) {
+  nlohmann::json inputs = nlohmann::json::array();
+  for (std::size_t i = 0; i < report.weights.size(); ++i)
+    inputs.push_back({{"file", i < inputs_named.size() ? inputs_named[i] : ""},
+                      {"weight", report.weights[i]},
+                      {"energy", report.energies[i]}});
+  nlohmann::json summary = {{"mean", geodesic ? "geodesic" : "elastic"},
+                            {"objective", report.objective},
+                            {"converged", report.converged},
+                            {"termination", NameOf(report.termination)},
+                            {"message", report.message},
+                            {"iterations", report.iterations},
+                            {"el_residual", report.el_residual},
+                            {"initial_el_residual", report.initial_el_residual},
+                            {"tolerance", report.tolerance},
+                            {"seconds", report.seconds},
+                            {"inputs", inputs},
+                            {"accuracy", run.accuracy},
+                            {"terms", run.terms},
+                            {"files", run.files}};
+  if (geodesic) {
+    summary["steps_K"] = num_steps;
+    summary["elastic_average_iterations"] = report.elastic_average_iterations;
+    summary["coarse_iterations"] = report.coarse_iterations;
+  } else {
+    summary["start"] = report.start_index >= 0 && report.start_index < static_cast<int>(inputs_named.size())
+                           ? nlohmann::json(inputs_named[report.start_index])
+                           : nlohmann::json(initial_mean_given ? "given" : "average");
+  }
+  summary.update(ProblemJson(run.topology, run.fixed, run.material));
+  return summary;
+}
+
+}  // namespace internal
+}  // namespace shellspace
