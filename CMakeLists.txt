@@ -177,6 +177,33 @@ if(SHELLSPACE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# The Python module `shellspace` (python/): AUTO builds it where pybind11, the Python
+# headers and numpy are found, ON requires them, OFF leaves it out.
+set(SHELLSPACE_PYTHON AUTO CACHE STRING "Build the Python module: AUTO, ON or OFF")
+set_property(CACHE SHELLSPACE_PYTHON PROPERTY STRINGS AUTO ON OFF)
+if(NOT SHELLSPACE_PYTHON STREQUAL "OFF")
+  # Debian's interpreter, which has python3-numpy and the headers pybind11-dev builds
+  # for, rather than another python3 earlier on PATH (pyenv, a venv without numpy).
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter the module is built for")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG)  # finds its Python through the Python3 found above
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy" RESULT_VARIABLE SHELLSPACE_NUMPY_MISSING
+                    OUTPUT_QUIET ERROR_QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND AND NOT SHELLSPACE_NUMPY_MISSING)
+    message(STATUS "shellspace: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+    add_subdirectory(python)
+  elseif(SHELLSPACE_PYTHON STREQUAL "ON")
+    message(FATAL_ERROR "SHELLSPACE_PYTHON=ON needs Python 3 with its headers, pybind11 and numpy "
+                        "(Debian: python3-dev pybind11-dev python3-numpy)")
+  else()
+    message(STATUS "shellspace: no Python module (needs python3-dev, pybind11-dev and python3-numpy)")
+  endif()
+endif()
+
 # Complete programs that use the embedding API (shellspace/embedding.h), each with a
 # test that runs it and checks its result.
 option(SHELLSPACE_BUILD_EXAMPLES "Build the embedding examples (examples/)" ON)

@@ -11,6 +11,7 @@ SHELLSPACE_PACKAGES=(
   time  # /usr/bin/time -v: peak memory in scripts/performance.sh
   libspectra-dev
   python3-matplotlib libjs-three chromium  # shellspace render and its browser test
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-meshio  # the Python module, its tests and examples
 )
 missing=()
 for p in "${SHELLSPACE_PACKAGES[@]}"; do

@@ -204,6 +204,7 @@ nlohmann::json CombineMethodJson(const TransportOptions& options, const CombineR
                                  const SummaryRun& run) {
   nlohmann::json summary = LadderSummaryJson(options, r.transport, r.base.back(), run);
   summary["energy_from_s"] = EnergyJson(ElasticEnergy(run.topology, s, r.transport.shape, run.material));
+  summary["file"] = run.files.empty() ? "" : run.files.front();
   return summary;
 }
 

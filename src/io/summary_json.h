@@ -73,7 +73,7 @@ nlohmann::json TransportSummaryJson(const TransportOptions& options, int num_run
 nlohmann::json HolonomySummaryJson(const TransportOptions& options, int num_edge_steps, const Positions& v0,
                                    const HolonomyResult& result, const SummaryRun& run);
 // combine: one method's entry of the summary's "methods": the ladder's keys and
-// W[s, s'''] (energy_from_s).
+// W[s, s'''] (energy_from_s), and its file (run.files' first; "" for none).
 nlohmann::json CombineMethodJson(const TransportOptions& options, const CombineResult& result, const Positions& s,
                                  const SummaryRun& run);
 // triangle: edge lengths, vertex distances and Stewart's comparison at every edge point.
