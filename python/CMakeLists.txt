@@ -28,17 +28,10 @@ foreach(file ${SHELLSPACE_PYTHON_FILES})
   configure_file(shellspace/${file} ${SHELLSPACE_PYTHON_PACKAGE}/${file} COPYONLY)
 endforeach()
 
-# Into the prefix's site-packages (lib/python3.X/site-packages, Python's own scheme),
-# component shellspace_python.
-execute_process(
-  COMMAND ${Python3_EXECUTABLE} -c
-          "import sysconfig; print(sysconfig.get_path('purelib', vars={'base': '', 'platbase': ''}).lstrip('/'))"
-  OUTPUT_VARIABLE SHELLSPACE_PYTHON_SITE OUTPUT_STRIP_TRAILING_WHITESPACE)
-if(SHELLSPACE_PYTHON_SITE MATCHES "dist-packages")
-  # Debian's interpreter names its own folder dist-packages; a prefix's python3 reads
-  # lib/python3.X/site-packages (PYTHONPATH or a venv).
-  string(REPLACE "dist-packages" "site-packages" SHELLSPACE_PYTHON_SITE "${SHELLSPACE_PYTHON_SITE}")
-endif()
+# Into the prefix's lib/python3.X/site-packages, where a python3 of that prefix (or a
+# venv there, or PYTHONPATH) looks; component shellspace_python. (Debian's own scheme,
+# local/lib/python3/dist-packages, is for its system interpreter only.)
+set(SHELLSPACE_PYTHON_SITE lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages)
 set(SHELLSPACE_PYTHON_INSTALL_DIR ${SHELLSPACE_PYTHON_SITE} CACHE STRING
     "Where cmake --install puts the Python package, relative to the prefix")
 install(TARGETS shellspace_python LIBRARY DESTINATION ${SHELLSPACE_PYTHON_INSTALL_DIR}/shellspace
