@@ -186,10 +186,12 @@ auto InterpolationFunction(Finish finish) {
 }
 
 // The function extrapolate and exp bind: (S0, SECOND, F, steps, material,
-// ExtrapolationArgs, progress), SECOND named `second` in errors.
-template <typename Finish>
-auto ExtrapolationFunction(const char* second, Finish finish) {
-  return [second, finish](const py::handle& S0, const py::handle& S1, const py::handle& F, int steps, double mu,
+// ExtrapolationArgs, progress) -> (path, report) of `shoot` (Shoot or Exponential),
+// SECOND named `second` in errors.
+using ShootingSolve = Path (*)(const Topology&, const Positions&, const Positions&, int, const Material&,
+                               const ExtrapolationOptions&, ShootingReport*);
+auto ShootingFunction(const char* second, ShootingSolve shoot) {
+  return [second, shoot](const py::handle& S0, const py::handle& S1, const py::handle& F, int steps, double mu,
                           double lambda, std::optional<double> bending_weight, std::optional<double> thickness,
                           const std::string& terms, const py::handle& fixed, const std::string& fixed_motion,
                           const std::string& accuracy, const std::string& solver, bool reuse_factorization,
@@ -207,7 +209,10 @@ auto ExtrapolationFunction(const char* second, Finish finish) {
     call.terms = terms;
     call.solver = solver;
     call.accuracy = accuracy;
-    return finish(call, steps);
+    ShootingReport report;
+    const Path path = Released(
+        [&] { return shoot(call.topology, call.first, call.second, steps, call.material, call.options, &report); });
+    return py::make_tuple(ToList(path), ToPython(internal::ShootingSummaryJson(report, call.options, call.Run())));
   };
 }
 
@@ -254,12 +259,7 @@ void RegisterGeodesics(py::module_& m) {
        "\nReturns the velocity, the geodesic (K + 1 arrays) and interpolate's report.")
           .c_str());
   m.def(
-      "extrapolate", ExtrapolationFunction("S1", [](const GeodesicCall<ExtrapolationOptions>& c, int steps) {
-        ShootingReport report;
-        const Path path =
-            Released([&] { return Shoot(c.topology, c.first, c.second, steps, c.material, c.options, &report); });
-        return py::make_tuple(ToList(path), ToPython(internal::ShootingSummaryJson(report, c.options, c.Run())));
-      }),
+      "extrapolate", ShootingFunction("S1", &Shoot),
       py::arg("S0"), py::arg("S1"), py::arg("F"), py::arg("steps"), py::kw_only(), SHELLSPACE_MATERIAL_ARGS,
       SHELLSPACE_EXTRAPOLATION_ARGS,
       ("extrapolate(S0, S1, F, steps, *, ...) -> (path, report)\n\n"
@@ -274,12 +274,7 @@ void RegisterGeodesics(py::module_& m) {
        "converged, ...; files empty).")
           .c_str());
   m.def(
-      "exp", ExtrapolationFunction("velocity", [](const GeodesicCall<ExtrapolationOptions>& c, int steps) {
-        ShootingReport report;
-        const Path path = Released(
-            [&] { return Exponential(c.topology, c.first, c.second, steps, c.material, c.options, &report); });
-        return py::make_tuple(ToList(path), ToPython(internal::ShootingSummaryJson(report, c.options, c.Run())));
-      }),
+      "exp", ShootingFunction("velocity", &Exponential),
       py::arg("S0"), py::arg("velocity"), py::arg("F"), py::arg("steps"), py::kw_only(), SHELLSPACE_MATERIAL_ARGS,
       SHELLSPACE_EXTRAPOLATION_ARGS,
       ("exp(S0, velocity, F, steps, *, ...) -> (path, report)\n\n"

@@ -33,6 +33,11 @@ nlohmann::json MaterialJson(const Material& material) {
   return {{"mu", material.mu}, {"lambda", material.lambda}, {"bending_weight", material.bending_weight}};
 }
 
+// How a solve ended.
+nlohmann::json OutcomeJson(bool converged, Termination termination, const std::string& message) {
+  return {{"converged", converged}, {"termination", NameOf(termination)}, {"message", message}};
+}
+
 }  // namespace
 
 nlohmann::json ProblemJson(const Topology& topology, const std::vector<bool>& fixed, const Material& material) {
@@ -70,9 +75,6 @@ nlohmann::json InterpolationSummaryJson(int num_steps, const InterpolationReport
           {"path_energy", report.path_energy},
           {"length", report.length},
           {"steps", steps},
-          {"converged", report.converged},
-          {"termination", NameOf(report.termination)},
-          {"message", report.message},
           {"iterations", report.iterations},
           {"el_residual", report.el_residual},
           {"initial_el_residual", report.initial_el_residual},
@@ -87,6 +89,7 @@ nlohmann::json InterpolationSummaryJson(int num_steps, const InterpolationReport
           {"accuracy", run.accuracy},
           {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", run.files}};
+  summary.update(OutcomeJson(report.converged, report.termination, report.message));
   summary.update(ProblemJson(run.topology, run.fixed, run.material));
   return summary;
 }
@@ -115,9 +118,6 @@ nlohmann::json ShootingSummaryJson(const ShootingReport& report, const Extrapola
   nlohmann::json summary = {
           {"steps", steps},
           {"initial", EnergyJson(report.initial_energy)},
-          {"converged", report.converged},
-          {"termination", NameOf(report.termination)},
-          {"message", report.message},
           {"seconds", report.seconds},
           {"terms", run.terms},
           {"solver", run.solver},
@@ -126,6 +126,7 @@ nlohmann::json ShootingSummaryJson(const ShootingReport& report, const Extrapola
           {"fixed_motion", NameOf(options.fixed.motion)},
           {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", run.files}};
+  summary.update(OutcomeJson(report.converged, report.termination, report.message));
   summary.update(ProblemJson(run.topology, run.fixed, run.material));
   return summary;
 }
@@ -165,12 +166,10 @@ nlohmann::json LadderSummaryJson(const TransportOptions& options, const Transpor
           {"rungs", RungsJson(r)},
           {"transported_energy", EnergyJson(ElasticEnergy(run.topology, base_end, r.shape, run.material))},
           {"max_displacement", r.variation.rowwise().norm().maxCoeff()},
-          {"converged", r.converged},
-          {"termination", NameOf(r.termination)},
-          {"message", r.message},
           {"seconds", r.seconds},
           {"solver", run.solver},
           {"accuracy", run.accuracy}};
+  summary.update(OutcomeJson(r.converged, r.termination, r.message));
   summary.update(ProblemJson(run.topology, run.fixed, run.material));
   return summary;
 }
@@ -220,13 +219,11 @@ nlohmann::json TriangleSummaryJson(int num_edge_steps, int num_spoke_steps, cons
                             {"vertex_distances", t.vertex_distances},
                             {"objective", t.objective},
                             {"points", points},
-                            {"converged", t.converged},
-                            {"termination", NameOf(t.termination)},
-                            {"message", t.message},
                             {"seconds", t.seconds},
                             {"solver", run.solver},
                             {"accuracy", run.accuracy},
                             {"files", run.files}};
+  summary.update(OutcomeJson(t.converged, t.termination, t.message));
   summary.update(ProblemJson(run.topology, run.fixed, run.material));
   return summary;
 }
@@ -264,9 +261,6 @@ nlohmann::json MeanSummaryJson(bool geodesic, int num_steps, const MeanReport& r
                       {"energy", report.energies[i]}});
   nlohmann::json summary = {{"mean", geodesic ? "geodesic" : "elastic"},
                             {"objective", report.objective},
-                            {"converged", report.converged},
-                            {"termination", NameOf(report.termination)},
-                            {"message", report.message},
                             {"iterations", report.iterations},
                             {"el_residual", report.el_residual},
                             {"initial_el_residual", report.initial_el_residual},
@@ -285,6 +279,7 @@ nlohmann::json MeanSummaryJson(bool geodesic, int num_steps, const MeanReport& r
                            ? nlohmann::json(inputs_named[report.start_index])
                            : nlohmann::json(initial_mean_given ? "given" : "average");
   }
+  summary.update(OutcomeJson(report.converged, report.termination, report.message));
   summary.update(ProblemJson(run.topology, run.fixed, run.material));
   return summary;
 }
