@@ -12,7 +12,7 @@ void RegisterCollections(py::module_& m) {
   const EigenmodeOptions modes_defaults;
   m.def(
       "modes",
-      [](const py::handle& V, const py::handle& F, int num_modes, double mu, double lambda,
+      [](const py::object& V, const py::object& F, int num_modes, double mu, double lambda,
          std::optional<double> bending_weight, std::optional<double> thickness, const std::string& terms,
          bool generalized, const std::string& hessian, const std::string& accuracy, std::optional<double> tolerance,
          std::optional<int> max_iterations) {
@@ -60,9 +60,9 @@ void RegisterCollections(py::module_& m) {
   const MeanOptions d;
   m.def(
       "mean",
-      [](const py::handle& shapes, const py::handle& F, std::optional<int> steps, const py::handle& weights,
+      [](const py::object& shapes, const py::object& F, std::optional<int> steps, const py::object& weights,
          double mu, double lambda, std::optional<double> bending_weight, std::optional<double> thickness,
-         const std::string& terms, const py::handle& fixed, const py::handle& initial_mean,
+         const std::string& terms, const py::object& fixed, const py::object& initial_mean,
          const std::string& accuracy, const std::string& hessian, const std::string& linear_solver,
          const std::string& ordering, bool coarse_to_fine, std::optional<double> tolerance,
          std::optional<double> absolute_tolerance, std::optional<int> max_iterations, int threads,

@@ -24,7 +24,7 @@ void RegisterMeshes(py::module_& m) {
       "The topology is not checked here; every computation checks it.");
   m.def(
       "write_mesh",
-      [](const std::string& path, const py::handle& V, const py::handle& F) {
+      [](const std::string& path, const py::object& V, const py::object& F) {
         const Positions vertices = ToPositions(V, "V");
         const Faces faces = ToFaces(F);
         WriteMesh(path, vertices, faces);
@@ -40,7 +40,7 @@ namespace {
 
 // The inputs of the energy functions: two shapes of one topology and the material.
 struct EnergyCall {
-  EnergyCall(const py::handle& Vu, const py::handle& Vd, const py::handle& F, const Material& m)
+  EnergyCall(const py::object& Vu, const py::object& Vd, const py::object& F, const Material& m)
       : undeformed(ToPositions(Vu, "V_undeformed")),
         topology(ToTopology(F, static_cast<int>(undeformed.rows()))),
         deformed(ToShape(Vd, "V_deformed", topology)),
@@ -56,7 +56,7 @@ struct EnergyCall {
 void RegisterEnergy(py::module_& m) {
   m.def(
       "energy",
-      [](const py::handle& Vu, const py::handle& Vd, const py::handle& F, double mu, double lambda,
+      [](const py::object& Vu, const py::object& Vd, const py::object& F, double mu, double lambda,
          std::optional<double> bending_weight, std::optional<double> thickness, const std::string& terms) {
         const EnergyCall c(Vu, Vd, F, ToMaterial(mu, lambda, bending_weight, thickness, terms, true));
         ElasticEnergyOptions options;
@@ -82,7 +82,7 @@ void RegisterEnergy(py::module_& m) {
           .c_str());
   m.def(
       "gradients",
-      [](const py::handle& Vu, const py::handle& Vd, const py::handle& F, double mu, double lambda,
+      [](const py::object& Vu, const py::object& Vd, const py::object& F, double mu, double lambda,
          std::optional<double> bending_weight, std::optional<double> thickness, const std::string& terms) {
         const EnergyCall c(Vu, Vd, F, ToMaterial(mu, lambda, bending_weight, thickness, terms, true));
         reference::Selection selection;
@@ -107,7 +107,7 @@ void RegisterEnergy(py::module_& m) {
           .c_str());
   m.def(
       "dissipation",
-      [](const py::handle& Vu, const py::handle& Vd, const py::handle& F, double mu, double lambda,
+      [](const py::object& Vu, const py::object& Vd, const py::object& F, double mu, double lambda,
          std::optional<double> bending_weight, std::optional<double> thickness, const std::string& terms,
          const std::string& per) {
         const EnergyCall c(Vu, Vd, F, ToMaterial(mu, lambda, bending_weight, thickness, terms, false));

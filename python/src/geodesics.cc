@@ -152,7 +152,7 @@ struct GeodesicCall {
 
 template <typename Options>
 void PrepareShapes(GeodesicCall<Options>* call, const py::handle& first, const char* first_name,
-                   const py::handle& second, const char* second_name, const py::handle& F) {
+                   const py::handle& second, const char* second_name, const py::object& F) {
   call->first = ToPositions(first, first_name);
   call->topology = ToTopology(F, static_cast<int>(call->first.rows()));
   call->second = ToShape(second, second_name, call->topology);
@@ -162,9 +162,9 @@ void PrepareShapes(GeodesicCall<Options>* call, const py::handle& first, const c
 // progress) prepared into a call that `finish(call, steps)` computes.
 template <typename Finish>
 auto InterpolationFunction(Finish finish) {
-  return [finish](const py::handle& A, const py::handle& B, const py::handle& F, int steps, double mu, double lambda,
+  return [finish](const py::object& A, const py::object& B, const py::object& F, int steps, double mu, double lambda,
                   std::optional<double> bending_weight, std::optional<double> thickness, const std::string& terms,
-                  const py::handle& fixed, const std::string& accuracy, const std::string& solver,
+                  const py::object& fixed, const std::string& accuracy, const std::string& solver,
                   const std::string& hessian, const std::string& linear_solver, const std::string& ordering,
                   const std::string& init, bool coarse_to_fine, int continuation, std::optional<double> tolerance,
                   std::optional<double> absolute_tolerance, std::optional<int> max_iterations, int threads,
@@ -191,9 +191,9 @@ auto InterpolationFunction(Finish finish) {
 using ShootingSolve = Path (*)(const Topology&, const Positions&, const Positions&, int, const Material&,
                                const ExtrapolationOptions&, ShootingReport*);
 auto ShootingFunction(const char* second, ShootingSolve shoot) {
-  return [second, shoot](const py::handle& S0, const py::handle& S1, const py::handle& F, int steps, double mu,
+  return [second, shoot](const py::object& S0, const py::object& S1, const py::object& F, int steps, double mu,
                           double lambda, std::optional<double> bending_weight, std::optional<double> thickness,
-                          const std::string& terms, const py::handle& fixed, const std::string& fixed_motion,
+                          const std::string& terms, const py::object& fixed, const std::string& fixed_motion,
                           const std::string& accuracy, const std::string& solver, bool reuse_factorization,
                           std::optional<double> tolerance, std::optional<double> absolute_tolerance,
                           std::optional<int> max_iterations, std::optional<int> max_quasi_newton_iterations,

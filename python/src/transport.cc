@@ -69,9 +69,9 @@ internal::SummaryRun Run(const Topology& topology, const TransportOptions& optio
 void RegisterTransport(py::module_& m) {
   m.def(
       "transport",
-      [](const py::handle& base, const py::handle& target, const py::handle& variation, const py::handle& F,
+      [](const py::object& base, const py::object& target, const py::object& variation, const py::object& F,
          int rungs, double mu, double lambda, std::optional<double> bending_weight, std::optional<double> thickness,
-         const std::string& terms, int steps, double epsilon, const py::handle& fixed, const std::string& solver,
+         const std::string& terms, int steps, double epsilon, const py::object& fixed, const std::string& solver,
          const std::string& accuracy, std::optional<double> absolute_tolerance, bool warm_start,
          bool reuse_factorization, const py::object& progress) {
         const Positions a = ToPositions(base, "base");
@@ -108,9 +108,9 @@ void RegisterTransport(py::module_& m) {
           .c_str());
   m.def(
       "combine",
-      [](const py::handle& S, const py::handle& S1, const py::handle& S2, const py::handle& F,
+      [](const py::object& S, const py::object& S1, const py::object& S2, const py::object& F,
          const std::string& method, int rungs, double mu, double lambda, std::optional<double> bending_weight,
-         std::optional<double> thickness, const std::string& terms, int steps, double epsilon, const py::handle& fixed,
+         std::optional<double> thickness, const std::string& terms, int steps, double epsilon, const py::object& fixed,
          const std::string& solver, const std::string& accuracy, std::optional<double> absolute_tolerance,
          bool warm_start, bool reuse_factorization, const py::object& progress) {
         const Positions s = ToPositions(S, "S");
@@ -143,9 +143,9 @@ void RegisterTransport(py::module_& m) {
           .c_str());
   m.def(
       "holonomy",
-      [](const py::handle& V0, const py::handle& V1, const py::handle& V2, const py::handle& variation,
-         const py::handle& F, int edge_steps, double mu, double lambda, std::optional<double> bending_weight,
-         std::optional<double> thickness, const std::string& terms, int steps, double epsilon, const py::handle& fixed,
+      [](const py::object& V0, const py::object& V1, const py::object& V2, const py::object& variation,
+         const py::object& F, int edge_steps, double mu, double lambda, std::optional<double> bending_weight,
+         std::optional<double> thickness, const std::string& terms, int steps, double epsilon, const py::object& fixed,
          const std::string& solver, const std::string& accuracy, std::optional<double> absolute_tolerance,
          bool warm_start, bool reuse_factorization, const py::object& progress) {
         const Positions v0 = ToPositions(V0, "V0");
@@ -177,9 +177,9 @@ void RegisterTransport(py::module_& m) {
           .c_str());
   m.def(
       "triangle",
-      [](const py::handle& V0, const py::handle& V1, const py::handle& V2, const py::handle& F, int edge_steps,
+      [](const py::object& V0, const py::object& V1, const py::object& V2, const py::object& F, int edge_steps,
          int spoke_steps, double mu, double lambda, std::optional<double> bending_weight,
-         std::optional<double> thickness, const std::string& terms, const py::handle& fixed, const std::string& solver,
+         std::optional<double> thickness, const std::string& terms, const py::object& fixed, const std::string& solver,
          const std::string& accuracy, std::optional<double> absolute_tolerance, const py::object& progress) {
         const Positions v0 = ToPositions(V0, "V0");
         const Topology topology = ToTopology(F, static_cast<int>(v0.rows()));
