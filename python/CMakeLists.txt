@@ -13,7 +13,8 @@ pybind11_add_module(shellspace_python
   src/energy.cc
   src/geodesics.cc
   src/transport.cc
-  src/collections.cc)
+  src/collections.cc
+  src/pga.cc)
 # The summaries' builders and the other internal headers are included by their layer.
 target_include_directories(shellspace_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(shellspace_python PRIVATE shellspace nlohmann_json::nlohmann_json)

@@ -86,30 +86,8 @@ int RunSettings(const ProjectSettings& s) {
     std::filesystem::create_directories(out);
     WriteMesh(files.back(), p.reconstruction, model.faces);
   }
-  Eigen::VectorXd in_sigmas(modes);
-  for (int j = 0; j < modes; ++j) in_sigmas(j) = p.coefficients(j) / std::sqrt(model.variances(j));
-  nlohmann::json summary = {
-      {"shape", AbsolutePath(s.shapes[0])},
-      {"model", AbsolutePath(s.model)},
-      {"modes", modes},
-      {"coefficients", std::vector<double>(p.coefficients.data(), p.coefficients.data() + modes)},
-      {"coefficients_in_sigmas", std::vector<double>(in_sigmas.data(), in_sigmas.data() + modes)},
-      {"error", p.error},
-      {"error_definition", "W[shape, reconstruction]"},
-      {"aligned_rms_distance", p.aligned_rms},
-      {"log_norm", p.log_norm},
-      {"residual_norm", p.residual_norm},
-      {"logarithm",
-       {{"path_energy", p.logarithm.path_energy},
-        {"iterations", p.logarithm.iterations},
-        {"el_residual", p.logarithm.el_residual},
-        {"converged", p.logarithm.converged},
-        {"seconds", p.logarithm.seconds}}},
-      {"exponential", {{"converged", p.exponential.converged}, {"seconds", p.exponential.seconds}}},
-      {"converged", p.converged},
-      {"message", p.message},
-      {"seconds", p.logarithm.seconds + p.exponential.seconds},
-      {"files", files}};
+  const nlohmann::json summary =
+      internal::ProjectionSummaryJson(model, modes, p, AbsolutePath(s.shapes[0]), AbsolutePath(s.model), files);
   std::string text;
   char line[200];
   std::snprintf(line, sizeof(line),
@@ -117,7 +95,8 @@ int RunSettings(const ProjectSettings& s) {
                 model.num_modes(), p.error, p.aligned_rms);
   text += line;
   for (int j = 0; j < modes; ++j) {
-    std::snprintf(line, sizeof(line), "mode %3d  c = %-14.8g (%.4g sigma)\n", j + 1, p.coefficients(j), in_sigmas(j));
+    std::snprintf(line, sizeof(line), "mode %3d  c = %-14.8g (%.4g sigma)\n", j + 1, p.coefficients(j),
+                  summary["coefficients_in_sigmas"][j].get<double>());
     text += line;
   }
   return FinishRun(s.output, out, "projection", summary, p.converged, p.message, text);

@@ -20,6 +20,7 @@ from ._shellspace import (
     log,
     mean,
     modes,
+    project,
     read_mesh,
     transport,
     triangle,
@@ -44,4 +45,5 @@ __all__ = [
     "triangle",
     "modes",
     "mean",
+    "project",
 ]

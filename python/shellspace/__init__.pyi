@@ -103,3 +103,7 @@ def mean(shapes: Union[Sequence[Shape], npt.ArrayLike], F: FacesLike, steps: Opt
          coarse_to_fine: bool = ..., tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
          max_iterations: Optional[int] = None, threads: int = ..., reduce_model: bool = ...,
          progress: Progress = None) -> Tuple[Array, List[List[Array]], Report]: ...
+def project(V: Shape, F: FacesLike, model: str, num_modes: int = 0, *, accuracy: Accuracy = "default",
+            tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
+            max_iterations: Optional[int] = None, threads: int = ...,
+            progress: Progress = None) -> Tuple[Array, Array, Report]: ...

@@ -111,6 +111,7 @@ void RegisterEnergy(py::module_& m);      // energy, gradients, dissipation
 void RegisterGeodesics(py::module_& m);   // interpolate, extrapolate, exp, log
 void RegisterTransport(py::module_& m);   // transport, combine, holonomy, triangle
 void RegisterCollections(py::module_& m); // modes, mean
+void RegisterPga(py::module_& m);         // project
 
 }  // namespace python
 }  // namespace shellspace

@@ -19,4 +19,5 @@ PYBIND11_MODULE(_shellspace, m) {
   RegisterGeodesics(m);
   RegisterTransport(m);
   RegisterCollections(m);
+  RegisterPga(m);
 }

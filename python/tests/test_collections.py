@@ -1,5 +1,6 @@
 """modes and mean against the tool, bit for bit."""
 import numpy as np
+import pytest
 
 import shellspace as ss
 from conftest import DATA, mesh, same_summary
@@ -44,3 +45,17 @@ def test_geodesic_mean_equals_the_tool(cli):
     np.testing.assert_array_equal(mean, ss.read_mesh(tool["files"][0])[0])
     assert len(paths) == 2 and len(paths[0]) == 3
     np.testing.assert_array_equal(paths[1][0], shapes[1])
+
+
+def test_project_equals_the_tool(cli):
+    names = ["flat.obj", "bent_x.obj", "twisted.obj", "bent_y.obj"]
+    _, out = cli("pga", *[C / n for n in names], "--steps", 2)
+    model = out / "model"
+    tool, _ = cli("project", C / "twisted_more.obj", "--model", model, "--modes", 2)
+    V, F = mesh("collection/twisted_more.obj")
+    coefficients, reconstruction, report = ss.project(V, F, str(model), 2)
+    same_summary(report, tool, ignore=("shape", "model"))
+    assert coefficients.tolist() == tool["coefficients"]
+    np.testing.assert_array_equal(reconstruction, ss.read_mesh(tool["files"][0])[0])
+    with pytest.raises(ValueError, match="F: not the connectivity of the model"):
+        ss.project(V, F[:, [1, 2, 0]][::-1], str(model), 2)

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "shellspace/names.h"
 
@@ -282,6 +283,33 @@ nlohmann::json MeanSummaryJson(bool geodesic, int num_steps, const MeanReport& r
   summary.update(OutcomeJson(report.converged, report.termination, report.message));
   summary.update(ProblemJson(run.topology, run.fixed, run.material));
   return summary;
+}
+
+nlohmann::json ProjectionSummaryJson(const PgaModel& model, int modes, const Projection& p, const std::string& shape,
+                                     const std::string& model_folder, const std::vector<std::string>& files) {
+  Eigen::VectorXd in_sigmas(modes);
+  for (int j = 0; j < modes; ++j) in_sigmas(j) = p.coefficients(j) / std::sqrt(model.variances(j));
+  return {{"shape", shape},
+          {"model", model_folder},
+          {"modes", modes},
+          {"coefficients", std::vector<double>(p.coefficients.data(), p.coefficients.data() + modes)},
+          {"coefficients_in_sigmas", std::vector<double>(in_sigmas.data(), in_sigmas.data() + modes)},
+          {"error", p.error},
+          {"error_definition", "W[shape, reconstruction]"},
+          {"aligned_rms_distance", p.aligned_rms},
+          {"log_norm", p.log_norm},
+          {"residual_norm", p.residual_norm},
+          {"logarithm",
+           {{"path_energy", p.logarithm.path_energy},
+            {"iterations", p.logarithm.iterations},
+            {"el_residual", p.logarithm.el_residual},
+            {"converged", p.logarithm.converged},
+            {"seconds", p.logarithm.seconds}}},
+          {"exponential", {{"converged", p.exponential.converged}, {"seconds", p.exponential.seconds}}},
+          {"converged", p.converged},
+          {"message", p.message},
+          {"seconds", p.logarithm.seconds + p.exponential.seconds},
+          {"files", files}};
 }
 
 }  // namespace internal

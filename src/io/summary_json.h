@@ -21,6 +21,7 @@
 #include "shellspace/material.h"
 #include "shellspace/mean.h"
 #include "shellspace/path_energy.h"
+#include "shellspace/pga.h"
 #include "shellspace/topology.h"
 #include "shellspace/transport.h"
 
@@ -93,6 +94,12 @@ nlohmann::json ModesSummaryJson(const Eigenmodes& modes, const EigenmodeOptions&
 nlohmann::json MeanSummaryJson(bool geodesic, int num_steps, const MeanReport& report,
                                const std::vector<std::string>& inputs, bool initial_mean_given,
                                const SummaryRun& run);
+
+// project: a shape's coefficients in the first `num_modes` modes of `model` and its
+// reconstruction's error; `shape` and `model_folder` name the inputs.
+nlohmann::json ProjectionSummaryJson(const PgaModel& model, int num_modes, const Projection& projection,
+                                     const std::string& shape, const std::string& model_folder,
+                                     const std::vector<std::string>& files);
 
 }  // namespace internal
 }  // namespace shellspace
