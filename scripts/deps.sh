@@ -12,6 +12,7 @@ SHELLSPACE_PACKAGES=(
   libspectra-dev
   python3-matplotlib libjs-three chromium  # shellspace render and its browser test
   dpkg-dev help2man  # the .deb (dpkg-shlibdeps) and the man page
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-meshio  # the Python module, its tests and examples
 )
 missing=()
 for p in "${SHELLSPACE_PACKAGES[@]}"; do
