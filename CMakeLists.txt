@@ -81,6 +81,7 @@ add_library(shellspace
   src/calculus/distance_matrix.cc
   src/calculus/eigenmodes.cc
   src/calculus/mean.cc
+  src/calculus/spline.cc
   src/energy/dissipation.cc
   src/calculus/accuracy.cc
   src/core/subdivision.cc
@@ -124,6 +125,7 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/transport.cc
     apps/commands/modes.cc
     apps/commands/mean.cc
+    apps/commands/spline.cc
     apps/commands/distances.cc
     apps/commands/scene.cc
     apps/commands/run.cc

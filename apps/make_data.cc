@@ -1,7 +1,7 @@
 // Writes the procedural meshes that shellspace ships under data/ (and that tests and
 // demos use): flat plate and hexagon, cylinder and sphere, a face-like relief, and
-// deformed versions with the same connectivity, and a collection of plates under
-// data/collection/. Deterministic: running it again reproduces the files.
+// deformed versions with the same connectivity, a collection of plates under
+// data/collection/ and the key frames of a spline under data/spline/. Deterministic: running it again reproduces the files.
 //
 //   shellspace_make_data [--out DIR]     (default: data)
 #include <cmath>
@@ -89,6 +89,14 @@ int main(int argc, char** argv) {
     file << list;
     if (!file) throw Error(folder + "/shapes.txt: cannot write");
     std::cout << folder << "/shapes.txt: " << collection.size() << " shapes\n";
+    // Key frames for the spline example (docs/splines.md): a small plate bending one
+    // way, then the other, then twisting.
+    std::filesystem::create_directories(out + "/spline");
+    const TriangleMesh key = MakePlate(10, 10);
+    write("spline/key_0_flat.obj", key.vertices, key.faces);
+    write("spline/key_1_bent_up.obj", BendPlate(key.vertices, 1.0), key.faces);
+    write("spline/key_2_bent_down.obj", BendPlate(key.vertices, -0.8, 0.3), key.faces);
+    write("spline/key_3_twisted.obj", TwistPlate(key.vertices, 1.0), key.faces);
   } catch (const Error& e) {
     std::cerr << "shellspace_make_data: error: " << e.what() << "\n";
     return 1;

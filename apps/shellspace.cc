@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterTransportCommands(&app);
   shellspace::cli::RegisterModesCommand(&app);
   shellspace::cli::RegisterMeanCommand(&app);
+  shellspace::cli::RegisterSplineCommand(&app);
   shellspace::cli::RegisterRenderCommand(&app);
   shellspace::cli::RegisterPgaCommand(&app);
   shellspace::cli::RegisterProjectCommand(&app);

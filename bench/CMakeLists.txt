@@ -42,3 +42,7 @@ add_executable(pga_evaluation pga_evaluation.cc)
 target_link_libraries(pga_evaluation PRIVATE shellspace)
 target_compile_definitions(pga_evaluation PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                                   SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_spline bench_spline.cc)
+target_link_libraries(bench_spline PRIVATE shellspace benchmark::benchmark)
+target_compile_definitions(bench_spline PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

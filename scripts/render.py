@@ -131,13 +131,13 @@ def shaded_colours(rgb, normals, light):
 
 
 def legend_label(meta, quantity, density):
-    scale = "rate $K^2 W$" if meta["kind"] == "interpolation" else "$W[s_{k-1}, s_k]$"
+    scale = "rate $K^2 W$" if meta["kind"] in ("interpolation", "spline") else "$W[s_{k-1}, s_k]$"
     per = "per undeformed area" if density else "per face"
     return "local dissipation %s (%s), %s" % (scale, quantity, per)
 
 
 def panel_title(meta, k, n):
-    if meta["kind"] == "interpolation":
+    if meta["kind"] in ("interpolation", "spline"):
         return "$s_{%d}$  (t = %.3g)" % (k, k / (n - 1))
     return "$s_{%d}$" % k
 
@@ -205,18 +205,32 @@ def render_plot(path, meta):
     k = np.array([s["step"] for s in steps])
     membrane = np.array([s["membrane"] for s in steps])
     bending = np.array([s["bending"] for s in steps])
-    fig = plt.figure(figsize=(PLOT_SIZE[0] / DPI, PLOT_SIZE[1] / DPI), dpi=DPI)
-    ax = fig.add_axes([0.1, 0.14, 0.86, 0.74])
+    spline = meta["kind"] == "spline"
+    fig = plt.figure(figsize=(PLOT_SIZE[0] * (2 if spline else 1) / DPI, PLOT_SIZE[1] / DPI), dpi=DPI)
+    ax = fig.add_axes([0.05, 0.14, 0.42, 0.74] if spline else [0.1, 0.14, 0.86, 0.74])
     ax.bar(k, membrane, color="#c8c8c8", edgecolor="#555555", linewidth=0.6, label="membrane")
     ax.bar(k, bending, bottom=membrane, color="#505050", edgecolor="#222222", linewidth=0.6, label="bending")
     ax.set_xticks(k)
     ax.set_xlabel("step k  ($s_{k-1} \\to s_k$)")
-    what = "dissipation rate $K^2 W[s_{k-1}, s_k]$" if meta["kind"] == "interpolation" else "$W[s_{k-1}, s_k]$"
+    rate = meta["kind"] in ("interpolation", "spline")
+    what = "dissipation rate $K^2 W[s_{k-1}, s_k]$" if rate else "$W[s_{k-1}, s_k]$"
     ax.set_ylabel(what)
     ax.set_title("Dissipation per step (%s, %d steps)" % (meta["kind"], len(steps)))
     ax.set_ylim(0, 1.2 * max(float(np.max(membrane + bending)), 1e-300))
     ax.legend(loc="upper right", fontsize=9, ncol=2)
     ax.grid(axis="y", alpha=0.3)
+    if spline:
+        # The squared acceleration 4 K^4 W[s_k, s~_k] at each shape (0 at an open spline's ends).
+        acceleration = np.array(meta["acceleration"], dtype=float)
+        bx = fig.add_axes([0.56, 0.14, 0.42, 0.74])
+        shapes = np.arange(len(acceleration))
+        bx.bar(shapes, acceleration, color="#7a9cc6", edgecolor="#2a4a76", linewidth=0.6)
+        bx.set_xticks(shapes)
+        bx.set_xlabel("shape k")
+        bx.set_ylabel("squared acceleration $4 K^4 W[s_k, \\tilde s_k]$")
+        bx.set_title("Acceleration per shape")
+        bx.set_ylim(0, 1.2 * max(float(np.max(acceleration)) if len(acceleration) else 0.0, 1e-300))
+        bx.grid(axis="y", alpha=0.3)
     save(fig, path)
 
 

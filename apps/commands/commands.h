@@ -18,6 +18,7 @@
 #include "shellspace/material.h"
 #include "shellspace/mean.h"
 #include "shellspace/names.h"
+#include "shellspace/spline.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
 
@@ -46,6 +47,7 @@ void AddAccuracyFlag(CLI::App* command, std::string* accuracy, std::function<voi
 // options' fields of the same names; scenes: ReadTolerances in scene.h).
 void AddToleranceFlags(CLI::App* command, InterpolationOptions* options);
 void AddToleranceFlags(CLI::App* command, MeanOptions* options);
+void AddToleranceFlags(CLI::App* command, SplineOptions* options);
 
 // --FLAG NAME for an option enum: one of Names<Enum>() (names.h) into *value, its
 // current value shown as the default.
@@ -149,6 +151,8 @@ void RegisterTransportCommands(CLI::App* app);
 void RegisterModesCommand(CLI::App* app);
 // Collections: means (mean.cc).
 void RegisterMeanCommand(CLI::App* app);
+// Key-frame splines (spline.cc).
+void RegisterSplineCommand(CLI::App* app);
 void RegisterRenderCommand(CLI::App* app);  // render.cc: pictures of an output folder
 // Principal geodesic analysis (pga.cc) and projection onto a saved model (project.cc).
 void RegisterPgaCommand(CLI::App* app);

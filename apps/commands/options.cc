@@ -89,11 +89,20 @@ void AddToleranceFlags(CLI::App* command, MeanOptions* options) {
                    "the gradient's max-norm at the start");
 }
 
+void AddToleranceFlags(CLI::App* command, SplineOptions* options) {
+  AddStoppingFlags(command, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
+                   "the reduced gradient's max-norm at the piecewise geodesic");
+}
+
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options) {
   ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations);
 }
 
 void ReadTolerances(SceneReader& solver, MeanOptions* options) {
+  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations);
+}
+
+void ReadTolerances(SceneReader& solver, SplineOptions* options) {
   ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations);
 }
 

@@ -115,7 +115,18 @@ std::vector<EnergySplit> SummarySteps(const nlohmann::json& summary, size_t num_
   };
   std::vector<EnergySplit> steps;
   const nlohmann::json& list = summary.contains("steps") ? summary["steps"] : nlohmann::json::array();
-  if (summary.contains("steps_K")) {
+  if (summary.contains("spline")) {
+    // A spline (spline.cc): K + 1 shapes, or K for a periodic one (its wrap-around step
+    // is not drawn); per-step dissipation K^2 W and per-shape acceleration, totals only.
+    const double K = Number(summary, "steps_K", where);
+    const bool periodic = summary["spline"] == "periodic";
+    if ((periodic ? K : K + 1) != double(num_shapes))
+      throw Error(where + ": steps_K = " + std::to_string(int(K)) + " but the folder has " +
+                  std::to_string(num_shapes) + " shapes");
+    *kind = "spline";
+    *scale = K * K;
+    return steps;
+  } else if (summary.contains("steps_K")) {
     const double K = Number(summary, "steps_K", where);
     if (K + 1 != double(num_shapes))
       throw Error(where + ": steps_K = " + std::to_string(int(K)) + " but the folder has " +
@@ -238,7 +249,9 @@ int Render(const RenderSettings& s) {
   const nlohmann::json data = {
           {"kind", kind},
           {"scale", scale},
-          {"quantity", kind == "interpolation" ? "dissipation rate K^2 W[s_{k-1}, s_k]" : "step energy W[s_{k-1}, s_k]"},
+          {"quantity", kind == "interpolation" || kind == "spline" ? "dissipation rate K^2 W[s_{k-1}, s_k]"
+                                                                    : "step energy W[s_{k-1}, s_k]"},
+          {"acceleration", kind == "spline" ? summary.at("acceleration") : nlohmann::json(nullptr)},
           {"carrier", "face"},
           {"shapes", names},
           {"faces", num_faces},

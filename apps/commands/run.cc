@@ -17,7 +17,8 @@ namespace {
 std::vector<SceneTask> SceneTasks() {
   return {EnergySceneTask(),  InterpolateSceneTask(), ExtrapolateSceneTask(), TransportSceneTask(),
           CombineSceneTask(), HolonomySceneTask(), TriangleSceneTask(),    ModesSceneTask(),
-          MeanSceneTask(),    DistancesSceneTask(),   PgaSceneTask(),        ProjectSceneTask()};
+          MeanSceneTask(),    DistancesSceneTask(),   PgaSceneTask(),        ProjectSceneTask(),
+          SplineSceneTask()};
 }
 
 struct RunArgs {

@@ -156,6 +156,7 @@ void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::functio
 // interpolation or a mean (absent: unchanged). Defined in options.cc next to AddToleranceFlags.
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options);
 void ReadTolerances(SceneReader& solver, MeanOptions* options);
+void ReadTolerances(SceneReader& solver, SplineOptions* options);
 
 // The shared sections. Read*: from the scene's top-level reader; Write*: into the
 // scene object. Paths are written absolute, so a saved scene runs from anywhere.
@@ -231,6 +232,7 @@ SceneTask HolonomySceneTask();
 SceneTask TriangleSceneTask();
 SceneTask ModesSceneTask();  // modes.cc
 SceneTask MeanSceneTask();   // mean.cc
+SceneTask SplineSceneTask();  // spline.cc
 SceneTask DistancesSceneTask();  // distances.cc
 SceneTask PgaSceneTask();    // pga.cc
 SceneTask ProjectSceneTask();  // project.cc

@@ -30,6 +30,7 @@
 #include "shellspace/procedural.h"
 #include "shellspace/reference.h"
 #include "shellspace/shape.h"
+#include "shellspace/spline.h"
 #include "shellspace/subdivision.h"
 #include "shellspace/termination.h"
 #include "shellspace/topology.h"

@@ -129,6 +129,8 @@ class PathNewtonProblem {
   int block_offset(int b) const { return b < shapes_.num_blocks() ? block_offset_[b] : num_unknowns_; }
   int num_blocks() const { return shapes_.num_blocks(); }
   const ShapeGraph& shapes() const { return shapes_; }
+  // The DOFs of every block, their offsets in this problem's order of unknowns.
+  const std::vector<VertexDofs>& dofs() const { return dofs_; }
 
   // For each reduced unknown, the largest absolute coordinate of its vertex in `path`
   // (the scale of the rounding of that unknown).
