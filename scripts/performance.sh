@@ -18,7 +18,7 @@ while [ $# -gt 0 ]; do
 done
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build" -j2 --target shellspace_cli bench_energy bench_interpolation bench_extrapolation \
-      bench_transport bench_scene bench_mean bench_collections
+      bench_transport bench_scene bench_mean bench_collections bench_spline
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 rows="$work/rows"
@@ -121,6 +121,12 @@ if [ $faces = 1 ]; then
   # PGA with projection of each face left out (bench_collections), K = 4.
   row facespga_loo "faces PGA of each three faces at their geodesic mean, the fourth projected, K = 4" \
       "$build/bench/bench_collections" "--benchmark_filter=^BM_PgaLeaveOneOutProjection/" --benchmark_format=json
+  # The key-frame spline through the four faces (bench_spline), next to the piecewise
+  # geodesic that initializes it (the speed target: within 10 times its time).
+  row facesspline_PiecewiseGeodesic "faces piecewise geodesic through the four faces, 4 steps per segment" \
+      "$build/bench/bench_spline" "--benchmark_filter=^BM_PiecewiseGeodesic/" --benchmark_format=json
+  row facesspline_Spline "faces spline through the four faces as key frames, 4 steps per segment (K = 12)" \
+      "$build/bench/bench_spline" "--benchmark_filter=^BM_Spline/" --benchmark_format=json
   # Schild's ladder: disgust along the 4-step geodesic neutral -> smile (paper Fig. 1).
   row faces_transport "faces transport, disgust along neutral -> smile, 4 rungs, K = 4" \
       "$build/bench/bench_transport" 4 1
@@ -224,6 +230,16 @@ def parse(rid, out):
         return (f"mean W[s, r] {b['error_W']:.6g} on 2 modes; {int(b['mean_iterations'])} Newton iterations of the "
                 f"means, {int(b['log_iterations'])} of the logarithms, converged {int(b['converged'])}"), \
             b["real_time"] * unit
+    if rid.startswith("facesspline_"):
+        b = json.loads(out)["benchmarks"][0]
+        unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]
+        if "error_message" in b:
+            return b["error_message"], None
+        if "spline_energy" not in b:
+            return f"{int(b['iterations'])} Newton iterations", b["real_time"] * unit
+        return (f"F {b['spline_energy']:.8g} (piecewise geodesic {b['piecewise_energy']:.8g}), "
+                f"{int(b['iterations'])} iterations, {int(b['evaluations'])} evaluations of F, reduced gradient "
+                f"{sci(b['residual'])}, converged {int(b['converged'])}"), b["real_time"] * unit
     if rid.startswith("facesmean_"):
         b = json.loads(out)["benchmarks"][0]
         unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]

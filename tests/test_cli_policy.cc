@@ -74,6 +74,12 @@ TEST(CliPolicy, UnconvergedDistanceMatrixLeavesOutputAlone) {
   ExpectPolicy("distances " + kHexagons + " --steps 2", "--max-iterations 1", "distances.csv");
 }
 
+TEST(CliPolicy, UnconvergedSplineLeavesOutputAlone) {
+  ExpectPolicy("spline " + testing::DataPath("spline/key_0_flat.obj") + " " + testing::DataPath("spline/key_1_bent_up.obj") +
+                   " " + testing::DataPath("spline/key_2_bent_down.obj") + " -M 2 --bending-weight 0.001",
+               "--max-iterations 1", "shape_01.obj");
+}
+
 TEST(CliPolicy, SceneRunFollowsThePolicyAndItsKey) {
   const std::string dir = testing::TempDir();
   const std::string scene = dir + "/cut_off.json";
