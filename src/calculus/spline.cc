@@ -15,6 +15,7 @@
 #include "shellspace/gauge.h"
 #include "shellspace/path_energy.h"
 #include "calculus/interpolation_cache.h"
+#include "core/parallel.h"
 #include "linalg/fill_ordering.h"
 #include "model/shape_graph.h"
 #include "model/vertex_dofs.h"
@@ -24,15 +25,31 @@
 namespace shellspace {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+using internal::Clock;
+using internal::SecondsSince;
 
 std::string Format(double x) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.3g", x);
   return buffer;
 }
+
+// The options of the spline's geodesics (the initialization and the kinked midpoints).
+InterpolationOptions GeodesicOptions(const SplineOptions& options, double relative_tolerance) {
+  InterpolationOptions geodesic;
+  geodesic.fixed = options.fixed;
+  geodesic.hessian = options.hessian;
+  geodesic.ordering = options.ordering;
+  geodesic.reduce_model = options.reduce_model;
+  geodesic.num_threads = options.num_threads;
+  geodesic.relative_tolerance = relative_tolerance;
+  return geodesic;
+}
+
+// Chord steps of the midpoint solve: at most this many, each required to reduce the
+// residual by this factor (else Newton takes over from the best iterate).
+constexpr int kMaxChordSteps = 4;
+constexpr double kChordContraction = 0.5;
 
 // The spline's shapes and dual shapes as one graph of shapes: the spline's N shapes
 // (N = K + 1 open, K periodic) first, then one dual shape per term of F. Three energies
@@ -42,11 +59,6 @@ std::string Format(double x) {
 //  - the same energy with the free shapes free too (its off-diagonal blocks are the
 //    mixed derivatives d^2 E_k / ds~ ds_j);
 //  - F over both (its gradient has F's partial derivatives).
-// Chord steps of the midpoint solve: at most this many, each required to reduce the
-// residual by this factor (else Newton takes over from the best iterate).
-constexpr int kMaxChordSteps = 4;
-constexpr double kChordContraction = 0.5;
-
 class SplineModel {
  public:
   SplineModel(const Topology& topology, const Material& material, Path shapes, std::vector<int> constant,
@@ -155,13 +167,7 @@ class SplineModel {
   // geodesic kinks) as 2-step geodesics of their neighbours, each on its own (the
   // others start at their centres, the midpoints of the geodesics through them).
   void InitializeKinkedMidpoints(const std::vector<bool>& constant, double relative_tolerance, int* iterations) {
-    InterpolationOptions geodesic;
-    geodesic.fixed = options_.fixed;
-    geodesic.hessian = options_.hessian;
-    geodesic.ordering = options_.ordering;
-    geodesic.reduce_model = options_.reduce_model;
-    geodesic.num_threads = options_.num_threads;
-    geodesic.relative_tolerance = relative_tolerance;
+    InterpolationOptions geodesic = GeodesicOptions(options_, relative_tolerance);
     internal::PathNewtonCache cache;
     for (int i = 0; i < num_midpoints(); ++i) {
       if (!constant[centre_[i]]) continue;
@@ -409,13 +415,7 @@ Path PiecewiseGeodesic(const Topology& topology, const SplineKeyFrames& key_fram
   const int n = static_cast<int>(key_frames.shapes.size());
   const int N = options.periodic ? K : K + 1;
   Path path(N);
-  InterpolationOptions geodesic;
-  geodesic.fixed = options.fixed;
-  geodesic.hessian = options.hessian;
-  geodesic.ordering = options.ordering;
-  geodesic.reduce_model = options.reduce_model;
-  geodesic.num_threads = options.num_threads;
-  geodesic.relative_tolerance = options.geodesic_relative_tolerance;
+  const InterpolationOptions geodesic = GeodesicOptions(options, options.geodesic_relative_tolerance);
   const int segments = options.periodic ? n : n - 1;
   internal::PathNewtonCache cache;
   for (int s = 0; s < segments; ++s) {
