@@ -28,9 +28,9 @@ namespace {
 using internal::Clock;
 using internal::SecondsSince;
 
-std::string Format(double x) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.3g", x);
+std::string Format(double x, int digits = 3) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof(buffer), "%.*g", digits, x);
   return buffer;
 }
 
@@ -616,7 +616,7 @@ Path Spline(const Topology& topology, const SplineKeyFrames& key_frames, int num
     gradient = std::move(new_gradient);
     residual = new_residual;
     report.iterations = iteration + 1;
-    Say(options, "spline: iteration " + std::to_string(iteration + 1) + ", F " + Format(energy) + ", reduced gradient " +
+    Say(options, "spline: iteration " + std::to_string(iteration + 1) + ", F " + Format(energy, 10) + ", reduced gradient " +
                      Format(residual) + ", step " + Format(step));
   }
   path.assign(model.shapes().begin(), model.shapes().begin() + N);
