@@ -14,29 +14,33 @@
 // (so F is its Riemann sum) and K^2 W[s_{k-1}, s_k] the dissipation rate g(s', s').
 //
 // Method. Each s~_k solves dE_k/ds~ = 0, E_k = W[s_{k-1}, s~] + W[s~, s_{k+1}]; all
-// midpoints are solved together by the exact Newton method of interpolation.h (their
-// Hessian is block diagonal, one block factorization each), warm-started from the last
-// iterate's. The reduced gradient of F over the free shapes is exact by the adjoint
-// method: with H_k the Hessian of E_k in s~ (rigid-motion gauge removed, gauge.h),
-//     dF/ds_j = d1 W-term - sum_{k = j +- 1} (d^2 E_k / ds~ ds_j)^T H_k^{-1} dF/ds~_k,
-// one solve with the midpoints' factorization per k and one product with the
-// hand-derived mixed Hessian. F is minimized by L-BFGS whose initial inverse Hessian
-// is the quadratic model of F near a smooth path, K^3 (D^T D) (x) G: D the second
-// difference in time over the free shapes, G the Hessian of W at rest at one shape
-// (the metric's, twice it), factorized once; its inverse costs one solve with G per
-// free shape. A backtracking (Armijo) line search on F keeps every step a descent that
-// respects the membrane barrier. The midpoints are solved loosely while the reduced
-// gradient is large and tightly near the end (their tolerance follows it).
+// midpoints are solved together (their Hessian is block diagonal, one block per k),
+// warm-started from their linear prediction along the step, by chord steps on the
+// factors of the last iterate's blocks while those contract the residual, else by the
+// exact Newton method of interpolation.h. The ones at key frames, where the piecewise
+// geodesic kinks, start as 2-step geodesics of their neighbours. The reduced gradient
+// of F over the free shapes is exact by the adjoint method: with H_k the Hessian of E_k
+// in s~ (rigid-motion gauge removed, gauge.h),
+//     dF/ds_j = dF/ds_j|_{s~ fixed} - sum_{k = j +- 1} (d^2 E_k / ds~ ds_j)^T H_k^{-1} dF/ds~_k,
+// one solve with H_k's factors per k and one product with the hand-derived mixed
+// Hessian. F is minimized by L-BFGS whose initial inverse Hessian is the inverse of the
+// quadratic model of F near a smooth path, K^3 (D^T D) (x) G: D the second difference in
+// time over the free shapes, G the Hessian of W at rest at one shape (twice the
+// metric), factorized once; applying it costs one solve with G per free shape. A
+// backtracking (Armijo) line search on F keeps every step a descent that respects the
+// membrane barrier. The midpoints are solved loosely while the reduced gradient is large
+// and tightly near the end (their tolerance falls with its square).
 // Initialization: the piecewise discrete geodesic through the key frames (Interpolate,
 // each segment with its number of steps).
 //
 // Convergence: the max-norm of the reduced gradient of F over the coordinates of the
 // non-fixed vertices of the free shapes is at most
 //     max(relative_tolerance * (its value at the piecewise geodesic), absolute_tolerance).
-// Cost per iteration: a Newton solve of the midpoints (warm, one or two iterations of
-// K evaluations of two steps' elements and K block factorizations), one evaluation of
-// F's elements with gradients and of the midpoints' with Hessians, K back-substitutions
-// and, in L-BFGS, one solve with G per free shape.
+// Cost per iteration (line search trials aside): one evaluation of the midpoints'
+// elements with Hessians (coupled to their neighbours) and one factorization of each of
+// the K - 1 (periodic: K) blocks, a few gradient evaluations and back-substitutions for
+// the chord steps, one gradient evaluation of F's elements and one solve with G per free
+// shape. L-BFGS takes tens to hundreds of iterations (docs/splines.md).
 #ifndef SHELLSPACE_SPLINE_H_
 #define SHELLSPACE_SPLINE_H_
 
