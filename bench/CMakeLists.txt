@@ -46,3 +46,6 @@ target_compile_definitions(pga_evaluation PRIVATE SHELLSPACE_DATA_DIR="${PROJECT
 # Peak memory of ReadMesh against file and mesh size, each read in its own process.
 add_executable(bench_read_memory bench_read_memory.cc)
 target_link_libraries(bench_read_memory PRIVATE shellspace)
+add_executable(bench_spline bench_spline.cc)
+target_link_libraries(bench_spline PRIVATE shellspace benchmark::benchmark)
+target_compile_definitions(bench_spline PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

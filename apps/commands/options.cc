@@ -98,6 +98,11 @@ void AddToleranceFlags(CLI::App* command, MeanOptions* options) {
                    &options->continue_to_rounding_floor, "the gradient's max-norm at the start");
 }
 
+void AddToleranceFlags(CLI::App* command, SplineOptions* options) {
+  AddStoppingFlags(command, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
+                   "the reduced gradient's max-norm at the piecewise geodesic");
+}
+
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options) {
   ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
                &options->continue_to_rounding_floor);
@@ -106,6 +111,10 @@ void ReadTolerances(SceneReader& solver, InterpolationOptions* options) {
 void ReadTolerances(SceneReader& solver, MeanOptions* options) {
   ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
                &options->continue_to_rounding_floor);
+}
+
+void ReadTolerances(SceneReader& solver, SplineOptions* options) {
+  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations);
 }
 
 }  // namespace cli
