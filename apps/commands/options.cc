@@ -65,10 +65,12 @@ namespace {
 
 // --tolerance (relative to `scale`), --absolute-tolerance, --max-iterations. An
 // explicit tolerance wins over the reference preset's continuation past it
-// (`continue_to_floor`), in either order: the preset's flag is parsed first.
+// (`continue_to_floor`, may be null), in either order: the preset's flag is parsed first.
 void AddStoppingFlags(CLI::App* command, double* relative, double* absolute, int* max_iterations,
                       bool* continue_to_floor, const std::string& scale) {
-  auto explicit_tolerance = [continue_to_floor](const std::string&) { *continue_to_floor = false; };
+  auto explicit_tolerance = [continue_to_floor](const std::string&) {
+    if (continue_to_floor) *continue_to_floor = false;
+  };
   command->add_option("--tolerance", *relative, "stop at a residual <= this x " + scale)
       ->capture_default_str()
       ->each(explicit_tolerance);
@@ -80,7 +82,7 @@ void AddStoppingFlags(CLI::App* command, double* relative, double* absolute, int
 
 void ReadStopping(SceneReader& solver, double* relative, double* absolute, int* max_iterations,
                   bool* continue_to_floor) {
-  if (solver.Has("tolerance") || solver.Has("absolute_tolerance")) *continue_to_floor = false;
+  if (continue_to_floor && (solver.Has("tolerance") || solver.Has("absolute_tolerance"))) *continue_to_floor = false;
   solver.Number("tolerance", relative, 0.0);
   solver.Number("absolute_tolerance", absolute, 0.0);
   solver.Integer("max_iterations", max_iterations, 0);
@@ -100,7 +102,7 @@ void AddToleranceFlags(CLI::App* command, MeanOptions* options) {
 
 void AddToleranceFlags(CLI::App* command, SplineOptions* options) {
   AddStoppingFlags(command, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
-                   "the reduced gradient's max-norm at the piecewise geodesic");
+                   nullptr, "the reduced gradient's max-norm at the piecewise geodesic");
 }
 
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options) {
@@ -114,7 +116,8 @@ void ReadTolerances(SceneReader& solver, MeanOptions* options) {
 }
 
 void ReadTolerances(SceneReader& solver, SplineOptions* options) {
-  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations);
+  ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
+               nullptr);
 }
 
 }  // namespace cli

@@ -216,7 +216,10 @@ LadderRun PrepareLadder(const LadderSettings& s, const std::string& task, double
   options.interpolation.solver =
       ParseName<InterpolationSolver>(s.solver, task);
   ApplyAccuracy(ParseName<Accuracy>(s.accuracy, "accuracy"), &options);  // before the explicit settings
-  if (s.absolute_tolerance) options.interpolation.absolute_tolerance = *s.absolute_tolerance;
+  if (s.absolute_tolerance) {
+    options.interpolation.absolute_tolerance = *s.absolute_tolerance;
+    options.interpolation.continue_to_rounding_floor = false;  // an explicit tolerance wins over the preset
+  }
   options.extrapolation.reuse_factorization = s.reuse_factorization;
   options.progress = ProgressPrinter(s.output.quiet || s.output.json);
   return run;

@@ -85,6 +85,7 @@ void RegisterCollections(py::module_& m) {
         options.coarse_to_fine = coarse_to_fine;
         if (tolerance) options.relative_tolerance = *tolerance;
         if (absolute_tolerance) options.absolute_tolerance = *absolute_tolerance;
+        if (tolerance || absolute_tolerance) options.continue_to_rounding_floor = false;  // as the CLI's
         if (max_iterations) options.max_iterations = *max_iterations;
         if (threads < 1) throw Error("threads: expected >= 1, got " + std::to_string(threads));
         options.num_threads = threads;

@@ -72,6 +72,8 @@ InterpolationOptions ToInterpolationOptions(const InterpolationArgs& a, std::vec
   options.continuation_levels = a.continuation;
   if (a.tolerance) options.relative_tolerance = *a.tolerance;
   if (a.absolute_tolerance) options.absolute_tolerance = *a.absolute_tolerance;
+  // An explicit tolerance wins over the reference preset's continuation (as the CLI's).
+  if (a.tolerance || a.absolute_tolerance) options.continue_to_rounding_floor = false;
   if (a.max_iterations) options.max_iterations = *a.max_iterations;
   if (a.threads < 1) throw Error("threads: expected >= 1, got " + std::to_string(a.threads));
   options.num_threads = a.threads;

@@ -53,7 +53,10 @@ TransportOptions ToTransportOptions(const LadderArgs& a, std::vector<bool> fixed
   const InterpolationSolver solver = ToEnum<InterpolationSolver>(a.solver, "solver");
   options.interpolation.solver = solver;
   ApplyAccuracy(ToEnum<Accuracy>(a.accuracy, "accuracy"), &options);  // before the explicit settings
-  if (a.absolute_tolerance) options.interpolation.absolute_tolerance = *a.absolute_tolerance;
+  if (a.absolute_tolerance) {
+    options.interpolation.absolute_tolerance = *a.absolute_tolerance;
+    options.interpolation.continue_to_rounding_floor = false;  // as the CLI's
+  }
   options.extrapolation.reuse_factorization = a.reuse_factorization;
   options.progress = ProgressHook(progress);
   return options;
