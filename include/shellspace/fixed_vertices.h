@@ -35,6 +35,9 @@ struct FixedVertices {
   // Throws shellspace::Error("<where>: ...") unless the mask is empty or has
   // `num_vertices` entries.
   void Validate(int num_vertices, const std::string& where) const;
+  // Validate, and also motion kLinear and at least one free vertex: what the solvers
+  // over paths (interpolation, means, splines, transport) require.
+  void ValidateLinear(int num_vertices, const std::string& where) const;
 };
 
 }  // namespace shellspace

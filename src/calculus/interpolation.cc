@@ -34,12 +34,7 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
     throw Error("interpolation: end shapes have " + std::to_string(a.rows()) + " and " + std::to_string(b.rows()) +
                 " vertices, the topology " + std::to_string(topology.num_vertices));
   if (!a.allFinite() || !b.allFinite()) throw Error("interpolation: an end shape has non-finite coordinates");
-  options.fixed.Validate(topology.num_vertices, "interpolation");
-  if (options.fixed.motion != FixedMotion::kLinear)
-    throw Error("interpolation: fixed vertices move linearly (FixedMotion::kLinear)");
-  const std::vector<bool>& fixed = options.fixed.mask;
-  if (!fixed.empty() && std::find(fixed.begin(), fixed.end(), false) == fixed.end())
-    throw Error("interpolation: every vertex is fixed, nothing is left to solve for");
+  options.fixed.ValidateLinear(topology.num_vertices, "interpolation");
   if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
     throw Error("interpolation: tolerances must be >= 0");
   if (options.max_iterations < 0) throw Error("interpolation: max_iterations must be >= 0");

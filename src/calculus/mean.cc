@@ -44,11 +44,7 @@ void CheckCollection(const Topology& topology, const std::vector<Positions>& sha
   if (options.initial_mean.size() > 0 &&
       (options.initial_mean.rows() != topology.num_vertices || !options.initial_mean.allFinite()))
     throw Error(w + ": the initial mean needs " + std::to_string(topology.num_vertices) + " finite vertices");
-  options.fixed.Validate(topology.num_vertices, w);
-  if (options.fixed.motion != FixedMotion::kLinear) throw Error(w + ": fixed vertices move linearly (FixedMotion::kLinear)");
-  const std::vector<bool>& mask = options.fixed.mask;
-  if (!mask.empty() && std::find(mask.begin(), mask.end(), false) == mask.end())
-    throw Error(w + ": every vertex is fixed, nothing is left to solve for");
+  options.fixed.ValidateLinear(topology.num_vertices, w);
   if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
     throw Error(w + ": tolerances must be >= 0");
   if (options.max_iterations < 0) throw Error(w + ": max_iterations must be >= 0");

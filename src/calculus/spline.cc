@@ -379,11 +379,7 @@ void CheckInput(const Topology& topology, const SplineKeyFrames& key_frames, int
     throw Error(w + ": the key-frame times of an open spline of " + std::to_string(K) +
                 " steps must start at 0 and end at " + std::to_string(K));
   }
-  options.fixed.Validate(topology.num_vertices, w);
-  if (options.fixed.motion != FixedMotion::kLinear) throw Error(w + ": fixed vertices move linearly (FixedMotion::kLinear)");
-  const std::vector<bool>& mask = options.fixed.mask;
-  if (!mask.empty() && std::find(mask.begin(), mask.end(), false) == mask.end())
-    throw Error(w + ": every vertex is fixed, nothing is left to solve for");
+  options.fixed.ValidateLinear(topology.num_vertices, w);
   if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
     throw Error(w + ": tolerances must be >= 0");
   if (options.max_iterations < 0) throw Error(w + ": max_iterations must be >= 0");

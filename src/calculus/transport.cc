@@ -36,9 +36,7 @@ void CheckOptions(const Topology& topology, const TransportOptions& options) {
                 "midpoint shape), got " + std::to_string(options.num_steps));
   if (!(options.epsilon > 0.0 && options.epsilon <= 1.0))
     throw Error("transport: epsilon must be in (0, 1], got " + std::to_string(options.epsilon));
-  options.fixed.Validate(topology.num_vertices, "transport");
-  if (options.fixed.motion != FixedMotion::kLinear)
-    throw Error("transport: fixed vertices move linearly (FixedMotion::kLinear)");
+  options.fixed.ValidateLinear(topology.num_vertices, "transport");
 }
 
 InterpolationOptions GeodesicOptions(const TransportOptions& options) {

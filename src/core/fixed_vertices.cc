@@ -14,4 +14,11 @@ void FixedVertices::Validate(int num_vertices, const std::string& where) const {
                 std::to_string(num_vertices) + " vertices");
 }
 
+void FixedVertices::ValidateLinear(int num_vertices, const std::string& where) const {
+  Validate(num_vertices, where);
+  if (motion != FixedMotion::kLinear) throw Error(where + ": fixed vertices move linearly (FixedMotion::kLinear)");
+  if (!mask.empty() && std::find(mask.begin(), mask.end(), false) == mask.end())
+    throw Error(where + ": every vertex is fixed, nothing is left to solve for");
+}
+
 }  // namespace shellspace
