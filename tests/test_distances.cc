@@ -2,6 +2,7 @@
 // interpolations, the triangle inequality, independence of the number of workers, the
 // asymmetry of both directions, progress, and bad input.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -184,6 +185,72 @@ void ExpectOneLineError(const std::function<void()>& run, const std::string& par
     EXPECT_NE(message.find(part), std::string::npos) << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
   }
+}
+
+TEST(DistanceMatrix, CancellingAfterTwoPairsStopsBeforeTheNextAndThrows) {
+  const Collection c = Plates();
+  DistanceMatrixOptions options;
+  options.num_workers = 1;
+  std::atomic<int> finished{0};
+  std::atomic<int> asked{0};
+  options.progress = [&finished](const DistanceProgress&) { ++finished; };
+  options.cancelled = [&finished, &asked] {
+    ++asked;
+    return finished >= 2;
+  };
+  try {
+    ComputeDistanceMatrix(c.topology, c.shapes, c.material, options);
+    FAIL() << "no Cancelled thrown";
+  } catch (const Cancelled& e) {
+    EXPECT_STREQ(e.what(), "distances: cancelled after 2 of 6 pairs");
+  }
+  EXPECT_EQ(finished, 2);
+  EXPECT_GT(asked, 2);  // also inside the solves, not only between pairs
+
+  // Two workers: the pair running when the cancel comes stops at its next iteration, so
+  // at most one more pair finishes.
+  finished = 0;
+  options.num_workers = 2;
+  EXPECT_THROW(ComputeDistanceMatrix(c.topology, c.shapes, c.material, options), Cancelled);
+  EXPECT_GE(finished, 2);
+  EXPECT_LE(finished, 3);
+
+  // A cancel during the first pair's solve stops it there.
+  finished = 0;
+  options.num_workers = 1;
+  options.cancelled = [&asked] { return ++asked > 3; };
+  asked = 0;
+  EXPECT_THROW(ComputeDistanceMatrix(c.topology, c.shapes, c.material, options), Cancelled);
+  EXPECT_EQ(finished, 0);
+}
+
+TEST(DistanceMatrix, APredicateThatNeverCancelsChangesNoBit) {
+  const Collection c = Plates();
+  DistanceMatrixOptions options;
+  options.num_workers = 2;
+  const DistanceMatrix plain = ComputeDistanceMatrix(c.topology, c.shapes, c.material, options);
+  options.cancelled = [] { return false; };
+  const DistanceMatrix watched = ComputeDistanceMatrix(c.topology, c.shapes, c.material, options);
+  EXPECT_TRUE(plain.energies == watched.energies);
+  EXPECT_TRUE(plain.lengths == watched.lengths);
+}
+
+TEST(DistanceMatrix, AFailingProgressStopsTheRemainingPairs) {
+  const Collection c = Plates();
+  DistanceMatrixOptions options;
+  options.num_workers = 1;
+  int calls = 0;
+  options.progress = [&calls](const DistanceProgress&) {
+    ++calls;
+    throw Error("stop here");
+  };
+  try {
+    ComputeDistanceMatrix(c.topology, c.shapes, c.material, options);
+    FAIL() << "no Error thrown";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "stop here");
+  }
+  EXPECT_EQ(calls, 1);
 }
 
 TEST(DistanceMatrix, BadInputIsAOneLineError) {

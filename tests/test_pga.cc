@@ -3,6 +3,7 @@
 // of independent products, weights as repetitions, rigid invariance), the model's
 // round trip bit for bit, and one-line errors for bad input and bad model folders.
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -215,6 +216,29 @@ TEST_F(PgaTest, ConcurrentLogarithmsGiveTheSameModelBitForBit) {
                 0)
           << k << " " << j;
   }
+}
+
+TEST_F(PgaTest, CancellingAfterOneLogarithmThrowsAndAPredicateThatNeverCancelsChangesNoBit) {
+  options.num_threads = 1;
+  const PgaModel plain = PrincipalGeodesicAnalysis(topology, collection, flat, material, options);
+  options.cancelled = [] { return false; };
+  const PgaModel watched = PrincipalGeodesicAnalysis(topology, collection, flat, material, options);
+  EXPECT_TRUE(plain.variances == watched.variances);
+  for (int j = 0; j < plain.num_modes(); ++j) EXPECT_TRUE(plain.modes[j] == watched.modes[j]) << j;
+
+  std::atomic<int> done{0};
+  options.progress = [&done](int, int, const std::string&) { ++done; };
+  options.cancelled = [&done] { return done >= 1; };
+  EXPECT_THROW(PrincipalGeodesicAnalysis(topology, collection, flat, material, options), Cancelled);
+  EXPECT_EQ(done, 1);
+
+  // The pipeline: a cancel at the mean's first iteration stops before any logarithm.
+  done = 0;
+  GeodesicPgaOptions pipeline;
+  pipeline.pga = options;
+  pipeline.pga.cancelled = [] { return true; };
+  EXPECT_THROW(GeodesicPga(topology, collection, material, pipeline), Cancelled);
+  EXPECT_EQ(done, 0);
 }
 
 TEST_F(PgaTest, WarmStartsReachTheSameLogarithms) {

@@ -87,6 +87,14 @@ struct DistanceMatrixOptions {
   // Called after every pair, from the worker that solved it, one call at a time
   // (nullptr: silent).
   std::function<void(const DistanceProgress&)> progress;
+  // Asked, from the workers, before each pair and at each Newton iteration of a pair's
+  // K-step solve (nullptr: never cancelled); once it returns true, no further pair
+  // starts, the running solves stop at their next iteration, and ComputeDistanceMatrix
+  // throws Cancelled (nothing half-computed is returned). It must be safe to call from
+  // several threads at once (e.g. it reads a std::atomic<bool>). A pair that throws
+  // also stops the others from starting; its error is rethrown. Without cancellation
+  // the result does not depend on whether the predicate is set.
+  std::function<bool()> cancelled;
 };
 
 struct DistanceMatrix {
@@ -109,6 +117,7 @@ struct DistanceMatrix {
 // for bad input (fewer than 2 shapes, a shape of another size than the topology's,
 // non-finite coordinates, K < 1, num_workers < 0, and whatever Interpolate rejects);
 // pairs that do not converge keep their last path's numbers, with converged false.
+// Throws Cancelled where options.cancelled asked it to stop.
 DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector<Positions>& shapes,
                                      const Material& material,
                                      const DistanceMatrixOptions& options = DistanceMatrixOptions());

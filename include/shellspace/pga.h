@@ -116,6 +116,13 @@ struct PgaOptions {
   // Called as each logarithm finishes with (done, n, a one-line detail), from the
   // worker that solved it, one call at a time (nullptr: silent).
   std::function<void(int done, int total, const std::string& detail)> progress;
+  // Asked, from the workers, before each logarithm and at each Newton iteration of its
+  // geodesic solve, and by GeodesicPga at each iteration of the mean (nullptr: never
+  // cancelled); once it returns true, no further solve starts, the running ones stop at
+  // their next iteration, and the call throws Cancelled. Thread-safe as
+  // DistanceMatrixOptions::cancelled; a logarithm that throws also stops the others
+  // from starting.
+  std::function<bool()> cancelled;
 };
 
 // One logarithm: how its geodesic solve went.
@@ -148,6 +155,7 @@ struct PgaReport {
 // disagree with the topology, non-finite coordinates, weights of the wrong count,
 // negative or all zero, a bad warm start, K < 1); a logarithm that does not converge
 // leaves report->converged false (the model is computed from its last iterate).
+// Throws Cancelled where options.cancelled asked it to stop.
 PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<Positions>& shapes,
                                    const Positions& base, const Material& material,
                                    const PgaOptions& options = PgaOptions(), PgaReport* report = nullptr);

@@ -37,6 +37,13 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
 
+// Thrown where an operation stops because its `cancelled` predicate (e.g.
+// DistanceMatrixOptions::cancelled) asked it to; nothing it would have returned is kept.
+class Cancelled : public Error {
+ public:
+  explicit Cancelled(const std::string& message) : Error(message) {}
+};
+
 // The solvers' default thread count (InterpolationOptions, ExtrapolationOptions): the
 // hardware threads of the machine, std::thread::hardware_concurrency(), or 1 where
 // that is unknown.

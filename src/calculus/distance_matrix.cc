@@ -92,14 +92,15 @@ DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector
                            : std::max(1, DefaultNumThreads() / threads_per_pair);
   result.num_workers = std::min(result.num_workers, total);
   InterpolationOptions interpolation = options.interpolation;
-  interpolation.progress = nullptr;
+  interpolation.progress = internal::CancellationHook(options.cancelled, "distances: cancelled");
 
   // OpenBLAS held at one thread while the workers' solves run next to each other.
   internal::SerialBlas serial_blas(result.num_workers * threads_per_pair);
   std::mutex mutex;  // guards `done` and the progress callback
   int done = 0;
   std::vector<internal::PathNewtonCache> caches(result.num_workers);  // each worker's Newton structure, pair to pair
-  internal::ForEachConcurrently(result.num_workers, total, [&](int p, int worker) {
+  auto cancelled = [&options] { return options.cancelled && options.cancelled(); };
+  const bool finished = internal::ForEachConcurrently(result.num_workers, total, [&](int p, int worker) {
     DistancePair& pair = result.pairs[p];
     InterpolationReport report;
     internal::Interpolate(topology, shapes[pair.from], shapes[pair.to], options.num_steps, material, interpolation,
@@ -125,7 +126,8 @@ DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector
       progress.pair = &pair;
       options.progress(progress);
     }
-  });
+  }, cancelled);
+  if (!finished) throw Cancelled("distances: cancelled after " + std::to_string(done) + " of " + std::to_string(total) + " pairs");
 
   FillMatrices(n, options.both_directions, &result);
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();

@@ -86,12 +86,15 @@ int Workers(int num_threads, int requested, int n) {
 // Runs task(i, threads_per_task, worker) for i = 0 .. n - 1 on `workers` workers, each
 // task's solver on num_threads / workers threads; returns the number of workers.
 template <typename Task>
-int RunConcurrently(int num_threads, int workers, int n, const Task& task) {
+int RunConcurrently(int num_threads, int workers, int n, const Task& task,
+                    const std::function<bool()>& cancelled = nullptr) {
   const int per_task = std::max(1, num_threads / workers);
   // The tasks' own solvers run on per_task threads; OpenBLAS's threads would
   // oversubscribe the cores next to `workers` of them.
   internal::SerialBlas serial_blas(workers);
-  internal::ForEachConcurrently(workers, n, [&](int i, int worker) { task(i, per_task, worker); });
+  auto stop = [&cancelled] { return cancelled && cancelled(); };
+  if (!internal::ForEachConcurrently(workers, n, [&](int i, int worker) { task(i, per_task, worker); }, stop))
+    throw Cancelled("pga: cancelled");
   return workers;
 }
 
@@ -152,7 +155,7 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
     const Clock::time_point log_start = Clock::now();
     InterpolationOptions solve = log_options;
     solve.num_threads = threads;
-    solve.progress = nullptr;
+    solve.progress = internal::CancellationHook(options.cancelled, "pga: cancelled");
     const bool warm = !options.warm_starts.empty() && !options.warm_starts[i].empty();
     if (warm) solve.initial_guess = options.warm_starts[i];
     InterpolationReport log_report;
@@ -175,7 +178,7 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
                     info.iterations + info.coarse_iterations, info.seconds, info.converged ? "" : ", NOT CONVERGED");
       options.progress(done, n, detail);
     }
-  });
+  }, options.cancelled);
   report.seconds_logarithms = SecondsSince(logs_start);
 
   // Gram_ij = v_i^T G v_j with G = 1/2 Hess_2 W[m, .].
@@ -224,6 +227,14 @@ GeodesicPgaResult GeodesicPga(const Topology& topology, const std::vector<Positi
   MeanOptions mean_options = options.mean;
   mean_options.weights = options.pga.weights;
   mean_options.fixed = {options.pga.fixed.mask, FixedMotion::kLinear};
+  if (options.pga.cancelled) {
+    const std::function<bool()> cancelled = options.pga.cancelled;
+    const std::function<void(const std::string&)> progress = options.mean.progress;
+    mean_options.progress = [cancelled, progress](const std::string& line) {
+      if (cancelled()) throw Cancelled("pga: cancelled");
+      if (progress) progress(line);
+    };
+  }
   result.mean = GeodesicMean(topology, shapes, options.pga.num_steps, material, mean_options, &result.mean_report);
   PgaOptions pga = options.pga;
   pga.max_modes = pga.max_modes > 0 ? std::min(pga.max_modes, n - 1) : n - 1;

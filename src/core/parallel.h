@@ -6,9 +6,13 @@
 #include <atomic>
 #include <chrono>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <thread>
+#include <string>
 #include <vector>
+
+#include "shellspace/types.h"
 
 namespace shellspace {
 namespace internal {
@@ -42,24 +46,48 @@ void ForEachOnThreads(int num_threads, int n, const Fn& fn) {
 // Runs task(i, worker) for i = 0 .. n - 1 on `workers` threads (worker in [0, workers):
 // a worker's state, e.g. a solver structure, serves every task it runs), each worker
 // taking the next task as it becomes free (tasks of unequal cost, such as geodesic
-// solves, keep every worker busy). A task's exception does not stop the others; the
-// first one is rethrown once all have finished.
-template <typename Task>
-void ForEachConcurrently(int workers, int n, const Task& task) {
+// solves, keep every worker busy). Once a task has thrown, or stop() (called before
+// each task, from the workers) returns true, no further task starts; the running ones
+// finish. The first exception is rethrown once they have; otherwise returns false
+// where stop() ended the loop early, true where every task ran.
+template <typename Task, typename Stop>
+bool ForEachConcurrently(int workers, int n, const Task& task, const Stop& stop) {
   std::exception_ptr failure;
   std::mutex mutex;
   std::atomic<int> next{0};
+  std::atomic<bool> halt{false};
   RunOnThreads(workers, [&](int worker) {
-    for (int i; (i = next++) < n;) {
+    for (int i; !halt && (i = next++) < n;) {
+      if (stop()) {
+        halt = true;
+        break;
+      }
       try {
         task(i, worker);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!failure) failure = std::current_exception();
+        halt = true;
       }
     }
   });
   if (failure) std::rethrow_exception(failure);
+  return !halt;
+}
+
+template <typename Task>
+void ForEachConcurrently(int workers, int n, const Task& task) {
+  ForEachConcurrently(workers, n, task, [] { return false; });
+}
+
+// A solve's per-iteration progress hook that throws Cancelled(message) once `cancelled`
+// returns true (nullptr where `cancelled` is empty: the solve stays silent).
+inline std::function<void(const std::string&)> CancellationHook(const std::function<bool()>& cancelled,
+                                                                const std::string& message) {
+  if (!cancelled) return nullptr;
+  return [cancelled, message](const std::string&) {
+    if (cancelled()) throw Cancelled(message);
+  };
 }
 
 // Runs fn(thread, begin, end) over [0, n) split into contiguous chunks, one per thread
