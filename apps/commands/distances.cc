@@ -58,58 +58,6 @@ std::string Csv(const Eigen::MatrixXd& matrix) {
   return text;
 }
 
-nlohmann::json Rows(const Eigen::MatrixXd& matrix) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index j = 0; j < matrix.cols(); ++j) row.push_back(matrix(i, j));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-nlohmann::json Summary(const DistancesSettings& s, const std::vector<std::string>& paths, const InputShapes& in,
-                       const Material& material, const DistanceMatrixOptions& options, const DistanceMatrix& d,
-                       const std::vector<std::string>& files) {
-  nlohmann::json pairs = nlohmann::json::array();
-  for (const DistancePair& p : d.pairs) {
-    pairs.push_back({{"from", p.from},
-                     {"to", p.to},
-                     {"energy", p.energy},
-                     {"distance", p.distance},
-                     {"length", p.length},
-                     {"converged", p.converged},
-                     {"termination", NameOf(p.termination)},
-                     {"message", p.message},
-                     {"iterations", p.iterations},
-                     {"coarse_iterations", p.coarse_iterations},
-                     {"el_residual", p.el_residual},
-                     {"seconds", p.seconds}});
-  }
-  nlohmann::json shapes = nlohmann::json::array();
-  for (const std::string& path : paths) shapes.push_back(AbsolutePath(path));
-  nlohmann::json summary = {{"steps_K", s.steps},
-                            {"both_directions", s.both_directions},
-                            {"shapes", shapes},
-                            {"energies", Rows(d.energies)},
-                            {"distances", Rows(d.distances)},
-                            {"lengths", Rows(d.lengths)},
-                            {"pairs", pairs},
-                            {"converged", d.converged},
-                            {"seconds", d.seconds},
-                            {"workers", d.num_workers},
-                            {"threads_per_pair", options.interpolation.num_threads},
-                            {"terms", s.terms},
-                            {"accuracy", s.accuracy},
-                            {"files", files}};
-  if (s.both_directions) {
-    summary["asymmetry"] = d.asymmetry;
-    summary["pair_asymmetry"] = Rows(d.pair_asymmetry);
-  }
-  summary.update(ProblemJson(in.topology, options.interpolation.fixed.mask, material));
-  return summary;
-}
-
 // "N of M pairs did not converge; first: I -> J: MESSAGE".
 std::string UnconvergedMessage(const DistanceMatrix& d) {
   int failed = 0;
@@ -147,7 +95,10 @@ int RunSettings(const DistancesSettings& s) {
     internal::WriteTextFileAtomically(out + "/distances.csv", Csv(d.distances));
     files = {"energies.csv", "distances.csv"};
   }
-  const nlohmann::json summary = Summary(s, paths, in, material, options, d, files);
+  std::vector<std::string> shapes;
+  for (const std::string& path : paths) shapes.push_back(AbsolutePath(path));
+  const nlohmann::json summary = internal::DistancesSummaryJson(
+      options, d, shapes, {in.topology, options.interpolation.fixed.mask, material, s.terms, "", s.accuracy, files});
   if (!out.empty()) WriteSummary(out, summary);
   if (s.output.json) {
     std::cout << summary.dump() << "\n";

@@ -74,8 +74,6 @@ nlohmann::json WriteScene(const PgaSettings& s) {
   return scene;
 }
 
-nlohmann::json Vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-
 int RunSettings(const PgaSettings& s) {
   const std::vector<std::string> paths = s.inputs.Paths();
   const int n = static_cast<int>(paths.size());
@@ -164,57 +162,13 @@ int RunSettings(const PgaSettings& s) {
       written = WritePathShapes(out, geodesics[j], in.topology.faces, in.extension, prefix);
     }
     files.insert(files.end(), written.begin(), written.end());
-    principal.push_back(
-        {{"mode", j + 1}, {"variance", model.variances(j)}, {"sigma_multiples", s.sigmas}, {"files", written}});
-  }
-  nlohmann::json logs = nlohmann::json::array();
-  for (int i = 0; i < n; ++i) {
-    const LogarithmInfo& info = report.logarithms[i];
-    logs.push_back({{"shape", paths[i]},
-                    {"weight", model.weights[i]},
-                    {"path_energy", info.path_energy},
-                    {"norm", info.norm},
-                    {"iterations", info.iterations},
-                    {"coarse_iterations", info.coarse_iterations},
-                    {"el_residual", info.el_residual},
-                    {"converged", info.converged},
-                    {"warm_started", info.warm_started},
-                    {"seconds", info.seconds}});
+    principal.push_back(internal::PrincipalGeodesicJson(model, j, s.sigmas, written));
   }
   Eigen::VectorXd cumulative = explained;
   for (int j = 1; j < cumulative.size(); ++j) cumulative(j) += cumulative(j - 1);
-  nlohmann::json summary = {{"steps_K", s.steps},
-                            {"base", s.base.empty() ? "geodesic mean" : AbsolutePath(s.base)},
-                            {"shapes", n},
-                            {"weights", model.weights},
-                            {"variances", Vector(model.variances)},
-                            {"explained_fractions", Vector(explained)},
-                            {"cumulative_explained", Vector(cumulative)},
-                            {"rank", model.num_modes()},
-                            {"principal_geodesics", principal},
-                            {"logarithms", logs},
-                            {"workers", report.workers},
-                            {"converged", converged},
-                            {"message", message},
-                            {"seconds", report.seconds},
-                            {"seconds_logarithms", report.seconds_logarithms},
-                            {"terms", s.terms},
-                            {"accuracy", s.accuracy},
-                            {"files", files}};
-  if (s.base.empty()) {
-    const MeanReport& mean = result.mean_report;
-    summary["mean"] = {{"objective", mean.objective},
-                       {"iterations", mean.iterations},
-                       {"elastic_average_iterations", mean.elastic_average_iterations},
-                       {"el_residual", mean.el_residual},
-                       {"energies", mean.energies},
-                       {"converged", mean.converged},
-                       {"termination", NameOf(mean.termination)},
-                       {"message", mean.message},
-                       {"seconds", mean.seconds}};
-    summary["seconds"] = mean.seconds + report.seconds;
-  }
-  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
+  const nlohmann::json summary = internal::PgaSummaryJson(
+      s.steps, s.base.empty() ? "geodesic mean" : AbsolutePath(s.base), result, principal, paths, converged, message,
+      {in.topology, options.fixed.mask, material, s.terms, "", s.accuracy, files});
   std::string text;
   char line[200];
   if (s.base.empty()) {

@@ -312,5 +312,122 @@ nlohmann::json ProjectionSummaryJson(const PgaModel& model, int modes, const Pro
           {"files", files}};
 }
 
+namespace {
+
+nlohmann::json Rows(const Eigen::MatrixXd& matrix) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < matrix.cols(); ++j) row.push_back(matrix(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+nlohmann::json Vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+}  // namespace
+
+nlohmann::json DistancesSummaryJson(const DistanceMatrixOptions& options, const DistanceMatrix& d,
+                                    const std::vector<std::string>& shapes, const SummaryRun& run) {
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const DistancePair& p : d.pairs) {
+    pairs.push_back({{"from", p.from},
+                     {"to", p.to},
+                     {"energy", p.energy},
+                     {"distance", p.distance},
+                     {"length", p.length},
+                     {"converged", p.converged},
+                     {"termination", NameOf(p.termination)},
+                     {"message", p.message},
+                     {"iterations", p.iterations},
+                     {"coarse_iterations", p.coarse_iterations},
+                     {"el_residual", p.el_residual},
+                     {"seconds", p.seconds}});
+  }
+  nlohmann::json summary = {{"steps_K", options.num_steps},
+                            {"both_directions", options.both_directions},
+                            {"shapes", shapes},
+                            {"energies", Rows(d.energies)},
+                            {"distances", Rows(d.distances)},
+                            {"lengths", Rows(d.lengths)},
+                            {"pairs", pairs},
+                            {"converged", d.converged},
+                            {"seconds", d.seconds},
+                            {"workers", d.num_workers},
+                            {"threads_per_pair", options.interpolation.num_threads},
+                            {"terms", run.terms},
+                            {"accuracy", run.accuracy},
+                            {"files", run.files}};
+  if (options.both_directions) {
+    summary["asymmetry"] = d.asymmetry;
+    summary["pair_asymmetry"] = Rows(d.pair_asymmetry);
+  }
+  summary.update(ProblemJson(run.topology, run.fixed, run.material));
+  return summary;
+}
+
+nlohmann::json PrincipalGeodesicJson(const PgaModel& model, int mode, const std::vector<double>& multiples,
+                                     const std::vector<std::string>& files) {
+  return {{"mode", mode + 1}, {"variance", model.variances(mode)}, {"sigma_multiples", multiples}, {"files", files}};
+}
+
+nlohmann::json PgaSummaryJson(int num_steps, const std::string& base, const GeodesicPgaResult& result,
+                              const nlohmann::json& principal, const std::vector<std::string>& shapes,
+                              bool converged, const std::string& message, const SummaryRun& run) {
+  const PgaModel& model = result.model;
+  const PgaReport& report = result.report;
+  const Eigen::VectorXd explained = model.ExplainedFractions();
+  nlohmann::json logs = nlohmann::json::array();
+  for (std::size_t i = 0; i < report.logarithms.size(); ++i) {
+    const LogarithmInfo& info = report.logarithms[i];
+    logs.push_back({{"shape", i < shapes.size() ? shapes[i] : ""},
+                    {"weight", model.weights[i]},
+                    {"path_energy", info.path_energy},
+                    {"norm", info.norm},
+                    {"iterations", info.iterations},
+                    {"coarse_iterations", info.coarse_iterations},
+                    {"el_residual", info.el_residual},
+                    {"converged", info.converged},
+                    {"warm_started", info.warm_started},
+                    {"seconds", info.seconds}});
+  }
+  Eigen::VectorXd cumulative = explained;
+  for (int j = 1; j < cumulative.size(); ++j) cumulative(j) += cumulative(j - 1);
+  nlohmann::json summary = {{"steps_K", num_steps},
+                            {"base", base},
+                            {"shapes", static_cast<int>(report.logarithms.size())},
+                            {"weights", model.weights},
+                            {"variances", Vector(model.variances)},
+                            {"explained_fractions", Vector(explained)},
+                            {"cumulative_explained", Vector(cumulative)},
+                            {"rank", model.num_modes()},
+                            {"principal_geodesics", principal},
+                            {"logarithms", logs},
+                            {"workers", report.workers},
+                            {"converged", converged},
+                            {"message", message},
+                            {"seconds", report.seconds},
+                            {"seconds_logarithms", report.seconds_logarithms},
+                            {"terms", run.terms},
+                            {"accuracy", run.accuracy},
+                            {"files", run.files}};
+  if (base == "geodesic mean") {
+    const MeanReport& mean = result.mean_report;
+    summary["mean"] = {{"objective", mean.objective},
+                       {"iterations", mean.iterations},
+                       {"elastic_average_iterations", mean.elastic_average_iterations},
+                       {"el_residual", mean.el_residual},
+                       {"energies", mean.energies},
+                       {"converged", mean.converged},
+                       {"termination", NameOf(mean.termination)},
+                       {"message", mean.message},
+                       {"seconds", mean.seconds}};
+    summary["seconds"] = mean.seconds + report.seconds;
+  }
+  summary.update(ProblemJson(run.topology, run.fixed, run.material));
+  return summary;
+}
+
 }  // namespace internal
 }  // namespace shellspace

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "shellspace/distances.h"
 #include "shellspace/eigenmodes.h"
 #include "shellspace/elastic_energy.h"
 #include "shellspace/extrapolation.h"
@@ -99,6 +100,22 @@ nlohmann::json MeanSummaryJson(bool geodesic, int num_steps, const MeanReport& r
 // reconstruction's error; `shape` and `model_folder` name the inputs.
 nlohmann::json ProjectionSummaryJson(const PgaModel& model, int num_modes, const Projection& projection,
                                      const std::string& shape, const std::string& model_folder,
+                                     const std::vector<std::string>& files);
+
+// distances: the matrices (rows), every pair's solve, the workers; `shapes` names the
+// inputs (their files).
+nlohmann::json DistancesSummaryJson(const DistanceMatrixOptions& options, const DistanceMatrix& matrix,
+                                    const std::vector<std::string>& shapes, const SummaryRun& run);
+
+// pga: the variances, explained fractions, rank, the principal geodesics' entries
+// (`principal`, built by the caller with the files it wrote), every logarithm's solve
+// and, at the geodesic mean (`base` "geodesic mean"), the mean's; `shapes` names the
+// inputs. `converged` and `message` are the whole run's.
+nlohmann::json PgaSummaryJson(int num_steps, const std::string& base, const GeodesicPgaResult& result,
+                              const nlohmann::json& principal, const std::vector<std::string>& shapes,
+                              bool converged, const std::string& message, const SummaryRun& run);
+// One entry of PgaSummaryJson's principal geodesics: mode j (0-based) at `multiples`.
+nlohmann::json PrincipalGeodesicJson(const PgaModel& model, int mode, const std::vector<double>& multiples,
                                      const std::vector<std::string>& files);
 
 }  // namespace internal
