@@ -11,6 +11,7 @@ iterations with KeyboardInterrupt.
 from ._shellspace import (
     combine,
     dissipation,
+    distances,
     energy,
     exp,
     extrapolate,
@@ -20,6 +21,7 @@ from ._shellspace import (
     log,
     mean,
     modes,
+    pga,
     project,
     read_mesh,
     transport,
@@ -35,6 +37,7 @@ __all__ = [
     "energy",
     "gradients",
     "dissipation",
+    "distances",
     "interpolate",
     "extrapolate",
     "exp",
@@ -44,6 +47,7 @@ __all__ = [
     "holonomy",
     "triangle",
     "modes",
+    "pga",
     "mean",
     "project",
 ]

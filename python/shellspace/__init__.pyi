@@ -3,6 +3,8 @@
 # docstrings and docs/python.md give their values).
 from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union
 
+import os
+
 import numpy as np
 import numpy.typing as npt
 
@@ -103,6 +105,20 @@ def mean(shapes: Union[Sequence[Shape], npt.ArrayLike], F: FacesLike, steps: Opt
          coarse_to_fine: bool = ..., tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
          max_iterations: Optional[int] = None, threads: int = ..., reduce_model: bool = ...,
          progress: Progress = None) -> Tuple[Array, List[List[Array]], Report]: ...
+def distances(shapes: Union[Sequence[Shape], npt.ArrayLike], F: FacesLike, steps: int = 4, *,
+              both_directions: bool = False, mu: float = ..., lambda_: float = ...,
+              bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
+              fixed: Fixed = None, accuracy: Accuracy = "default", tolerance: Optional[float] = None,
+              absolute_tolerance: Optional[float] = None, max_iterations: Optional[int] = None, threads: int = 1,
+              workers: int = 0, progress: Progress = None) -> Tuple[Array, Array, Report]: ...
+def pga(shapes: Union[Sequence[Shape], npt.ArrayLike], F: FacesLike, steps: int = 4, *,
+        base: Optional[Shape] = None, modes: int = 0, weights: Optional[Sequence[float]] = None,
+        sigmas: Optional[Sequence[float]] = None, mu: float = ..., lambda_: float = ...,
+        bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
+        fixed: Fixed = None, accuracy: Accuracy = "default", tolerance: Optional[float] = None,
+        absolute_tolerance: Optional[float] = None, max_iterations: Optional[int] = None, threads: int = ...,
+        save_model: Optional[Union[str, "os.PathLike[str]"]] = None,
+        progress: Progress = None) -> Tuple[Dict[str, Any], Report]: ...
 def project(V: Shape, F: FacesLike, model: str, num_modes: int = 0, *, accuracy: Accuracy = "default",
             tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
             max_iterations: Optional[int] = None, threads: int = ...,

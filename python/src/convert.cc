@@ -1,6 +1,13 @@
 // numpy arrays, keyword arguments and summaries to and from the library's types (convert.h).
 #include "convert.h"
 
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -200,6 +207,71 @@ std::function<void(const std::string&)> ProgressHook(const py::object& progress)
     }
     if (PyErr_CheckSignals() != 0) throw StopSolve{};
   };
+}
+
+struct Watcher::State {
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::deque<std::string> lines;
+  bool done = false;
+  std::atomic<bool> cancelled{false};
+  std::exception_ptr error;
+};
+
+Watcher::Watcher(const py::object& progress)
+    : callable_(progress.is_none() ? nullptr : progress.ptr()), state_(std::make_shared<State>()) {}
+
+std::function<bool()> Watcher::Cancelled() const {
+  return [state = state_] { return state->cancelled.load(); };
+}
+
+std::function<void(const std::string&)> Watcher::Post() const {
+  if (!callable_) return nullptr;
+  return [state = state_](const std::string& line) {
+    std::lock_guard<std::mutex> lock(state->mutex);
+    state->lines.push_back(line);
+    state->wake.notify_all();
+  };
+}
+
+void Watcher::Run(const std::function<void()>& work) {
+  std::shared_ptr<State> state = state_;
+  std::thread thread([state, &work] {
+    try {
+      work();
+    } catch (...) {
+      state->error = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(state->mutex);
+    state->done = true;
+    state->wake.notify_all();
+  });
+  bool python_error = false;
+  for (bool done = false; !done;) {
+    std::deque<std::string> lines;
+    {
+      py::gil_scoped_release release;
+      std::unique_lock<std::mutex> lock(state->mutex);
+      state->wake.wait_for(lock, std::chrono::milliseconds(50), [&] { return state->done || !state->lines.empty(); });
+      lines.swap(state->lines);
+      done = state->done;
+    }
+    if (python_error) continue;
+    for (const std::string& line : lines) {
+      try {
+        py::handle{callable_}(line);
+      } catch (py::error_already_set& e) {
+        e.restore();
+        python_error = true;
+        break;
+      }
+    }
+    if (!python_error && PyErr_CheckSignals() != 0) python_error = true;
+    if (python_error) state->cancelled = true;
+  }
+  thread.join();
+  if (python_error) throw py::error_already_set();
+  if (state->error) std::rethrow_exception(state->error);
 }
 
 std::string MaterialDoc(bool bending_only_allowed) {

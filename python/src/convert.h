@@ -6,6 +6,7 @@
 #define SHELLSPACE_PYTHON_SRC_CONVERT_H_
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -86,6 +87,27 @@ auto Released(Solve&& solve) -> decltype(solve()) {
   }
 }
 
+// Runs a computation of worker threads (distances, pga) on a thread of its own while
+// the calling thread, without the GIL, waits and every 50 ms, with the GIL, hands the
+// lines the computation posted to the user's progress callable and checks for signals:
+// a KeyboardInterrupt (or an exception of the callable) sets the computation's
+// cancellation flag, which its workers read (they cannot take the GIL themselves); once
+// it has stopped, the Python error is raised.
+class Watcher {
+ public:
+  explicit Watcher(const py::object& progress);
+  // The computation's `cancelled` predicate and progress sink (any thread).
+  std::function<bool()> Cancelled() const;
+  std::function<void(const std::string&)> Post() const;
+  // Runs work() as above; rethrows its exception unless a Python error came first.
+  void Run(const std::function<void()>& work);
+
+ private:
+  struct State;
+  PyObject* callable_;  // borrowed, as ProgressHook's
+  std::shared_ptr<State> state_;
+};
+
 // The keyword arguments every function with a material takes, in order.
 #define SHELLSPACE_MATERIAL_ARGS                                                                            \
   py::arg("mu") = Material().mu, py::arg("lambda_") = Material().lambda, py::arg("bending_weight") = py::none(), \
@@ -111,7 +133,7 @@ void RegisterEnergy(py::module_& m);      // energy, gradients, dissipation
 void RegisterGeodesics(py::module_& m);   // interpolate, extrapolate, exp, log
 void RegisterTransport(py::module_& m);   // transport, combine, holonomy, triangle
 void RegisterCollections(py::module_& m); // modes, mean
-void RegisterPga(py::module_& m);         // project
+void RegisterPga(py::module_& m);         // distances, pga, project
 
 }  // namespace python
 }  // namespace shellspace

@@ -89,3 +89,33 @@ def test_an_exception_in_the_progress_callback_stops_the_solve():
     B, _ = mesh("collection/bent_x.obj")
     path, report = ss.interpolate(A, B, F, 2)
     assert report["converged"]
+
+
+@pytest.mark.parametrize("operation", ["distances", "pga"])
+def test_sigint_stops_the_worker_threads_of_a_collection_promptly(operation):
+    """The workers cannot take the GIL; the waiting thread sees the signal and cancels."""
+    A, F = mesh("plate.obj")
+    B, _ = mesh("plate_rolled.obj")
+    shapes = [A, B, 0.5 * (A + B), A + 0.01, B - 0.01, 0.3 * A + 0.7 * B]
+    lines = []
+    running = threading.Event()
+
+    def progress(line):
+        lines.append(line)
+        running.set()
+
+    def interrupt():
+        running.wait()
+        os.kill(os.getpid(), signal.SIGINT)
+
+    thread = threading.Thread(target=interrupt)
+    thread.start()
+    function = getattr(ss, operation)
+    with pytest.raises(KeyboardInterrupt):
+        if operation == "distances":
+            function(shapes, F, steps=8, workers=2, accuracy="reference", progress=progress)
+        else:
+            function(shapes, F, steps=8, threads=2, accuracy="reference", progress=progress)
+    thread.join()
+    # Stopped well before the end: a distance matrix of 15 pairs, or a mean and 6 logarithms.
+    assert len(lines) < 12
