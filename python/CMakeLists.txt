@@ -40,6 +40,17 @@ install(TARGETS shellspace_python LIBRARY DESTINATION ${SHELLSPACE_PYTHON_INSTAL
 foreach(file ${SHELLSPACE_PYTHON_FILES})
   install(FILES shellspace/${file} DESTINATION ${SHELLSPACE_PYTHON_INSTALL_DIR}/shellspace COMPONENT shellspace_python)
 endforeach()
+# The Debian package's copy, at Debian's path for modules of its python3,
+# /usr/lib/python3/dist-packages: in the tool's component (package shellspace) but out
+# of a full `cmake --install`, which keeps the prefix's site-packages above. CPack
+# installs component by component, so the .deb gets this one and not that.
+set(SHELLSPACE_PYTHON_DEBIAN_DIR lib/python3/dist-packages/shellspace)
+install(TARGETS shellspace_python LIBRARY DESTINATION ${SHELLSPACE_PYTHON_DEBIAN_DIR}
+        COMPONENT shellspace_runtime EXCLUDE_FROM_ALL)
+foreach(file ${SHELLSPACE_PYTHON_FILES})
+  install(FILES shellspace/${file} DESTINATION ${SHELLSPACE_PYTHON_DEBIAN_DIR} COMPONENT shellspace_runtime
+          EXCLUDE_FROM_ALL)
+endforeach()
 
 if(SHELLSPACE_BUILD_TESTS)
   # pytest with the interpreter the module was built for, on the built package; the

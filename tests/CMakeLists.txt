@@ -86,6 +86,7 @@ if(SHELLSPACE_BUILD_APPS)
   add_test(NAME package_deb
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_deb
                    -DCPACK=${CMAKE_CPACK_COMMAND} -DMAN_PAGE=${man_page}
+                   -DPYTHON_MODULE=$<IF:$<TARGET_EXISTS:shellspace_python>,ON,OFF>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_tool/package.cmake)
   set_tests_properties(package_deb PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "-- skipped: ")
 endif()

@@ -2,8 +2,8 @@
 # temporary folder; nothing is compiled) and checks their file lists (dpkg-deb -c) and
 # control fields (dpkg-deb -f). Says "skipped" (the test's SKIP_REGULAR_EXPRESSION)
 # without dpkg-deb or dpkg-shlibdeps.
-#   cmake -DBUILD_DIR=... -DWORK_DIR=... -DCPACK=... -DMAN_PAGE=ON|OFF -P package.cmake
-foreach(var BUILD_DIR WORK_DIR CPACK MAN_PAGE)
+#   cmake -DBUILD_DIR=... -DWORK_DIR=... -DCPACK=... -DMAN_PAGE=ON|OFF -DPYTHON_MODULE=ON|OFF -P package.cmake
+foreach(var BUILD_DIR WORK_DIR CPACK MAN_PAGE PYTHON_MODULE)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "package.cmake: -D${var}= is required")
   endif()
@@ -62,6 +62,18 @@ set(tool_paths ./usr/bin/shellspace ./usr/share/shellspace/render.py ./usr/share
     ./usr/share/bash-completion/completions/shellspace ./usr/share/doc/shellspace/README.md)
 if(MAN_PAGE)
   list(APPEND tool_paths ./usr/share/man/man1/shellspace.1.gz)
+endif()
+if(PYTHON_MODULE)
+  # The Python module at Debian's path of its python3's modules, not the prefix's
+  # site-packages of `cmake --install`.
+  list(APPEND tool_paths ./usr/lib/python3/dist-packages/shellspace/__init__.py
+       ./usr/lib/python3/dist-packages/shellspace/__init__.pyi ./usr/lib/python3/dist-packages/shellspace/py.typed)
+  string(REGEX MATCH "\n\\./usr/lib/python3/dist-packages/shellspace/_shellspace[^\n/]*\\.so\n" module
+               "${tool_files}")
+  if(NOT module)
+    message(FATAL_ERROR "shellspace's files: no ./usr/lib/python3/dist-packages/shellspace/_shellspace*.so")
+  endif()
+  expect_lacks("shellspace's files" "${tool_files}" "site-packages")
 endif()
 foreach(p ${tool_paths})
   expect_contains("shellspace's files" "${tool_files}" "\n${p}\n")

@@ -55,8 +55,13 @@ foreach(f bin/shellspace share/shellspace/render.py share/shellspace/data/plate.
           share/doc/shellspace/docs/cli.md)
   expect_file(${prefix}/${f})
 endforeach()
-if(EXISTS ${prefix}/include OR EXISTS ${prefix}/lib)
+# (Its lib/ holds only the Debian package's copy of the Python module, python3/dist-packages.)
+if(EXISTS ${prefix}/include OR EXISTS ${prefix}/lib/libshellspace.a OR EXISTS ${prefix}/lib/cmake)
   message(FATAL_ERROR "the runtime component holds development files")
+endif()
+file(GLOB lib_entries RELATIVE ${prefix}/lib ${prefix}/lib/*)
+if(lib_entries AND NOT lib_entries STREQUAL "python3")
+  message(FATAL_ERROR "the runtime component's lib/ holds ${lib_entries}, expected python3/dist-packages only")
 endif()
 
 # The tool has no source path compiled in for its data or its renderer.
