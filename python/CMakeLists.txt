@@ -14,7 +14,8 @@ pybind11_add_module(shellspace_python
   src/geodesics.cc
   src/transport.cc
   src/collections.cc
-  src/pga.cc)
+  src/pga.cc
+  src/spline.cc)
 # The summaries' builders and the other internal headers are included by their layer.
 target_include_directories(shellspace_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(shellspace_python PRIVATE shellspace nlohmann_json::nlohmann_json)

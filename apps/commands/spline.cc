@@ -115,30 +115,8 @@ int RunSettings(const SplineSettings& settings) {
     CreateOutputFolder(out);
     files = WritePathShapes(out, path, in.topology.faces, in.extension);
   }
-  nlohmann::json key_frames = nlohmann::json::array();
-  for (std::size_t i = 0; i < paths.size(); ++i) key_frames.push_back({{"file", paths[i]}, {"index", keys.indices[i]}});
-  nlohmann::json summary = {{"spline", s.periodic ? "periodic" : "open"},
-                            {"steps_K", K},
-                            {"key_frames", key_frames},
-                            {"spline_energy", report.spline_energy},
-                            {"piecewise_spline_energy", report.piecewise_spline_energy},
-                            {"dissipation", report.dissipation},
-                            {"acceleration", report.acceleration},
-                            {"converged", report.converged},
-                            {"termination", NameOf(report.termination)},
-                            {"message", report.message},
-                            {"iterations", report.iterations},
-                            {"evaluations", report.evaluations},
-                            {"midpoint_iterations", report.midpoint_iterations},
-                            {"geodesic_iterations", report.geodesic_iterations},
-                            {"residual", report.residual},
-                            {"initial_residual", report.initial_residual},
-                            {"tolerance", report.tolerance},
-                            {"seconds", report.seconds},
-                            {"seconds_initialization", report.seconds_initialization},
-                            {"terms", s.terms},
-                            {"files", files}};
-  summary.update(ProblemJson(in.topology, options.fixed.mask, material));
+  const nlohmann::json summary = internal::SplineSummaryJson(
+      s.periodic, K, keys, paths, report, {in.topology, options.fixed.mask, material, s.terms, "", "default", files});
   char text[400];
   std::snprintf(text, sizeof(text),
                 "%s spline through %zu key frames, K = %d: F %.12g (piecewise geodesic %.12g), %d iterations, "

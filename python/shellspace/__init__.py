@@ -24,13 +24,12 @@ from ._shellspace import (
     pga,
     project,
     read_mesh,
+    spline,
     transport,
     triangle,
     write_mesh,
 )
 
-# The geodesic spline joins these as the library gains it (its own binding source in
-# python/src/, a function here and its stub in __init__.pyi).
 __all__ = [
     "read_mesh",
     "write_mesh",
@@ -50,4 +49,5 @@ __all__ = [
     "pga",
     "mean",
     "project",
+    "spline",
 ]

@@ -134,6 +134,7 @@ void RegisterGeodesics(py::module_& m);   // interpolate, extrapolate, exp, log
 void RegisterTransport(py::module_& m);   // transport, combine, holonomy, triangle
 void RegisterCollections(py::module_& m); // modes, mean
 void RegisterPga(py::module_& m);         // distances, pga, project
+void RegisterSpline(py::module_& m);      // spline
 
 }  // namespace python
 }  // namespace shellspace

@@ -20,4 +20,5 @@ PYBIND11_MODULE(_shellspace, m) {
   RegisterTransport(m);
   RegisterCollections(m);
   RegisterPga(m);
+  RegisterSpline(m);
 }

@@ -429,5 +429,36 @@ nlohmann::json PgaSummaryJson(int num_steps, const std::string& base, const Geod
   return summary;
 }
 
+nlohmann::json SplineSummaryJson(bool periodic, int num_steps, const SplineKeyFrames& keys,
+                                 const std::vector<std::string>& names, const SplineReport& report,
+                                 const SummaryRun& run) {
+  nlohmann::json key_frames = nlohmann::json::array();
+  for (std::size_t i = 0; i < keys.indices.size(); ++i)
+    key_frames.push_back({{"file", i < names.size() ? names[i] : ""}, {"index", keys.indices[i]}});
+  nlohmann::json summary = {{"spline", periodic ? "periodic" : "open"},
+                            {"steps_K", num_steps},
+                            {"key_frames", key_frames},
+                            {"spline_energy", report.spline_energy},
+                            {"piecewise_spline_energy", report.piecewise_spline_energy},
+                            {"dissipation", report.dissipation},
+                            {"acceleration", report.acceleration},
+                            {"converged", report.converged},
+                            {"termination", NameOf(report.termination)},
+                            {"message", report.message},
+                            {"iterations", report.iterations},
+                            {"evaluations", report.evaluations},
+                            {"midpoint_iterations", report.midpoint_iterations},
+                            {"geodesic_iterations", report.geodesic_iterations},
+                            {"residual", report.residual},
+                            {"initial_residual", report.initial_residual},
+                            {"tolerance", report.tolerance},
+                            {"seconds", report.seconds},
+                            {"seconds_initialization", report.seconds_initialization},
+                            {"terms", run.terms},
+                            {"files", run.files}};
+  summary.update(ProblemJson(run.topology, run.fixed, run.material));
+  return summary;
+}
+
 }  // namespace internal
 }  // namespace shellspace

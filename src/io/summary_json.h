@@ -23,6 +23,7 @@
 #include "shellspace/mean.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/pga.h"
+#include "shellspace/spline.h"
 #include "shellspace/topology.h"
 #include "shellspace/transport.h"
 
@@ -117,6 +118,12 @@ nlohmann::json PgaSummaryJson(int num_steps, const std::string& base, const Geod
 // One entry of PgaSummaryJson's principal geodesics: mode j (0-based) at `multiples`.
 nlohmann::json PrincipalGeodesicJson(const PgaModel& model, int mode, const std::vector<double>& multiples,
                                      const std::vector<std::string>& files);
+
+// spline: the key frames (`names`, their files, at their indices), F and the
+// piecewise geodesic's, per-step dissipation and per-shape acceleration, the solve.
+nlohmann::json SplineSummaryJson(bool periodic, int num_steps, const SplineKeyFrames& key_frames,
+                                 const std::vector<std::string>& names, const SplineReport& report,
+                                 const SummaryRun& run);
 
 }  // namespace internal
 }  // namespace shellspace
