@@ -14,7 +14,8 @@ pybind11_add_module(shellspace_python
   src/geodesics.cc
   src/transport.cc
   src/collections.cc
-  src/pga.cc)
+  src/pga.cc
+  src/spline.cc)
 # The summaries' builders and the other internal headers are included by their layer.
 target_include_directories(shellspace_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(shellspace_python PRIVATE shellspace nlohmann_json::nlohmann_json)
@@ -39,6 +40,17 @@ install(TARGETS shellspace_python LIBRARY DESTINATION ${SHELLSPACE_PYTHON_INSTAL
         COMPONENT shellspace_python)
 foreach(file ${SHELLSPACE_PYTHON_FILES})
   install(FILES shellspace/${file} DESTINATION ${SHELLSPACE_PYTHON_INSTALL_DIR}/shellspace COMPONENT shellspace_python)
+endforeach()
+# The Debian package's copy, at Debian's path for modules of its python3,
+# /usr/lib/python3/dist-packages: in the tool's component (package shellspace) but out
+# of a full `cmake --install`, which keeps the prefix's site-packages above. CPack
+# installs component by component, so the .deb gets this one and not that.
+set(SHELLSPACE_PYTHON_DEBIAN_DIR lib/python3/dist-packages/shellspace)
+install(TARGETS shellspace_python LIBRARY DESTINATION ${SHELLSPACE_PYTHON_DEBIAN_DIR}
+        COMPONENT shellspace_runtime EXCLUDE_FROM_ALL)
+foreach(file ${SHELLSPACE_PYTHON_FILES})
+  install(FILES shellspace/${file} DESTINATION ${SHELLSPACE_PYTHON_DEBIAN_DIR} COMPONENT shellspace_runtime
+          EXCLUDE_FROM_ALL)
 endforeach()
 
 if(SHELLSPACE_BUILD_TESTS)

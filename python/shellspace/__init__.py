@@ -11,6 +11,7 @@ iterations with KeyboardInterrupt.
 from ._shellspace import (
     combine,
     dissipation,
+    distances,
     energy,
     exp,
     extrapolate,
@@ -20,21 +21,22 @@ from ._shellspace import (
     log,
     mean,
     modes,
+    pga,
     project,
     read_mesh,
+    spline,
     transport,
     triangle,
     write_mesh,
 )
 
-# The geodesic spline joins these as the library gains it (its own binding source in
-# python/src/, a function here and its stub in __init__.pyi).
 __all__ = [
     "read_mesh",
     "write_mesh",
     "energy",
     "gradients",
     "dissipation",
+    "distances",
     "interpolate",
     "extrapolate",
     "exp",
@@ -44,6 +46,8 @@ __all__ = [
     "holonomy",
     "triangle",
     "modes",
+    "pga",
     "mean",
     "project",
+    "spline",
 ]
