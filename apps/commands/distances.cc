@@ -146,10 +146,7 @@ void RegisterDistancesCommand(CLI::App* app) {
                       "pairs solved at once (0: hardware threads / --threads); the results do not depend on it")
       ->capture_default_str();
   AddOutputFlags(command, &s->output, "write DIR/energies.csv, DIR/distances.csv and DIR/summary.json", "per-pair");
-  command->callback([s]() {
-    const int code = RunSettings(*s);
-    if (code != 0) throw CommandFailed{code};
-  });
+  SetRunCallback(command, s);
 }
 
 }  // namespace cli

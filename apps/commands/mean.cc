@@ -156,10 +156,7 @@ void RegisterMeanCommand(CLI::App* app) {
   command->add_flag_callback("--full-model", [s]() { s->defaults.reduce_model = false; },
                              "model every vertex and element, also those the fixed vertices make constant");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
-  command->callback([s]() {
-    const int code = RunSettings(*s);
-    if (code != 0) throw CommandFailed{code};
-  });
+  SetRunCallback(command, s);
 }
 
 }  // namespace cli

@@ -177,10 +177,7 @@ void RegisterModesCommand(CLI::App* app) {
   AddTermsFlag(command, &s->terms);
   AddOutputFlags(command, &s->output, "write the modes, the shot and DIR/summary.json", "");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
-  command->callback([s]() {
-    const int code = RunSettings(*s);
-    if (code != 0) throw CommandFailed{code};
-  });
+  SetRunCallback(command, s);
 }
 
 }  // namespace cli

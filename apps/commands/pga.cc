@@ -219,10 +219,7 @@ void RegisterPgaCommand(CLI::App* app) {
       ->capture_default_str();
   AddOutputFlags(command, &s->output, "write the mean, principal geodesics, model and summary.json", "");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
-  command->callback([s]() {
-    const int code = RunSettings(*s);
-    if (code != 0) throw CommandFailed{code};
-  });
+  SetRunCallback(command, s);
 }
 
 }  // namespace cli

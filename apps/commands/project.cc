@@ -124,10 +124,7 @@ void RegisterProjectCommand(CLI::App* app) {
   command->add_option("--threads", s->threads, "threads")->capture_default_str();
   AddOutputFlags(command, &s->output, "write DIR/reconstruction.EXT and DIR/summary.json", "");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
-  command->callback([s]() {
-    const int code = RunSettings(*s);
-    if (code != 0) throw CommandFailed{code};
-  });
+  SetRunCallback(command, s);
 }
 
 }  // namespace cli

@@ -18,6 +18,7 @@
 
 #include <array>
 #include <functional>
+#include <memory>
 #include <limits>
 #include <string>
 #include <vector>
@@ -218,6 +219,16 @@ SceneTask MakeSceneTask(const std::string& name) {
             ReadScene(scene, &settings);
             scene.Finish();
           }};
+}
+
+// The subcommand's callback: RunSettings(*settings) (as MakeSceneTask's), main then
+// exits with its code when it is not 0.
+template <typename Settings>
+void SetRunCallback(CLI::App* command, std::shared_ptr<Settings> settings) {
+  command->callback([settings]() {
+    const int code = RunSettings(*settings);
+    if (code != 0) throw CommandFailed{code};
+  });
 }
 
 // Checks a whole scene (task, description and the task's keys; every file it names as

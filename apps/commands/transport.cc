@@ -426,10 +426,7 @@ void AddLadderCommand(CLI::App* app, const std::string& name, const std::string&
   for (size_t i = 0; i < arguments.size(); ++i) command->add_option(arguments[i].first, s->shapes[i], arguments[i].second);
   add(command, s.get());
   AddLadderFlags(command, s.get(), ladder);
-  command->callback([s]() {
-    const int code = RunSettings(*s);
-    if (code != 0) throw CommandFailed{code};
-  });
+  SetRunCallback(command, s);
 }
 
 }  // namespace
