@@ -10,6 +10,7 @@
 #include "shellspace/elastic_energy.h"
 #include "shellspace/gauge.h"
 #include "shellspace/transport.h"
+#include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
 #include "linalg/fill_ordering.h"
 #include "model/shape_graph.h"
@@ -191,12 +192,7 @@ namespace {
 constexpr double kCoarseRelativeTolerance = 1e-6;
 
 InterpolationOptions PathOptions(const MeanOptions& options, double relative_tolerance) {
-  InterpolationOptions geodesic;
-  geodesic.fixed = options.fixed;
-  geodesic.hessian = options.hessian;
-  geodesic.ordering = options.ordering;
-  geodesic.reduce_model = options.reduce_model;
-  geodesic.num_threads = options.num_threads;
+  InterpolationOptions geodesic = internal::GeodesicOptionsOf(options);
   geodesic.relative_tolerance = std::max(options.relative_tolerance, relative_tolerance);
   geodesic.absolute_tolerance = options.absolute_tolerance;
   geodesic.max_iterations = options.max_iterations;

@@ -14,6 +14,7 @@
 #include "shellspace/elastic_energy.h"
 #include "shellspace/gauge.h"
 #include "shellspace/path_energy.h"
+#include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
 #include "core/parallel.h"
 #include "linalg/fill_ordering.h"
@@ -36,12 +37,7 @@ std::string Format(double x, int digits = 3) {
 
 // The options of the spline's geodesics (the initialization and the kinked midpoints).
 InterpolationOptions GeodesicOptions(const SplineOptions& options, double relative_tolerance) {
-  InterpolationOptions geodesic;
-  geodesic.fixed = options.fixed;
-  geodesic.hessian = options.hessian;
-  geodesic.ordering = options.ordering;
-  geodesic.reduce_model = options.reduce_model;
-  geodesic.num_threads = options.num_threads;
+  InterpolationOptions geodesic = internal::GeodesicOptionsOf(options);
   geodesic.relative_tolerance = relative_tolerance;
   return geodesic;
 }
