@@ -74,7 +74,7 @@ add_library(shellspace
   src/model/system_structure.cc
   src/model/system_evaluator.cc
   src/solvers/reduced_system.cc
-  src/solvers/newton_lu.cc
+  src/solvers/extrapolation_newton.cc
   src/solvers/metric_cholesky.cc
   src/solvers/anderson.cc
   src/calculus/transport.cc

@@ -5,7 +5,8 @@ target_compile_definitions(bench_energy PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PR
 
 add_executable(bench_extrapolation bench_extrapolation.cc)
 target_link_libraries(bench_extrapolation PRIVATE shellspace benchmark::benchmark)
-target_compile_definitions(bench_extrapolation PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+target_compile_definitions(bench_extrapolation PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+                           SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 add_executable(bench_mesh_io bench_mesh_io.cc)
 target_link_libraries(bench_mesh_io PRIVATE shellspace benchmark::benchmark)

@@ -20,6 +20,7 @@
 
 #include "shellspace/extrapolation.h"
 #include "shellspace/shape.h"
+#include "shellspace/subdivision.h"
 #include "shellspace/vertex_selection.h"
 
 namespace shellspace {
@@ -165,6 +166,56 @@ void BM_ShootFourStepsQuasiNewton(benchmark::State& state) {
   state.counters["seconds_per_step"] = seconds / static_cast<double>(state.iterations()) / kSteps;
 }
 
+// A shot with a large initial step on a shipped shape: data/face.obj subdivided once
+// (1-to-4 midpoints, 1.8k vertices), s_1 = s_0 + fraction (face_smile - face) with
+// fraction = range(0) / 100, 3 steps, eta = 1e-3. The steps grow along the shot; the
+// largest are beyond the quasi-Newton chord iteration's reach. Counters per shot:
+// seconds, and summed over the steps: iterations, factorizations, Krylov iterations.
+void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver) {
+  static const auto shipped = [] {
+    const Shape face = LoadShape(std::string(SHELLSPACE_DATA_DIR) + "/cylinder.obj");
+    const Positions smile = LoadCompatiblePositions(std::string(SHELLSPACE_DATA_DIR) + "/cylinder_twisted.obj", face.topology);
+    return SubdivideMidpoint(face.topology, {face.positions, smile}, 1);
+  }();
+  const double fraction = state.range(0) / 100.0;
+  const Positions& s0 = shipped.shapes[0];
+  const Positions s1 = s0 + fraction * (shipped.shapes[1] - s0);
+  ExtrapolationOptions options;
+  options.solver = solver;
+  const Material material{1.0, 1.0, 1e-3};
+  ShootingReport report;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const Path path = Shoot(shipped.topology, s0, s1, 3, material, options, &report);
+    benchmark::DoNotOptimize(path.back().data());
+    seconds += report.seconds;
+  }
+  int iterations = 0, factorizations = 0, krylov = 0;
+  std::string label;
+  for (const ShootingStep& step : report.steps) {
+    iterations += step.solve.iterations;
+    factorizations += step.solve.factorizations;
+    krylov += step.solve.krylov_iterations;
+    char line[400];
+    std::snprintf(line, sizeof(line), "[%d it %d fact %d gmres %.3f s (eval %.3f linear %.3f)%s] ",
+                  step.solve.iterations, step.solve.factorizations, step.solve.krylov_iterations, step.solve.seconds,
+                  step.solve.seconds_derivatives, step.solve.seconds_linear_solves,
+                  step.solve.fallback.empty() ? "" : (" " + step.solve.fallback).c_str());
+    label += line;
+  }
+  state.counters["vertices"] = shipped.topology.num_vertices;
+  state.counters["converged"] = report.converged;
+  state.counters["shot_s"] = seconds / static_cast<double>(state.iterations());
+  state.counters["iterations"] = iterations;
+  state.counters["factorizations"] = factorizations;
+  state.counters["krylov_iterations"] = krylov;
+  state.SetLabel(label);
+}
+
+BENCHMARK_CAPTURE(BM_ShootLargeStep, quasi_newton, ExtrapolationSolver::kQuasiNewton)
+    ->Arg(10)->Arg(25)->Arg(30)->Arg(35)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_ShootLargeStep, lu, ExtrapolationSolver::kNewtonLU)
+    ->Arg(10)->Arg(25)->Arg(30)->Arg(35)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_StepQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_ShootFourStepsQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_StepNewtonLU)->Unit(benchmark::kMillisecond)->Iterations(5);

@@ -16,6 +16,7 @@
 #include "shellspace/procedural.h"
 #include "shellspace/shape.h"
 #include "shellspace/transport.h"
+#include "shellspace/transport.h"
 #include "test_util.h"
 
 namespace shellspace {
@@ -46,6 +47,20 @@ TEST(CliTransport, TransportWritesTheTransportedShapeAndItsEnergy) {
   EXPECT_NEAR(summary.at("transported_energy").at("total").get<double>(),
               ElasticEnergy(base.topology, target, transported, Material()).total, 1e-12);
   EXPECT_TRUE(std::filesystem::exists(out + "/base_00.obj") && std::filesystem::exists(out + "/base_01.obj"));
+  // The automatic eps (the default): chosen, its estimate reported; a given one has none.
+  EXPECT_TRUE(summary.at("epsilon_automatic").get<bool>());
+  const double eps = summary.at("epsilon").get<double>();
+  EXPECT_TRUE(eps > 0.0 && eps <= 1.0) << eps;
+  EXPECT_GT(summary.at("epsilon_error_estimate").get<double>(), 0.0);
+  EXPECT_GE(summary.at("epsilon_trial_rungs").get<int>(), 1);
+  const ToolRun given = RunTool("transport " + hex + " " + bump + " " + bump +
+                                " --rungs 1 --steps 2 --solver ceres --epsilon 1 --json");
+  ASSERT_EQ(given.exit_code, 0) << given.err;
+  const nlohmann::json given_summary = nlohmann::json::parse(given.out);
+  EXPECT_FALSE(given_summary.at("epsilon_automatic").get<bool>());
+  EXPECT_EQ(given_summary.at("epsilon").get<double>(), 1.0);
+  EXPECT_TRUE(given_summary.at("epsilon_error_estimate").is_null());
+  EXPECT_EQ(given_summary.at("epsilon_trial_rungs").get<int>(), 0);
 }
 
 TEST(CliTransport, ExamplesRunWithoutArguments) {

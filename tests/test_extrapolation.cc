@@ -240,6 +240,34 @@ TEST(Extrapolation, SolversAgree) {
   }
 }
 
+// A step too large for the quasi-Newton chord iteration: the shipped cylinder, s_1 = s_0
+// + 0.3 (twisted - s_0), eta = 1e-3; the shot's third step leaves the chord
+// iteration's reach (it stalls), and Newton-Krylov, preconditioned by the same
+// Cholesky, finishes it: no further factorization (the LU would need one per
+// iteration), the same root as Newton-LU's.
+TEST(Extrapolation, LargeStepStaysOnTheCholesky) {
+  const Shape cylinder = LoadShape(testing::DataPath("cylinder.obj"));
+  const Positions twisted = LoadCompatiblePositions(testing::DataPath("cylinder_twisted.obj"), cylinder.topology);
+  const Positions& s0 = cylinder.positions;
+  const Positions s1 = s0 + 0.3 * (twisted - s0);
+  const Material material{1.0, 1.0, 1e-3};
+  ExtrapolationOptions options;
+  ShootingReport quasi_report, lu_report;
+  const Path quasi = Shoot(cylinder.topology, s0, s1, 3, material, options, &quasi_report);
+  options.solver = ExtrapolationSolver::kNewtonLU;
+  const Path lu = Shoot(cylinder.topology, s0, s1, 3, material, options, &lu_report);
+  ASSERT_TRUE(quasi_report.converged) << quasi_report.message;
+  ASSERT_TRUE(lu_report.converged) << lu_report.message;
+  int krylov_steps = 0;
+  for (const ShootingStep& step : quasi_report.steps) {
+    EXPECT_EQ(step.solve.factorizations, 1) << "s_" << step.shape << ": " << step.solve.fallback;
+    if (step.solve.krylov_iterations > 0) ++krylov_steps;
+  }
+  EXPECT_GE(krylov_steps, 1);
+  EXPECT_FALSE(quasi_report.steps.back().solve.fallback.empty());
+  EXPECT_LT(MaxDistance(quasi.back(), lu.back()), 1e-10 * Diagonal(lu.back()));
+}
+
 // An Extrapolator keeps the structure, ordering and analysis over its steps: each of
 // its steps equals ExtrapolateStep from the same pair (same solver, another ordering),
 // also where the steps' DOF patterns differ (free mesh: the gauge vertices move).

@@ -65,6 +65,8 @@ TEST_F(TransportTest, ConstantPathErrorIsThirdOrderInTheVariation) {
   // Along s -> s the ladder returns s_C only up to its discretization error (W is not
   // symmetric: the geodesic C -> A is not A -> C reversed). Measured here: the error
   // falls by ~8 per halving of the variation, i.e. O(|v|^3), O(|v|^2) relative.
+  // The variation as it is (eps = 1), whatever its size.
+  options.epsilon = 1.0;
   const Positions v = bump - flat;
   std::vector<double> errors;
   for (double scale : {0.2, 0.1, 0.05}) {
@@ -82,9 +84,38 @@ TEST_F(TransportTest, ConstantPathErrorIsThirdOrderInTheVariation) {
   EXPECT_LT(errors.back() / (0.05 * MaxNorm(v)), 1e-4);
 }
 
+TEST_F(TransportTest, AutomaticEpsilonBoundsTheErrorOfALargeVariation) {
+  // The whole bump carried along the constant path flat, flat, flat: the exact result
+  // is the variation itself. As it is (eps = 1) the ladder misses it by more than the
+  // automatic eps's target; the automatic eps meets the target, and its estimate
+  // bounds the error it measures.
+  const Path constant = {flat, flat, flat};
+  auto relative_error = [&](const TransportResult& r) { return (r.shape - bump).norm() / (bump - flat).norm(); };
+  options.epsilon = 1.0;
+  const TransportResult as_is = Transport(topology, constant, bump, material, options);
+  ASSERT_TRUE(as_is.converged) << as_is.message;
+  EXPECT_TRUE(std::isnan(as_is.epsilon_error));
+  EXPECT_GT(relative_error(as_is), options.epsilon_tolerance);
+  options.epsilon.reset();
+  const TransportResult automatic = Transport(topology, constant, bump, material, options);
+  ASSERT_TRUE(automatic.converged) << automatic.message;
+  std::printf("eps 1: error %.3e; automatic eps %g: error %.3e, estimate %.3e, %d trial rungs\n",
+              relative_error(as_is), automatic.epsilon, relative_error(automatic), automatic.epsilon_error,
+              automatic.epsilon_trials);
+  EXPECT_LT(automatic.epsilon, 1.0);
+  EXPECT_GE(automatic.epsilon, 1e-2);
+  EXPECT_GE(automatic.epsilon_trials, 1);
+  EXPECT_LE(automatic.epsilon_error, options.epsilon_tolerance);
+  EXPECT_LE(relative_error(automatic), automatic.epsilon_error);
+}
+
 TEST_F(TransportTest, EquivariantUnderRigidMotionOfThePath) {
   // The discrete geodesic s -> R s has inner shapes congruent to s, so the transport
-  // along it and along s -> s give congruent results.
+  // along it and along s -> s give congruent results. With the variation as it is
+  // (eps = 1): a scaled variation is added to s_B in s_A's frame (the flat target
+  // s_B + eps (s_C - s_A) of the alignment), which a large rotation of the path makes
+  // differ by a linearized rotation of the whole shape over eps.
+  options.epsilon = 1.0;
   const Eigen::Matrix3d rotation = Eigen::AngleAxisd(1.0, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const Positions moved = (bump * rotation.transpose()).rowwise() + Eigen::RowVector3d(0.3, -0.2, 0.5);
   const Positions c = Blend(bump, flat, 0.2);

@@ -73,6 +73,21 @@ void SceneReader::Number(const std::string& key, double* value, double min, doub
   *value = x;
 }
 
+void SceneReader::NumberOrAuto(const std::string& key, std::optional<double>* value, double min, double max,
+                               bool exclusive_min) {
+  if (Has(key) && value_.at(key).is_string()) {
+    read_.push_back(key);
+    if (value_.at(key).get<std::string>() != "auto")
+      Fail(key, "expected a number or \"auto\", got " + Show(value_.at(key)));
+    value->reset();
+    return;
+  }
+  double x = value->value_or(0.0);
+  const bool present = Has(key);
+  Number(key, &x, min, max, exclusive_min);
+  if (present) *value = x;
+}
+
 void SceneReader::Integer(const std::string& key, int* value, int min, int max) {
   const nlohmann::json* v = Get(key, nlohmann::json::value_t::number_integer, "an integer");
   if (!v) return;

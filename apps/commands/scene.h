@@ -20,6 +20,7 @@
 #include <functional>
 #include <memory>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,9 @@ class SceneReader {
               double max = std::numeric_limits<double>::infinity(), bool exclusive_min = false);
   void Integer(const std::string& key, int* value, int min = std::numeric_limits<int>::min(),
                int max = std::numeric_limits<int>::max());
+  // A number as Number, or the string "auto" (nullopt: the library chooses).
+  void NumberOrAuto(const std::string& key, std::optional<double>* value, double min, double max,
+                    bool exclusive_min = false);
   void Bool(const std::string& key, bool* value);
   void String(const std::string& key, std::string* value);
   void Choice(const std::string& key, std::string* value, const std::vector<std::string>& choices);

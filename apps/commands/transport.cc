@@ -41,7 +41,9 @@ constexpr double kExampleFraction = 0.25;
 struct LadderSettings {
   std::vector<std::string> shapes;  // the task's input meshes (flags: all "" runs the example)
   int steps = 4;           // K of each parallelogram's diagonals (even)
-  double epsilon = 1.0;    // variation scale while transported, in (0, 1]
+  // Variation scale while transported, in (0, 1]; unset: chosen from the estimate of
+  // the ladder's error (TransportOptions::epsilon).
+  std::optional<double> epsilon;
   MaterialOptions material;
   std::string terms = "both";
   FixedSettings fixed;     // moved linearly in every geodesic (s_D = s_B + s_C - s_A)
@@ -87,7 +89,7 @@ void ReadLadder(SceneReader& scene, LadderSettings* s, size_t count, bool ladder
   scene.Integer("steps", &s->steps, ladder ? 2 : 1, 100000);
   if (ladder && s->steps % 2 != 0)
     scene.Fail("steps", "must be even (each half of a diagonal has K/2 steps), got " + std::to_string(s->steps));
-  if (ladder) scene.Number("epsilon", &s->epsilon, 0.0, 1.0, true);
+  if (ladder) scene.NumberOrAuto("epsilon", &s->epsilon, 0.0, 1.0, true);
   ReadMaterial(scene, &s->material, &s->terms);
   ReadFixed(scene, &s->fixed);
   SceneReader solver = scene.Object("solver");
@@ -108,7 +110,7 @@ nlohmann::json WriteLadder(const std::string& task, const LadderSettings& s, boo
   nlohmann::json scene = {{"task", task}};
   WriteShapes(s.shapes, &scene);
   scene["steps"] = s.steps;
-  if (ladder) scene["epsilon"] = s.epsilon;
+  if (ladder) scene["epsilon"] = s.epsilon ? nlohmann::json(*s.epsilon) : nlohmann::json("auto");
   WriteMaterial(s.material, s.terms, &scene);
   WriteFixed(s.fixed, &scene);
   scene["solver"] = {{"method", s.solver}};
@@ -230,15 +232,44 @@ SummaryRun LadderSummaryRun(const LadderSettings& s, const LadderRun& run, std::
   return {run.in.topology, run.options.fixed.mask, run.material, s.terms, s.solver, s.accuracy, std::move(files)};
 }
 
+// ", chosen: estimated error 1.2e-4" after an automatic eps; empty after a given one.
+std::string EpsilonNote(const TransportResult& r) {
+  if (std::isnan(r.epsilon_error)) return "";
+  char note[80];
+  std::snprintf(note, sizeof(note), ", chosen: estimated error %.2g", r.epsilon_error);
+  return note;
+}
+
 // The flags of every ladder command; `ladder` false for the triangle (no
 // parallelograms: --steps is the spokes' K, no epsilon, warm start or extrapolation).
 void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
   if (ladder) {
     command->add_option("--steps,-K", s->steps, "steps K of each parallelogram's diagonals (even)")
         ->capture_default_str();
-    command->add_option("--epsilon", s->epsilon,
-                        "scale the variation by this in (0, 1] while it is transported, then back")
-        ->capture_default_str();
+    command
+        ->add_option_function<std::string>(
+            "--epsilon",
+            [s](const std::string& text) {
+              if (text == "auto") {
+                s->epsilon.reset();
+                return;
+              }
+              double value = 0.0;
+              try {
+                size_t used = 0;
+                value = std::stod(text, &used);
+                if (used != text.size()) throw std::invalid_argument(text);
+              } catch (const std::exception&) {
+                throw Error("--epsilon: expected a number in (0, 1] or auto, got " + text);
+              }
+              if (!(value > 0.0 && value <= 1.0))
+                throw Error("--epsilon: must be in (0, 1] or auto, got " + text);
+              s->epsilon = value;
+            },
+            "scale the variation by this in (0, 1] while it is transported, then back; auto: the largest "
+            "(1-2-5 steps from 1 down to 0.01) whose estimated error of the transported variation is at most " +
+                nlohmann::json(TransportOptions().epsilon_tolerance).dump())
+        ->default_str(s->epsilon ? nlohmann::json(*s->epsilon).dump() : "auto");
   } else {
     command->add_option("--steps,-K", s->steps, "steps K of the spokes barycenter -> vertex")->capture_default_str();
   }
@@ -286,11 +317,11 @@ int RunSettings(const TransportSettings& settings) {
   }
   const nlohmann::json summary = internal::TransportSummaryJson(options, s.rungs, base_report, base.back(), r,
                                                                 in.shapes[0], in.shapes[2], LadderSummaryRun(s, run, files));
-  char text[400];
+  char text[480];
   std::snprintf(text, sizeof(text),
-                "transported along %d rungs (K = %d, eps = %g): W[target, transported] %.12g (variation W %.12g), "
+                "transported along %d rungs (K = %d, eps = %g%s): W[target, transported] %.12g (variation W %.12g), "
                 "%.2f s (+ %.2f s base geodesic)\n%s\n",
-                s.rungs, s.steps, s.epsilon, summary["transported_energy"]["total"].get<double>(),
+                s.rungs, s.steps, r.epsilon, EpsilonNote(r).c_str(), summary["transported_energy"]["total"].get<double>(),
                 summary["variation_energy"]["total"].get<double>(), r.seconds, base_report.seconds, r.message.c_str());
   return FinishRun(s.output, out, "transport", summary, converged, base_report.converged ? r.message : base_report.message,
                 text);

@@ -34,9 +34,12 @@
 //    the rest Hessian G_k = Hess_2 W[s_k, .] (RestHessian below), which is symmetric
 //    positive definite once the gauge is removed. One sparse Cholesky of G_k, then
 //    Anderson-accelerated chord steps, each one values-only evaluation of F and one
-//    pair of triangular solves. It hands over to kNewtonLU (from its best iterate;
-//    ExtrapolationReport::fallback says why) if the Cholesky fails, a step stays
-//    degenerate, or it stops improving.
+//    pair of triangular solves. Where it stops improving (a step too large for
+//    chord steps), Newton's method takes over from its best iterate with GMRES
+//    preconditioned by the same Cholesky (Newton-Krylov: a Jacobian evaluation per
+//    iteration, no new factorization). It hands over to kNewtonLU
+//    (ExtrapolationReport::fallback says why) if the Cholesky fails, a step stays
+//    degenerate, or Newton-Krylov does not converge either.
 //  - kNewtonLU: Newton's method on the gauge-reduced square system with the Jacobian
 //    by nested Jets, factorized by UMFPACK's sparse LU, with an Armijo line search on
 //    1/2 |F|^2; quadratic convergence.
@@ -126,7 +129,9 @@ struct ExtrapolationReport {
   std::vector<double> residual_history;
   int line_search_backtracks = 0;  // step halvings (LU) or rejected steps (Ceres)
   int factorizations = 0;          // sparse factorizations (Cholesky or LU)
-  // kQuasiNewton: why it handed over to Newton (empty if it did not).
+  int krylov_iterations = 0;       // GMRES iterations of the Newton-Krylov stage
+  // kQuasiNewton: why it handed over to Newton-Krylov and, if that did not converge
+  // either, why it handed over to Newton-LU (empty if the chord iteration converged).
   std::string fallback;
   // Wall time: total; element derivatives, i.e. evaluation and gathering of F and M
   // (including the step's setup: the constant term and the rest data of s_k); linear

@@ -21,9 +21,22 @@
 //
 // Transport along a path s_0 = s_A, ..., s_N (N rungs): with s'_0 = s_C, rung n is the
 // parallelogram (s_n, s_{n+1}, s'_n) -> s'_{n+1}. The pair (s_N, s'_N) carries the
-// variation. Optionally the variation is scaled down first, s'_0 = s_A + eps (s_C - s_A),
-// and the result scaled back, s_N + (s'_N - s_N) / eps (linear in the displacement, as
-// for the paper's Fig. 11); eps = 1 transports the variation as it is.
+// variation. The variation is scaled down first, s'_0 = s_A + eps (s_C - s_A), and the
+// result scaled back, s_N + (s'_N - s_N) / eps (linear in the displacement; the paper
+// uses eps = 1e-2); eps = 1 transports the variation as it is. A finite variation is
+// transported with an error that shrinks with eps (the ladder is exact to first order
+// in the variation), while the solves of very short geodesics lose accuracy to
+// rounding; by default eps is chosen from an estimate of that error:
+//   the first rung is solved at a trial eps and at eps / 2; the difference of their
+//   scaled-back results, e(eps) ~ 2 |r(eps) - r(eps / 2)| / |v| (Frobenius norms, v =
+//   s_C - s_A, r(eps / 2) rigidly aligned onto r(eps) where no vertex is fixed; the
+//   factor 2 assumes the error linear in eps, which bounds the quadratic behaviour
+//   seen on smooth problems), times N (the rungs' errors add up at worst) is the
+//   estimate. Trials start at eps = 1 and shrink (to a 1-2-5 value,
+//   at least to eps / 2) until the estimate is at most epsilon_tolerance, down to
+//   1e-2, the paper's value, below which short geodesics stall at rounding level;
+//   the chosen trial's rung is the ladder's first. Cost: one extra rung where eps = 1
+//   passes, two per further trial.
 //
 // The parallelogram's geodesics start from the linear blend without coarse to fine
 // (they are short, and the blend is close, so coarse to fine costs more than it saves).
@@ -49,6 +62,8 @@
 
 #include <array>
 #include <functional>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,8 +80,12 @@ namespace shellspace {
 struct TransportOptions {
   // K: steps of each parallelogram diagonal (even, >= 2; the paper uses 4).
   int num_steps = 4;
-  // eps in (0, 1]: the variation's scale while it is transported.
-  double epsilon = 1.0;
+  // eps in (0, 1]: the variation's scale while it is transported; unset: chosen from
+  // the estimate of the ladder's error (see the top).
+  std::optional<double> epsilon;
+  // The automatic eps: the estimated relative error of the transported variation it
+  // aims at (> 0).
+  double epsilon_tolerance = 1e-3;
   // The fixed vertices (motion kLinear: linearly in every geodesic, see the top).
   // They override interpolation.fixed and extrapolation.fixed.
   FixedVertices fixed;
@@ -131,6 +150,11 @@ struct TransportResult {
   Positions shape;            // s_N + (s'_N - s_N) / eps: the shape at s_N carrying the variation
   Positions variation;        // shape - s_N (displacement, m x 3)
   Path ladder;                // s'_0 .. s'_N as transported (scaled by eps)
+  double epsilon = 1.0;       // the eps used (given, or chosen)
+  // The estimate of the relative error of `variation` that eps causes (see the top);
+  // NaN where eps was given.
+  double epsilon_error = std::numeric_limits<double>::quiet_NaN();
+  int epsilon_trials = 0;     // rungs solved to choose eps beyond the ladder's own
   std::vector<ParallelogramReport> rungs;
   double seconds = 0.0;
 };

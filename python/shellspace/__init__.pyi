@@ -71,19 +71,19 @@ def exp(S0: Shape, velocity: Shape, F: FacesLike, steps: int, *, mu: float = ...
         threads: int = ..., progress: Progress = None) -> Tuple[List[Array], Report]: ...
 def transport(base: Shape, target: Shape, variation: Shape, F: FacesLike, rungs: int, *, mu: float = ...,
               lambda_: float = ..., bending_weight: Optional[float] = None, thickness: Optional[float] = None,
-              terms: Terms = "both", steps: int = ..., epsilon: float = ..., fixed: Fixed = None,
+              terms: Terms = "both", steps: int = ..., epsilon: Optional[float] = None, fixed: Fixed = None,
               solver: InterpolationSolver = ..., accuracy: Accuracy = "default",
               absolute_tolerance: Optional[float] = None, warm_start: bool = ..., reuse_factorization: bool = ...,
               progress: Progress = None) -> Tuple[Array, List[Array], Report]: ...
 def combine(S: Shape, S1: Shape, S2: Shape, F: FacesLike, method: CombineMethod, rungs: int, *, mu: float = ...,
             lambda_: float = ..., bending_weight: Optional[float] = None, thickness: Optional[float] = None,
-            terms: Terms = "both", steps: int = ..., epsilon: float = ..., fixed: Fixed = None,
+            terms: Terms = "both", steps: int = ..., epsilon: Optional[float] = None, fixed: Fixed = None,
             solver: InterpolationSolver = ..., accuracy: Accuracy = "default",
             absolute_tolerance: Optional[float] = None, warm_start: bool = ..., reuse_factorization: bool = ...,
             progress: Progress = None) -> Tuple[Array, List[Array], Report]: ...
 def holonomy(V0: Shape, V1: Shape, V2: Shape, variation: Shape, F: FacesLike, edge_steps: int, *,
              mu: float = ..., lambda_: float = ..., bending_weight: Optional[float] = None,
-             thickness: Optional[float] = None, terms: Terms = "both", steps: int = ..., epsilon: float = ...,
+             thickness: Optional[float] = None, terms: Terms = "both", steps: int = ..., epsilon: Optional[float] = None,
              fixed: Fixed = None, solver: InterpolationSolver = ..., accuracy: Accuracy = "default",
              absolute_tolerance: Optional[float] = None, warm_start: bool = ..., reuse_factorization: bool = ...,
              progress: Progress = None) -> Tuple[Array, List[Array], Report]: ...

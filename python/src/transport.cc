@@ -12,14 +12,14 @@ namespace {
 
 struct LadderArgs {
   int steps;
-  double epsilon;
+  std::optional<double> epsilon;
   std::string solver, accuracy;
   std::optional<double> absolute_tolerance;
   bool warm_start, reuse_factorization;
 };
 
 #define SHELLSPACE_LADDER_ARGS                                                                              \
-  py::arg("steps") = TransportOptions().num_steps, py::arg("epsilon") = TransportOptions().epsilon,        \
+  py::arg("steps") = TransportOptions().num_steps, py::arg("epsilon") = py::none(),                        \
       py::arg("fixed") = py::none(), py::arg("solver") = NameOf(TransportOptions().interpolation.solver),  \
       py::arg("accuracy") = "default", py::arg("absolute_tolerance") = py::none(),                        \
       py::arg("warm_start") = TransportOptions().warm_start,                                               \
@@ -29,7 +29,9 @@ struct LadderArgs {
 std::string LadderDoc() {
   const TransportOptions d;
   return "    steps: K of each parallelogram's diagonals, even (default " + std::to_string(d.num_steps) + ").\n"
-         "    epsilon: the variation's scale while transported, in (0, 1] (default " + NumberDoc(d.epsilon) + ").\n"
+         "    epsilon: the variation's scale while transported, in (0, 1]; None (default): the largest\n"
+         "        1-2-5 value from 1 down to 0.01 whose estimated error of the transported variation\n"
+         "        is at most " + NumberDoc(d.epsilon_tolerance) + " (report: epsilon, epsilon_error_estimate).\n"
          "    fixed: vertex indices or a boolean mask of n; moved linearly in every geodesic.\n"
          "    solver: the geodesics' solver, " + NamesDoc<InterpolationSolver>() + " (default '" +
          NameOf(d.interpolation.solver) + "').\n"
@@ -74,7 +76,7 @@ void RegisterTransport(py::module_& m) {
       "transport",
       [](const py::object& base, const py::object& target, const py::object& variation, const py::object& F,
          int rungs, double mu, double lambda, std::optional<double> bending_weight, std::optional<double> thickness,
-         const std::string& terms, int steps, double epsilon, const py::object& fixed, const std::string& solver,
+         const std::string& terms, int steps, std::optional<double> epsilon, const py::object& fixed, const std::string& solver,
          const std::string& accuracy, std::optional<double> absolute_tolerance, bool warm_start,
          bool reuse_factorization, const py::object& progress) {
         const Positions a = ToPositions(base, "base");
@@ -113,7 +115,7 @@ void RegisterTransport(py::module_& m) {
       "combine",
       [](const py::object& S, const py::object& S1, const py::object& S2, const py::object& F,
          const std::string& method, int rungs, double mu, double lambda, std::optional<double> bending_weight,
-         std::optional<double> thickness, const std::string& terms, int steps, double epsilon, const py::object& fixed,
+         std::optional<double> thickness, const std::string& terms, int steps, std::optional<double> epsilon, const py::object& fixed,
          const std::string& solver, const std::string& accuracy, std::optional<double> absolute_tolerance,
          bool warm_start, bool reuse_factorization, const py::object& progress) {
         const Positions s = ToPositions(S, "S");
@@ -148,7 +150,7 @@ void RegisterTransport(py::module_& m) {
       "holonomy",
       [](const py::object& V0, const py::object& V1, const py::object& V2, const py::object& variation,
          const py::object& F, int edge_steps, double mu, double lambda, std::optional<double> bending_weight,
-         std::optional<double> thickness, const std::string& terms, int steps, double epsilon, const py::object& fixed,
+         std::optional<double> thickness, const std::string& terms, int steps, std::optional<double> epsilon, const py::object& fixed,
          const std::string& solver, const std::string& accuracy, std::optional<double> absolute_tolerance,
          bool warm_start, bool reuse_factorization, const py::object& progress) {
         const Positions v0 = ToPositions(V0, "V0");

@@ -1,5 +1,5 @@
 // The extrapolation step and shooting (shellspace/extrapolation.h): the predictor, the
-// choice among the step's solvers (solvers/anderson.h, solvers/newton_lu.h,
+// choice among the step's solvers (solvers/anderson.h, solvers/extrapolation_newton.h,
 // calculus/extrapolation_ceres.h) on the system of model/system_evaluator.h, and the
 // steps of a shot path sharing one structure and one metric factorization.
 #include "shellspace/extrapolation.h"
@@ -24,7 +24,7 @@
 #include "shellspace/metric.h"
 #include "solvers/anderson.h"
 #include "solvers/metric_cholesky.h"
-#include "solvers/newton_lu.h"
+#include "solvers/extrapolation_newton.h"
 #include "solvers/reduced_system.h"
 
 namespace shellspace {
@@ -95,11 +95,19 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
     report->termination = Termination::kConverged;
     report->message = "converged (at the predictor)";
   } else if (options.solver == ExtrapolationSolver::kQuasiNewton) {
+    bool factorized = false;
     if (!internal::SolveMetricAnderson(topology, current, options.fixed.mask, dofs, options, &evaluator, cholesky, &y,
-                                       report)) {
+                                       report, &factorized)) {
       report->fallback = report->message;
       report->message.clear();
-      internal::SolveNewtonLu(topology, current, options.fixed.mask, dofs, options, &evaluator, &y, report);
+      // Newton-Krylov where the metric is a usable preconditioner, then the LU.
+      const bool krylov = factorized && internal::SolveNewtonKrylov(topology, current, options.fixed.mask, dofs,
+                                                                    options, &evaluator, cholesky, &y, report);
+      if (!krylov) {
+        if (factorized) report->fallback += "; Newton-Krylov: " + report->message;
+        report->message.clear();
+        internal::SolveNewtonLu(topology, current, options.fixed.mask, dofs, options, &evaluator, &y, report);
+      }
     }
   } else if (options.solver == ExtrapolationSolver::kNewtonLU) {
     internal::SolveNewtonLu(topology, current, options.fixed.mask, dofs, options, &evaluator, &y, report);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -13,6 +14,7 @@
 #include "core/parallel.h"
 #include "solvers/ceres_termination.h"
 #include "solvers/path_newton.h"
+#include "solvers/reduced_system.h"
 #include "linalg/serial_threads.h"
 #include "shellspace/eigenmodes.h"
 #include "shellspace/gauge.h"
@@ -34,8 +36,11 @@ void CheckOptions(const Topology& topology, const TransportOptions& options) {
   if (options.num_steps < 2 || options.num_steps % 2 != 0)
     throw Error("transport: the parallelogram's steps K must be even and >= 2 (its diagonals share their "
                 "midpoint shape), got " + std::to_string(options.num_steps));
-  if (!(options.epsilon > 0.0 && options.epsilon <= 1.0))
-    throw Error("transport: epsilon must be in (0, 1], got " + std::to_string(options.epsilon));
+  if (options.epsilon && !(*options.epsilon > 0.0 && *options.epsilon <= 1.0))
+    throw Error("transport: epsilon must be in (0, 1], got " + std::to_string(*options.epsilon));
+  if (!(options.epsilon_tolerance > 0.0) || !std::isfinite(options.epsilon_tolerance))
+    throw Error("transport: epsilon_tolerance must be finite and > 0, got " +
+                std::to_string(options.epsilon_tolerance));
   options.fixed.ValidateLinear(topology.num_vertices, "transport");
 }
 
@@ -176,6 +181,89 @@ Positions Parallelogram(const Topology& topology, const Positions& a, const Posi
   return d;
 }
 
+// The largest 1-2-5 value (1, 0.5, 0.2, 0.1, 0.05, ...) <= x.
+double RoundDown125(double x) {
+  const double decade = std::pow(10.0, std::floor(std::log10(x)));
+  for (const double mantissa : {5.0, 2.0, 1.0})
+    if (mantissa * decade <= x * (1.0 + 1e-12)) return mantissa * decade;
+  return decade;
+}
+
+// One rung's parallelogram at a trial eps, kept for the ladder if eps is chosen.
+struct FirstRung {
+  double epsilon = 0.0;
+  Positions shape;  // s'_1
+  ParallelogramReport report;
+  ParallelogramPaths paths;
+};
+
+// The automatic eps (TransportOptions::epsilon unset; see transport.h): trial first
+// rungs at eps and eps / 2 until the estimated error passes. Fills result's epsilon,
+// epsilon_error and epsilon_trials and returns the chosen eps's first rung.
+FirstRung ChooseEpsilon(const Topology& topology, const Path& path, const Positions& variation_shape,
+                        const Material& material, const TransportOptions& options, LadderSolvers* solvers,
+                        TransportResult* result) {
+  constexpr double kMinEpsilon = 1e-2;
+  constexpr int kMaxTrials = 4;
+  const int num_rungs = static_cast<int>(path.size()) - 1;
+  const Positions variation = variation_shape - path[0];
+  const double norm = variation.norm();
+  auto rung = [&](double eps) {
+    FirstRung r;
+    r.epsilon = eps;
+    r.shape = Parallelogram(topology, path[0], path[1], path[0] + eps * variation, material, options, solvers,
+                            &r.report, &r.paths, nullptr);
+    ++result->epsilon_trials;
+    return r;
+  };
+  FirstRung trial = rung(1.0);
+  if (norm == 0.0) {
+    result->epsilon = 1.0;
+    result->epsilon_error = 0.0;
+    return trial;
+  }
+  // The trial with the smallest estimate, where none meets the target (at the smallest
+  // eps the solves' own errors, amplified by 1 / eps, can dominate the estimate).
+  FirstRung best;
+  double best_error = std::numeric_limits<double>::infinity();
+  for (int round = 1;; ++round) {
+    FirstRung half = rung(trial.epsilon / 2.0);
+    // The two scaled-back shapes at s_1, compared modulo a rigid motion where no vertex
+    // is fixed (a variation is defined modulo rigid motions).
+    const Positions at_trial = path[1] + (trial.shape - path[1]) / trial.epsilon;
+    Positions at_half = path[1] + (half.shape - path[1]) / half.epsilon;
+    if (!options.fixed.Any()) at_half = RigidlyAligned(at_half, at_trial);
+    const Positions difference = at_trial - at_half;
+    const double error = num_rungs * 2.0 * difference.norm() / norm;
+    if (options.progress) {
+      char line[160];
+      std::snprintf(line, sizeof(line), "epsilon %g: estimated error of the transported variation %.3g (target %.3g)",
+                    trial.epsilon, error, options.epsilon_tolerance);
+      options.progress(line);
+    }
+    if (error <= options.epsilon_tolerance) {
+      best = std::move(trial);
+      best_error = error;
+      break;
+    }
+    const bool last = trial.epsilon <= kMinEpsilon || round == kMaxTrials;
+    if (error < best_error) {
+      best_error = error;
+      best = last ? std::move(trial) : trial;
+    }
+    if (last) break;
+    // Shrink as if the error were quadratic in eps (as on smooth problems); the next
+    // trial checks it.
+    const double next = std::max(
+        kMinEpsilon, std::min(half.epsilon, RoundDown125(0.7 * trial.epsilon * std::sqrt(options.epsilon_tolerance / error))));
+    trial = next == half.epsilon ? std::move(half) : rung(next);
+  }
+  result->epsilon = best.epsilon;
+  result->epsilon_error = best_error;
+  --result->epsilon_trials;  // the chosen trial is the ladder's own first rung
+  return best;
+}
+
 }  // namespace
 
 Positions GeodesicParallelogram(const Topology& topology, const Positions& a, const Positions& b, const Positions& c,
@@ -196,7 +284,6 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
   for (const Positions& shape : path) CheckShape(topology, shape, "a path shape");
   CheckShape(topology, variation_shape, "the variation shape");
   const int num_rungs = static_cast<int>(path.size()) - 1;
-  const double eps = options.epsilon;
   TransportOptions ladder = options;
   {
     // The tolerance scale of the whole transport (see TransportOptions::interpolation).
@@ -217,14 +304,27 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
   LadderSolvers solvers(topology, material, ladder);
   TransportResult result;
   result.converged = true;
+  FirstRung first;
+  if (options.epsilon) {
+    result.epsilon = *options.epsilon;
+  } else if (num_rungs > 0) {
+    first = ChooseEpsilon(topology, path, variation_shape, material, ladder, &solvers, &result);
+  }
+  const double eps = result.epsilon;
   result.ladder.push_back(path[0] + eps * (variation_shape - path[0]));
   ParallelogramPaths previous;
   for (int n = 0; n < num_rungs; ++n) {
     ParallelogramReport rung;
     ParallelogramPaths paths;
     const bool warm = options.warm_start && n > 0;
-    result.ladder.push_back(Parallelogram(topology, path[n], path[n + 1], result.ladder[n], material, ladder,
-                                          &solvers, &rung, &paths, warm ? &previous : nullptr));
+    if (n == 0 && first.epsilon > 0.0) {
+      result.ladder.push_back(std::move(first.shape));
+      rung = std::move(first.report);
+      paths = std::move(first.paths);
+    } else {
+      result.ladder.push_back(Parallelogram(topology, path[n], path[n + 1], result.ladder[n], material, ladder,
+                                            &solvers, &rung, &paths, warm ? &previous : nullptr));
+    }
     if (options.progress) {
       int extrapolation_iterations = 0;
       for (const ExtrapolationReport& step : rung.extrapolation) extrapolation_iterations += step.iterations;
@@ -246,6 +346,11 @@ TransportResult Transport(const Topology& topology, const Path& path, const Posi
     previous = std::move(paths);
   }
   if (result.converged) result.message = "converged (" + std::to_string(num_rungs) + " rungs)";
+  if (result.epsilon_error > options.epsilon_tolerance)
+    result.message += "; the automatic epsilon " + internal::Format("%g", result.epsilon) +
+                      " misses its target: estimated error of the transported variation " +
+                      internal::Format("%.3g", result.epsilon_error) + " > " +
+                      internal::Format("%.3g", options.epsilon_tolerance) + " (a given smaller epsilon lowers it where the short geodesics still converge)";
   result.shape = path.back() + (result.ladder.back() - path.back()) / eps;
   result.variation = result.shape - path.back();
   result.seconds = SecondsSince(start);

@@ -105,6 +105,7 @@ nlohmann::json ShootingSummaryJson(const ShootingReport& report, const Extrapola
                      {"total", step.energy.total},
                      {"iterations", step.solve.iterations},
                      {"factorizations", step.solve.factorizations},
+                     {"krylov_iterations", step.solve.krylov_iterations},
                      {"fallback", step.solve.fallback},
                      {"residual", step.solve.residual},
                      {"initial_residual", step.solve.initial_residual},
@@ -163,7 +164,10 @@ nlohmann::json LadderSummaryJson(const TransportOptions& options, const Transpor
                                  const SummaryRun& run) {
   nlohmann::json summary = {
           {"steps_K", options.num_steps},
-          {"epsilon", options.epsilon},
+          {"epsilon", r.epsilon},
+          {"epsilon_automatic", !options.epsilon.has_value()},
+          {"epsilon_error_estimate", std::isnan(r.epsilon_error) ? nlohmann::json() : nlohmann::json(r.epsilon_error)},
+          {"epsilon_trial_rungs", r.epsilon_trials},
           {"rungs", RungsJson(r)},
           {"transported_energy", EnergyJson(ElasticEnergy(run.topology, base_end, r.shape, run.material))},
           {"max_displacement", r.variation.rowwise().norm().maxCoeff()},

@@ -25,7 +25,8 @@ constexpr double kAndersonDivergence = 1e3;
 
 bool SolveMetricAnderson(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
                          const VertexDofs& dofs, const ExtrapolationOptions& options, SystemEvaluator* evaluator,
-                         MetricFactorization* cholesky, Positions* y, ExtrapolationReport* report) {
+                         MetricFactorization* cholesky, Positions* y, ExtrapolationReport* report, bool* factorized) {
+  *factorized = false;
   // P^T G_k P is symmetric only with the same DOFs as equations and unknowns.
   if (GaugeEquivalence(topology, current, fixed, dofs) <= 1e-6) {
     report->termination = Termination::kGaugeRotated;
@@ -41,10 +42,10 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
   report->tolerance = std::max(report->tolerance, report->rounding_floor);
   const auto factor_start = Clock::now();
   const int n = dofs.num_dofs;
-  const bool factorized = cholesky->Factorize(evaluator->structure(), dofs, *evaluator);
+  *factorized = cholesky->Factorize(evaluator->structure(), dofs, *evaluator);
   ++report->factorizations;
   report->seconds_linear_solves += SecondsSince(factor_start);
-  if (!factorized) {
+  if (!*factorized) {
     report->termination = Termination::kSingular;
     report->message = "the metric at s_k is not positive definite";
     return false;

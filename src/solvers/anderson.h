@@ -23,10 +23,12 @@
 namespace shellspace {
 namespace internal {
 
-// Returns true if it converged; otherwise y is its best iterate and Newton takes over.
+// Returns true if it converged; otherwise y is its best iterate (F evaluated there) and
+// Newton takes over. *factorized says whether `cholesky` holds the metric at s_k for
+// `dofs` (for Newton-Krylov's preconditioner).
 bool SolveMetricAnderson(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
                          const VertexDofs& dofs, const ExtrapolationOptions& options, SystemEvaluator* evaluator,
-                         MetricFactorization* cholesky, Positions* y, ExtrapolationReport* report);
+                         MetricFactorization* cholesky, Positions* y, ExtrapolationReport* report, bool* factorized);
 
 }  // namespace internal
 }  // namespace shellspace

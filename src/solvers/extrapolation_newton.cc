@@ -1,9 +1,13 @@
-#include "solvers/newton_lu.h"
+#include "solvers/extrapolation_newton.h"
 
 #include <algorithm>
 #include <cmath>
 
+#include <string>
+
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <unsupported/Eigen/IterativeSolvers>
 
 #include "core/parallel.h"
 #include "linalg/umfpack_lu.h"
@@ -117,11 +121,124 @@ bool RefreshFactorization(double previous_residual, double residual, double tole
   return remaining > kRefreshCost + 3.0;
 }
 
-}  // namespace
+// The linear solver of a Newton iteration: Prepare once per fresh Jacobian (just
+// assembled into `jacobian`), then Solve jacobian dz = rhs.
+class StepLinearSolver {
+ public:
+  virtual ~StepLinearSolver() = default;
+  virtual bool Prepare(const ReducedJacobian& jacobian) = 0;
+  // `forcing`: the relative residual an iterative solve may leave (ignored by a direct one).
+  virtual bool Solve(const Eigen::VectorXd& rhs, double forcing, Eigen::VectorXd* dz) = 0;
+  // Why the last Prepare or Solve failed.
+  virtual std::string Failure() const = 0;
+  // Whether a kept factorization can serve later iterations (chord steps).
+  virtual bool CanReuse() const = 0;
+};
 
-void SolveNewtonLu(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
-                   const VertexDofs& dofs, const ExtrapolationOptions& options, SystemEvaluator* evaluator,
-                   Positions* y, ExtrapolationReport* report) {
+class LuSolver final : public StepLinearSolver {
+ public:
+  explicit LuSolver(ExtrapolationReport* report) : report_(report) {}
+  bool Prepare(const ReducedJacobian& jacobian) override {
+    ++report_->factorizations;
+    return lu_.Factorize(jacobian.size(), jacobian.ap().data(), jacobian.ai().data(), jacobian.ax().data());
+  }
+  bool Solve(const Eigen::VectorXd& rhs, double, Eigen::VectorXd* dz) override { return lu_.Solve(rhs, dz); }
+  std::string Failure() const override {
+    return "the reduced Jacobian is singular (UMFPACK rcond " + Format("%.3g", lu_.rcond()) + ")";
+  }
+  bool CanReuse() const override { return true; }
+
+ private:
+  ExtrapolationReport* report_;
+  UmfpackLu lu_;
+};
+
+// Eigen's GMRES preconditioner interface around the metric Cholesky: M ~ -G_k, so the
+// preconditioner applies -(P^T G_k P)^{-1}.
+class MetricPreconditioner {
+ public:
+  using Scalar = double;
+  using RealScalar = double;
+  using StorageIndex = int;
+  enum { ColsAtCompileTime = Eigen::Dynamic, MaxColsAtCompileTime = Eigen::Dynamic };
+  template <typename Matrix>
+  MetricPreconditioner& analyzePattern(const Matrix&) { return *this; }
+  template <typename Matrix>
+  MetricPreconditioner& factorize(const Matrix&) { return *this; }
+  template <typename Matrix>
+  MetricPreconditioner& compute(const Matrix&) { return *this; }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const { return -cholesky->Solve(b); }
+  Eigen::ComputationInfo info() const { return Eigen::Success; }
+  MetricFactorization* cholesky = nullptr;
+};
+
+// GMRES on the reduced Jacobian, left-preconditioned by the metric Cholesky of s_k
+// that the quasi-Newton iteration factorized. Its stopping test is the preconditioned
+// residual relative to the right-hand side's, i.e. the step's error in the metric's
+// norm.
+class KrylovSolver final : public StepLinearSolver {
+ public:
+  KrylovSolver(MetricFactorization* cholesky, ExtrapolationReport* report) : report_(report) {
+    gmres_.preconditioner().cholesky = cholesky;
+    gmres_.set_restart(kRestart);
+    gmres_.setMaxIterations(kMaxIterations);
+  }
+  bool Prepare(const ReducedJacobian& jacobian) override {
+    matrix_ = Eigen::Map<const Eigen::SparseMatrix<double>>(jacobian.size(), jacobian.size(),
+                                                            static_cast<Eigen::Index>(jacobian.ax().size()),
+                                                            jacobian.ap().data(), jacobian.ai().data(),
+                                                            jacobian.ax().data());
+    gmres_.compute(matrix_);
+    return true;
+  }
+  bool Solve(const Eigen::VectorXd& rhs, double forcing, Eigen::VectorXd* dz) override {
+    gmres_.setTolerance(forcing);
+    *dz = gmres_.solve(rhs);
+    report_->krylov_iterations += static_cast<int>(gmres_.iterations());
+    achieved_ = gmres_.error();
+    // An unfinished solve that has cut the residual by kUsable is still a good inexact
+    // Newton direction; the line search judges it.
+    return gmres_.info() == Eigen::Success || achieved_ <= kUsable;
+  }
+  std::string Failure() const override {
+    return "GMRES stopped after " + std::to_string(kMaxIterations) + " iterations at relative residual " +
+           Format("%.3g", achieved_);
+  }
+  bool CanReuse() const override { return false; }
+
+ private:
+  // A good preconditioner needs a few tens of iterations; a solve that needs more
+  // than kMaxIterations costs more than the LU it replaces.
+  static constexpr int kRestart = 60;
+  static constexpr int kMaxIterations = 120;
+  static constexpr double kUsable = 0.1;
+  ExtrapolationReport* report_;
+  Eigen::SparseMatrix<double> matrix_;
+  Eigen::GMRES<Eigen::SparseMatrix<double>, MetricPreconditioner> gmres_;
+  double achieved_ = 0.0;
+};
+
+// Inexact Newton's forcing term (Eisenstat and Walker's choice 2, safeguarded): tight
+// near the root, never tighter than the stopping tolerance needs, and at most 1e-3:
+// a Jacobian evaluation costs as much as a few tens of GMRES iterations, so Newton
+// steps close to exact, which save Jacobians, pay.
+double ForcingTerm(double previous_forcing, double previous_residual, double residual, double tolerance) {
+  constexpr double kMax = 1e-3, kMin = 1e-10;
+  double forcing = kMax;
+  if (previous_residual > 0.0) {
+    forcing = 0.9 * (residual / previous_residual) * (residual / previous_residual);
+    // Do not let it drop abruptly while the previous one was large.
+    forcing = std::max(forcing, 0.9 * previous_forcing * previous_forcing);
+  }
+  forcing = std::min(forcing, kMax);
+  return std::max({forcing, kMin, 0.5 * tolerance / residual});
+}
+
+// Newton's method on Q^T F = 0 with Armijo backtracking on 1/2 |F|^2. Returns whether
+// it converged; otherwise y is its last accepted iterate and the report says why.
+bool SolveNewton(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
+                 const VertexDofs& dofs, const ExtrapolationOptions& options, bool reuse, SystemEvaluator* evaluator,
+                 StepLinearSolver* solver, Positions* y, ExtrapolationReport* report) {
   // Equations P^T F: the same DOFs as the unknowns (a structurally symmetric reduced
   // Jacobian, which UMFPACK factorizes with a symmetric ordering). That is equivalent
   // to F = 0 unless the gauge triangle of the predictor is rotated by ~90 degrees
@@ -131,49 +248,51 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
   if (equations.num_dofs != dofs.num_dofs)
     throw Error("extrapolation: internal error: gauge of s_k and of the predictor differ in size");
   ReducedJacobian jacobian(evaluator->structure(), equations, dofs);
-  UmfpackLu lu;
   const int first_iteration = report->iterations;  // after a quasi-Newton attempt
   constexpr double kArmijo = 1e-4;
   constexpr int kMaxHalvings = 20;  // alpha >= 2^-20 ~ 1e-6
   double merit = Merit(evaluator->residual(), fixed);
-  bool refresh = true;  // evaluate the Jacobian and factorize it in this iteration
+  bool refresh = true;  // evaluate the Jacobian and prepare its solves in this iteration
+  double forcing = 0.0, previous_residual = 0.0;
   Positions trial;
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     if (refresh) {
       if (!evaluator->Evaluate(y->data(), true)) {
         report->termination = Termination::kDegenerate;
         report->message = "evaluation failed at an accepted iterate";
-        return;
+        return false;
       }
       if (iteration == 1) {
-        report->rounding_floor = RoundingFloor(*evaluator, y->data(), fixed);
+        report->rounding_floor = std::max(report->rounding_floor, RoundingFloor(*evaluator, y->data(), fixed));
         report->tolerance = std::max(report->tolerance, report->rounding_floor);
         if (report->residual <= report->tolerance) {
           report->converged = true;
           report->termination = Termination::kConverged;
           report->message = "converged (at the predictor)";
-          return;
+          return true;
         }
       }
     }
+    forcing = ForcingTerm(forcing, previous_residual, report->residual, report->tolerance);
     const auto linear_start = Clock::now();
     bool solved = true;
     if (refresh) {
       jacobian.Assemble(*evaluator);
-      solved = lu.Factorize(jacobian.size(), jacobian.ap().data(), jacobian.ai().data(), jacobian.ax().data());
-      ++report->factorizations;
+      solved = solver->Prepare(jacobian);
     }
     Eigen::VectorXd dz;
-    solved = solved && lu.Solve(jacobian.NegativeReducedResidual(evaluator->residual()), &dz) && dz.allFinite();
+    solved = solved && solver->Solve(jacobian.NegativeReducedResidual(evaluator->residual()), forcing, &dz) &&
+             dz.allFinite();
     report->seconds_linear_solves += SecondsSince(linear_start);
     report->iterations = first_iteration + iteration;
     if (!solved) {
       report->termination = Termination::kSingular;
-      report->message = "the reduced Jacobian is singular (UMFPACK rcond " + Format("%.3g", lu.rcond()) + ")";
-      return;
+      report->message = solver->Failure();
+      return false;
     }
     // Armijo backtracking on 1/2 |F|^2 (the Newton step is a descent direction with
-    // directional derivative -|F|^2); degenerate trial shapes count as failures.
+    // directional derivative -|F|^2, an inexact one with at most -(1 - forcing)|F|^2
+    // in the metric's norm); degenerate trial shapes count as failures.
     double alpha = 1.0;
     bool accepted = false;
     for (int halving = 0; halving <= kMaxHalvings; ++halving, alpha *= 0.5) {
@@ -197,23 +316,41 @@ void SolveNewtonLu(const Topology& topology, const Positions& current, const std
       report->termination = Termination::kLineSearchFailed;
       report->message = "line search failed at residual " + Format("%.3g", report->residual) + " (tolerance " +
                         Format("%.3g", report->tolerance) + ")";
-      return;
+      evaluator->Evaluate(y->data(), false);
+      return false;
     }
     y->swap(trial);
-    const double previous_residual = report->residual;
+    previous_residual = report->residual;
     report->residual = ResidualNorm(evaluator->residual(), fixed);
     report->residual_history.push_back(report->residual);
     if (report->residual <= report->tolerance) {
       report->converged = true;
       report->termination = Termination::kConverged;
       report->message = "converged";
-      return;
+      return true;
     }
-    refresh = !options.reuse_factorization ||
+    refresh = !(reuse && solver->CanReuse()) ||
               RefreshFactorization(previous_residual, report->residual, report->tolerance, alpha);
   }
   report->termination = Termination::kMaxIterations;
   report->message = "reached max_iterations";
+  return false;
+}
+
+}  // namespace
+
+void SolveNewtonLu(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
+                   const VertexDofs& dofs, const ExtrapolationOptions& options, SystemEvaluator* evaluator,
+                   Positions* y, ExtrapolationReport* report) {
+  LuSolver lu(report);
+  SolveNewton(topology, current, fixed, dofs, options, options.reuse_factorization, evaluator, &lu, y, report);
+}
+
+bool SolveNewtonKrylov(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
+                       const VertexDofs& dofs, const ExtrapolationOptions& options, SystemEvaluator* evaluator,
+                       MetricFactorization* cholesky, Positions* y, ExtrapolationReport* report) {
+  KrylovSolver krylov(cholesky, report);
+  return SolveNewton(topology, current, fixed, dofs, options, false, evaluator, &krylov, y, report);
 }
 
 }  // namespace internal
