@@ -49,3 +49,7 @@ target_link_libraries(bench_read_memory PRIVATE shellspace)
 add_executable(bench_spline bench_spline.cc)
 target_link_libraries(bench_spline PRIVATE shellspace benchmark::benchmark)
 target_compile_definitions(bench_spline PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# The generated inputs of the robustness table (scripts/robustness.sh, docs/robustness.md).
+add_executable(robustness_data robustness_data.cc)
+target_link_libraries(robustness_data PRIVATE shellspace CLI11::CLI11)

@@ -146,6 +146,37 @@ TEST(Extremes, WrinklingMembraneConvergesOrSaysWhy) {
   ExpectHealthyPath(s.topology, path, material, "200 iterations");
 }
 
+// A bending-dominated roll (a 9 x 9-vertex plate rolled by 3 pi / 2, eta / edge^2 = 640):
+// the geodesic of W does not bend the plate isometrically but first narrows it along the
+// rolling axis, where hinges are cheap (W weights a hinge by |e|^2 / A of the
+// undeformed shape). Converged, its midpoint has less area than the ends; stopped early,
+// the message names that compression and does not advise a larger bending weight, which
+// makes it harder.
+TEST(Extremes, BendingDominatedRollCompressesAndSaysSo) {
+  const TriangleMesh plate = MakePlate(8, 8);
+  const Scene s = MakeScene(plate, RollPlate(plate.vertices, 1.5 * M_PI));
+  const Material material{1.0, 1.0, 10.0};
+  InterpolationOptions options;
+  options.max_iterations = 3;
+  InterpolationReport report;
+  Path path = Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
+  ASSERT_FALSE(report.converged);
+  EXPECT_NE(report.message.find("compresses the shell"), std::string::npos) << report.message;
+  EXPECT_EQ(report.message.find("larger bending weight"), std::string::npos) << report.message;
+  // From the linear blend (continuation or not) 300 iterations do not converge; from
+  // the elastic averages (automatic here) it takes tens.
+  options.max_iterations = 300;
+  path = Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
+  ExpectConverged(s, path, 2, material, report, 10.0, "default");
+  ExpectHealthyPath(s.topology, path, material, "default");
+  EXPECT_LE(report.iterations + report.coarse_iterations, 100) << report.message;
+  EXPECT_LT(MeshArea(s.topology, path[1]), 0.8 * MeshArea(s.topology, s.a));
+  options.initial_path = InitialPath::kLinear;
+  options.continuation_levels = 0;
+  Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
+  EXPECT_FALSE(report.converged) << "the linear blend: " << report.message;
+}
+
 // ---------------------------------------------------------------------------------
 // Tiny deformations and identical end shapes.
 

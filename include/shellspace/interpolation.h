@@ -97,6 +97,12 @@ enum class CeresLinearSolver { kSuiteSparseCholesky, kEigenSparseCholesky, kCgnr
 enum class InitialPath {
   kLinear,       // s_k = (1 - k/K) A + k/K B
   kPaperScheme,  // A, ..., A, B, then Gauss-Seidel sweeps over odd and even shapes
+  // s_k = argmin_s (1 - k/K) W[A, s] + k/K W[B, s] (mean.h, ElasticAverage), each from
+  // s_{k-1}: between isometric shapes the path of linearly blended dihedral angles at
+  // the edge lengths of A, far closer to a bending-dominated geodesic than the linear
+  // blend, which compresses the shell where A and B are bent apart. Chosen
+  // automatically for rho > 10 (see continuation_levels).
+  kElasticAverages,
 };
 
 struct InterpolationOptions {
@@ -120,8 +126,9 @@ struct InterpolationOptions {
   // eta * factor, each solve starting from the previous geodesic (n = 0: off).
   // kAutomaticContinuation chooses from the dimensionless stiffness ratio
   // rho = eta / (mean edge length of A)^2: for rho > 10 (bending-dominated, where
-  // Newton from the linear blend crawls through a strongly non-convex landscape) it
-  // starts from a softer shell, factor 0.1, until rho <= 1; for rho < 1e-3 (a
+  // Newton from the linear blend crawls through a strongly non-convex landscape) the
+  // coarsest level starts from kElasticAverages instead of the linear blend (where
+  // initial_path is kLinear) and there is no continuation; for rho < 1e-3 (a
   // compressed membrane with little bending stiffness is indefinite) from a stiffer
   // one, factor 10, until rho >= 1e-3; at most 4 levels; otherwise none.
   static constexpr int kAutomaticContinuation = -1;

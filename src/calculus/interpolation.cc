@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <ceres/ceres.h>
 
+#include "shellspace/mean.h"
 #include "calculus/interpolation_cache.h"
 #include "linalg/fill_ordering.h"
 #include "solvers/ceres_termination.h"
@@ -40,6 +41,12 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
   if (options.max_iterations < 0) throw Error("interpolation: max_iterations must be >= 0");
 }
 
+double TriangleArea(const Topology& topology, const Positions& x, int f) {
+  const Eigen::Vector3d p0 = x.row(topology.faces(f, 0)), p1 = x.row(topology.faces(f, 1)),
+                        p2 = x.row(topology.faces(f, 2));
+  return 0.5 * (p1 - p0).cross(p2 - p0).norm();
+}
+
 // Why a solve that did not converge may be out of Newton's reach, said in its message:
 // a triangle whose area changes between A and B by more than this factor (a sliver
 // that the path must open or close). The membrane's log-det barrier makes the geodesic
@@ -55,13 +62,7 @@ std::string SliverNote(const Topology& topology, const Positions& a, const Posit
   double worst = kSliverAreaRatio, area_a = 0.0, area_b = 0.0;
   int worst_face = -1;
   for (int f = 0; f < topology.num_faces(); ++f) {
-    double area[2];
-    const Positions* shapes[2] = {&a, &b};
-    for (int i = 0; i < 2; ++i) {
-      const Eigen::Vector3d p0 = shapes[i]->row(topology.faces(f, 0)), p1 = shapes[i]->row(topology.faces(f, 1)),
-                            p2 = shapes[i]->row(topology.faces(f, 2));
-      area[i] = 0.5 * (p1 - p0).cross(p2 - p0).norm();
-    }
+    const double area[2] = {TriangleArea(topology, a, f), TriangleArea(topology, b, f)};
     const double ratio = std::max(area[0], area[1]) / std::min(area[0], area[1]);
     if (ratio > worst) worst = ratio, worst_face = f, area_a = area[0], area_b = area[1];
   }
@@ -73,6 +74,66 @@ std::string SliverNote(const Topology& topology, const Positions& a, const Posit
                 "blend (remesh it, or allow more iterations)",
                 worst_face, worst, area_a, area_b);
   return note;
+}
+
+// rho = eta / (mean edge length of A)^2, the dimensionless bending stiffness: above
+// kBendingDominated bending dominates, below kMembraneDominated the membrane does.
+constexpr double kBendingDominated = 10.0;
+constexpr double kMembraneDominated = 1e-3;
+
+double StiffnessRatio(const Topology& topology, const Positions& a, const Material& material) {
+  if (topology.edges.empty()) return 0.0;
+  double length = 0.0;
+  for (const auto& [u, v] : topology.edges) length += (a.row(u) - a.row(v)).norm();
+  length /= topology.edges.size();
+  return material.bending_weight / (length * length);
+}
+
+// An inner shape whose triangle has less than this fraction of the smaller of its areas
+// in A and B is compressed (RegimeNote).
+constexpr double kCompressedArea = 0.5;
+
+// Why a solve that did not converge failed, by its regime, for its message ("" if
+// nothing is known). Bending-dominated: a hinge costs (theta - theta~)^2 |e|^2 / A with
+// |e| and A of the undeformed shape of its step, so a path that first narrows the shell
+// along its hinges (short hinge edges, cheap bending) and bends it afterwards pays less
+// than an isometric bending, against a membrane cost that the log-det barrier makes grow
+// only logarithmically in the compression. The geodesic then narrows the shell the more
+// the larger eta is (the plate rolled by 3 pi / 2, K = 8: to a fifth of its width halfway
+// at eta = 1), towards degenerate triangles, and Newton's Hessian is indefinite on the
+// way. Membrane-dominated: a compressed membrane that the bending hardly resists wrinkles.
+std::string RegimeNote(const Topology& topology, const Positions& a, const Positions& b, const Path& path,
+                       const Material& material, int indefinite_iterations, int iterations) {
+  const double rho = StiffnessRatio(topology, a, material);
+  char note[700];
+  if (rho > kBendingDominated) {
+    double worst = kCompressedArea;
+    int worst_face = -1, worst_shape = -1;
+    for (int k = 1; k + 1 < static_cast<int>(path.size()); ++k) {
+      for (int f = 0; f < topology.num_faces(); ++f) {
+        const double ratio = TriangleArea(topology, path[k], f) /
+                             std::min(TriangleArea(topology, a, f), TriangleArea(topology, b, f));
+        if (ratio < worst) worst = ratio, worst_face = f, worst_shape = k;
+      }
+    }
+    if (worst_face < 0) return "";
+    std::snprintf(note, sizeof(note),
+                  "; bending dominates (eta / edge length^2 = %.3g) and the path compresses the shell (triangle %d "
+                  "of shape %d has %.2g of its smaller area in A and B): W weights a hinge by |e|^2 / A of its "
+                  "undeformed shape, so narrowing the shell first makes bending it cheaper, and the geodesic "
+                  "approaches degenerate triangles the more the larger eta is; a smaller bending weight or more "
+                  "iterations may converge, a larger one makes it harder",
+                  rho, worst_face, worst_shape, worst);
+    return note;
+  }
+  if (rho < 1.0 && indefinite_iterations >= std::max(1, iterations / 4)) {
+    std::snprintf(note, sizeof(note),
+                  "; a compressed membrane with little bending stiffness (eta / edge length^2 = %.3g) wrinkles: a "
+                  "larger bending weight, more iterations or more continuation levels may converge",
+                  rho);
+    return note;
+  }
+  return "";
 }
 
 // Fixed vertices of inner shape k sit at their linear blend of the end shapes.
@@ -92,6 +153,7 @@ struct SolveResult {
   double tolerance = 0.0;
   double seconds_derivatives = 0.0, seconds_linear_solves = 0.0, seconds_line_search = 0.0;
   ModelSize modelled, full;
+  int indefinite_iterations = 0;  // Newton's (path_newton.h)
 };
 
 // Minimizes E over the inner shapes of `path` (initial guess, end shapes and fixed
@@ -124,7 +186,7 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   return {r.converged,          r.termination,       r.message,           r.iterations,
           r.initial_el_residual, r.el_residual,       r.tolerance,
           r.seconds_derivatives, r.seconds_factorization, r.seconds_line_search,
-          problem.modelled(),    problem.full()};
+          problem.modelled(),    problem.full(),      r.indefinite_iterations};
 }
 
 // Stops Ceres when the Euler-Lagrange residual (hand-derived gradient) is small enough.
@@ -268,6 +330,34 @@ void PaperScheme(const Topology& topology, const Material& material, const Inter
   }
 }
 
+// InitialPath::kElasticAverages: s_k = argmin_s (1 - k/K) W[A, s] + k/K W[B, s], each
+// from s_{k-1}, solved loosely (an initial guess only); an average that does not
+// converge keeps its last iterate, which the path solve corrects.
+void ElasticAverages(const Topology& topology, const Material& material, const InterpolationOptions& options,
+                     Path* path, InterpolationReport* work) {
+  const int num_steps = static_cast<int>(path->size()) - 1;
+  MeanOptions mean;
+  mean.fixed = options.fixed;
+  mean.hessian = options.hessian;
+  mean.linear_solver = options.linear_solver;
+  mean.ordering = options.ordering;
+  mean.reduce_model = options.reduce_model;
+  mean.relative_tolerance = std::max(options.relative_tolerance, kMidpointRelativeTolerance);
+  mean.max_iterations = options.max_iterations;
+  mean.num_threads = options.num_threads;
+  const std::vector<Positions> ends = {path->front(), path->back()};
+  for (int k = 1; k < num_steps; ++k) {
+    mean.weights = {1.0 - double(k) / num_steps, double(k) / num_steps};
+    mean.initial_mean = (*path)[k - 1];
+    MeanReport report;
+    (*path)[k] = ElasticAverage(topology, ends, material, mean, &report);
+    work->coarse_iterations += report.iterations;
+  }
+  if (options.progress)
+    options.progress("initial path: elastic averages of A and B (" + std::to_string(work->coarse_iterations) +
+                     " iterations)");
+}
+
 // The initial path of a K-step solve from the K/2-step geodesic: its shapes at the even
 // indices and, between them, the geodesic midpoints of each pair of neighbours.
 // `cache`: the midpoint solves' Newton structure (they share it, 1 inner shape each).
@@ -300,16 +390,16 @@ void ChooseContinuation(const Topology& topology, const Positions& a, const Mate
   if (options->continuation_levels != InterpolationOptions::kAutomaticContinuation) return;
   options->continuation_levels = 0;
   if (material.bending_weight <= 0.0 || topology.edges.empty()) return;
-  double length = 0.0;
-  for (const auto& [u, v] : topology.edges) length += (a.row(u) - a.row(v)).norm();
-  length /= topology.edges.size();
-  const double rho = material.bending_weight / (length * length);
-  if (rho > 10.0) {
-    options->continuation_factor = 0.1;
-    options->continuation_levels = std::min(4, static_cast<int>(std::ceil(std::log10(rho))));
-  } else if (rho < 1e-3) {
+  const double rho = StiffnessRatio(topology, a, material);
+  // Bending-dominated: softer shells (continuation with factor 0.1) give no better
+  // start, their geodesics compress the shell less, and they measured slower than
+  // Newton from the elastic averages, which reaches the geodesic of a rolled plate
+  // (K = 2) in tens of iterations where the linear blend needs hundreds.
+  if (rho > kBendingDominated) {
+    if (options->initial_path == InitialPath::kLinear) options->initial_path = InitialPath::kElasticAverages;
+  } else if (rho < kMembraneDominated) {
     options->continuation_factor = 10.0;
-    options->continuation_levels = std::min(4, static_cast<int>(std::ceil(std::log10(1e-3 / rho))));
+    options->continuation_levels = std::min(4, static_cast<int>(std::ceil(std::log10(kMembraneDominated / rho))));
   }
 }
 
@@ -369,6 +459,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
   } else {
     for (int k = 0; k <= num_steps; ++k) path[k] = Blend(a, b, double(k) / num_steps);
     if (options.initial_path == InitialPath::kPaperScheme) PaperScheme(topology, material, options, 2, &path);
+    if (options.initial_path == InitialPath::kElasticAverages) ElasticAverages(topology, material, options, &path, &work);
   }
   PlaceFixedVertices(options.fixed.mask, &path);
   const SolveResult result = SolvePath(topology, material, options, &path, cache);
@@ -377,7 +468,9 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     report->converged = result.converged;
     report->termination = result.termination;
     report->message = result.message;
-    if (!result.converged) report->message += SliverNote(topology, a, b);
+    if (!result.converged)
+      report->message += SliverNote(topology, a, b) + RegimeNote(topology, a, b, path, material,
+                                                                 result.indefinite_iterations, result.iterations);
     report->iterations = result.iterations;
     report->initial_el_residual = result.initial_el;
     // The defined quantity (the solvers' own assembly agrees to rounding).

@@ -20,7 +20,8 @@ SHELLSPACE_NAME_TABLE(FillOrdering, {FillOrdering::kAutomatic, "auto"}, {FillOrd
 SHELLSPACE_NAME_TABLE(CeresStrategy, {CeresStrategy::kLevenbergMarquardt, "lm"}, {CeresStrategy::kDogleg, "dogleg"})
 SHELLSPACE_NAME_TABLE(CeresLinearSolver, {CeresLinearSolver::kSuiteSparseCholesky, "suitesparse"},
                       {CeresLinearSolver::kEigenSparseCholesky, "eigen"}, {CeresLinearSolver::kCgnr, "cgnr"})
-SHELLSPACE_NAME_TABLE(InitialPath, {InitialPath::kLinear, "linear"}, {InitialPath::kPaperScheme, "paper"})
+SHELLSPACE_NAME_TABLE(InitialPath, {InitialPath::kLinear, "linear"}, {InitialPath::kPaperScheme, "paper"},
+                      {InitialPath::kElasticAverages, "elastic"})
 SHELLSPACE_NAME_TABLE(ExtrapolationSolver, {ExtrapolationSolver::kQuasiNewton, "quasi-newton"},
                       {ExtrapolationSolver::kNewtonLU, "lu"}, {ExtrapolationSolver::kCeresLeastSquares, "ceres"})
 SHELLSPACE_NAME_TABLE(FixedMotion, {FixedMotion::kHold, "hold"}, {FixedMotion::kLinear, "linear"})

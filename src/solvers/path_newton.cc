@@ -650,11 +650,11 @@ std::string NewtonMinimizer::FloorNote() const {
 
 std::string NewtonMinimizer::IndefiniteNote() const {
   if (indefinite_iterations_ < std::max(1, report_.iterations / 4)) return "";
+  // The cause depends on the problem; the caller names it (interpolation.cc).
   return "; the Hessian was indefinite at " + std::to_string(indefinite_iterations_) + " of " +
          std::to_string(report_.iterations) +
          " iterations (their steps were Gauss-Newton or truncated at negative curvature): the path energy is "
-         "not convex there, typically a compressed membrane with too little bending stiffness to resist "
-         "wrinkling; a larger bending weight, more iterations or more continuation levels may converge";
+         "not convex along the iterates";
 }
 
 // The iterates up to the requested tolerance are those of a solve without the
@@ -750,6 +750,7 @@ NewtonReport NewtonMinimizer::Run() {
     SayIteration(chord_now, step, alpha);
   }
   if (continuing_) FinishContinuation();
+  report_.indefinite_iterations = indefinite_iterations_;
   report_.el_residual = el_;
   report_.energy = energy_;
   report_.seconds_total = SecondsSince(start_);

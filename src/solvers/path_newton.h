@@ -67,6 +67,7 @@ struct NewtonReport {
   int iterations = 0;
   int shifted_iterations = 0;  // iterations whose Hessian needed a diagonal shift
   int gauss_newton_iterations = 0;  // iterations whose H was indefinite (J^T J factorized instead)
+  int indefinite_iterations = 0;    // Gauss-Newton ones and those whose CG met negative curvature
   int cg_iterations = 0;       // in total, with kBlockPcg
   int chord_iterations = 0;    // steps on the previous iterate's Hessian (kBlockPcg)
   int factorizations = 0;      // of H (or its blocks), not counting the Gauss-Newton ones
