@@ -126,7 +126,6 @@ def summary(rs, label):
     conv = [r for r in rs if cell(r)[0] == "yes"]
     its = [cell(r)[1][1] for r in rs if cell(r)[1] is not None]
     times = [r["summary"].get("seconds", r["wall"]) if r.get("summary") else r["wall"] for r in rs]
-    worst = max(rs, key=lambda r: cell(r)[1][1] if cell(r)[1] else 10**9) if rs else None
     return "%s: %d of %d converged; worst iteration count %s; worst time %.1f s." % (
         label, len(conv), len(rs), max(its) if its else "-", max(times) if times else 0.0)
 out.append("**Summary.** " + summary(pair_rows, "interpolation cells") + " " + summary(shot_rows, "extrapolation shots"))
@@ -137,65 +136,50 @@ out.append("Per cell: converged, Newton iterations of the final solve / all iter
 out.append("levels and coarse-to-fine levels included), seconds. Cells that did not converge are listed")
 out.append("below the table with the CLI's reason.")
 out.append("")
-names = []
-for r in pair_rows:
-    if r["name"] not in names: names.append(r["name"])
-etas = []
-for r in pair_rows:
-    if r["eta"] not in etas: etas.append(r["eta"])
-out.append("| pair | K | " + " | ".join("eta " + e for e in etas) + " |")
-out.append("| --- | --- | " + " | ".join("---" for _ in etas) + " |")
-failures = []
-for n in names:
-    for k in (2, 8):
-        cells = []
-        for e in etas:
-            rs = [r for r in pair_rows if r["name"] == n and r["K"] == k and r["eta"] == e]
-            if not rs: cells.append(""); continue
-            r = rs[0]
-            c, its, msg = cell(r)
-            t = r["summary"].get("seconds", r["wall"]) if r.get("summary") else r["wall"]
-            if c == "yes": cells.append("%d / %d, %.1f s" % (its[0], its[1], t))
-            else:
-                cells.append("**%s**%s, %.1f s" % ("not converged" if c == "no" else c, (" %d / %d" % its) if its else "", t))
-                failures.append("- %s, K = %d, eta = %s: %s" % (n, k, e, msg))
-        out.append("| %s | %d | %s |" % (n, k, " | ".join(cells)))
-out.append("")
-if failures:
-    out.append("Not converged:")
+def unique(values):
+    seen = []
+    for v in values:
+        if v not in seen: seen.append(v)
+    return seen
+etas = unique(r["eta"] for r in rows)
+
+# One table: a row per (name, K) of `rs`, a column per eta; the cells that did not
+# converge are listed below it with their reason.
+def table(rs, header, ks):
+    out.append("| %s | " % header + ("K | " if len(ks) > 1 or ks[0] != 10 else "") +
+               " | ".join("eta " + e for e in etas) + " |")
+    out.append("| --- | " + ("--- | " if len(ks) > 1 or ks[0] != 10 else "") + " | ".join("---" for _ in etas) + " |")
+    failures = []
+    for n in unique(r["name"] for r in rs):
+        for k in ks:
+            cells = []
+            for e in etas:
+                match = [r for r in rs if r["name"] == n and r["K"] == k and r["eta"] == e]
+                if not match: cells.append(""); continue
+                r = match[0]
+                c, its, msg = cell(r)
+                t = r["summary"].get("seconds", r["wall"]) if r.get("summary") else r["wall"]
+                if c == "yes": cells.append("%d / %d, %.1f s" % (its[0], its[1], t))
+                else:
+                    cells.append("**%s**%s, %.1f s" % ("not converged" if c == "no" else c,
+                                                       (" %d / %d" % its) if its else "", t))
+                    failures.append("- %s%s, eta = %s: %s" % (n, ", K = %d" % k if k != 10 else "", e, msg))
+            label = ("%d | " % k) if len(ks) > 1 or ks[0] != 10 else ""
+            out.append("| %s | %s%s |" % (n, label, " | ".join(cells)))
     out.append("")
-    out += failures
-    out.append("")
+    if failures:
+        out.append("Not converged:")
+        out.append("")
+        out.extend(failures)
+        out.append("")
+
+table(pair_rows, "pair", (2, 8))
 out.append("## Extrapolation")
 out.append("")
 out.append("Shots of 10 steps from s_0 = A with s_1 = s_0 + h (B - A), the default quasi-Newton solver.")
 out.append("Per cell: converged, most iterations of one step / all iterations, seconds.")
 out.append("")
-names = []
-for r in shot_rows:
-    if r["name"] not in names: names.append(r["name"])
-out.append("| shot | " + " | ".join("eta " + e for e in etas) + " |")
-out.append("| --- | " + " | ".join("---" for _ in etas) + " |")
-failures = []
-for n in names:
-    cells = []
-    for e in etas:
-        rs = [r for r in shot_rows if r["name"] == n and r["eta"] == e]
-        if not rs: cells.append(""); continue
-        r = rs[0]
-        c, its, msg = cell(r)
-        t = r["summary"].get("seconds", r["wall"]) if r.get("summary") else r["wall"]
-        if c == "yes": cells.append("%d / %d, %.1f s" % (its[0], its[1], t))
-        else:
-            cells.append("**%s**, %.1f s" % ("not converged" if c == "no" else c, t))
-            failures.append("- %s, eta = %s: %s" % (n, e, msg))
-    out.append("| %s | %s |" % (n, " | ".join(cells)))
-out.append("")
-if failures:
-    out.append("Not converged:")
-    out.append("")
-    out += failures
-    out.append("")
+table(shot_rows, "shot", (10,))
 print("\n".join(out))
 PY
 echo "robustness: wrote $out" >&2

@@ -12,7 +12,8 @@
 //    Hessian is not positive definite the Gauss-Newton matrix J^T J gives the
 //    direction, and an Armijo line search on E keeps every step a descent that
 //    respects the membrane barrier. By default the K/2-step geodesic seeds the K-step
-//    one (coarse to fine) and stiff or soft shells start from a continuation in eta.
+//    one (coarse to fine), soft shells start from a continuation in eta and
+//    bending-dominated ones from elastic averages of A and B (InitialPath).
 //  - kCeresTrustRegion: ceres::Solve on the path-energy problem of path_energy.h
 //    (Levenberg-Marquardt or dogleg over Gauss-Newton, SPARSE_NORMAL_CHOLESKY on
 //    SuiteSparse).

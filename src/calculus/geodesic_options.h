@@ -1,6 +1,7 @@
 // Internal: the InterpolationOptions of the geodesics an operation over many shapes
 // solves (the means' initial paths, the spline's initialization and kinked midpoints),
-// from that operation's own options: the fields every such options struct shares.
+// from that operation's own options: the fields every such options struct shares (and
+// the other way, the MeanOptions of interpolation's elastic averages).
 #ifndef SHELLSPACE_SRC_CALCULUS_GEODESIC_OPTIONS_H_
 #define SHELLSPACE_SRC_CALCULUS_GEODESIC_OPTIONS_H_
 
@@ -9,16 +10,23 @@
 namespace shellspace {
 namespace internal {
 
-// fixed, hessian, ordering, reduce_model and num_threads of `options`; the rest (the
-// tolerances among them) InterpolationOptions' defaults.
+// Copies fixed, hessian, ordering, reduce_model and num_threads, the fields every
+// such options struct shares, from `from` to `to`.
+template <typename From, typename To>
+void CopySharedOptions(const From& from, To* to) {
+  to->fixed = from.fixed;
+  to->hessian = from.hessian;
+  to->ordering = from.ordering;
+  to->reduce_model = from.reduce_model;
+  to->num_threads = from.num_threads;
+}
+
+// The shared fields of `options`; the rest (the tolerances among them)
+// InterpolationOptions' defaults.
 template <typename Options>
 InterpolationOptions GeodesicOptionsOf(const Options& options) {
   InterpolationOptions geodesic;
-  geodesic.fixed = options.fixed;
-  geodesic.hessian = options.hessian;
-  geodesic.ordering = options.ordering;
-  geodesic.reduce_model = options.reduce_model;
-  geodesic.num_threads = options.num_threads;
+  CopySharedOptions(options, &geodesic);
   return geodesic;
 }
 

@@ -11,6 +11,7 @@
 #include <ceres/ceres.h>
 
 #include "shellspace/mean.h"
+#include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
 #include "linalg/fill_ordering.h"
 #include "solvers/ceres_termination.h"
@@ -337,14 +338,10 @@ void ElasticAverages(const Topology& topology, const Material& material, const I
                      Path* path, InterpolationReport* work) {
   const int num_steps = static_cast<int>(path->size()) - 1;
   MeanOptions mean;
-  mean.fixed = options.fixed;
-  mean.hessian = options.hessian;
+  internal::CopySharedOptions(options, &mean);
   mean.linear_solver = options.linear_solver;
-  mean.ordering = options.ordering;
-  mean.reduce_model = options.reduce_model;
   mean.relative_tolerance = std::max(options.relative_tolerance, kMidpointRelativeTolerance);
   mean.max_iterations = options.max_iterations;
-  mean.num_threads = options.num_threads;
   const std::vector<Positions> ends = {path->front(), path->back()};
   for (int k = 1; k < num_steps; ++k) {
     mean.weights = {1.0 - double(k) / num_steps, double(k) / num_steps};
