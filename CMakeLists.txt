@@ -54,6 +54,7 @@ add_library(shellspace
   src/energy/embedding.cc
   src/derivatives/reference.cc
   src/core/procedural.cc
+  src/core/path_statistics.cc
   src/model/gauge.cc
   src/core/vertex_selection.cc
   src/io/path_io.cc

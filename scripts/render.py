@@ -82,7 +82,7 @@ def load(folder, geometry_path):
     return meta, faces, shapes, table
 
 
-def view_frame(points, faces, up_axis="auto"):
+def view_frame(points, faces, up_axis="auto", elevation=None, azimuth=None):
     """Rotation (rows = screen x, y, towards viewer) and centre of the common view."""
     centre = points.mean(axis=0)
     _, vectors = np.linalg.eigh(np.cov((points - centre).T))
@@ -100,8 +100,8 @@ def view_frame(points, faces, up_axis="auto"):
     if np.linalg.norm(up) > 0.5:
         e2 = up / np.linalg.norm(up)
     e1 = np.cross(e2, e3)  # right-handed: screen x, y, towards the viewer
-    t = math.radians(VIEW_ELEVATION_DEGREES)
-    a = math.radians(VIEW_AZIMUTH_DEGREES)
+    t = math.radians(VIEW_ELEVATION_DEGREES if elevation is None else elevation)
+    a = math.radians(VIEW_AZIMUTH_DEGREES if azimuth is None else azimuth)
     elevation = np.array([[1, 0, 0], [0, math.cos(t), -math.sin(t)], [0, math.sin(t), math.cos(t)]])
     azimuth = np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
     return azimuth @ elevation @ np.stack([e1, e2, e3]), centre
@@ -142,8 +142,27 @@ def panel_title(meta, k, n):
     return "$s_{%d}$" % k
 
 
-def render_strip(path, meta, faces, shapes, values, quantity, density, width, up_axis):
-    rotation, centre = view_frame(shapes[0], faces, up_axis)
+LIGHT = np.array([0.25, 0.45, 1.0]) / np.linalg.norm([0.25, 0.45, 1.0])
+
+
+def draw_mesh(ax, v, faces, rgb):
+    """Draws the projected triangles of view coordinates v, far first (painter's order),
+    shaded (Lambert, two-sided) onto the colours rgb (one a face)."""
+    tri = v[faces]
+    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    rgb = shaded_colours(rgb, normals, LIGHT)
+    order = np.argsort(tri[:, :, 2].mean(axis=1))
+    small = len(faces) <= 4000
+    poly = PolyCollection(tri[order, :, :2], facecolors=rgb[order],
+                          edgecolors=(0, 0, 0, 0.25) if small else rgb[order],
+                          linewidths=0.3 if small else 0.15, antialiaseds=True)
+    ax.add_collection(poly)
+
+
+def common_view(shapes, faces, view):
+    """The view frame of the first shape and the padded common limits of all shapes."""
+    rotation, centre = view_frame(shapes[0], faces, *view)
     views = [(s - centre) @ rotation.T for s in shapes]
     lo = np.min([v.min(axis=0) for v in views], axis=0)
     hi = np.max([v.max(axis=0) for v in views], axis=0)
@@ -151,6 +170,11 @@ def render_strip(path, meta, faces, shapes, values, quantity, density, width, up
     pad = 0.04 * span[:2].max()
     lo[:2] -= pad
     hi[:2] += pad
+    return rotation, centre, views, lo, hi
+
+
+def render_strip(path, meta, faces, shapes, values, quantity, density, width, view):
+    rotation, centre, views, lo, hi = common_view(shapes, faces, view)
     span = hi - lo
     n = len(shapes)
     rows = int(math.ceil(n / 7.0))
@@ -164,8 +188,6 @@ def render_strip(path, meta, faces, shapes, values, quantity, density, width, up
     top, clipped = colour_scale(values)
     norm = colors.Normalize(0.0, top)
     cmap = plt.get_cmap(COLORMAP)
-    light = np.array([0.25, 0.45, 1.0])
-    light /= np.linalg.norm(light)
     for k, v in enumerate(views):
         r, c = divmod(k, cols)
         y0 = height - (r + 1) * (panel_h + title_h)
@@ -174,21 +196,12 @@ def render_strip(path, meta, faces, shapes, values, quantity, density, width, up
         ax.set_ylim(lo[1], hi[1])
         ax.set_aspect("equal", adjustable="box")
         ax.axis("off")
-        tri = v[faces]
-        normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-        normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
         if k == 0:
             rgb = np.tile(NEUTRAL, (len(faces), 1))
         else:
             vals = np.nan_to_num(values[k - 1], nan=top, posinf=top)
             rgb = cmap(norm(vals))[:, :3]
-        rgb = shaded_colours(rgb, normals, light)
-        order = np.argsort(tri[:, :, 2].mean(axis=1))  # far first (painter's order)
-        small = len(faces) <= 4000
-        poly = PolyCollection(tri[order, :, :2], facecolors=rgb[order],
-                              edgecolors=(0, 0, 0, 0.25) if small else rgb[order],
-                              linewidths=0.3 if small else 0.15, antialiaseds=True)
-        ax.add_collection(poly)
+        draw_mesh(ax, v, faces, rgb)
         fig.text((c + 0.5) * panel_w / width, (y0 + panel_h + 6) / height, panel_title(meta, k, n),
                  ha="center", va="bottom", fontsize=12)
     bar = fig.add_axes([0.2, 70.0 / height, 0.6, 16.0 / height])
@@ -231,6 +244,146 @@ def render_plot(path, meta):
         bx.set_title("Acceleration per shape")
         bx.set_ylim(0, 1.2 * max(float(np.max(acceleration)) if len(acceleration) else 0.0, 1e-300))
         bx.grid(axis="y", alpha=0.3)
+    save(fig, path)
+
+
+# ---------------------------------------------------------------- operations
+# transport, combine, holonomy, triangle, modes: render.json (written by the command)
+# lists panels in rows, each a shape and optionally per-face values on a named scale.
+
+SCALE_COLORMAPS = ["YlOrRd", "PuBu", "Greens"]
+MAX_COLUMNS = 7
+
+
+def render_panels(path, op, faces, shapes, width, view):
+    panels = op["panels"]
+    used = [s for s in dict.fromkeys(p["scale"] for p in panels) if s is not None]
+    scales = {}
+    for i, name in enumerate(used):
+        vals = np.concatenate([np.asarray(p["values"], dtype=float) for p in panels if p["scale"] == name])
+        top, clipped = colour_scale(vals)
+        scales[name] = (colors.Normalize(0.0, top), plt.get_cmap(SCALE_COLORMAPS[i % len(SCALE_COLORMAPS)]), clipped)
+    drawn = sorted(set(p["index"] for p in panels))
+    rotation, centre, views, lo, hi = common_view([shapes[i] for i in drawn], faces, view)
+    views = dict(zip(drawn, views))
+    span = hi - lo
+    # Rows of panels, each logical row wrapped at MAX_COLUMNS.
+    lines = []
+    for row in sorted(set(p["row"] for p in panels)):
+        items = [p for p in panels if p["row"] == row]
+        lines += [items[i:i + MAX_COLUMNS] for i in range(0, len(items), MAX_COLUMNS)]
+    cols = max(len(line) for line in lines)
+    aspect = min(max(span[1] / span[0], 0.25), 2.0)
+    panel_w = width / cols
+    title_h, bar_h = 30, 60 * len(used) + 20
+    panel_h = panel_w * aspect
+    height = int(round(len(lines) * (panel_h + title_h) + bar_h))
+    fig = plt.figure(figsize=(width / DPI, height / DPI), dpi=DPI)
+    for r, line in enumerate(lines):
+        y0 = height - (r + 1) * (panel_h + title_h)
+        for c, p in enumerate(line):
+            ax = fig.add_axes([c * panel_w / width, y0 / height, panel_w / width, panel_h / height])
+            ax.set_xlim(lo[0], hi[0])
+            ax.set_ylim(lo[1], hi[1])
+            ax.set_aspect("equal", adjustable="box")
+            ax.axis("off")
+            if p["scale"] is None:
+                rgb = np.tile(NEUTRAL, (len(faces), 1))
+            else:
+                norm, cmap, _ = scales[p["scale"]]
+                vals = np.asarray(p["values"], dtype=float)
+                rgb = cmap(norm(np.nan_to_num(vals, nan=norm.vmax, posinf=norm.vmax)))[:, :3]
+            draw_mesh(ax, views[p["index"]], faces, rgb)
+            fig.text((c + 0.5) * panel_w / width, (y0 + panel_h + 4) / height, p["title"], ha="center",
+                     va="bottom", fontsize=10 if cols > 5 else 12)
+    for i, name in enumerate(used):
+        norm, cmap, clipped = scales[name]
+        bar = fig.add_axes([0.2, (bar_h - 28 - 60 * i) / height, 0.6, 12.0 / height])
+        cb = fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), cax=bar, orientation="horizontal",
+                          extend="max" if clipped else "neither")
+        cb.set_label(op["scales"][name], fontsize=9)
+        cb.ax.tick_params(labelsize=8)
+    save(fig, path)
+
+
+def check_value(op, name):
+    for c in op["checks"]:
+        if c["name"] == name:
+            return c["computed"]
+    fail("render.json has no check %s" % name)
+
+
+def stacked_bars(ax, x, splits, labels=True):
+    membrane = np.array([s["membrane"] for s in splits])
+    bending = np.array([s["bending"] for s in splits])
+    ax.bar(x, membrane, color="#c8c8c8", edgecolor="#555555", linewidth=0.6, label="membrane" if labels else None)
+    ax.bar(x, bending, bottom=membrane, color="#505050", edgecolor="#222222", linewidth=0.6,
+           label="bending" if labels else None)
+    return membrane + bending
+
+
+def render_operation_plot(path, op):
+    kind = op["kind"]
+    plot = op["plot"]
+    wide = kind == "modes" and plot.get("steps")
+    fig = plt.figure(figsize=(PLOT_SIZE[0] * (2 if wide else 1) / DPI, PLOT_SIZE[1] / DPI), dpi=DPI)
+    ax = fig.add_axes([0.05, 0.14, 0.42, 0.74] if wide else [0.1, 0.14, 0.86, 0.74])
+    if kind == "transport":
+        splits = [{n: check_value(op, "%s.%s" % (which, n)) for n in ("membrane", "bending")}
+                  for which in ("variation_energy", "transported_energy")]
+        stacked_bars(ax, [0, 1], splits)
+        ax.set_xticks([0, 1])
+        ax.set_xticklabels(["before: W[s_0, variation]", "after: W[s_N, transported]"])
+        ax.set_ylabel("energy of the variation")
+        ax.set_title("The variation before and after transport (membrane light, bending dark)")
+        ax.legend(loc="upper right", fontsize=9)
+    elif kind == "combine":
+        names = [c["name"].split(".")[1] for c in op["checks"]]
+        ax.bar(range(len(names)), [c["computed"] for c in op["checks"]], color="#7a9cc6", edgecolor="#2a4a76")
+        ax.set_xticks(range(len(names)))
+        ax.set_xticklabels(["%s - %s" % (n[0], n[1]) for n in names])
+        ax.set_ylabel("max distance per vertex (after rigid alignment)")
+        ax.set_title("How far the three combinations lie apart (holonomy)")
+    elif kind == "holonomy":
+        values = [check_value(op, "variation_l2"), check_value(op, "holonomy_l2")]
+        ax.bar([0, 1], values, color=["#c8c8c8", "#b03030"], edgecolor="#333333")
+        ax.set_xticks([0, 1])
+        ax.set_xticklabels(["|variation - V0| (L2(V0))", "|return - start| (L2(V0))"])
+        ax.set_title("Holonomy: relative %.3g" % (values[1] / values[0]))
+    elif kind == "triangle":
+        points = plot["points"]
+        x = np.arange(len(points))
+        d = np.array([p["distance"] for p in points])
+        flat = np.array([p["flat"] for p in points])
+        ax.plot(x, d, "o-", color="#b03030", label="d(M, P_t), geodesic")
+        ax.plot(x, flat, "s--", color="#404040", label="flat comparison triangle (Stewart)")
+        ax.set_xticks(x)
+        ax.set_xticklabels(["e%d t=%.2g" % (p["edge"], p["t"]) for p in points], rotation=45, fontsize=8)
+        farther = int(np.sum(d > flat))
+        ax.set_title("Distances from the barycenter: %d of %d edge points farther than flat" % (farther, len(points)))
+        ax.set_ylabel("distance")
+        ax.legend(loc="best", fontsize=9)
+    elif kind == "modes":
+        values = plot["eigenvalues"]
+        bar_colours = ["#b03030" if i == plot.get("shot_mode") else "#7a9cc6" for i in range(len(values))]
+        ax.bar(range(len(values)), values, color=bar_colours, edgecolor="#2a4a76")
+        ax.set_xticks(range(len(values)))
+        ax.set_xlabel("non-trivial mode (red: the one shot along)")
+        ax.set_ylabel("eigenvalue lambda")
+        ax.set_title("Metric eigenvalues")
+        if wide:
+            bx = fig.add_axes([0.56, 0.14, 0.42, 0.74])
+            k = np.arange(1, len(plot["steps"]) + 1)
+            totals = stacked_bars(bx, k, plot["steps"])
+            bx.axhline(plot["expected_step_energy"], color="#b03030", linewidth=1, label="lambda |v|^2 / K^2")
+            bx.set_xticks(k)
+            bx.set_xlabel("step k  (s_{k-1} -> s_k)")
+            bx.set_ylabel("W[s_{k-1}, s_k]")
+            bx.set_ylim(0, 1.25 * max(float(totals.max()), 1e-300))
+            bx.set_title("Dissipation between consecutive shapes of the shot")
+            bx.legend(loc="upper right", fontsize=9, ncol=3)
+            bx.grid(axis="y", alpha=0.3)
+    ax.grid(axis="y", alpha=0.3)
     save(fig, path)
 
 
@@ -387,15 +540,31 @@ def main():
     parser.add_argument("--strip", required=True)
     parser.add_argument("--plot", required=True)
     parser.add_argument("--html")
+    parser.add_argument("--operation")
     parser.add_argument("--quantity", choices=["total", "membrane", "bending"], default="total")
     parser.add_argument("--density", action="store_true")
     parser.add_argument("--width", type=int, default=1600)
     parser.add_argument("--up", default="auto", choices=["auto", "+x", "-x", "+y", "-y", "+z", "-z"])
+    parser.add_argument("--elevation", type=float)
+    parser.add_argument("--azimuth", type=float)
     args = parser.parse_args()
+    view = (args.up, args.elevation, args.azimuth)
+    if args.operation:
+        with open(args.operation) as f:
+            op = json.load(f)
+        with open(args.geometry) as f:
+            geometry = json.load(f)
+        faces = np.asarray(geometry["faces"], dtype=np.int64).reshape(-1, 3)
+        shapes = [np.asarray(s, dtype=float).reshape(-1, 3) for s in geometry["shapes"]]
+        render_panels(args.strip, op, faces, shapes, args.width, view)
+        print("wrote %s" % args.strip)
+        render_operation_plot(args.plot, op)
+        print("wrote %s" % args.plot)
+        return
     meta, faces, shapes, table = load(args.dir, args.geometry)
     values = face_values(meta, table, args.quantity, args.density)
     rotation, centre, norm, cmap = render_strip(args.strip, meta, faces, shapes, values, args.quantity, args.density,
-                                                args.width, args.up)
+                                                args.width, view)
     print("wrote %s" % args.strip)
     render_plot(args.plot, meta)
     print("wrote %s" % args.plot)

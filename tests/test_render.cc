@@ -17,6 +17,7 @@
 
 #include "shellspace/dissipation.h"
 #include "shellspace/elastic_energy.h"
+#include "shellspace/path_statistics.h"
 #include "shellspace/reference.h"
 #include "shellspace/shape.h"
 #include "test_util.h"
@@ -126,6 +127,41 @@ TEST(Dissipation, RejectsMismatchedShapes) {
   EXPECT_THROW(FaceDissipation(plate.topology, plate.positions, fewer, Material()), Error);
 }
 
+// ------------------------------------------------- deviation from linear blending
+
+// A path whose inner shape is the first scaled by 1.1 between equal ends: every edge
+// is 10 % longer than the blend, every angle unchanged (scaling keeps angles).
+TEST(LinearDeviation, ScaledInnerShape) {
+  const Shape bent = LoadShape(testing::DataPath("plate_bent.obj"));
+  const LinearDeviation d = PathLinearDeviation(bent.topology, {bent.positions, 1.1 * bent.positions, bent.positions});
+  EXPECT_NEAR(d.max_length, 0.1, 1e-12);
+  EXPECT_NEAR(d.max_length_without_worst, 0.1, 1e-12);
+  EXPECT_LT(d.max_angle, 1e-9);
+  EXPECT_EQ(d.edges, static_cast<int>(bent.topology.edges.size()));
+  EXPECT_EQ(d.hinges, static_cast<int>(bent.topology.hinges.size()));
+  EXPECT_EQ(d.inner_shapes, 1);
+}
+
+// Lengths that change linearly in t (a uniform scaling 1 + t) and constant angles
+// are no deviation; one moved vertex deviates only on its few edges, which omitting
+// the worst 1 % removes.
+TEST(LinearDeviation, LinearScalingIsNoneAndOutliersAreOmitted) {
+  const Shape bent = LoadShape(testing::DataPath("plate_bent.obj"));
+  Path path;
+  for (int k = 0; k <= 4; ++k) path.push_back((1.0 + k / 4.0) * bent.positions);
+  const LinearDeviation none = PathLinearDeviation(bent.topology, path);
+  EXPECT_LT(none.max_length, 1e-12);
+  EXPECT_LT(none.max_angle, 1e-9);
+  path[2].row(220) += Eigen::RowVector3d(0.0, 0.0, 0.05);  // an interior vertex: 6 edges
+  const LinearDeviation one = PathLinearDeviation(bent.topology, path, 0.01);
+  EXPECT_GT(one.max_length, 1e-3);
+  EXPECT_GT(one.max_angle, 1e-2);
+  EXPECT_LT(one.max_length_without_worst, 1e-12);  // 1 % of 1240 edges: 12 omitted
+  EXPECT_GT(PathLinearDeviation(bent.topology, path, 0.0).max_length_without_worst, 1e-3);
+  EXPECT_THROW(PathLinearDeviation(bent.topology, {path[0], path[1]}), Error);
+  EXPECT_THROW(PathLinearDeviation(bent.topology, path, 1.0), Error);
+}
+
 // ---------------------------------------------------------------- the command
 
 // Pixel statistics of a PNG (tests/browser/image_stats.py, Debian's python3-pil).
@@ -217,6 +253,13 @@ TEST(RenderCommand, InterpolationFolder) {
     ExpectSplitNear(r.sums.at(k), r.data.at("steps").at(k - 1), "csv vs dissipation.json, step " + std::to_string(k));
   }
   EXPECT_LT(r.data.at("summary_max_relative_difference").get<double>(), 1e-10);
+  // The Fig. 4 statistic of the geodesic: present, and a fraction for lengths.
+  const nlohmann::json& deviation = r.data.at("linear_deviation");
+  EXPECT_GT(deviation.at("max_length_relative").get<double>(), 0.0);
+  EXPECT_LE(deviation.at("max_length_relative_without_worst").get<double>(),
+            deviation.at("max_length_relative").get<double>());
+  EXPECT_LE(deviation.at("max_angle_degrees_without_worst").get<double>(),
+            deviation.at("max_angle_degrees").get<double>());
 }
 
 TEST(RenderCommand, ExtrapolationFolder) {
@@ -261,6 +304,151 @@ TEST(RenderCommand, ClearErrors) {
   std::filesystem::copy_file(testing::DataPath("hexagon.obj"), dir + "/shape_01.obj",
                              std::filesystem::copy_options::overwrite_existing);
   expect_error("render " + dir, "shape_01.obj");
+}
+
+// ------------------------------------------------------- the operations' folders
+
+// Runs a built-in example scene into a fresh folder and renders it: render.json lists
+// the panels and the checks, every check agrees with the summary (whose value the test
+// reads itself), the pictures have their sizes and are not blank.
+struct RenderedOperation {
+  nlohmann::json summary, data;
+  std::string dir;
+};
+RenderedOperation RunAndRender(const std::string& scene, const std::string& kind, int plot_width = 1000) {
+  RenderedOperation r;
+  r.dir = testing::TempDir() + "/" + kind;
+  const testing::ToolRun solve = testing::RunTool("run " + testing::DataPath("scenes/" + scene) + " --quiet --out " + r.dir);
+  EXPECT_EQ(solve.exit_code, 0) << solve.err;
+  const testing::ToolRun run = testing::RunTool("render " + r.dir + " --width 800");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.err.find("warning"), std::string::npos) << run.err;
+  r.summary = ReadJson(r.dir + "/summary.json");
+  r.data = ReadJson(r.dir + "/render.json");
+  EXPECT_EQ(r.data.at("kind"), kind);
+  EXPECT_FALSE(r.data.at("checks").empty());
+  for (const auto& c : r.data.at("checks")) {
+    EXPECT_LT(c.at("relative_difference").get<double>(), 1e-9) << c.dump();
+    EXPECT_EQ(c.at("relative_difference").get<double>(),
+              std::abs(c.at("computed").get<double>() - c.at("summary").get<double>()) /
+                  std::max(std::abs(c.at("summary").get<double>()), 1e-300));
+  }
+  const int faces = r.data.at("faces").get<int>();
+  for (const auto& p : r.data.at("panels")) {
+    EXPECT_TRUE(std::filesystem::exists(r.dir + "/" + p.at("shape").get<std::string>())) << p.dump();
+    if (!p.at("values").is_null()) EXPECT_EQ(p.at("values").size(), size_t(faces)) << p.at("title");
+  }
+  const nlohmann::json strip = ImageStats(r.dir + "/strip.png");
+  EXPECT_EQ(strip.value("width", 0), 800);
+  EXPECT_GT(strip.value("colours", 0), 200);
+  EXPECT_GT(strip.value("non_background", 0.0), 0.05);
+  const nlohmann::json plot = ImageStats(r.dir + "/plot.png");
+  EXPECT_EQ(plot.value("width", 0), plot_width);
+  EXPECT_EQ(plot.value("height", 0), 500);
+  EXPECT_GT(plot.value("non_background", 0.0), 0.02);
+  return r;
+}
+
+// The computed value of a check, by name (fails the test if absent).
+double Checked(const nlohmann::json& data, const std::string& name) {
+  for (const auto& c : data.at("checks"))
+    if (c.at("name") == name) return c.at("computed").get<double>();
+  ADD_FAILURE() << "no check " << name;
+  return NAN;
+}
+
+TEST(RenderOperation, Transport) {
+  const RenderedOperation r = RunAndRender("transport_plate.json", "transport");
+  for (const char* which : {"variation_energy", "transported_energy"})
+    for (const char* part : {"membrane", "bending", "total"})
+      EXPECT_NEAR(Checked(r.data, std::string(which) + "." + part), r.summary.at(which).at(part).get<double>(),
+                  1e-12 * r.summary.at(which).at("total").get<double>());
+  // The base path (5 shapes), the variation and the transported variation, coloured.
+  EXPECT_EQ(r.data.at("panels").size(), 7u);
+  EXPECT_TRUE(r.data.at("panels").back().at("values").is_array());
+}
+
+TEST(RenderOperation, Combine) {
+  const RenderedOperation r = RunAndRender("combine_plate.json", "combine");
+  for (const char* pair : {"AB", "AC", "BC"}) {
+    const double reported = r.summary.at("differences").at(pair).get<double>();
+    EXPECT_NEAR(Checked(r.data, std::string("differences.") + pair), reported, 1e-9 * reported);
+  }
+  // A difference panel's largest face value is at most the largest vertex distance.
+  const nlohmann::json& panel = r.data.at("panels").at(3);
+  EXPECT_EQ(panel.at("title"), "A - B");
+  double largest = 0.0;
+  for (const auto& v : panel.at("values")) largest = std::max(largest, v.get<double>());
+  EXPECT_GT(largest, 0.3 * r.summary.at("differences").at("AB").get<double>());
+  EXPECT_LE(largest, r.summary.at("differences").at("AB").get<double>() * (1 + 1e-12));
+}
+
+TEST(RenderOperation, Holonomy) {
+  const RenderedOperation r = RunAndRender("holonomy_plate.json", "holonomy");
+  EXPECT_NEAR(Checked(r.data, "holonomy_l2"), r.summary.at("holonomy_l2").get<double>(),
+              1e-9 * r.summary.at("holonomy_l2").get<double>());
+  // The bump 0.05 sin(pi x) sin(pi y) on the unit square: L2 norm 0.05 / 2.
+  EXPECT_NEAR(Checked(r.data, "variation_l2"), 0.025, 1e-3);
+  EXPECT_TRUE(std::filesystem::exists(r.dir + "/variation.obj"));
+}
+
+TEST(RenderOperation, Triangle) {
+  const RenderedOperation r = RunAndRender("triangle_plate.json", "triangle");
+  for (int e = 0; e < 3; ++e) {
+    EXPECT_NEAR(Checked(r.data, "edge_lengths[" + std::to_string(e) + "]"),
+                r.summary.at("edge_lengths").at(e).get<double>(), 1e-12);
+    EXPECT_NEAR(Checked(r.data, "vertex_distances[" + std::to_string(e) + "]"),
+                r.summary.at("vertex_distances").at(e).get<double>(), 1e-12);
+  }
+  EXPECT_EQ(r.data.at("plot").at("points"), r.summary.at("points"));
+  // 3 edges of 5 shapes, 3 spokes of 3, the barycenter.
+  EXPECT_EQ(r.data.at("panels").size(), 25u);
+}
+
+TEST(RenderOperation, Modes) {
+  const RenderedOperation r = RunAndRender("modes_hexagon.json", "modes", 2000);
+  const nlohmann::json& steps = r.summary.at("shot").at("step_energies");
+  ASSERT_EQ(r.data.at("plot").at("steps").size(), steps.size());
+  for (size_t k = 0; k < steps.size(); ++k)
+    EXPECT_NEAR(Checked(r.data, "shot.step_energies[" + std::to_string(k) + "].total"),
+                steps.at(k).at("total").get<double>(), 1e-9 * steps.at(k).at("total").get<double>());
+  // Each mode file is the shape displaced by at most a tenth of its bounding box diagonal.
+  const Shape shape = LoadShape(r.dir + "/shape.obj");
+  const double size = (shape.positions.colwise().maxCoeff() - shape.positions.colwise().minCoeff()).norm();
+  const Positions mode = LoadCompatiblePositions(r.dir + "/mode_00.obj", shape.topology);
+  EXPECT_NEAR((mode - shape.positions).rowwise().norm().maxCoeff(), 0.1 * size, 1e-9 * size);
+}
+
+// The view from a scene's "render" section; bad values are errors naming the key.
+TEST(RenderOperation, SceneView) {
+  const std::string tmp = testing::TempDir();
+  const std::string scene = tmp + "/s.json";
+  {
+    std::ofstream f(scene);
+    f << R"({"task": "holonomy", "shapes": [")" << testing::DataPath("plate.obj") << R"(", ")"
+      << testing::DataPath("plate_bent.obj") << R"(", ")" << testing::DataPath("plate_rolled.obj") << R"(", ")"
+      << testing::DataPath("plate_bump.obj") << R"("], "fraction": 0.25, "output": {"dir": "out"},
+        "render": {"up": "+z", "azimuth": -30, "elevation": 10}})";
+  }
+  ASSERT_EQ(testing::RunTool("run " + scene + " --check").exit_code, 0);
+  ASSERT_EQ(testing::RunTool("run " + scene + " --quiet").exit_code, 0);
+  const testing::ToolRun run = testing::RunTool("render --scene " + scene + " --width 600");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(ImageStats(tmp + "/out/strip.png").value("width", 0), 600);
+  // The view changes the picture: another azimuth, other pixels.
+  ASSERT_EQ(testing::RunTool("render --scene " + scene + " --width 600 --azimuth 40 --strip " + tmp + "/b.png")
+                .exit_code, 0);
+  EXPECT_NE(testing::ReadFile(tmp + "/out/strip.png"), testing::ReadFile(tmp + "/b.png"));
+  {
+    std::ofstream f(tmp + "/bad.json");
+    f << R"({"task": "modes", "shapes": [")" << testing::DataPath("hexagon.obj") << R"("], "render": {"azimut": 3}})";
+  }
+  const testing::ToolRun bad = testing::RunTool("run " + tmp + "/bad.json --check");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("render.azimut: unknown key"), std::string::npos) << bad.err;
+  const testing::ToolRun none = testing::RunTool("render");
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.err.find("give DIR or --scene"), std::string::npos) << none.err;
 }
 
 }  // namespace

@@ -99,6 +99,8 @@ int RunSettings(const ModesSettings& settings) {
   const std::string out = OutputFolder(s.output.dir, converged, s.output.keep_unconverged);
   std::vector<std::string> files;
   std::vector<std::string> mode_files;
+  // The shape itself, which the modes displace (render draws the displacements).
+  WriteShape(out, "shape", in.shapes[0], in);
   for (int i = 0; i < s.modes; ++i) {
     std::string file;
     if (!out.empty()) {
@@ -163,7 +165,7 @@ void RegisterModesCommand(CLI::App* app) {
       "modes",
       "The smallest non-trivial eigenpairs of the metric G = 1/2 d_2^2 W[s, s] at SHAPE (generalized with the "
       "lumped vertex areas, or --plain), rigid motions excluded; optionally shoot a discrete geodesic along one "
-      "(Exponential). Writes DIR/mode_*.EXT, DIR/shot_*.EXT and summary.json. Without SHAPE: "
+      "(Exponential). Writes DIR/shape.EXT, DIR/mode_*.EXT, DIR/shot_*.EXT and summary.json. Without SHAPE: "
       "data/hexagon_bump.obj, shooting along mode 1.");
   command->add_option("SHAPE", s->shapes[0], "the shape (OBJ or PLY)");
   command->add_option("--modes", s->modes, "number of non-trivial modes")->capture_default_str();

@@ -27,7 +27,7 @@ struct RunArgs {
   bool check = false;
 };
 
-// The task the scene names (reads "task" and "description").
+// The task the scene names (reads "task", "description" and "render").
 SceneTask SceneTaskOf(SceneReader& scene) {
   std::vector<SceneTask> tasks = SceneTasks();
   std::vector<std::string> names;
@@ -37,6 +37,8 @@ SceneTask SceneTaskOf(SceneReader& scene) {
   scene.Choice("task", &task, names);
   std::string description;  // free text for the reader of the file
   scene.String("description", &description);
+  RenderView view;  // for `shellspace render --scene`
+  ReadRenderView(scene, &view);
   for (const SceneTask& t : tasks)
     if (t.name == task) return t;
   scene.Fail("task", "unknown task");  // not reached: Choice checked the name

@@ -19,6 +19,7 @@
 #include <array>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -234,6 +235,15 @@ void SetRunCallback(CLI::App* command, std::shared_ptr<Settings> settings) {
 // Checks a whole scene (task, description and the task's keys; every file it names as
 // CheckSceneFile does) without computing: `shellspace run --check`, and the scene fuzzer.
 void CheckScene(SceneReader& scene);  // run.cc
+
+// The view of `shellspace render --scene` (render.cc): a scene's optional "render"
+// section {"up": "+z", "azimuth": 0, "elevation": 10}; unset angles keep the
+// renderer's defaults. Every task's scene may carry it; `run` checks and ignores it.
+struct RenderView {
+  std::string up = "auto";
+  std::optional<double> azimuth, elevation;
+};
+void ReadRenderView(SceneReader& scene, RenderView* view);
 
 // A one-line "modelled of full" comparison of model sizes for the text output.
 std::string ModelSizeLine(const ModelSize& modelled, const ModelSize& full);

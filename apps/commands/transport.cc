@@ -283,6 +283,7 @@ int RunSettings(const TransportSettings& settings) {
   if (!out.empty()) {
     files = WritePathShapes(out, base, in.topology.faces, in.extension, "base");
     files.push_back(WriteShape(out, "transported", r.shape, in));
+    files.push_back(WriteShape(out, "variation", in.shapes[2], in));  // the folder shows before and after
   }
   const nlohmann::json summary = internal::TransportSummaryJson(options, s.rungs, base_report, base.back(), r,
                                                                 in.shapes[0], in.shapes[2], LadderSummaryRun(s, run, files));
@@ -364,6 +365,7 @@ int RunSettings(const HolonomySettings& settings) {
   if (!out.empty()) {
     files = WritePathShapes(out, h.loop, in.topology.faces, in.extension, "loop");
     files.push_back(WriteShape(out, "returned", h.returned, in));
+    files.push_back(WriteShape(out, "variation", in.shapes[3], in));  // the start the return is compared with
   }
   const nlohmann::json summary =
       internal::HolonomySummaryJson(options, s.edge_steps, in.shapes[0], h, LadderSummaryRun(s, run, files));
@@ -441,7 +443,7 @@ void RegisterTransportCommands(CLI::App* app) {
       app, "transport",
       "Parallel transport (Schild's ladder): carries the variation BASE -> VARIATION along the N-step discrete "
       "geodesic BASE -> TARGET, one geodesic parallelogram per step. Writes DIR/transported.EXT (the shape at "
-      "TARGET carrying it), DIR/base_*.EXT and summary.json. Without arguments: data/plate.obj -> "
+      "TARGET carrying it), DIR/base_*.EXT, DIR/variation.EXT and summary.json. Without arguments: data/plate.obj -> "
       "data/plate_bent.obj carrying a sine bump of the plate (data/plate_bump.obj).",
       {{"BASE", "the shape the variation starts at (OBJ or PLY)"},
        {"TARGET", "where to transport it to (same connectivity)"},
@@ -468,7 +470,7 @@ void RegisterTransportCommands(CLI::App* app) {
       app, "holonomy",
       "Transport the variation V0 -> VARIATION around the geodesic triangle V0 -> V1 -> V2 -> V0 and report the "
       "L2(V0) distance (lumped areas, after rigid alignment when nothing is fixed) between the returned and the "
-      "initial variation (paper Fig. 11). Writes DIR/loop_*.EXT, DIR/returned.EXT and summary.json. Without "
+      "initial variation (paper Fig. 11). Writes DIR/loop_*.EXT, DIR/returned.EXT, DIR/variation.EXT and summary.json. Without "
       "arguments: the plate, a quarter of the way to data/plate_bent.obj and to data/plate_rolled.obj, a sine "
       "bump as variation (data/plate_bump.obj).",
       {{"V0", "first vertex, where the variation starts"},

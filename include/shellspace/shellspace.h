@@ -26,6 +26,7 @@
 #include "shellspace/names.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/path_io.h"
+#include "shellspace/path_statistics.h"
 #include "shellspace/pga.h"
 #include "shellspace/pga_model_io.h"
 #include "shellspace/procedural.h"
