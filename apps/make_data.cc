@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
     const TriangleMesh face = MakeFace(12, 40.0);
     write("face.obj", face.vertices, face.faces);
     write("face_smile.obj", Smile(face.vertices), face.faces);
+    write("face_disgust.obj", Disgust(face.vertices), face.faces);
     // A collection for the collection commands (mean, distances, pga): a plate bent and
     // twisted by several amounts in several directions, listed in shapes.txt (--list).
     const std::string folder = out + "/collection";
@@ -97,6 +98,16 @@ int main(int argc, char** argv) {
     write("spline/key_1_bent_up.obj", BendPlate(key.vertices, 1.0), key.faces);
     write("spline/key_2_bent_down.obj", BendPlate(key.vertices, -0.8, 0.3), key.faces);
     write("spline/key_3_twisted.obj", TwistPlate(key.vertices, 1.0), key.faces);
+    // Stand-ins for the paper's meshes in its figure gallery (docs/paper.md): a strip
+    // wound into a helix and the helix slightly twisted about its axis (Fig. 2), the
+    // hexagon bent and twisted (the corners of the geodesic triangle of Fig. 11).
+    std::filesystem::create_directories(out + "/paper");
+    const TriangleMesh strip = MakePlate(48, 4, 4.0, 0.4);
+    const Positions helix = WindHelix(strip.vertices, 1.5, 0.5, 0.6);
+    write("paper/helix.obj", helix, strip.faces);
+    write("paper/helix_twisted.obj", TwistCylinder(helix, M_PI / 16), strip.faces);
+    write("paper/hexagon_bent.obj", BendPlate(hexagon.vertices, M_PI / 2), hexagon.faces);
+    write("paper/hexagon_twisted.obj", TwistPlate(hexagon.vertices, M_PI / 2), hexagon.faces);
   } catch (const Error& e) {
     std::cerr << "shellspace_make_data: error: " << e.what() << "\n";
     return 1;

@@ -163,7 +163,9 @@ TEST(Cli, ShippedDataIsWhatTheGeneratorWrites) {
                            "collection/bent_x_more.obj", "collection/bent_x_down.obj", "collection/bent_y.obj",
                            "collection/bent_xy.obj", "collection/twisted.obj", "collection/twisted_more.obj",
                            "collection/twisted_back.obj", "collection/bent_twisted.obj", "spline/key_0_flat.obj",
-                           "spline/key_1_bent_up.obj", "spline/key_2_bent_down.obj", "spline/key_3_twisted.obj"}) {
+                           "spline/key_1_bent_up.obj", "spline/key_2_bent_down.obj", "spline/key_3_twisted.obj",
+                           "face_disgust.obj", "paper/helix.obj", "paper/helix_twisted.obj", "paper/hexagon_bent.obj",
+                           "paper/hexagon_twisted.obj"}) {
     std::ifstream a(dir + "/" + name), b(testing::DataPath(name));
     ASSERT_TRUE(a && b) << name;
     EXPECT_TRUE(std::equal(std::istreambuf_iterator<char>(a), {}, std::istreambuf_iterator<char>(b))) << name;

@@ -329,5 +329,24 @@ TEST(CliScene, MalformedScenesFailWithOneLineAndWriteNothing) {
   EXPECT_NE(missing.err.find("no_such_scene.json: cannot open"), std::string::npos) << missing.err;
 }
 
+// The gallery's scenes (data/scenes/paper/, docs/paper.md) are valid and name files
+// that exist; the faces of Fig. 1 are third-party (../shared/data/faces), so that
+// scene is checked only where they are present.
+TEST(CliScene, PaperScenesPassTheCheck) {
+  std::vector<std::string> scenes;
+  for (const auto& entry : std::filesystem::directory_iterator(Scene("paper")))
+    if (entry.path().extension() == ".json") scenes.push_back(entry.path().string());
+  std::sort(scenes.begin(), scenes.end());
+  ASSERT_GE(scenes.size(), 10u);
+  const bool faces = !testing::SharedDataPath("faces/neutral.ply").empty();
+  for (const std::string& scene : scenes) {
+    const bool needs_faces = testing::ReadFile(scene).find("shared/data/faces") != std::string::npos;
+    if (needs_faces && !faces) continue;
+    const ToolRun run = RunTool("run " + scene + " --check");
+    EXPECT_EQ(run.exit_code, 0) << scene << ": " << run.err;
+  }
+  if (!faces) GTEST_SKIP() << "../shared/data/faces is absent: the scenes that need the faces were not checked";
+}
+
 }  // namespace
 }  // namespace shellspace

@@ -438,11 +438,15 @@ void ModesOperation(const std::string& dir, const nlohmann::json& summary, const
   nlohmann::json steps = nlohmann::json::array();
   if (shot) {
     const nlohmann::json& reported = summary["shot"].at("step_energies");
+    // At most 7 shapes of a long shot are drawn (every stride-th and the last); the
+    // plot and the checks cover every step.
+    const size_t stride = std::max<size_t>(1, (shots.size() - 1 + 5) / 6);
     for (size_t k = 0; k < shots.size(); ++k) {
       const bool first = k == 0;
-      op->panels.push_back({"shot s_" + std::to_string(k), shots[k],
-                            first ? std::vector<double>() : StepTotals(t, s[shots[k - 1]], s[shots[k]], material),
-                            first ? "" : "step", 1});
+      if (k % stride == 0 || k + 1 == shots.size())
+        op->panels.push_back({"shot s_" + std::to_string(k), shots[k],
+                              first ? std::vector<double>() : StepTotals(t, s[shots[k - 1]], s[shots[k]], material),
+                              first ? "" : "step", 1});
       if (first) continue;
       const EnergySplit e = ElasticEnergy(t, s[shots[k - 1]], s[shots[k]], material);
       AddEnergyChecks(op, "shot.step_energies[" + std::to_string(k - 1) + "]", e, reported.at(k - 1));

@@ -56,6 +56,18 @@ Positions AddBump(const Positions& flat, double height, double width);
 // the radius, which is half the face's height); it is localized at the mouth and the
 // cheeks (on the boundary below 0.3% of its maximum).
 Positions Smile(const Positions& face, double amount = 1.0);
+// Another expression of a face from MakeFace, a stand-in for disgust: the corners of
+// the mouth pulled down, the upper lip and the nose raised, the brows lowered and
+// drawn together. `amount` as for Smile (at most about 6% of the radius), localized the
+// same way.
+Positions Disgust(const Positions& face, double amount = 1.0);
+// Winds a strip from MakePlate (length along x, width along y) into a helical ribbon
+// about the z axis: the point at x goes to the angle theta = 2 pi turns (x - x0) /
+// length on the circle of radius `radius`, rising by `pitch` per turn; the strip's
+// width runs along z and its z offset (a twist from TwistPlate) along the radius.
+// Not isometric (the ribbon's length direction is stretched to the helix's length);
+// a shape in its own right, the rest shape of the twisting strip.
+Positions WindHelix(const Positions& strip, double turns, double radius, double pitch);
 
 }  // namespace shellspace
 

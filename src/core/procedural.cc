@@ -253,4 +253,35 @@ Positions Smile(const Positions& face, double amount) {
   return out;
 }
 
+Positions Disgust(const Positions& face, double amount) {
+  const double radius = 0.5 * (face.col(1).maxCoeff() - face.col(1).minCoeff());
+  Require(radius > 0.0, "disgust: the face has no height");
+  Positions out = face;
+  for (Eigen::Index v = 0; v < face.rows(); ++v) {
+    const double u = face(v, 0) / radius, w = face(v, 1) / radius;
+    Eigen::RowVector3d d = Gaussian(u, w, 0.0, -0.30, 0.14, 0.08) * Eigen::RowVector3d(0.0, 0.05, 0.02);  // upper lip
+    d += Gaussian(u, w, 0.0, -0.05, 0.10, 0.10) * Eigen::RowVector3d(0.0, 0.02, 0.01);  // nose wrinkled up
+    for (double side : {-1.0, 1.0}) {
+      d += Gaussian(u, w, side * 0.22, -0.42, 0.14, 0.12) * Eigen::RowVector3d(-side * 0.01, -0.06, -0.01);  // corner
+      d += Gaussian(u, w, side * 0.25, 0.30, 0.16, 0.10) * Eigen::RowVector3d(-side * 0.02, -0.03, 0.01);  // brow
+    }
+    out.row(v) += amount * radius * d;
+  }
+  return out;
+}
+
+Positions WindHelix(const Positions& strip, double turns, double radius, double pitch) {
+  const double x0 = strip.col(0).minCoeff(), length = strip.col(0).maxCoeff() - x0;
+  Require(length > 0.0 && radius > 0.0, "helix: the strip has no length or the radius is not positive");
+  const double y_mid = 0.5 * (strip.col(1).minCoeff() + strip.col(1).maxCoeff());
+  Positions out(strip.rows(), 3);
+  for (Eigen::Index v = 0; v < strip.rows(); ++v) {
+    const double s = (strip(v, 0) - x0) / length;
+    const double theta = 2.0 * M_PI * turns * s;
+    const double r = radius + strip(v, 2);
+    out.row(v) << r * std::cos(theta), r * std::sin(theta), pitch * turns * s + strip(v, 1) - y_mid;
+  }
+  return out;
+}
+
 }  // namespace shellspace
