@@ -298,15 +298,34 @@ int AddFile(Operation* op, const std::string& path) {
   return static_cast<int>(op->files.size()) - 1;
 }
 
+// Which of `count` shapes of a long path are drawn: at most `at_most`, evenly spaced,
+// the first and the last always (the plot and the checks cover every step).
+std::vector<bool> Drawn(size_t count, size_t at_most) {
+  std::vector<bool> drawn(count, count <= at_most);
+  if (count <= at_most) return drawn;
+  for (size_t i = 0; i < at_most; ++i)
+    drawn[static_cast<size_t>(std::lround(double(i) * (count - 1) / (at_most - 1)))] = true;
+  return drawn;
+}
+
+// Adds the files the summary lists whose name is PREFIX_KK (a written path), in order;
+// at least `min_count` of them.
+std::vector<int> AddListedPath(const std::string& dir, const nlohmann::json& summary, const std::string& prefix,
+                               size_t min_count, Operation* op) {
+  std::vector<int> indices;
+  for (const auto& f : summary.at("files")) {
+    const std::string name = fs::path(f.get<std::string>()).stem().string();
+    if (name.rfind(prefix + "_", 0) == 0) indices.push_back(AddFile(op, InFolder(dir, f.get<std::string>())));
+  }
+  if (indices.size() < min_count)
+    throw Error(dir + "/summary.json: fewer than " + std::to_string(min_count) + " " + prefix + "_* shapes listed");
+  return indices;
+}
+
 // Transport: the base path (row 0), the variation at its start and the transported
 // one at its end coloured by their displacement from the base shape (row 1).
 void TransportOperation(const std::string& dir, const nlohmann::json& summary, const Material& material, Operation* op) {
-  std::vector<int> base;
-  for (const auto& f : summary.at("files")) {
-    const std::string name = fs::path(f.get<std::string>()).stem().string();
-    if (name.rfind("base_", 0) == 0) base.push_back(AddFile(op, InFolder(dir, f.get<std::string>())));
-  }
-  if (base.size() < 2) throw Error(dir + "/summary.json: fewer than two base_* shapes listed");
+  const std::vector<int> base = AddListedPath(dir, summary, "base", 2, op);
   const int transported = AddFile(op, NamedShape(dir, "transported"));
   const int variation = AddFile(op, NamedShape(dir, "variation"));
   LoadShapes(op);
@@ -348,12 +367,7 @@ void CombineOperation(const std::string& dir, const nlohmann::json& summary, Ope
 // Holonomy: the loop (row 0); the variation, the returned variation (coloured by
 // displacement from V0) and their difference (row 1).
 void HolonomyOperation(const std::string& dir, const nlohmann::json& summary, Operation* op) {
-  std::vector<int> loop;
-  for (const auto& f : summary.at("files")) {
-    const std::string name = fs::path(f.get<std::string>()).stem().string();
-    if (name.rfind("loop_", 0) == 0) loop.push_back(AddFile(op, InFolder(dir, f.get<std::string>())));
-  }
-  if (loop.size() < 4) throw Error(dir + "/summary.json: fewer than four loop_* shapes listed");
+  const std::vector<int> loop = AddListedPath(dir, summary, "loop", 4, op);
   const int returned = AddFile(op, NamedShape(dir, "returned"));
   const int variation = AddFile(op, NamedShape(dir, "variation"));
   LoadShapes(op);
@@ -380,11 +394,8 @@ void HolonomyOperation(const std::string& dir, const nlohmann::json& summary, Op
 void TriangleOperation(const std::string& dir, const nlohmann::json& summary, const Material& material,
                        Operation* op) {
   std::map<std::string, std::vector<int>> paths;  // edge0, spoke0, ...
-  for (const auto& f : summary.at("files")) {
-    const std::string name = fs::path(f.get<std::string>()).stem().string();
-    const size_t underscore = name.find('_');
-    if (underscore != std::string::npos) paths[name.substr(0, underscore)].push_back(AddFile(op, InFolder(dir, f.get<std::string>())));
-  }
+  for (const std::string kind : {"edge", "spoke"})
+    for (int e = 0; e < 3; ++e) paths[kind + std::to_string(e)] = AddListedPath(dir, summary, kind + std::to_string(e), 2, op);
   const int barycenter = AddFile(op, NamedShape(dir, "barycenter"));
   LoadShapes(op);
   const Topology& t = op->in.topology;
@@ -394,13 +405,15 @@ void TriangleOperation(const std::string& dir, const nlohmann::json& summary, co
   for (const std::string kind : {"edge", "spoke"})
     for (int e = 0; e < 3; ++e) {
       const std::vector<int>& files = paths[kind + std::to_string(e)];
-      if (files.size() < 2) throw Error(dir + "/summary.json: the " + kind + " " + std::to_string(e) + " is missing");
       Path path;
+      const std::vector<bool> drawn = Drawn(files.size(), 5);
       for (size_t k = 0; k < files.size(); ++k) {
         path.push_back(s[files[k]]);
         const std::string what = kind == "edge" ? std::string(vertex[e]) + " -> " + vertex[(e + 1) % 3]
                                                 : std::string("M -> ") + vertex[e];
-        op->panels.push_back({what + ", k = " + std::to_string(k), files[k], {}, "", row});
+        char t[16];
+        std::snprintf(t, sizeof t, "%.2g", double(k) / (files.size() - 1));
+        if (drawn[k]) op->panels.push_back({what + ", t = " + t, files[k], {}, "", row});
       }
       ++row;
       const double length = EvaluatePathEnergy(t, path, material).length;
@@ -438,12 +451,10 @@ void ModesOperation(const std::string& dir, const nlohmann::json& summary, const
   nlohmann::json steps = nlohmann::json::array();
   if (shot) {
     const nlohmann::json& reported = summary["shot"].at("step_energies");
-    // At most 7 shapes of a long shot are drawn (every stride-th and the last); the
-    // plot and the checks cover every step.
-    const size_t stride = std::max<size_t>(1, (shots.size() - 1 + 5) / 6);
+    const std::vector<bool> drawn = Drawn(shots.size(), 7);
     for (size_t k = 0; k < shots.size(); ++k) {
       const bool first = k == 0;
-      if (k % stride == 0 || k + 1 == shots.size())
+      if (drawn[k])
         op->panels.push_back({"shot s_" + std::to_string(k), shots[k],
                               first ? std::vector<double>() : StepTotals(t, s[shots[k - 1]], s[shots[k]], material),
                               first ? "" : "step", 1});

@@ -237,37 +237,39 @@ Positions AddBump(const Positions& flat, double height, double width) {
   return out;
 }
 
-Positions Smile(const Positions& face, double amount) {
+// An expression of a face from MakeFace: each vertex moves by amount * radius *
+// displacement(u, w), (u, w) its position in units of the face's half height `radius`.
+template <typename Displacement>
+Positions Expression(const Positions& face, double amount, const char* what, Displacement displacement) {
   const double radius = 0.5 * (face.col(1).maxCoeff() - face.col(1).minCoeff());
-  Require(radius > 0.0, "smile: the face has no height");
+  Require(radius > 0.0, std::string(what) + ": the face has no height");
   Positions out = face;
-  for (Eigen::Index v = 0; v < face.rows(); ++v) {
-    const double u = face(v, 0) / radius, w = face(v, 1) / radius;
+  for (Eigen::Index v = 0; v < face.rows(); ++v)
+    out.row(v) += amount * radius * displacement(face(v, 0) / radius, face(v, 1) / radius);
+  return out;
+}
+
+Positions Smile(const Positions& face, double amount) {
+  return Expression(face, amount, "smile", [](double u, double w) {
     Eigen::RowVector3d d = Eigen::RowVector3d::Zero();
     for (double side : {-1.0, 1.0}) {
       d += Gaussian(u, w, side * 0.22, -0.42, 0.16, 0.14) * Eigen::RowVector3d(side * 0.04, 0.07, 0.02);  // mouth corner
       d += Gaussian(u, w, side * 0.32, -0.12, 0.18, 0.16) * Eigen::RowVector3d(0.0, 0.03, 0.04);  // cheek
     }
-    out.row(v) += amount * radius * d;
-  }
-  return out;
+    return d;
+  });
 }
 
 Positions Disgust(const Positions& face, double amount) {
-  const double radius = 0.5 * (face.col(1).maxCoeff() - face.col(1).minCoeff());
-  Require(radius > 0.0, "disgust: the face has no height");
-  Positions out = face;
-  for (Eigen::Index v = 0; v < face.rows(); ++v) {
-    const double u = face(v, 0) / radius, w = face(v, 1) / radius;
+  return Expression(face, amount, "disgust", [](double u, double w) {
     Eigen::RowVector3d d = Gaussian(u, w, 0.0, -0.30, 0.14, 0.08) * Eigen::RowVector3d(0.0, 0.05, 0.02);  // upper lip
     d += Gaussian(u, w, 0.0, -0.05, 0.10, 0.10) * Eigen::RowVector3d(0.0, 0.02, 0.01);  // nose wrinkled up
     for (double side : {-1.0, 1.0}) {
       d += Gaussian(u, w, side * 0.22, -0.42, 0.14, 0.12) * Eigen::RowVector3d(-side * 0.01, -0.06, -0.01);  // corner
       d += Gaussian(u, w, side * 0.25, 0.30, 0.16, 0.10) * Eigen::RowVector3d(-side * 0.02, -0.03, 0.01);  // brow
     }
-    out.row(v) += amount * radius * d;
-  }
-  return out;
+    return d;
+  });
 }
 
 Positions WindHelix(const Positions& strip, double turns, double radius, double pitch) {
