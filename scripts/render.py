@@ -13,10 +13,15 @@ file it passes (--geometry: faces and the shapes' positions), and writes
   --html FILE  (optional) one self-contained HTML view: three.js (Debian's
                libjs-three, inlined), a slider over the shapes, the same colours.
 
+With --operation FILE (DIR/render.json of transport, combine, holonomy, triangle or
+modes, written by the command) it draws instead the panels that file lists, in rows
+(wrapped at MAX_COLUMNS), each grey or coloured by its per-face values on a shared
+scale (one colour bar per scale), as --strip, and the kind's plot as --plot.
+
 View: principal axes of the first shape; the camera looks along the smallest axis
 (from the side most face normals point to), the model's +y up where it lies mostly
 in the view plane (else the middle axis), turned by VIEW_ELEVATION_DEGREES and
-VIEW_AZIMUTH_DEGREES so relief shows; orthographic; the same frame and limits for every
+VIEW_AZIMUTH_DEGREES (or --elevation, --azimuth) so relief shows; orthographic; the same frame and limits for every
 shape. Shading: Lambert, two-sided, multiplied onto the colour map.
 
 Sizes: the strip is --width pixels wide, its height follows from the layout; the plot

@@ -401,8 +401,8 @@ TEST(RenderOperation, Triangle) {
                 r.summary.at("vertex_distances").at(e).get<double>(), 1e-12);
   }
   EXPECT_EQ(r.data.at("plot").at("points"), r.summary.at("points"));
-  // 3 edges of 5 shapes, 3 spokes of 3, the barycenter.
-  EXPECT_EQ(r.data.at("panels").size(), 25u);
+  // 3 edges of 5 shapes, the barycenter and the middle of each spoke.
+  EXPECT_EQ(r.data.at("panels").size(), 19u);
 }
 
 TEST(RenderOperation, Modes) {

@@ -1,4 +1,6 @@
-// shellspace render DIR: pictures of a path written by interpolate or extrapolate.
+// shellspace render DIR: pictures of a path written by interpolate, extrapolate or
+// spline, or of the folder of an operation (transport, combine, holonomy, triangle,
+// modes: see "the operations' folders" below; DIR/render.json, strip.png, plot.png).
 //
 // Reads DIR/summary.json (material, per-step energies) and the shapes it lists,
 // computes the per-face dissipation of every step k, W[s_{k-1}, s_k]
@@ -375,8 +377,8 @@ void HolonomyOperation(const std::string& dir, const nlohmann::json& summary, Op
   const auto& s = op->in.shapes;
   for (size_t k = 0; k < loop.size(); ++k) op->panels.push_back({"loop " + std::to_string(k), loop[k], {}, "", 0});
   const Positions& v0 = s[loop[0]];
-  op->panels.push_back({"start: variation", variation, Displacement(t, v0, s[variation]), "displacement", 1});
-  op->panels.push_back({"return: transported around", returned, Displacement(t, v0, s[returned]), "displacement", 1});
+  op->panels.push_back({"start", variation, Displacement(t, v0, s[variation]), "displacement", 1});
+  op->panels.push_back({"return", returned, Displacement(t, v0, s[returned]), "displacement", 1});
   op->panels.push_back({"return - start", returned, Displacement(t, s[variation], s[returned]), "difference", 1});
   op->scales["displacement"] = "|variation shape - V0| per vertex (face mean)";
   op->scales["difference"] = "|returned - start| per vertex (face mean)";
@@ -401,28 +403,29 @@ void TriangleOperation(const std::string& dir, const nlohmann::json& summary, co
   const Topology& t = op->in.topology;
   const auto& s = op->in.shapes;
   const char* vertex[] = {"V0", "V1", "V2"};
-  int row = 0;
+  op->panels.push_back({"barycenter M", barycenter, {}, "", 3});
   for (const std::string kind : {"edge", "spoke"})
     for (int e = 0; e < 3; ++e) {
       const std::vector<int>& files = paths[kind + std::to_string(e)];
       Path path;
+      // Edges: a row each; spokes: their middle shapes, in the barycenter's row.
+      const bool edge = kind == "edge";
       const std::vector<bool> drawn = Drawn(files.size(), 5);
       for (size_t k = 0; k < files.size(); ++k) {
         path.push_back(s[files[k]]);
-        const std::string what = kind == "edge" ? std::string(vertex[e]) + " -> " + vertex[(e + 1) % 3]
-                                                : std::string("M -> ") + vertex[e];
+        const std::string what = edge ? std::string(vertex[e]) + " -> " + vertex[(e + 1) % 3]
+                                      : std::string("M -> ") + vertex[e];
         char t[16];
         std::snprintf(t, sizeof t, "%.2g", double(k) / (files.size() - 1));
-        if (drawn[k]) op->panels.push_back({what + ", t = " + t, files[k], {}, "", row});
+        if (edge ? drawn[k] : 2 * k == files.size() - 1 || 2 * k + 1 == files.size() - 1)
+          op->panels.push_back({what + ", t = " + t, files[k], {}, "", edge ? e : 3});
       }
-      ++row;
       const double length = EvaluatePathEnergy(t, path, material).length;
       if (kind == "edge")
         AddCheck(op, "edge_lengths[" + std::to_string(e) + "]", length, summary.at("edge_lengths").at(e));
       else
         AddCheck(op, "vertex_distances[" + std::to_string(e) + "]", length, summary.at("vertex_distances").at(e));
     }
-  op->panels.push_back({"barycenter M", barycenter, {}, "", row});
   op->plot = {{"points", summary.at("points")}};
 }
 
