@@ -108,8 +108,8 @@ TEST(CliScene, ShippedTransportSceneIsTheExample) {
     EXPECT_EQ(scene.at(key), flags.at(key)) << key;
   EXPECT_TRUE(scene.at("converged").get<bool>());
   EXPECT_EQ(scene.at("rungs").size(), 4u);
-  ExpectSameFiles(scene.at("files"), flags.at("files"));  // base_00 .. base_04, transported
-  EXPECT_EQ(scene.at("files").size(), 6u);
+  ExpectSameFiles(scene.at("files"), flags.at("files"));  // base_00 .. base_04, transported, variation
+  EXPECT_EQ(scene.at("files").size(), 7u);
 }
 
 TEST(CliScene, ShippedCombineSceneIsTheExample) {
@@ -135,7 +135,7 @@ TEST(CliScene, ShippedHolonomySceneIsTheExample) {
   for (const char* key : {"edge_steps", "holonomy_l2", "variation_l2", "relative_holonomy"})
     EXPECT_EQ(scene.at(key), flags.at(key)) << key;
   EXPECT_TRUE(scene.at("converged").get<bool>());
-  ExpectSameFiles(scene.at("files"), flags.at("files"));  // loop_*, returned
+  ExpectSameFiles(scene.at("files"), flags.at("files"));  // loop_*, returned, variation
 }
 
 TEST(CliScene, ShippedTriangleSceneIsTheExample) {
