@@ -324,17 +324,32 @@ std::vector<int> AddListedPath(const std::string& dir, const nlohmann::json& sum
   return indices;
 }
 
+// The folder of a ladder (transport, holonomy): the path PREFIX_* drawn in row 0 as
+// "TITLE k", the result `end_name` and the variation; loads the shapes.
+struct LadderFolder {
+  std::vector<int> path;
+  int end = 0, variation = 0;
+};
+LadderFolder AddLadderFolder(const std::string& dir, const nlohmann::json& summary, const std::string& prefix,
+                             size_t min_count, const std::string& end_name, const std::string& title, Operation* op) {
+  LadderFolder f;
+  f.path = AddListedPath(dir, summary, prefix, min_count, op);
+  f.end = AddFile(op, NamedShape(dir, end_name));
+  f.variation = AddFile(op, NamedShape(dir, "variation"));
+  LoadShapes(op);
+  for (size_t k = 0; k < f.path.size(); ++k) op->panels.push_back({title + std::to_string(k), f.path[k], {}, "", 0});
+  return f;
+}
+
 // Transport: the base path (row 0), the variation at its start and the transported
 // one at its end coloured by their displacement from the base shape (row 1).
 void TransportOperation(const std::string& dir, const nlohmann::json& summary, const Material& material, Operation* op) {
-  const std::vector<int> base = AddListedPath(dir, summary, "base", 2, op);
-  const int transported = AddFile(op, NamedShape(dir, "transported"));
-  const int variation = AddFile(op, NamedShape(dir, "variation"));
-  LoadShapes(op);
+  const LadderFolder f = AddLadderFolder(dir, summary, "base", 2, "transported", "base s_", op);
+  const std::vector<int>& base = f.path;
+  const int transported = f.end, variation = f.variation;
   const Topology& t = op->in.topology;
   const auto& s = op->in.shapes;
   const int n = static_cast<int>(base.size()) - 1;
-  for (int k = 0; k <= n; ++k) op->panels.push_back({"base s_" + std::to_string(k), base[k], {}, "", 0});
   op->panels.push_back({"variation at s_0", variation, Displacement(t, s[base[0]], s[variation]), "displacement", 1});
   op->panels.push_back({"transported to s_" + std::to_string(n), transported,
                         Displacement(t, s[base[n]], s[transported]), "displacement", 1});
@@ -369,13 +384,11 @@ void CombineOperation(const std::string& dir, const nlohmann::json& summary, Ope
 // Holonomy: the loop (row 0); the variation, the returned variation (coloured by
 // displacement from V0) and their difference (row 1).
 void HolonomyOperation(const std::string& dir, const nlohmann::json& summary, Operation* op) {
-  const std::vector<int> loop = AddListedPath(dir, summary, "loop", 4, op);
-  const int returned = AddFile(op, NamedShape(dir, "returned"));
-  const int variation = AddFile(op, NamedShape(dir, "variation"));
-  LoadShapes(op);
+  const LadderFolder f = AddLadderFolder(dir, summary, "loop", 4, "returned", "loop ", op);
+  const std::vector<int>& loop = f.path;
+  const int returned = f.end, variation = f.variation;
   const Topology& t = op->in.topology;
   const auto& s = op->in.shapes;
-  for (size_t k = 0; k < loop.size(); ++k) op->panels.push_back({"loop " + std::to_string(k), loop[k], {}, "", 0});
   const Positions& v0 = s[loop[0]];
   op->panels.push_back({"start", variation, Displacement(t, v0, s[variation]), "displacement", 1});
   op->panels.push_back({"return", returned, Displacement(t, v0, s[returned]), "displacement", 1});
