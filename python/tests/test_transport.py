@@ -15,7 +15,7 @@ def test_transport_equals_the_tool(cli):
     tool, _ = cli("transport", C / "flat.obj", C / "bent_x.obj", C / "twisted.obj", "--rungs", 2)
     shape, path, report = ss.transport(base, target, variation, F, 2)
     same_summary(report, tool)
-    same_shapes(path + [shape], tool["files"])
+    same_shapes(path + [shape, variation], tool["files"])  # the tool writes the variation too
 
 
 def test_combine_equals_the_tools_method(cli):
@@ -38,7 +38,7 @@ def test_holonomy_equals_the_tool(cli):
                   "--edge-steps", 1, "--steps", 2, "--epsilon", 0.1)
     returned, loop, report = ss.holonomy(V0, V1, V2, variation, F, 1, steps=2, epsilon=0.1)
     same_summary(report, tool)
-    same_shapes(loop + [returned], tool["files"])
+    same_shapes(loop + [returned, variation], tool["files"])  # the tool writes the variation too
     assert report["relative_holonomy"] == report["holonomy_l2"] / report["variation_l2"]
 
 
