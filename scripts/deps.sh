@@ -10,7 +10,7 @@ SHELLSPACE_PACKAGES=(
   doxygen
   time  # /usr/bin/time -v: peak memory in scripts/performance.sh
   libspectra-dev
-  python3-matplotlib libjs-three chromium  # shellspace render and its browser test
+  python3-matplotlib python3-pil libjs-three chromium  # shellspace render (and the gallery's palettes), its browser test
   dpkg-dev help2man  # the .deb (dpkg-shlibdeps) and the man page
   python3-dev pybind11-dev python3-numpy python3-pytest python3-meshio  # the Python module, its tests and examples
 )
