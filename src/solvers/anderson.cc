@@ -108,15 +108,7 @@ bool SolveMetricAnderson(const Topology& topology, const Positions& current, con
       previous_g = g;
       step_history.push_back(dz);
     }
-    y->swap(trial);
-    report->residual = ResidualNorm(evaluator->residual(), fixed);
-    report->residual_history.push_back(report->residual);
-    if (report->residual <= report->tolerance) {
-      report->converged = true;
-      report->termination = Termination::kConverged;
-      report->message = "converged";
-      return true;
-    }
+    if (AcceptIterate(*evaluator, fixed, &trial, y, report)) return true;
     if (report->residual < kAndersonProgress * best_residual) {
       best = *y;
       best_residual = report->residual;

@@ -319,16 +319,8 @@ bool SolveNewton(const Topology& topology, const Positions& current, const std::
       evaluator->Evaluate(y->data(), false);
       return false;
     }
-    y->swap(trial);
     previous_residual = report->residual;
-    report->residual = ResidualNorm(evaluator->residual(), fixed);
-    report->residual_history.push_back(report->residual);
-    if (report->residual <= report->tolerance) {
-      report->converged = true;
-      report->termination = Termination::kConverged;
-      report->message = "converged";
-      return true;
-    }
+    if (AcceptIterate(*evaluator, fixed, &trial, y, report)) return true;
     refresh = !(reuse && solver->CanReuse()) ||
               RefreshFactorization(previous_residual, report->residual, report->tolerance, alpha);
   }

@@ -128,5 +128,17 @@ double RoundingFloor(const SystemEvaluator& evaluator, const double* y, const st
   return UnknownRoundingFloor(floor);
 }
 
+bool AcceptIterate(const SystemEvaluator& evaluator, const std::vector<bool>& fixed, Positions* trial, Positions* y,
+                   ExtrapolationReport* report) {
+  y->swap(*trial);
+  report->residual = ResidualNorm(evaluator.residual(), fixed);
+  report->residual_history.push_back(report->residual);
+  if (report->residual > report->tolerance) return false;
+  report->converged = true;
+  report->termination = Termination::kConverged;
+  report->message = "converged";
+  return true;
+}
+
 }  // namespace internal
 }  // namespace shellspace

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "model/system_evaluator.h"
+#include "shellspace/extrapolation.h"
 #include "shellspace/gauge.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
@@ -44,6 +45,11 @@ Eigen::VectorXd NegativeReducedResidual(const VertexDofs& rows, const Eigen::Vec
 // nothing is dropped; 0 if the counts differ), rotations scaled by the component size.
 double GaugeEquivalence(const Topology& topology, const Positions& current, const std::vector<bool>& fixed,
                         const VertexDofs& dofs);
+
+// Makes `trial` (F evaluated there) the iterate y, records its residual in the report
+// and returns whether it meets report->tolerance (then the report says converged).
+bool AcceptIterate(const SystemEvaluator& evaluator, const std::vector<bool>& fixed, Positions* trial, Positions* y,
+                   ExtrapolationReport* report);
 
 // The change of F from rounding s_{k+1} to double (solvers/rounding_floor.h's
 // UnknownRoundingFloor, M the Jacobian, over the rows of the non-fixed vertices).
