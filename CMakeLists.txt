@@ -119,6 +119,39 @@ include(GNUInstallDirs)
 # Install rules without a COMPONENT belong to the tool's package (shellspace_runtime).
 set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME shellspace_runtime)
 
+# MPI (Debian: libopenmpi-dev, openmpi-bin) for `mpirun -np N shellspace ...`
+# (src/distributed/, docs/scaling.md): AUTO uses it where CMake finds it, ON requires
+# it, OFF leaves it out (the tool then runs every rank's work in its one process).
+set(SHELLSPACE_MPI AUTO CACHE STRING "Build the tool with MPI: AUTO, ON or OFF")
+set_property(CACHE SHELLSPACE_MPI PROPERTY STRINGS AUTO ON OFF)
+set(SHELLSPACE_WITH_MPI OFF)
+if(NOT SHELLSPACE_MPI STREQUAL "OFF")
+  # MPI's C interface only, without the deprecated C++ bindings (libmpi_cxx).
+  set(MPI_CXX_SKIP_MPICXX ON CACHE BOOL "Skip MPI's C++ bindings")
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(SHELLSPACE_WITH_MPI ON)
+    message(STATUS "shellspace: MPI ${MPI_CXX_VERSION} (mpiexec: ${MPIEXEC_EXECUTABLE})")
+  elseif(SHELLSPACE_MPI STREQUAL "ON")
+    message(FATAL_ERROR "SHELLSPACE_MPI=ON needs MPI (Debian: libopenmpi-dev openmpi-bin)")
+  else()
+    message(STATUS "shellspace: no MPI (needs libopenmpi-dev): collections run in one process")
+  endif()
+endif()
+
+# The distribution of a collection's items over processes (src/distributed/): the
+# communicator (MPI or its one-process stand-in), the hand-out of items and the run's
+# journal. Apart from the library, so that libshellspace.a and its consumers need no MPI.
+add_library(shellspace_distributed STATIC
+  src/distributed/communicator.cc)
+target_include_directories(shellspace_distributed PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(shellspace_distributed PUBLIC shellspace)
+target_compile_options(shellspace_distributed PRIVATE -Wall -Wextra)
+if(SHELLSPACE_WITH_MPI)
+  target_link_libraries(shellspace_distributed PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(shellspace_distributed PUBLIC SHELLSPACE_WITH_MPI=1)
+endif()
+
 if(SHELLSPACE_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_executable(shellspace_cli
@@ -162,7 +195,7 @@ if(SHELLSPACE_BUILD_APPS)
                                                     SHELLSPACE_VERSION="${PROJECT_VERSION}")
   set_target_properties(shellspace_cli PROPERTIES OUTPUT_NAME shellspace
                         RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_BINDIR})
-  target_link_libraries(shellspace_cli PRIVATE shellspace CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(shellspace_cli PRIVATE shellspace shellspace_distributed CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_options(shellspace_cli PRIVATE -Wall -Wextra)
 
   # The bash completion (`shellspace completion bash`) and the man page (help2man on

@@ -13,15 +13,26 @@
 #include <exception>
 #include <iostream>
 #include <new>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "commands/commands.h"
+#include "distributed/communicator.h"
 #include "shellspace/input_files.h"
 #include "shellspace/types.h"
 
 int main(int argc, char** argv) {
+  // MPI, where mpirun (or another MPI launcher) started the tool: initialized once for
+  // the whole run, finalized when main returns (src/distributed/communicator.h).
+  std::optional<shellspace::distributed::MpiSession> mpi;
+  try {
+    mpi.emplace(&argc, &argv);
+  } catch (const shellspace::Error& e) {
+    std::cerr << "shellspace: error: " << e.what() << "\n";
+    return 1;
+  }
   // Named here, not after argv[0], so that --help (and the man page made from it) reads
   // "shellspace" wherever the tool lies.
   CLI::App app{"shellspace: geodesic calculus in the space of thin shells", "shellspace"};

@@ -13,6 +13,7 @@ SHELLSPACE_PACKAGES=(
   python3-matplotlib libjs-three chromium  # shellspace render and its browser test
   dpkg-dev help2man  # the .deb (dpkg-shlibdeps) and the man page
   python3-dev pybind11-dev python3-numpy python3-pytest python3-meshio  # the Python module, its tests and examples
+  libopenmpi-dev openmpi-bin  # mpirun -np N shellspace ... (docs/scaling.md)
 )
 missing=()
 for p in "${SHELLSPACE_PACKAGES[@]}"; do
