@@ -143,7 +143,9 @@ endif()
 # communicator (MPI or its one-process stand-in), the hand-out of items and the run's
 # journal. Apart from the library, so that libshellspace.a and its consumers need no MPI.
 add_library(shellspace_distributed STATIC
-  src/distributed/communicator.cc)
+  src/distributed/communicator.cc
+  src/distributed/journal.cc
+  src/distributed/distributed_items.cc)
 target_include_directories(shellspace_distributed PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(shellspace_distributed PUBLIC shellspace)
 target_compile_options(shellspace_distributed PRIVATE -Wall -Wextra)
@@ -171,7 +173,9 @@ if(SHELLSPACE_BUILD_APPS)
     apps/commands/render.cc
     apps/commands/pga.cc
     apps/commands/project.cc
-    apps/commands/completion.cc)
+    apps/commands/completion.cc
+    apps/commands/collection_run.cc
+    apps/commands/stop_signals.cc)
   # The CLI writes its files with the library's atomic writer (src/io/file_io.h).
   target_include_directories(shellspace_cli PRIVATE apps ${CMAKE_CURRENT_SOURCE_DIR}/src)
   # The tool finds its shared files (render.py, data/) relative to its own executable,

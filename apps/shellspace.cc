@@ -15,6 +15,7 @@
 #include <new>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -22,6 +23,28 @@
 #include "distributed/communicator.h"
 #include "shellspace/input_files.h"
 #include "shellspace/types.h"
+
+namespace {
+
+// Prints the error line and returns the exit code. Under MPI every rank exits with the
+// same code, rank 0's (or, where it succeeded, the first other rank's that did not),
+// and an error line is printed by rank 0, or by another rank whose error differs, so
+// that an error every rank meets (bad input) is printed once.
+int FinalExitCode(int code, const std::string& error) {
+  const shellspace::distributed::Communicator& world = shellspace::distributed::Communicator::World();
+  if (world.size() == 1) {
+    if (!error.empty()) std::cerr << error << "\n";
+    return code;
+  }
+  const std::vector<std::string> codes = world.AllGather(std::to_string(code) + " " + error);
+  if (!error.empty() && (world.is_root() || codes[world.rank()] != codes[0]))
+    std::cerr << (world.is_root() ? "" : "(rank " + std::to_string(world.rank()) + ") ") << error << "\n";
+  for (const std::string& c : codes)
+    if (std::stoi(codes[0]) != 0 || std::stoi(c) != 0) return std::stoi(std::stoi(codes[0]) != 0 ? codes[0] : c);
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // MPI, where mpirun (or another MPI launcher) started the tool: initialized once for
@@ -73,6 +96,8 @@ int main(int argc, char** argv) {
   shellspace::cli::RegisterProjectCommand(&app);
   shellspace::cli::RegisterDistancesCommand(&app);
   shellspace::cli::RegisterCompletionCommand(&app);  // last: it lists the others
+  int code = 0;
+  std::string error;  // the one error line
   try {
     std::string names;
     bool known = false;
@@ -92,20 +117,19 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "shellspace: error: " << e.what() << " (see --help)\n";
-    return 2;
+    error = std::string("shellspace: error: ") + e.what() + " (see --help)";
+    code = 2;
   } catch (const shellspace::cli::CommandFailed& e) {
-    return e.exit_code;
+    code = e.exit_code;
   } catch (const shellspace::Error& e) {
-    std::cerr << "shellspace: error: " << e.what() << "\n";
-    return 1;
+    error = std::string("shellspace: error: ") + e.what();
+    code = 1;
   } catch (const std::bad_alloc&) {
-    std::cerr << "shellspace: error: out of memory (the inputs need more memory than this machine gives the "
-                 "process)\n";
-    return 1;
+    error = "shellspace: error: out of memory (the inputs need more memory than this machine gives the process)";
+    code = 1;
   } catch (const std::exception& e) {
-    std::cerr << "shellspace: internal error: " << e.what() << "\n";
-    return 1;
+    error = std::string("shellspace: internal error: ") + e.what();
+    code = 1;
   }
-  return 0;
+  return FinalExitCode(code, error);
 }

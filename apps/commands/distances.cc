@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "commands/collection_run.h"
 #include "commands/commands.h"
 #include "commands/scene.h"
 #include "io/file_io.h"
@@ -64,8 +65,11 @@ std::string UnconvergedMessage(const DistanceMatrix& d) {
   const DistancePair* first = nullptr;
   for (const DistancePair& p : d.pairs)
     if (!p.converged) failed += 1, first = first ? first : &p;
+  char residual[40];
+  std::snprintf(residual, sizeof(residual), "%.3g", first->el_residual);
   return std::to_string(failed) + " of " + std::to_string(d.pairs.size()) + " pairs did not converge; first: " +
-         std::to_string(first->from) + " -> " + std::to_string(first->to) + ": " + first->message;
+         std::to_string(first->from) + " -> " + std::to_string(first->to) + " (EL residual " + residual +
+         "): " + first->message;
 }
 
 int RunSettings(const DistancesSettings& s) {
@@ -79,14 +83,17 @@ int RunSettings(const DistancesSettings& s) {
   options.num_steps = s.steps;
   options.both_directions = s.both_directions;
   options.interpolation.fixed.mask = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
-  const ProgressWithTimeLeft progress("distances: pair", s.output.quiet || s.output.json);
-  options.progress = [&progress](const DistanceProgress& p) {
-    char detail[160];
-    std::snprintf(detail, sizeof(detail), "%d -> %d, E %.9g, %d iterations%s", p.pair->from, p.pair->to,
-                  p.pair->energy, p.pair->iterations, p.pair->converged ? "" : ", NOT CONVERGED");
-    progress(p.done, p.total, detail);
-  };
-  const DistanceMatrix d = ComputeDistanceMatrix(in.topology, in.shapes, material, options);
+  // The pairs over the MPI ranks (or here), journaled in --out; progress from rank 0.
+  const CollectionRun run("distances", "pair", s.output);
+  options.items = run.items();
+  options.cancelled = run.cancelled();
+  DistanceMatrix d;
+  try {
+    d = ComputeDistanceMatrix(in.topology, in.shapes, material, options);
+  } catch (const Cancelled& stop) {
+    return run.Stopped(stop);
+  }
+  if (!run.root()) return 0;
   std::vector<std::string> files;
   const std::string out = OutputFolder(s.output.dir, d.converged, s.output.keep_unconverged);
   if (!out.empty()) {
@@ -97,8 +104,9 @@ int RunSettings(const DistancesSettings& s) {
   }
   std::vector<std::string> shapes;
   for (const std::string& path : paths) shapes.push_back(AbsolutePath(path));
-  const nlohmann::json summary = internal::DistancesSummaryJson(
+  nlohmann::json summary = internal::DistancesSummaryJson(
       options, d, shapes, {in.topology, options.interpolation.fixed.mask, material, s.terms, "", s.accuracy, files});
+  summary["ranks"] = distributed::Communicator::World().size();
   if (!out.empty()) WriteSummary(out, summary);
   if (s.output.json) {
     std::cout << summary.dump() << "\n";
@@ -145,7 +153,11 @@ void RegisterDistancesCommand(CLI::App* app) {
   command->add_option("--workers", s->options.num_workers,
                       "pairs solved at once (0: hardware threads / --threads); the results do not depend on it")
       ->capture_default_str();
-  AddOutputFlags(command, &s->output, "write DIR/energies.csv, DIR/distances.csv and DIR/summary.json", "per-pair");
+  AddOutputFlags(command, &s->output,
+                 "write DIR/energies.csv, DIR/distances.csv and DIR/summary.json (and the journal "
+                 "DIR/distances.journal as the pairs finish)",
+                 "per-pair");
+  AddResumeFlag(command, &s->output.resume, "distances");
   SetRunCallback(command, s);
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "commands/collection_run.h"
 #include "commands/commands.h"
 #include "commands/scene.h"
 #include "shellspace/mesh_io.h"
@@ -74,6 +75,27 @@ nlohmann::json WriteScene(const PgaSettings& s) {
   return scene;
 }
 
+// PGA at the geodesic mean, or at --base.
+GeodesicPgaResult Analyse(const PgaSettings& s, const InputShapes& in, const Positions& base, const Material& material,
+                          const PgaOptions& options, bool quiet) {
+  GeodesicPgaResult result;
+  if (s.base.empty()) {
+    GeodesicPgaOptions pipeline;
+    pipeline.pga = options;
+    pipeline.mean.relative_tolerance = s.interpolation.relative_tolerance;
+    pipeline.mean.absolute_tolerance = s.interpolation.absolute_tolerance;
+    pipeline.mean.max_iterations = s.interpolation.max_iterations;
+    pipeline.mean.num_threads = s.threads;
+    pipeline.mean.progress = ProgressPrinter(quiet);
+    result = GeodesicPga(in.topology, in.shapes, material, pipeline);
+  } else {
+    result.model = PrincipalGeodesicAnalysis(in.topology, in.shapes, base, material, options, &result.report);
+    result.converged = result.report.converged;
+    result.message = result.report.message;
+  }
+  return result;
+}
+
 int RunSettings(const PgaSettings& s) {
   const std::vector<std::string> paths = s.inputs.Paths();
   const int n = static_cast<int>(paths.size());
@@ -101,28 +123,20 @@ int RunSettings(const PgaSettings& s) {
   options.extrapolation.max_iterations = std::max(options.extrapolation.max_iterations, PgaOptions().extrapolation.max_iterations);
   options.num_threads = s.threads;
   options.extrapolation.num_threads = s.threads;
-  const bool quiet = s.output.quiet || s.output.json;
-  const ProgressWithTimeLeft log_progress("pga: logarithm", quiet);
-  options.progress = [&log_progress](int done, int total, const std::string& detail) {
-    log_progress(done, total, detail);
-  };
-  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
+  // The logarithms over the MPI ranks (or here), journaled in --out; progress from rank 0.
+  const CollectionRun run("pga", "logarithm", s.output);
+  const bool quiet = run.quiet();
+  options.items = run.items();
+  options.cancelled = run.cancelled();
+  if (!s.save_scene.empty() && run.root()) SaveScene(s.save_scene, WriteScene(s));
 
   GeodesicPgaResult result;
-  if (s.base.empty()) {
-    GeodesicPgaOptions pipeline;
-    pipeline.pga = options;
-    pipeline.mean.relative_tolerance = s.interpolation.relative_tolerance;
-    pipeline.mean.absolute_tolerance = s.interpolation.absolute_tolerance;
-    pipeline.mean.max_iterations = s.interpolation.max_iterations;
-    pipeline.mean.num_threads = s.threads;
-    pipeline.mean.progress = ProgressPrinter(quiet);
-    result = GeodesicPga(in.topology, in.shapes, material, pipeline);
-  } else {
-    result.model = PrincipalGeodesicAnalysis(in.topology, in.shapes, base, material, options, &result.report);
-    result.converged = result.report.converged;
-    result.message = result.report.message;
+  try {
+    result = Analyse(s, in, base, material, options, quiet);
+  } catch (const Cancelled& stop) {
+    return run.Stopped(stop);
   }
+  if (!run.root()) return 0;
   const PgaModel& model = result.model;
   const PgaReport& report = result.report;
   const int modes = s.modes == 0 ? model.num_modes() : s.modes;
@@ -166,9 +180,10 @@ int RunSettings(const PgaSettings& s) {
   }
   Eigen::VectorXd cumulative = explained;
   for (int j = 1; j < cumulative.size(); ++j) cumulative(j) += cumulative(j - 1);
-  const nlohmann::json summary = internal::PgaSummaryJson(
+  nlohmann::json summary = internal::PgaSummaryJson(
       s.steps, s.base.empty() ? "geodesic mean" : AbsolutePath(s.base), result, principal, paths, converged, message,
       {in.topology, options.fixed.mask, material, s.terms, "", s.accuracy, files});
+  summary["ranks"] = distributed::Communicator::World().size();
   std::string text;
   char line[200];
   if (s.base.empty()) {
@@ -217,7 +232,11 @@ void RegisterPgaCommand(CLI::App* app) {
   AddToleranceFlags(command, &s->interpolation);
   command->add_option("--threads", s->threads, "threads in total (the logarithms run concurrently)")
       ->capture_default_str();
-  AddOutputFlags(command, &s->output, "write the mean, principal geodesics, model and summary.json", "");
+  AddOutputFlags(command, &s->output,
+                 "write the mean, principal geodesics, model and summary.json (and the journal DIR/pga.journal "
+                 "as the logarithms finish)",
+                 "");
+  AddResumeFlag(command, &s->output.resume, "pga");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
   SetRunCallback(command, s);
 }

@@ -66,6 +66,8 @@ void RegisterRunCommand(CLI::App* app) {
   command->add_flag("--quiet", args->overrides.quiet, "no progress on stderr (sets output.quiet)");
   command->add_flag("--keep-unconverged", args->overrides.keep_unconverged,
                     "write the outputs even if the solve does not converge (sets output.keep_unconverged)");
+  command->add_flag("--resume", args->overrides.resume,
+                    "distances and pga scenes: continue the run journaled in the output folder (docs/scaling.md)");
   command->add_flag("--check", args->check,
                     "only check the scene (keys, values, and every file it names as the run would), run nothing");
   command->callback([args]() {

@@ -499,6 +499,7 @@ void OutputOverrides::ApplyTo(OutputSettings* output) const {
   output->json = output->json || json;
   output->quiet = output->quiet || quiet;
   output->keep_unconverged = output->keep_unconverged || keep_unconverged;
+  output->resume = output->resume || resume;
 }
 
 }  // namespace cli

@@ -121,6 +121,7 @@ struct OutputSettings {
   std::string dir;
   bool json = false, quiet = false;
   bool keep_unconverged = false;  // write dir also when the run did not converge (OutputFolder)
+  bool resume = false;  // continue the journal in dir (distances, pga: collection_run.h)
 };
 
 // --out DIR (help `out_help`), --json (the summary as one JSON object and no progress;
@@ -186,6 +187,7 @@ void WriteOutput(const OutputSettings& output, nlohmann::json* scene);
 struct OutputOverrides {
   std::string dir;
   bool json = false, quiet = false, keep_unconverged = false;
+  bool resume = false;  // (tasks without a journal have nothing to resume)
   void ApplyTo(OutputSettings* output) const;
 };
 

@@ -30,12 +30,14 @@
 #define SHELLSPACE_DISTANCES_H_
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "shellspace/interpolation.h"
+#include "shellspace/item_source.h"
 #include "shellspace/material.h"
 #include "shellspace/termination.h"
 #include "shellspace/topology.h"
@@ -95,6 +97,12 @@ struct DistanceMatrixOptions {
   // also stops the others from starting; its error is rethrown. Without cancellation
   // the result does not depend on whether the predicate is set.
   std::function<bool()> cancelled;
+  // Where the pairs come from and their results go (item_source.h; item i is
+  // DistanceMatrix::pairs[i]); nullptr: every pair in this process. A source that
+  // spreads the pairs over processes (MPI) gives the matrix to one of them; the others
+  // return an empty DistanceMatrix (no pairs) after their share. `progress` reports the
+  // pairs this process solves.
+  std::shared_ptr<ItemSource> items;
 };
 
 struct DistanceMatrix {

@@ -48,6 +48,7 @@
 #define SHELLSPACE_PGA_H_
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,7 @@
 #include "shellspace/extrapolation.h"
 #include "shellspace/fixed_vertices.h"
 #include "shellspace/interpolation.h"
+#include "shellspace/item_source.h"
 #include "shellspace/material.h"
 #include "shellspace/mean.h"
 #include "shellspace/path_energy.h"
@@ -123,6 +125,11 @@ struct PgaOptions {
   // DistanceMatrixOptions::cancelled; a logarithm that throws also stops the others
   // from starting.
   std::function<bool()> cancelled;
+  // Where the logarithms come from and their results go (item_source.h; item i is
+  // Log_m(s_i)); nullptr: all in this process. A source that spreads them over
+  // processes (MPI) gives the model to one of them; the others return an empty PgaModel
+  // and PgaReport after their share. `progress` reports the logarithms solved here.
+  std::shared_ptr<ItemSource> items;
 };
 
 // One logarithm: how its geodesic solve went.

@@ -3,9 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 
 #include "calculus/interpolation_cache.h"
+#include "calculus/item_fingerprint.h"
+#include "core/bytes.h"
+#include "core/item_runner.h"
 #include "core/parallel.h"
 #include "linalg/serial_threads.h"
 #include "solvers/path_newton.h"
@@ -47,6 +51,51 @@ std::vector<DistancePair> PairsToSolve(int n, bool both_directions) {
     }
   }
   return pairs;
+}
+
+// "I -> J, E ENERGY, N iterations[, NOT CONVERGED]".
+std::string PairDetail(const DistancePair& p) {
+  char detail[160];
+  std::snprintf(detail, sizeof(detail), "%d -> %d, E %.9g, %d iterations%s", p.from, p.to, p.energy, p.iterations,
+                p.converged ? "" : ", NOT CONVERGED");
+  return detail;
+}
+
+// A solved pair as an item record (shellspace/item_source.h).
+std::string EncodePair(const DistancePair& p) {
+  internal::ByteWriter out;
+  out.Put<int32_t>(p.from).Put<int32_t>(p.to).Put(p.converged).Put(p.termination).PutString(p.message);
+  out.Put<int32_t>(p.iterations).Put<int32_t>(p.coarse_iterations);
+  out.Put(p.el_residual).Put(p.energy).Put(p.distance).Put(p.length).Put(p.seconds);
+  return out.Take();
+}
+
+// The record of pair `expected` (its from and to checked).
+DistancePair DecodePair(const std::string& record, const DistancePair& expected) {
+  internal::ByteReader in(record, "distances");
+  DistancePair p;
+  p.from = in.Get<int32_t>(), p.to = in.Get<int32_t>();
+  p.converged = in.GetBool();
+  p.termination = in.Get<Termination>();
+  p.message = in.GetString();
+  p.iterations = in.Get<int32_t>(), p.coarse_iterations = in.Get<int32_t>();
+  p.el_residual = in.Get<double>(), p.energy = in.Get<double>(), p.distance = in.Get<double>();
+  p.length = in.Get<double>(), p.seconds = in.Get<double>();
+  if (!in.at_end() || p.from != expected.from || p.to != expected.to)
+    throw Error("distances: the record of pair " + std::to_string(expected.from) + " -> " +
+                std::to_string(expected.to) + " holds another pair");
+  return p;
+}
+
+ItemFingerprint Fingerprint(const std::vector<Positions>& shapes, const Material& material,
+                            const DistanceMatrixOptions& options) {
+  internal::ByteWriter inputs, settings;
+  internal::PutShapes(shapes, &inputs);
+  inputs.PutMask(options.interpolation.fixed.mask);
+  settings.Put<int32_t>(options.num_steps).Put(options.both_directions);
+  internal::PutMaterial(material, &settings);
+  internal::PutGeodesicSettings(options.interpolation, &settings);
+  return {internal::Fnv1a(inputs.bytes()), internal::Fnv1a(settings.bytes())};
 }
 
 void FillMatrices(int n, bool both_directions, DistanceMatrix* result) {
@@ -100,8 +149,8 @@ DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector
   int done = 0;
   std::vector<internal::PathNewtonCache> caches(result.num_workers);  // each worker's Newton structure, pair to pair
   auto cancelled = [&options] { return options.cancelled && options.cancelled(); };
-  const bool finished = internal::ForEachConcurrently(result.num_workers, total, [&](int p, int worker) {
-    DistancePair& pair = result.pairs[p];
+  auto solve = [&](int p, int worker) {
+    DistancePair pair = result.pairs[p];
     InterpolationReport report;
     internal::Interpolate(topology, shapes[pair.from], shapes[pair.to], options.num_steps, material, interpolation,
                           &report, &caches[worker]);
@@ -115,6 +164,10 @@ DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector
     pair.distance = std::sqrt(report.path_energy);
     pair.length = report.length;
     pair.seconds = report.seconds;
+    ItemOutcome outcome;
+    outcome.converged = pair.converged;
+    outcome.residual = pair.el_residual;
+    outcome.detail = PairDetail(pair);
     std::lock_guard<std::mutex> lock(mutex);
     ++done;
     if (options.progress) {
@@ -126,8 +179,17 @@ DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector
       progress.pair = &pair;
       options.progress(progress);
     }
-  }, cancelled);
-  if (!finished) throw Cancelled("distances: cancelled after " + std::to_string(done) + " of " + std::to_string(total) + " pairs");
+    return std::make_pair(EncodePair(pair), outcome);
+  };
+  const internal::ItemRun run =
+      internal::RunItems(options.items.get(), total, Fingerprint(shapes, material, options), result.num_workers, solve,
+                         cancelled, [&] {
+                           std::lock_guard<std::mutex> lock(mutex);
+                           return "distances: cancelled after " + std::to_string(done) + " of " +
+                                  std::to_string(total) + " pairs";
+                         });
+  if (!run.gathered) return DistanceMatrix();
+  for (int p = 0; p < total; ++p) result.pairs[p] = DecodePair(run.records[p], result.pairs[p]);
 
   FillMatrices(n, options.both_directions, &result);
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();

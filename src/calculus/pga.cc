@@ -11,6 +11,9 @@
 #include <Eigen/Eigenvalues>
 
 #include "calculus/interpolation_cache.h"
+#include "calculus/item_fingerprint.h"
+#include "core/bytes.h"
+#include "core/item_runner.h"
 #include "core/parallel.h"
 #include "linalg/serial_threads.h"
 #include "shellspace/elastic_energy.h"
@@ -75,6 +78,45 @@ Positions AlignedLogarithm(const Topology& topology, const PgaModel& model, cons
   const Positions velocity = static_cast<double>(model.num_steps) * (path[1] - path[0]);
   if (path_out) *path_out = std::move(path);
   return velocity;
+}
+
+// A logarithm as an item record (shellspace/item_source.h): its info, then v_i.
+std::string EncodeLogarithm(const LogarithmInfo& info, const Positions& log) {
+  internal::ByteWriter out;
+  out.Put(info.converged).Put(info.termination).PutString(info.message).Put<int32_t>(info.iterations);
+  out.Put<int32_t>(info.coarse_iterations).Put(info.path_energy).Put(info.el_residual).Put(info.warm_started);
+  out.Put(info.seconds).PutMatrix(log);
+  return out.Take();
+}
+
+Positions DecodeLogarithm(const std::string& record, int num_vertices, LogarithmInfo* info) {
+  internal::ByteReader in(record, "pga");
+  info->converged = in.GetBool();
+  info->termination = in.Get<Termination>();
+  info->message = in.GetString();
+  info->iterations = in.Get<int32_t>();
+  info->coarse_iterations = in.Get<int32_t>();
+  info->path_energy = in.Get<double>();
+  info->el_residual = in.Get<double>();
+  info->warm_started = in.GetBool();
+  info->seconds = in.Get<double>();
+  Positions log = in.GetMatrix<Positions>();
+  if (!in.at_end() || log.rows() != num_vertices) throw Error("pga: a logarithm's record of another size");
+  return log;
+}
+
+ItemFingerprint LogFingerprint(const std::vector<Positions>& shapes, const PgaModel& model, const PgaOptions& options,
+                               const InterpolationOptions& log_options, int threads_per_log) {
+  internal::ByteWriter inputs, settings;
+  internal::PutShapes(shapes, &inputs);
+  inputs.PutMatrix(model.mean).PutMask(model.fixed).Put<uint64_t>(options.warm_starts.size());
+  for (const Path& path : options.warm_starts) internal::PutShapes(path, &inputs);
+  settings.Put<int32_t>(model.num_steps);
+  internal::PutMaterial(model.material, &settings);
+  InterpolationOptions solve = log_options;
+  solve.num_threads = threads_per_log;
+  internal::PutGeodesicSettings(solve, &settings);
+  return {internal::Fnv1a(inputs.bytes()), internal::Fnv1a(settings.bytes())};
 }
 
 // The number of concurrent workers for n tasks: `requested` (0: min(num_threads, n)),
@@ -147,20 +189,21 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
   const Eigen::VectorXd areas = LumpedVertexAreas(topology, base);
   const InterpolationOptions log_options = LogOptions(model, options.interpolation);
   const int workers = Workers(options.num_threads, options.num_workers, n);
+  const int threads_per_log = std::max(1, options.num_threads / workers);
   std::vector<internal::PathNewtonCache> caches(workers);
   std::mutex progress_mutex;
   int done = 0;
   const Clock::time_point logs_start = Clock::now();
-  report.workers = RunConcurrently(options.num_threads, workers, n, [&](int i, int threads, int worker) {
+  auto solve_log = [&](int i, int worker) {
     const Clock::time_point log_start = Clock::now();
     InterpolationOptions solve = log_options;
-    solve.num_threads = threads;
+    solve.num_threads = threads_per_log;
     solve.progress = internal::CancellationHook(options.cancelled, "pga: cancelled");
     const bool warm = !options.warm_starts.empty() && !options.warm_starts[i].empty();
     if (warm) solve.initial_guess = options.warm_starts[i];
     InterpolationReport log_report;
-    report.logs[i] = AlignedLogarithm(topology, model, areas, shapes[i], solve, &log_report, nullptr, &caches[worker]);
-    LogarithmInfo& info = report.logarithms[i];
+    const Positions log = AlignedLogarithm(topology, model, areas, shapes[i], solve, &log_report, nullptr, &caches[worker]);
+    LogarithmInfo info;
     info.converged = log_report.converged;
     info.termination = log_report.termination;
     info.message = log_report.message;
@@ -170,15 +213,34 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
     info.el_residual = log_report.el_residual;
     info.warm_started = warm;
     info.seconds = SecondsSince(log_start);
+    ItemOutcome outcome;
+    outcome.converged = info.converged;
+    outcome.residual = info.el_residual;
+    char detail[200];
+    std::snprintf(detail, sizeof(detail), "shape %d, E_K %.6g, %d iterations, %.2f s%s", i, info.path_energy,
+                  info.iterations + info.coarse_iterations, info.seconds, info.converged ? "" : ", NOT CONVERGED");
+    outcome.detail = detail;
     if (options.progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
-      ++done;
-      char detail[200];
-      std::snprintf(detail, sizeof(detail), "shape %d, E_K %.6g, %d iterations, %.2f s%s", i, info.path_energy,
-                    info.iterations + info.coarse_iterations, info.seconds, info.converged ? "" : ", NOT CONVERGED");
-      options.progress(done, n, detail);
+      options.progress(++done, n, detail);
     }
-  }, options.cancelled);
+    return std::make_pair(EncodeLogarithm(info, log), outcome);
+  };
+  // The logarithms' solvers run on threads_per_log threads each; OpenBLAS's threads
+  // would oversubscribe the cores next to `workers` of them.
+  internal::ItemRun run;
+  {
+    internal::SerialBlas serial_blas(workers);
+    auto stop = [&options] { return options.cancelled && options.cancelled(); };
+    run = internal::RunItems(options.items.get(), n, LogFingerprint(shapes, model, options, log_options, threads_per_log),
+                             workers, solve_log, stop, [] { return std::string("pga: cancelled"); });
+  }
+  report.workers = workers;
+  if (!run.gathered) {
+    if (report_out) *report_out = PgaReport();
+    return PgaModel();
+  }
+  for (int i = 0; i < n; ++i) report.logs[i] = DecodeLogarithm(run.records[i], topology.num_vertices, &report.logarithms[i]);
   report.seconds_logarithms = SecondsSince(logs_start);
 
   // Gram_ij = v_i^T G v_j with G = 1/2 Hess_2 W[m, .].

@@ -331,6 +331,7 @@ nlohmann::json Vector(const Eigen::VectorXd& v) { return std::vector<double>(v.d
 nlohmann::json DistancesSummaryJson(const DistanceMatrixOptions& options, const DistanceMatrix& d,
                                     const std::vector<std::string>& shapes, const SummaryRun& run) {
   nlohmann::json pairs = nlohmann::json::array();
+  nlohmann::json unconverged = nlohmann::json::array();
   for (const DistancePair& p : d.pairs) {
     pairs.push_back({{"from", p.from},
                      {"to", p.to},
@@ -344,6 +345,7 @@ nlohmann::json DistancesSummaryJson(const DistanceMatrixOptions& options, const 
                      {"coarse_iterations", p.coarse_iterations},
                      {"el_residual", p.el_residual},
                      {"seconds", p.seconds}});
+    if (!p.converged) unconverged.push_back({{"from", p.from}, {"to", p.to}, {"el_residual", p.el_residual}});
   }
   nlohmann::json summary = {{"steps_K", options.num_steps},
                             {"both_directions", options.both_directions},
@@ -353,6 +355,7 @@ nlohmann::json DistancesSummaryJson(const DistanceMatrixOptions& options, const 
                             {"lengths", Rows(d.lengths)},
                             {"pairs", pairs},
                             {"converged", d.converged},
+                            {"unconverged", unconverged},
                             {"seconds", d.seconds},
                             {"workers", d.num_workers},
                             {"threads_per_pair", options.interpolation.num_threads},

@@ -103,8 +103,9 @@ nlohmann::json ProjectionSummaryJson(const PgaModel& model, int num_modes, const
                                      const std::string& shape, const std::string& model_folder,
                                      const std::vector<std::string>& files);
 
-// distances: the matrices (rows), every pair's solve, the workers; `shapes` names the
-// inputs (their files).
+// distances: the matrices (rows), every pair's solve, the pairs that did not converge
+// ("unconverged": from, to, el_residual), the workers; `shapes` names the inputs (their
+// files).
 nlohmann::json DistancesSummaryJson(const DistanceMatrixOptions& options, const DistanceMatrix& matrix,
                                     const std::vector<std::string>& shapes, const SummaryRun& run);
 

@@ -1,0 +1,55 @@
+// What the collection commands with a journal (distances, pga and `run` of their
+// scenes) share: their items handed out over the MPI ranks the tool runs on
+// (src/distributed/distributed_items.h; one process without mpirun), the journal
+// DIR/TASK.journal with --out DIR (--resume continues it), progress on rank 0, and the
+// stop on SIGINT / SIGTERM (docs/scaling.md).
+#ifndef SHELLSPACE_APPS_COMMANDS_COLLECTION_RUN_H_
+#define SHELLSPACE_APPS_COMMANDS_COLLECTION_RUN_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "commands/scene.h"
+#include "commands/stop_signals.h"
+#include "distributed/distributed_items.h"
+
+namespace shellspace {
+namespace cli {
+
+// --resume: continue the journal in --out DIR (`task`'s, DIR/TASK.journal).
+void AddResumeFlag(CLI::App* command, bool* resume, const std::string& task);
+
+class CollectionRun {
+ public:
+  // `task`: "distances" or "pga"; `item`: what progress lines call an item ("pair").
+  // Checks --resume against --out, creates DIR on rank 0 (the journal goes there before
+  // any result) and installs the signal handlers for the run's lifetime.
+  CollectionRun(const std::string& task, const std::string& item, const OutputSettings& output);
+
+  // The computation's ItemSource and `cancelled` predicate (a signal, or on ranks other
+  // than 0 rank 0's stop).
+  std::shared_ptr<ItemSource> items() const { return items_; }
+  std::function<bool()> cancelled() const;
+  // Rank 0 writes the outputs and prints; the other ranks only compute their share.
+  bool root() const;
+  // Whether progress and notes are silent (--quiet, --json, or not rank 0).
+  bool quiet() const { return quiet_; }
+  // The one line of a stopped run (what finished is in the journal; --resume
+  // continues); returns exit code 4.
+  int Stopped(const Cancelled& stop) const;
+
+ private:
+  std::string task_, journal_;
+  bool quiet_ = false;
+  StopOnSignals signals_;
+  std::shared_ptr<ProgressWithTimeLeft> progress_;
+  std::shared_ptr<distributed::DistributedItems> items_;
+};
+
+}  // namespace cli
+}  // namespace shellspace
+
+#endif  // SHELLSPACE_APPS_COMMANDS_COLLECTION_RUN_H_
