@@ -1,5 +1,6 @@
 #include "commands/collection_run.h"
 
+#include <algorithm>
 #include <iostream>
 
 namespace shellspace {
@@ -12,7 +13,7 @@ void AddResumeFlag(CLI::App* command, bool* resume, const std::string& task) {
 }
 
 CollectionRun::CollectionRun(const std::string& task, const std::string& item, const OutputSettings& output)
-    : task_(task) {
+    : task_(task), item_(item) {
   const distributed::Communicator& world = distributed::Communicator::World();
   if (output.resume && output.dir.empty())
     throw Error("--resume needs --out DIR (the journal is DIR/" + task + ".journal)");
@@ -46,11 +47,17 @@ std::function<bool()> CollectionRun::cancelled() const {
 
 bool CollectionRun::root() const { return distributed::Communicator::World().is_root(); }
 
+int CollectionRun::WorkersPerRank(int requested, int threads_per_item) const {
+  if (requested > 0) return requested;
+  const int node_size = distributed::Communicator::World().node_size();
+  return std::max(1, DefaultNumThreads() / (std::max(1, threads_per_item) * node_size));
+}
+
 int CollectionRun::Stopped(const Cancelled& stop) const {
   if (root()) {
-    std::cerr << "shellspace: stopped: " << stop.what();
-    if (!journal_.empty())
-      std::cerr << "; the finished items are in " << journal_ << " (rerun with --resume to continue)";
+    std::cerr << "shellspace: stopped (" << stop.what() << ") after " << items_->done() << " of " << items_->total()
+              << " " << item_ << "s";
+    if (!journal_.empty()) std::cerr << "; they are in " << journal_ << " (rerun with --resume to continue)";
     std::cerr << "\n";
   }
   return 4;

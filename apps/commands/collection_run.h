@@ -35,6 +35,10 @@ class CollectionRun {
   std::function<bool()> cancelled() const;
   // Rank 0 writes the outputs and prints; the other ranks only compute their share.
   bool root() const;
+  // Concurrent items of a rank where `requested` is 0 (automatic): the hardware threads
+  // over `threads_per_item` times the ranks on this machine, at least 1; else
+  // `requested`. (Results do not depend on it.)
+  int WorkersPerRank(int requested, int threads_per_item) const;
   // Whether progress and notes are silent (--quiet, --json, or not rank 0).
   bool quiet() const { return quiet_; }
   // The one line of a stopped run (what finished is in the journal; --resume
@@ -42,7 +46,7 @@ class CollectionRun {
   int Stopped(const Cancelled& stop) const;
 
  private:
-  std::string task_, journal_;
+  std::string task_, item_, journal_;
   bool quiet_ = false;
   StopOnSignals signals_;
   std::shared_ptr<ProgressWithTimeLeft> progress_;

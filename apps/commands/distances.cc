@@ -85,6 +85,7 @@ int RunSettings(const DistancesSettings& s) {
   options.interpolation.fixed.mask = ResolveFixedMask(s.fixed, in.topology, in.shapes[0], s.where);
   // The pairs over the MPI ranks (or here), journaled in --out; progress from rank 0.
   const CollectionRun run("distances", "pair", s.output);
+  options.num_workers = run.WorkersPerRank(options.num_workers, options.interpolation.num_threads);
   options.items = run.items();
   options.cancelled = run.cancelled();
   DistanceMatrix d;
@@ -112,8 +113,10 @@ int RunSettings(const DistancesSettings& s) {
     std::cout << summary.dump() << "\n";
   } else {
     const int n = static_cast<int>(paths.size());
-    std::printf("%d shapes, %zu pairs (%s), K = %d, %d workers, %.2f s\n", n, d.pairs.size(),
-                s.both_directions ? "both directions" : "i < j, matrix symmetric", s.steps, d.num_workers, d.seconds);
+    const int ranks = distributed::Communicator::World().size();
+    std::printf("%d shapes, %zu pairs (%s), K = %d, %s%d workers, %.2f s\n", n, d.pairs.size(),
+                s.both_directions ? "both directions" : "i < j, matrix symmetric", s.steps,
+                ranks > 1 ? (std::to_string(ranks) + " ranks x ").c_str() : "", d.num_workers, d.seconds);
     std::printf("distances sqrt(E), row i -> column j:\n");
     for (int i = 0; i < n; ++i) {
       std::printf("%3d ", i);

@@ -23,7 +23,8 @@
 // vertices (gauge.h, chosen on each pair's starting path) coincide. Every entry is
 // the result of Interpolate(s_i, s_j, K, material, interpolation) with exactly these
 // options, so it does not depend on num_workers or on the order the pairs run in
-// (a solve's last bits do depend on its own thread count, interpolation.num_threads).
+// (a solve's last bits do depend on its own thread count, interpolation.num_threads;
+// OpenBLAS runs on one thread while the pairs do, so that nothing else changes them).
 // Cost: one interpolation per pair, n (n - 1) / 2 of them (n (n - 1) with
 // both_directions), shared among the workers.
 #ifndef SHELLSPACE_DISTANCES_H_

@@ -143,8 +143,9 @@ DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector
   InterpolationOptions interpolation = options.interpolation;
   interpolation.progress = internal::CancellationHook(options.cancelled, "distances: cancelled");
 
-  // OpenBLAS held at one thread while the workers' solves run next to each other.
-  internal::SerialBlas serial_blas(result.num_workers * threads_per_pair);
+  // OpenBLAS held at one thread while the pairs run, however many run next to each
+  // other: a pair's bits then depend on threads_per_pair alone.
+  internal::SerialBlas serial_blas{internal::SerialBlas::Always()};
   std::mutex mutex;  // guards `done` and the progress callback
   int done = 0;
   std::vector<internal::PathNewtonCache> caches(result.num_workers);  // each worker's Newton structure, pair to pair

@@ -226,11 +226,12 @@ PgaModel PrincipalGeodesicAnalysis(const Topology& topology, const std::vector<P
     }
     return std::make_pair(EncodeLogarithm(info, log), outcome);
   };
-  // The logarithms' solvers run on threads_per_log threads each; OpenBLAS's threads
-  // would oversubscribe the cores next to `workers` of them.
+  // The logarithms' solvers run on threads_per_log threads each, OpenBLAS on one
+  // however many run next to each other: a logarithm's bits depend on threads_per_log
+  // alone.
   internal::ItemRun run;
   {
-    internal::SerialBlas serial_blas(workers);
+    internal::SerialBlas serial_blas{internal::SerialBlas::Always()};
     auto stop = [&options] { return options.cancelled && options.cancelled(); };
     run = internal::RunItems(options.items.get(), n, LogFingerprint(shapes, model, options, log_options, threads_per_log),
                              workers, solve_log, stop, [] { return std::string("pga: cancelled"); });

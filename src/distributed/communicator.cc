@@ -83,10 +83,16 @@ const Communicator& Communicator::World() {
       int rank = 0, size = 1;
       MPI_Comm_rank(MPI_COMM_WORLD, &rank);
       MPI_Comm_size(MPI_COMM_WORLD, &size);
-      return Communicator(rank, size);
+      MPI_Comm node;
+      int node_size = 1;
+      if (MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node) == MPI_SUCCESS) {
+        MPI_Comm_size(node, &node_size);
+        MPI_Comm_free(&node);
+      }
+      return Communicator(rank, size, node_size);
     }
 #endif
-    return Communicator(0, 1);
+    return Communicator(0, 1, 1);
   }();
   return world;
 }

@@ -47,6 +47,8 @@ class Communicator {
 
   int rank() const { return rank_; }
   int size() const { return size_; }
+  // The ranks on this rank's machine (node), this one included; they share its cores.
+  int node_size() const { return node_size_; }
   bool is_root() const { return rank_ == 0; }  // rank 0 gathers and writes
 
   struct Message {
@@ -80,8 +82,8 @@ class Communicator {
   [[noreturn]] void Abort(int exit_code) const;
 
  private:
-  Communicator(int rank, int size) : rank_(rank), size_(size) {}
-  int rank_ = 0, size_ = 1;
+  Communicator(int rank, int size, int node_size) : rank_(rank), size_(size), node_size_(node_size) {}
+  int rank_ = 0, size_ = 1, node_size_ = 1;
 };
 
 }  // namespace distributed

@@ -66,6 +66,9 @@ class DistributedItems : public ItemSource {
   bool StopRequested();
   // Rank 0, after Begin: the items read back from the journal.
   int resumed() const { return resumed_; }
+  // Rank 0: the items done so far (those read back included), of `total`.
+  int done() const { return done_; }
+  int total() const { return total_; }
 
  private:
   void Record(int item, std::string record, const ItemOutcome& outcome);  // rank 0, under mutex_
