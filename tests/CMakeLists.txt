@@ -156,6 +156,18 @@ if(SHELLSPACE_BUILD_APPS)
   target_link_libraries(test_cli_distances PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_cli_distances PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>")
   add_dependencies(test_cli_distances shellspace_cli)
+  # The journal, --resume, SIGKILL / SIGTERM midway, and mpirun -np 1, 2, 3 (skipped
+  # without MPI).
+  shellspace_test(test_cli_resume PROPERTIES TIMEOUT 120)
+  target_link_libraries(test_cli_resume PRIVATE nlohmann_json::nlohmann_json)
+  if(SHELLSPACE_WITH_MPI)
+    set(mpiexec "${MPIEXEC_EXECUTABLE}")
+  else()
+    set(mpiexec "")
+  endif()
+  target_compile_definitions(test_cli_resume PRIVATE SHELLSPACE_TOOL="$<TARGET_FILE:shellspace_cli>"
+                                                     SHELLSPACE_MPIEXEC="${mpiexec}")
+  add_dependencies(test_cli_resume shellspace_cli)
   # Non-converged runs leave --out alone unless --keep-unconverged.
   shellspace_test(test_cli_mean)
   target_link_libraries(test_cli_mean PRIVATE nlohmann_json::nlohmann_json)

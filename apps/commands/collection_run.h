@@ -2,7 +2,8 @@
 // scenes) share: their items handed out over the MPI ranks the tool runs on
 // (src/distributed/distributed_items.h; one process without mpirun), the journal
 // DIR/TASK.journal with --out DIR (--resume continues it), progress on rank 0, and the
-// stop on SIGINT / SIGTERM (docs/scaling.md).
+// stop on SIGINT / SIGTERM (docs/scaling.md), with results that do not depend on the
+// number of ranks.
 #ifndef SHELLSPACE_APPS_COMMANDS_COLLECTION_RUN_H_
 #define SHELLSPACE_APPS_COMMANDS_COLLECTION_RUN_H_
 
@@ -15,6 +16,7 @@
 #include "commands/scene.h"
 #include "commands/stop_signals.h"
 #include "distributed/distributed_items.h"
+#include "linalg/serial_threads.h"
 
 namespace shellspace {
 namespace cli {
@@ -49,6 +51,10 @@ class CollectionRun {
   std::string task_, item_, journal_;
   bool quiet_ = false;
   StopOnSignals signals_;
+  // OpenBLAS on one thread for the whole run, whatever runs beside it: its default
+  // thread count follows the cores the process may use, which mpirun restricts (it
+  // binds ranks to cores), and the dense kernels' last bits follow the thread count.
+  internal::SerialBlas serial_blas_{internal::SerialBlas::Always()};
   std::shared_ptr<ProgressWithTimeLeft> progress_;
   std::shared_ptr<distributed::DistributedItems> items_;
 };
