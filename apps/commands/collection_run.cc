@@ -18,15 +18,13 @@ CollectionRun::CollectionRun(const std::string& task, const std::string& item, c
   if (output.resume && output.dir.empty())
     throw Error("--resume needs --out DIR (the journal is DIR/" + task + ".journal)");
   quiet_ = output.quiet || output.json || !world.is_root();
-  if (!output.dir.empty()) {
-    journal_ = output.dir + "/" + task + ".journal";
-    if (world.is_root()) CreateOutputFolder(output.dir);
-  }
+  if (!output.dir.empty()) journal_ = output.dir + "/" + task + ".journal";
   progress_ = std::make_shared<ProgressWithTimeLeft>(task + ": " + item, quiet_);
   distributed::DistributedItemsOptions options;
   options.task = task;
   options.journal = journal_;
   options.resume = output.resume;
+  if (!output.dir.empty()) options.prepare = [dir = output.dir] { CreateOutputFolder(dir); };
   options.cancelled = &StopOnSignals::Requested;
   if (!quiet_) {
     // Counted from this run's first item, so that the time left is this run's rate.

@@ -27,8 +27,9 @@ void AddResumeFlag(CLI::App* command, bool* resume, const std::string& task);
 class CollectionRun {
  public:
   // `task`: "distances" or "pga"; `item`: what progress lines call an item ("pair").
-  // Checks --resume against --out, creates DIR on rank 0 (the journal goes there before
-  // any result) and installs the signal handlers for the run's lifetime.
+  // Checks --resume against --out and installs the signal handlers for the run's
+  // lifetime. Rank 0 creates DIR when the items begin (the journal goes there before
+  // any result; bad input, found before, writes nothing).
   CollectionRun(const std::string& task, const std::string& item, const OutputSettings& output);
 
   // The computation's ItemSource and `cancelled` predicate (a signal, or on ranks other

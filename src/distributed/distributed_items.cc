@@ -62,6 +62,7 @@ void DistributedItems::Begin(int total, const ItemFingerprint& fingerprint) {
       if (fingerprints[r] != fingerprints[0])
         refusal = options_.task + ": rank " + std::to_string(r) + " has other inputs or settings than rank 0";
     try {
+      if (refusal.empty() && options_.prepare) options_.prepare();
       if (refusal.empty() && !options_.journal.empty()) {
         const JournalHeader header{options_.task, total, fingerprint};
         std::map<int, std::string> entries;

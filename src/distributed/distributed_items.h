@@ -42,6 +42,9 @@ struct DistributedItemsOptions {
   std::string task;     // "distances", "pga": the journal's header, messages
   std::string journal;  // the journal's path ("": none); rank 0 writes it
   bool resume = false;  // continue the journal there (if there is none: start one)
+  // Rank 0, in Begin, before the journal is opened (after the computation checked its
+  // input, so that bad input writes nothing): e.g. creates the journal's folder.
+  std::function<void()> prepare;
   // The run's stop request (e.g. SIGTERM), asked on rank 0 (nullptr: never).
   std::function<bool()> cancelled;
   // Rank 0, after every finished item: items done (those from the journal included),
