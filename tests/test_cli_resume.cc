@@ -98,26 +98,38 @@ void ExpectSameOutputs(const std::string& expected, const std::string& actual) {
   }
 }
 
-// Runs the tool with `args` (stdout discarded, stderr into `err`) until `err` shows
-// `marker` (a progress line: the journal has that item by then), then SIGKILLs it.
-// Returns whether it was still running, i.e. killed before the end.
-bool KillWhenPrinted(const std::string& args, const std::string& err, const std::string& marker) {
+// Starts the tool with `args` (stdout discarded, stderr into `err`) in the background.
+pid_t StartTool(const std::string& args, const std::string& err) {
   const pid_t pid = fork();
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", ("exec " + std::string(SHELLSPACE_TOOL) + " " + args + " >/dev/null 2>" + err).c_str(),
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  for (int waited = 0; waited < 600; ++waited) {  // at most a minute
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  return pid;
+}
+
+// Waits (at most a minute) until `err` shows `marker` (a progress line: the journal has
+// that item by then); false where the process finished first.
+bool WaitUntilPrinted(pid_t pid, const std::string& err, const std::string& marker) {
+  for (int waited = 0; waited < 1200; ++waited) {
+    if (testing::ReadFile(err).find(marker) != std::string::npos) return true;
     int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return false;  // finished on its own
-    if (testing::ReadFile(err).find(marker) != std::string::npos) break;
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  return false;
+}
+
+// Runs the tool with `args` until `err` shows `marker`, then SIGKILLs it. Returns
+// whether it was still running, i.e. killed before the end.
+bool KillWhenPrinted(const std::string& args, const std::string& err, const std::string& marker) {
+  const pid_t pid = StartTool(args, err);
+  const bool running = WaitUntilPrinted(pid, err, marker);
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
-  return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+  return running && WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
 }
 
 // The uninterrupted run's folder, computed once per argument builder.
@@ -221,14 +233,8 @@ TEST(CliResume, AJournalOfOtherInputsOrSettingsIsRefused) {
 TEST(CliResume, SigtermStopsCleanlyWithExitCode4AndTheJournalIntact) {
   const std::string out = testing::TempDir() + "/out";
   const std::string err = out + ".err";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + std::string(SHELLSPACE_TOOL) + " " + DistancesArgs(out) + " >/dev/null 2>" + err).c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  while (testing::ReadFile(err).find("pair 2/28") == std::string::npos)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const pid_t pid = StartTool(DistancesArgs(out), err);
+  ASSERT_TRUE(WaitUntilPrinted(pid, err, "pair 2/28"));
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);

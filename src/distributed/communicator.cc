@@ -2,7 +2,7 @@
 
 #include <climits>
 #include <cstdlib>
-#include <numeric>
+#include <algorithm>
 
 #ifdef SHELLSPACE_WITH_MPI
 #include <mpi.h>
@@ -167,15 +167,11 @@ void Communicator::Broadcast(std::string* bytes, int root) const {
 }
 
 void Communicator::Broadcast(std::vector<double>* values, int root) const {
-#ifdef SHELLSPACE_WITH_MPI
-  if (size_ > 1) {
-    unsigned long long size = values->size();
-    Check(MPI_Bcast(&size, 1, MPI_UNSIGNED_LONG_LONG, root, MPI_COMM_WORLD), "MPI_Bcast");
-    values->resize(size);
-    Check(MPI_Bcast(values->data(), Count(size), MPI_DOUBLE, root, MPI_COMM_WORLD), "MPI_Bcast");
-  }
-#endif
-  (void)values, (void)root;
+  if (size_ == 1) return;
+  std::string bytes(reinterpret_cast<const char*>(values->data()), values->size() * sizeof(double));
+  Broadcast(&bytes, root);
+  values->resize(bytes.size() / sizeof(double));
+  std::copy(bytes.begin(), bytes.end(), reinterpret_cast<char*>(values->data()));
 }
 
 std::vector<std::string> Communicator::AllGather(const std::string& bytes) const {
