@@ -250,6 +250,31 @@ TEST(CliResume, SigtermStopsCleanlyWithExitCode4AndTheJournalIntact) {
   ExpectSameOutputs(DistancesReference(), out);
 }
 
+// Pairs that do not converge (one Newton iteration allowed) are recorded with their
+// residual, the others go on, the summary lists them and the exit code is 3; the
+// journal holds every pair, so a resumed run computes nothing and says the same.
+TEST(CliResume, UnconvergedPairsAreRecordedListedAndExit3) {
+  const std::string out = testing::TempDir() + "/out";
+  const std::string args = "distances " + Shapes(3) + "--steps 2 --threads 1 --max-iterations 1 --keep-unconverged --out " + out;
+  const ToolRun run = RunTool(args);
+  EXPECT_EQ(run.exit_code, 3) << run.err;
+  EXPECT_NE(run.err.find("not converged so far"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("pairs did not converge; first: 0 -> 1 (EL residual "), std::string::npos) << run.err;
+  const nlohmann::json summary = nlohmann::json::parse(testing::ReadFile(out + "/summary.json"));
+  EXPECT_EQ(summary["converged"], false);
+  ASSERT_EQ(summary["pairs"].size(), 3u);
+  size_t unconverged = 0;
+  for (const nlohmann::json& pair : summary["pairs"]) unconverged += pair["converged"] ? 0 : 1;
+  ASSERT_GT(unconverged, 0u);
+  ASSERT_EQ(summary["unconverged"].size(), unconverged);
+  EXPECT_GT(summary["unconverged"][0]["el_residual"].get<double>(), 0.0);
+  const std::map<std::string, std::string> first = Outputs(out);
+  const ToolRun resumed = RunTool(args + " --resume");
+  EXPECT_EQ(resumed.exit_code, 3) << resumed.err;
+  EXPECT_NE(resumed.err.find("3 of 3 items already done"), std::string::npos) << resumed.err;
+  EXPECT_TRUE(Outputs(out) == first);
+}
+
 // `mpirun -np N` with what this machine needs: more ranks than cores, and root.
 std::string Mpirun(int ranks) {
   std::string command = std::string(SHELLSPACE_MPIEXEC) + " --oversubscribe -np " + std::to_string(ranks);
@@ -278,6 +303,21 @@ TEST(CliMpi, DistancesAndPgaOnOneTwoAndThreeRanksWriteTheFilesOfOneProcess) {
       EXPECT_EQ(summary["ranks"], ranks);
     }
   }
+}
+
+// `run` of a distances scene works under mpirun as the subcommand does.
+TEST(CliMpi, ADistancesSceneRunsOnTwoRanksAsInOneProcess) {
+  SKIP_WITHOUT_MPI();
+  const std::string dir = testing::TempDir();
+  nlohmann::json shapes = nlohmann::json::array();
+  for (const char* name : {"flat.obj", "bent_x.obj", "twisted.obj", "bent_y.obj"}) shapes.push_back(Collection(name));
+  const nlohmann::json scene = {{"task", "distances"}, {"shapes", shapes}, {"steps", 2}, {"solver", {{"threads", 1}}}};
+  std::ofstream(dir + "/scene.json") << scene.dump();
+  const ToolRun one = RunTool("run " + dir + "/scene.json --out " + dir + "/one --quiet");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const ToolRun two = RunUnderMpi(2, "run " + dir + "/scene.json --out " + dir + "/two --quiet");
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  ExpectSameOutputs(dir + "/one", dir + "/two");
 }
 
 // A journal is the same whatever the ranks: a serial run killed midway continues on

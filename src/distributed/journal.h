@@ -6,8 +6,8 @@
 // of [u32 magic][i32 item][u64 length][length bytes][u64 FNV-1a of item, length and
 // the bytes]. The first frame (item -1) is the header: the task, the number of items
 // and the ItemFingerprint (hashes of the inputs and of the settings) of the run that
-// wrote it; the others are items' records. Each frame is written with one write() and
-// flushed to disk (fdatasync) before the next item counts as done, so a crash (even
+// wrote it; the others are items' records. Each frame is appended whole and flushed
+// to disk (fdatasync) before its item counts as done, so a crash (even
 // SIGKILL, or power loss) leaves whole frames followed at worst by a torn one; a frame
 // whose magic, length or checksum is wrong ends the journal: it and everything after
 // it are dropped (truncated) when the journal is reopened, and those items are
