@@ -4,7 +4,7 @@
 // other inputs or settings is refused; SIGTERM stops cleanly with exit code 4; and
 // `mpirun -np 1, 2, 3` writes the files of one process. summary.json is compared
 // without what differs between runs by design: its timings (keys "seconds*"),
-// peak_memory_mb, workers and ranks.
+// peak_memory_mb and workers.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -55,12 +55,12 @@ std::string PgaArgs(const std::string& out, int shapes = 6) {
          out;
 }
 
-// The summary without what differs between runs: timings, memory, workers, ranks.
+// The summary without what differs between runs: timings, memory, workers.
 nlohmann::json Comparable(nlohmann::json value) {
   if (value.is_object()) {
     nlohmann::json kept = nlohmann::json::object();
     for (auto& [key, item] : value.items()) {
-      if (key.rfind("seconds", 0) == 0 || key == "peak_memory_mb" || key == "workers" || key == "ranks") continue;
+      if (key.rfind("seconds", 0) == 0 || key == "peak_memory_mb" || key == "workers") continue;
       kept[key] = Comparable(item);
     }
     return kept;
@@ -158,12 +158,8 @@ TEST(CliResume, KilledDistancesResumeToTheUninterruptedRunsFiles) {
   EXPECT_NE(resumed.err.find("items already done"), std::string::npos) << resumed.err;
   EXPECT_EQ(resumed.err.find("/28:"), std::string::npos) << resumed.err;  // fewer pairs to compute
   ExpectSameOutputs(DistancesReference(), out);
-  // Resuming a finished run computes nothing and writes the same files again.
-  const ToolRun again = RunTool(DistancesArgs(out) + " --resume");
-  ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_NE(again.err.find("28 of 28 items already done"), std::string::npos) << again.err;
-  EXPECT_EQ(again.err.find("distances: pair"), std::string::npos) << again.err;
-  ExpectSameOutputs(DistancesReference(), out);
+  // Only an unfinished run keeps its journal.
+  EXPECT_FALSE(fs::exists(out + "/distances.journal"));
 }
 
 TEST(CliResume, KilledPgaResumesToTheUninterruptedRunsFiles) {
@@ -200,31 +196,29 @@ TEST(CliResume, ATornOrCorruptLastRecordIsDroppedAndRecomputed) {
 
 TEST(CliResume, AJournalOfOtherInputsOrSettingsIsRefused) {
   const std::string out = testing::TempDir() + "/out";
-  ASSERT_EQ(RunTool("distances " + Shapes(3) + "--steps 2 --threads 1 --out " + out + " --quiet").exit_code, 0);
+  ASSERT_TRUE(KillWhenPrinted(DistancesArgs(out), out + ".err", "pair 2/28"));
   const std::string before = testing::ReadFile(out + "/distances.journal");
+  const std::string same = "--steps 2 --threads 1 --workers 1";
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"distances " + Shapes(4) + "--steps 2 --threads 1", "its input shapes differ"},
-      {"distances " + Shapes(3) + "--steps 3 --threads 1", "its settings differ"},
-      {"distances " + Shapes(3) + "--steps 2 --threads 1 --tolerance 1e-9", "its settings differ"},
-      {"distances " + Shapes(3) + "--steps 2 --threads 2", "its settings differ"},  // a pair's bits
-      {"pga " + Shapes(3) + "--base " + Collection("flat.obj") + " --steps 2 --threads 1", ""},
+      {"distances " + Shapes(7) + same, "its input shapes differ"},
+      {"distances " + Shapes(8) + "--steps 3 --threads 1 --workers 1", "its settings differ"},
+      {"distances " + Shapes(8) + same + " --tolerance 1e-9", "its settings differ"},
+      {"distances " + Shapes(8) + "--steps 2 --threads 2 --workers 1", "its settings differ"},  // a pair's bits
   };
   for (const auto& [args, reason] : cases) {
     SCOPED_TRACE(args);
     const ToolRun run = RunTool(args + " --out " + out + " --resume --quiet");
-    if (args.rfind("pga", 0) == 0) {  // another task's journal has another name: not in the way
-      EXPECT_EQ(run.exit_code, 0) << run.err;
-      continue;
-    }
     EXPECT_EQ(run.exit_code, 1) << run.err;
     EXPECT_EQ(run.err, "shellspace: error: " + out + "/distances.journal: not the journal of this run (" + reason +
                            "); remove it, or run without --resume to start over\n");
   }
   EXPECT_EQ(testing::ReadFile(out + "/distances.journal"), before);  // refused, not touched
-  // More workers change no result: their journal is this run's.
-  EXPECT_EQ(RunTool("distances " + Shapes(3) + "--steps 2 --threads 1 --workers 2 --out " + out + " --resume --quiet")
-                .exit_code,
-            0);
+  // Another task's journal has another name: not in the way.
+  EXPECT_EQ(RunTool(PgaArgs(out, 3) + " --resume --quiet").exit_code, 0);
+  // More workers change no result: the journal is this run's.
+  const ToolRun more_workers = RunTool("distances " + Shapes(8) + "--steps 2 --threads 1 --workers 2 --out " + out +
+                                       " --resume --quiet");
+  EXPECT_EQ(more_workers.exit_code, 0) << more_workers.err;
   const ToolRun no_out = RunTool("distances " + Shapes(3) + "--steps 2 --resume");
   EXPECT_EQ(no_out.exit_code, 1);
   EXPECT_EQ(no_out.err, "shellspace: error: --resume needs --out DIR (the journal is DIR/distances.journal)\n");
@@ -251,8 +245,7 @@ TEST(CliResume, SigtermStopsCleanlyWithExitCode4AndTheJournalIntact) {
 }
 
 // Pairs that do not converge (one Newton iteration allowed) are recorded with their
-// residual, the others go on, the summary lists them and the exit code is 3; the
-// journal holds every pair, so a resumed run computes nothing and says the same.
+// residual, the others go on, the summary lists them and the exit code is 3.
 TEST(CliResume, UnconvergedPairsAreRecordedListedAndExit3) {
   const std::string out = testing::TempDir() + "/out";
   const std::string args = "distances " + Shapes(3) + "--steps 2 --threads 1 --max-iterations 1 --keep-unconverged --out " + out;
@@ -268,11 +261,7 @@ TEST(CliResume, UnconvergedPairsAreRecordedListedAndExit3) {
   ASSERT_GT(unconverged, 0u);
   ASSERT_EQ(summary["unconverged"].size(), unconverged);
   EXPECT_GT(summary["unconverged"][0]["el_residual"].get<double>(), 0.0);
-  const std::map<std::string, std::string> first = Outputs(out);
-  const ToolRun resumed = RunTool(args + " --resume");
-  EXPECT_EQ(resumed.exit_code, 3) << resumed.err;
-  EXPECT_NE(resumed.err.find("3 of 3 items already done"), std::string::npos) << resumed.err;
-  EXPECT_TRUE(Outputs(out) == first);
+  EXPECT_FALSE(fs::exists(out + "/distances.journal"));  // the run finished
 }
 
 // `mpirun -np N` with what this machine needs: more ranks than cores, and root.
@@ -298,10 +287,6 @@ TEST(CliMpi, DistancesAndPgaOnOneTwoAndThreeRanksWriteTheFilesOfOneProcess) {
     const ToolRun p = RunUnderMpi(ranks, PgaArgs(dir + "/pga") + " --quiet");
     ASSERT_EQ(p.exit_code, 0) << p.err;
     ExpectSameOutputs(PgaReference(), dir + "/pga");
-    if (ranks > 1) {
-      const nlohmann::json summary = nlohmann::json::parse(testing::ReadFile(dir + "/distances/summary.json"));
-      EXPECT_EQ(summary["ranks"], ranks);
-    }
   }
 }
 
@@ -335,8 +320,8 @@ TEST(CliMpi, AKilledSerialRunResumesOnThreeRanks) {
 TEST(CliMpi, AMismatchedJournalIsRefusedOnceWithExitCode1OnEveryRank) {
   SKIP_WITHOUT_MPI();
   const std::string out = testing::TempDir() + "/out";
-  ASSERT_EQ(RunTool("distances " + Shapes(3) + "--steps 2 --threads 1 --out " + out + " --quiet").exit_code, 0);
-  const ToolRun run = RunUnderMpi(2, "distances " + Shapes(3) + "--steps 3 --threads 1 --out " + out + " --resume");
+  ASSERT_TRUE(KillWhenPrinted(DistancesArgs(out), out + ".err", "pair 2/28"));
+  const ToolRun run = RunUnderMpi(2, "distances " + Shapes(8) + "--steps 3 --threads 1 --out " + out + " --resume");
   EXPECT_EQ(run.exit_code, 1);
   // Printed by rank 0 alone (mpirun adds its own lines after it).
   const std::string line = "shellspace: error: " + out +

@@ -1,6 +1,7 @@
 #include "commands/collection_run.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 
 namespace shellspace {
@@ -24,7 +25,13 @@ CollectionRun::CollectionRun(const std::string& task, const std::string& item, c
   options.task = task;
   options.journal = journal_;
   options.resume = output.resume;
-  if (!output.dir.empty()) options.prepare = [dir = output.dir] { CreateOutputFolder(dir); };
+  dir_ = output.dir;
+  if (!output.dir.empty()) {
+    options.prepare = [dir = output.dir, created = created_dir_] {
+      *created = !std::filesystem::exists(dir);
+      CreateOutputFolder(dir);
+    };
+  }
   options.cancelled = &StopOnSignals::Requested;
   if (!quiet_) {
     // Counted from this run's first item, so that the time left is this run's rate.
@@ -49,6 +56,13 @@ int CollectionRun::WorkersPerRank(int requested, int threads_per_item) const {
   if (requested > 0) return requested;
   const int node_size = distributed::Communicator::World().node_size();
   return std::max(1, DefaultNumThreads() / (std::max(1, threads_per_item) * node_size));
+}
+
+void CollectionRun::Finished() const {
+  if (!root() || journal_.empty()) return;
+  std::error_code error;
+  std::filesystem::remove(journal_, error);
+  if (*created_dir_ && std::filesystem::is_empty(dir_, error)) std::filesystem::remove(dir_, error);
 }
 
 int CollectionRun::Stopped(const Cancelled& stop) const {

@@ -44,12 +44,18 @@ class CollectionRun {
   int WorkersPerRank(int requested, int threads_per_item) const;
   // Whether progress and notes are silent (--quiet, --json, or not rank 0).
   bool quiet() const { return quiet_; }
+  // After the outputs are written (or, on exit code 3, deliberately not): removes the
+  // journal, which only an unfinished run keeps, and DIR if the run created it and
+  // left it empty, so that a finished run leaves DIR as the output policy says
+  // (commands.h, OutputFolder).
+  void Finished() const;
   // The one line of a stopped run (what finished is in the journal; --resume
   // continues); returns exit code 4.
   int Stopped(const Cancelled& stop) const;
 
  private:
-  std::string task_, item_, journal_;
+  std::string task_, item_, dir_, journal_;
+  std::shared_ptr<bool> created_dir_ = std::make_shared<bool>(false);
   bool quiet_ = false;
   StopOnSignals signals_;
   // OpenBLAS on one thread for the whole run, whatever runs beside it: its default

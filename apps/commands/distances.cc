@@ -105,9 +105,8 @@ int RunSettings(const DistancesSettings& s) {
   }
   std::vector<std::string> shapes;
   for (const std::string& path : paths) shapes.push_back(AbsolutePath(path));
-  nlohmann::json summary = internal::DistancesSummaryJson(
+  const nlohmann::json summary = internal::DistancesSummaryJson(
       options, d, shapes, {in.topology, options.interpolation.fixed.mask, material, s.terms, "", s.accuracy, files});
-  summary["ranks"] = distributed::Communicator::World().size();
   if (!out.empty()) WriteSummary(out, summary);
   if (s.output.json) {
     std::cout << summary.dump() << "\n";
@@ -126,6 +125,7 @@ int RunSettings(const DistancesSettings& s) {
     if (s.both_directions) std::printf("asymmetry max |E_ij - E_ji| / max E: %.3g\n", d.asymmetry);
     if (!out.empty()) std::printf("wrote energies.csv, distances.csv and summary.json to %s\n", out.c_str());
   }
+  run.Finished();
   if (!d.converged)
     return ReportUnconverged("distance matrix", UnconvergedMessage(d), s.output.dir, s.output.keep_unconverged);
   return 0;

@@ -180,10 +180,9 @@ int RunSettings(const PgaSettings& s) {
   }
   Eigen::VectorXd cumulative = explained;
   for (int j = 1; j < cumulative.size(); ++j) cumulative(j) += cumulative(j - 1);
-  nlohmann::json summary = internal::PgaSummaryJson(
+  const nlohmann::json summary = internal::PgaSummaryJson(
       s.steps, s.base.empty() ? "geodesic mean" : AbsolutePath(s.base), result, principal, paths, converged, message,
       {in.topology, options.fixed.mask, material, s.terms, "", s.accuracy, files});
-  summary["ranks"] = distributed::Communicator::World().size();
   std::string text;
   char line[200];
   if (s.base.empty()) {
@@ -201,7 +200,9 @@ int RunSettings(const PgaSettings& s) {
                   cumulative(j));
     text += line;
   }
-  return FinishRun(s.output, out, "pga", summary, converged, message, text);
+  const int code = FinishRun(s.output, out, "pga", summary, converged, message, text);
+  run.Finished();
+  return code;
 }
 
 }  // namespace
