@@ -154,7 +154,8 @@ void RegisterDistancesCommand(CLI::App* app) {
   command->add_option("--threads", s->options.interpolation.num_threads, "solver threads of each pair")
       ->capture_default_str();
   command->add_option("--workers", s->options.num_workers,
-                      "pairs solved at once (0: hardware threads / --threads); the results do not depend on it")
+                      "pairs solved at once per rank (0: hardware threads / --threads / ranks on the machine); the results do "
+                      "not depend on it")
       ->capture_default_str();
   AddOutputFlags(command, &s->output,
                  "write DIR/energies.csv, DIR/distances.csv and DIR/summary.json (and the journal "
