@@ -23,19 +23,22 @@
 // vertices (gauge.h, chosen on each pair's starting path) coincide. Every entry is
 // the result of Interpolate(s_i, s_j, K, material, interpolation) with exactly these
 // options, so it does not depend on num_workers or on the order the pairs run in
-// (a solve's last bits do depend on its own thread count, interpolation.num_threads).
+// (a solve's last bits do depend on its own thread count, interpolation.num_threads;
+// OpenBLAS runs on one thread while the pairs do, so that nothing else changes them).
 // Cost: one interpolation per pair, n (n - 1) / 2 of them (n (n - 1) with
 // both_directions), shared among the workers.
 #ifndef SHELLSPACE_DISTANCES_H_
 #define SHELLSPACE_DISTANCES_H_
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "shellspace/interpolation.h"
+#include "shellspace/item_source.h"
 #include "shellspace/material.h"
 #include "shellspace/termination.h"
 #include "shellspace/topology.h"
@@ -95,6 +98,12 @@ struct DistanceMatrixOptions {
   // also stops the others from starting; its error is rethrown. Without cancellation
   // the result does not depend on whether the predicate is set.
   std::function<bool()> cancelled;
+  // Where the pairs come from and their results go (item_source.h; item i is
+  // DistanceMatrix::pairs[i]); nullptr: every pair in this process. A source that
+  // spreads the pairs over processes (MPI) gives the matrix to one of them; the others
+  // return an empty DistanceMatrix (no pairs) after their share. `progress` reports the
+  // pairs this process solves.
+  std::shared_ptr<ItemSource> items;
 };
 
 struct DistanceMatrix {
