@@ -60,6 +60,7 @@ add_library(shellspace
   src/io/file_io.cc
   src/energy/path_energy.cc
   src/solvers/path_newton.cc
+  src/solvers/segment_groups.cc
   src/solvers/newton_system.cc
   src/model/element_graph.cc
   src/model/shape_graph.cc

@@ -11,6 +11,7 @@
 
 #include "commands/commands.h"
 #include "commands/scene.h"
+#include "distributed/communicator.h"
 #include "shellspace/mean.h"
 #include "shellspace/path_io.h"
 
@@ -91,8 +92,11 @@ int RunSettings(const MeanSettings& settings) {
   options.hessian = ParseName<HessianSource>(s.hessian, s.where);
   options.linear_solver = ParseName<NewtonLinearSolver>(s.linear_solver, s.where);
   options.ordering = ParseName<FillOrdering>(s.ordering, s.where);
-  options.progress = ProgressPrinter(s.output.quiet || s.output.json);
-  if (!s.save_scene.empty()) SaveScene(s.save_scene, WriteScene(s));
+  // Under mpirun the ranks share the solve (mean.h); rank 0 reports and writes.
+  const distributed::Communicator& world = distributed::Communicator::World();
+  options.processes = distributed::AsProcessGroup(world);
+  options.progress = ProgressPrinter(s.output.quiet || s.output.json || !world.is_root());
+  if (!s.save_scene.empty() && world.is_root()) SaveScene(s.save_scene, WriteScene(s));
   MeanReport report;
   GeodesicMeanResult result;
   if (s.geodesic) {
@@ -100,6 +104,7 @@ int RunSettings(const MeanSettings& settings) {
   } else {
     result.mean = ElasticAverage(in.topology, in.shapes, material, options, &report);
   }
+  if (!world.is_root()) return report.converged ? 0 : 3;  // (rank 0 reports the exit code's reason)
   const std::string out = OutputFolder(s.output.dir, report.converged, s.output.keep_unconverged);
   std::vector<std::string> files;
   if (!out.empty()) {

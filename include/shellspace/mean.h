@@ -39,6 +39,7 @@
 #include "shellspace/interpolation.h"
 #include "shellspace/material.h"
 #include "shellspace/path_energy.h"
+#include "shellspace/process_group.h"
 #include "shellspace/termination.h"
 #include "shellspace/topology.h"
 #include "shellspace/types.h"
@@ -73,6 +74,17 @@ struct MeanOptions {
   bool continue_to_rounding_floor = false;
   int max_iterations = 300;
   int num_threads = DefaultNumThreads();
+  // The processes that share the computation (process_group.h; default: this one).
+  // Every process calls with the same arguments and gets the same result, bit for bit
+  // that of one process with the same num_threads: the elastic average's inputs, the
+  // geodesic mean's paths (their initial geodesics, midpoints and their share of each
+  // joint Newton iteration: element evaluation, block factorizations and
+  // preconditioner solves) are dealt round-robin; the sums over them (the mean's
+  // gradient and Hessian block, the energy) are formed in input order on every
+  // process, and the rest of the iteration (CG's products, the line search) runs on
+  // each. Exchanged per Newton iteration: every path's gradient and Hessian values;
+  // per CG iteration: the preconditioned residual.
+  ProcessGroup processes;
   // Called once per Newton iteration with a one-line message (nullptr: silent).
   std::function<void(const std::string&)> progress;
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -115,14 +116,18 @@ struct NewtonResult {
 // Minimizes the graph's energy over its free shapes in `all` (one DOF basis per free
 // shape, from its starting position), to the relative tolerance of its gradient at
 // `scale` (all the graph's shapes; null: the start).
+// `segment_group`: the group of each of the graph's segments (one per input or path):
+// the sums over them run group by group, the same whatever MeanOptions::processes.
 NewtonResult SolveGraph(const Topology& topology, const Material& material, const MeanOptions& options,
-                        internal::ShapeGraph graph, NewtonLinearSolver linear_solver, std::vector<Positions>* all,
+                        internal::ShapeGraph graph, const std::vector<int>& segment_group,
+                        NewtonLinearSolver linear_solver, std::vector<Positions>* all,
                         const std::vector<Positions>* scale = nullptr) {
   std::vector<VertexDofs> dofs;
   for (int b = 0; b < graph.num_blocks(); ++b)
     dofs.push_back(ChooseVertexDofs(topology, (*all)[graph.shape(b)], options.fixed.mask));
   internal::PathNewtonProblem problem(topology, material, std::move(graph), std::move(dofs), options.fixed.mask,
                                       options.hessian, options.num_threads, options.reduce_model);
+  problem.SetSegmentGroups(segment_group, options.processes);
   problem.SetDroppedEnergy(*all);
   Eigen::VectorXd gradient;
   double el = 0.0;
@@ -168,10 +173,11 @@ Positions ElasticAverage(const Topology& topology, const std::vector<Positions>&
   std::vector<Positions> all = shapes;
   all.push_back(mean);
   std::vector<internal::ShapeSegment> segments;
+  std::vector<int> segment_group;
   for (int i = 0; i < n; ++i)
-    if (weights[i] > 0.0) segments.push_back({i, n, weights[i]});
+    if (weights[i] > 0.0) segment_group.push_back(static_cast<int>(segments.size())), segments.push_back({i, n, weights[i]});
   const NewtonResult r = SolveGraph(topology, material, options, internal::ShapeGraph(n + 1, {n}, segments),
-                                    options.linear_solver, &all);
+                                    segment_group, options.linear_solver, &all);
   mean = std::move(all.back());
   if (report) {
     *report = MeanReport();
@@ -216,6 +222,7 @@ NewtonResult SolveJointPaths(const Topology& topology, const std::vector<Positio
   std::vector<Positions> all = shapes, linear = shapes;
   std::vector<int> free_shapes, first_inner(n, -1);
   std::vector<internal::ShapeSegment> segments;
+  std::vector<int> segment_group;  // a group per path
   const int mean_index =
       n + (K - 1) * static_cast<int>(std::count_if(weights.begin(), weights.end(), [](double a) { return a > 0.0; }));
   Positions mean;
@@ -236,6 +243,7 @@ NewtonResult SolveJointPaths(const Topology& topology, const std::vector<Positio
       previous = index;
     }
     segments.push_back({previous, mean_index, weights[i] * K});
+    segment_group.resize(segments.size(), segment_group.empty() ? 0 : segment_group.back() + 1);
   }
   all.push_back(mean);
   linear.push_back(mean);
@@ -244,7 +252,7 @@ NewtonResult SolveJointPaths(const Topology& topology, const std::vector<Positio
   // and columns across all paths; the per-shape block factors do not.
   const NewtonResult r = SolveGraph(topology, material, options,
                                     internal::ShapeGraph(static_cast<int>(all.size()), free_shapes, segments),
-                                    NewtonLinearSolver::kBlockPcg, &all, &linear);
+                                    segment_group, NewtonLinearSolver::kBlockPcg, &all, &linear);
   for (int i = 0; i < n; ++i) {
     if (first_inner[i] < 0) continue;
     Path& path = (*paths)[i];
@@ -252,6 +260,44 @@ NewtonResult SolveJointPaths(const Topology& topology, const std::vector<Positio
     path.back() = all.back();
   }
   return r;
+}
+
+// paths[i] = solve(i, &its Newton iterations) for every i with a_i > 0, path i solved
+// by process i mod size (MeanOptions::processes) and then sent to every process; the
+// iterations are added to *iterations. Each solve depends only on its path's inputs.
+void SolveEachPath(const std::vector<double>& weights, const ProcessGroup& processes,
+                   const std::function<Path(int, int*)>& solve, std::vector<Path>* paths, int* iterations) {
+  const int n = static_cast<int>(weights.size());
+  const bool distributed = processes.distributed();
+  auto mine = [&](int i) { return !distributed || i % processes.size == processes.rank; };
+  std::vector<double> buffer;  // per own path: iterations, shapes, vertices, then the coordinates
+  for (int i = 0; i < n; ++i) {
+    if (weights[i] <= 0.0 || !mine(i)) continue;
+    int its = 0;
+    (*paths)[i] = solve(i, &its);
+    *iterations += its;
+    if (!distributed) continue;
+    const Path& path = (*paths)[i];
+    buffer.push_back(its);
+    buffer.push_back(static_cast<double>(path.size()));
+    buffer.push_back(static_cast<double>(path.front().rows()));
+    for (const Positions& shape : path) buffer.insert(buffer.end(), shape.data(), shape.data() + shape.size());
+  }
+  if (!distributed) return;
+  const std::vector<std::vector<double>> all = processes.AllGather(buffer);
+  std::vector<std::size_t> at(processes.size, 0);
+  for (int i = 0; i < n; ++i) {
+    if (weights[i] <= 0.0) continue;
+    const int r = i % processes.size;
+    const double* p = all[r].data() + at[r];
+    const int shapes = static_cast<int>(p[1]), rows = static_cast<int>(p[2]);
+    at[r] += 3 + static_cast<std::size_t>(shapes) * rows * 3;
+    if (r == processes.rank) continue;
+    *iterations += static_cast<int>(p[0]);
+    Path& path = (*paths)[i];
+    path.assign(shapes, Positions(rows, 3));
+    for (int k = 0; k < shapes; ++k) std::copy_n(p + 3 + static_cast<std::size_t>(k) * rows * 3, rows * 3, path[k].data());
+  }
 }
 
 // The K-step geodesic mean's paths from `mean` (paths empty where a_i = 0), and the
@@ -276,34 +322,36 @@ std::vector<Path> InitialPaths(const Topology& topology, const std::vector<Posit
     *iterations += r.newton.iterations;
     InterpolationOptions midpoint = PathOptions(options, kInitialPathRelativeTolerance);
     midpoint.coarse_to_fine = false;
-    internal::PathNewtonCache cache;  // every midpoint solve has one inner shape
-    for (int i = 0; i < n; ++i) {
-      if (coarse[i].empty()) continue;
-      Path& path = paths[i];
+    SolveEachPath(weights, options.processes, [&](int i, int* its) {
+      internal::PathNewtonCache cache;  // the path's midpoint solves (one per process' path, as above)
+      Path path;
       for (int j = 0; j < K / 2; ++j) {
         InterpolationReport report;
         const Path triple =
             internal::Interpolate(topology, coarse[i][j], coarse[i][j + 1], 2, material, midpoint, &report, &cache);
-        *iterations += report.iterations + report.coarse_iterations;
+        *its += report.iterations + report.coarse_iterations;
         path.push_back(coarse[i][j]);
         path.push_back(triple[1]);
       }
       path.push_back(coarse[i].back());
-    }
+      return path;
+    }, &paths, iterations);
     if (options.progress) options.progress("geodesic mean: midpoints inserted, solving with K = " + std::to_string(K));
     return paths;
   }
   const InterpolationOptions geodesic = PathOptions(options, kInitialPathRelativeTolerance);
-  internal::PathNewtonCache cache;  // the n geodesics share one structure
-  for (int i = 0; i < n; ++i) {
-    if (weights[i] <= 0.0) continue;
+  SolveEachPath(weights, options.processes, [&](int i, int* its) {
+    // A cache per path: a solve's last bits may depend on the solves its cache served
+    // before, and which paths a process solves depends on the number of processes.
+    internal::PathNewtonCache cache;
     if (options.progress)
       options.progress("geodesic mean: initial path " + std::to_string(i + 1) + " of " + std::to_string(n) +
                        " (K = " + std::to_string(K) + ")");
     InterpolationReport report;
-    paths[i] = internal::Interpolate(topology, shapes[i], mean, K, material, geodesic, &report, &cache);
-    *iterations += report.iterations + report.coarse_iterations;
-  }
+    Path path = internal::Interpolate(topology, shapes[i], mean, K, material, geodesic, &report, &cache);
+    *its = report.iterations + report.coarse_iterations;
+    return path;
+  }, &paths, iterations);
   return paths;
 }
 

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "shellspace/process_group.h"
+
 namespace shellspace {
 namespace distributed {
 
@@ -83,6 +85,17 @@ class Communicator {
   Communicator(int rank, int size) : rank_(rank), size_(size) {}
   int rank_ = 0, size_ = 1;
 };
+
+// The library's view of these processes (shellspace/process_group.h), for the
+// computations that share one solve among them (MeanOptions::processes): AllGather.
+inline ProcessGroup AsProcessGroup(const Communicator& communicator) {
+  ProcessGroup group;
+  group.rank = communicator.rank();
+  group.size = communicator.size();
+  if (communicator.size() > 1)
+    group.all_gather = [&communicator](const std::vector<double>& values) { return communicator.AllGather(values); };
+  return group;
+}
 
 }  // namespace distributed
 }  // namespace shellspace

@@ -10,7 +10,14 @@ namespace shellspace {
 namespace internal {
 
 BlockPcg::BlockPcg(std::vector<int> offsets, int num_threads)
-    : offsets_(std::move(offsets)), num_threads_(num_threads) {}
+    : offsets_(std::move(offsets)), num_threads_(num_threads) {
+  for (int b = 0; b < num_blocks(); ++b) solved_.push_back(b);
+}
+
+void BlockPcg::SetSolvedBlocks(std::vector<int> blocks, std::function<void(double* z)> share) {
+  solved_ = std::move(blocks);
+  share_ = std::move(share);
+}
 
 Eigen::VectorXd BlockPcg::Solve(const Eigen::SparseMatrix<double>& upper, const Eigen::VectorXd& b, double forcing,
                                 int max_iterations, const HalfSolve& forward, const HalfSolve& backward,
@@ -90,28 +97,30 @@ const Eigen::VectorXd& BlockPcg::Multiply(const Eigen::SparseMatrix<double>& h, 
 Eigen::VectorXd BlockPcg::Precondition(const Eigen::VectorXd& r, const HalfSolve& forward,
                                        const HalfSolve& backward) const {
   Eigen::VectorXd z = r;
-  const int blocks = num_blocks();
+  const int blocks = static_cast<int>(solved_.size());
   const int threads = std::max(1, std::min(num_threads_, blocks));
   const int whole = blocks - blocks % threads;  // blocks [0, whole) solved whole
   std::vector<std::atomic<bool>> forward_done(blocks);
   for (auto& flag : forward_done) flag = false;
-  auto data = [&](int b) { return z.data() + offsets_[b]; };
+  auto data = [&](int i) { return z.data() + offsets_[solved_[i]]; };
+  auto block = [&](int i) { return solved_[i]; };
   RunOnThreads(threads, [&](int t) {
-    for (int b = whole; b < blocks; ++b)  // forward halves first
-      if ((threads - 1 - (b - whole)) % threads == t) {
-        forward(b, data(b));
-        forward_done[b] = true;
+    for (int i = whole; i < blocks; ++i)  // forward halves first
+      if ((threads - 1 - (i - whole)) % threads == t) {
+        forward(block(i), data(i));
+        forward_done[i] = true;
       }
-    for (int b = t; b < whole; b += threads) {
-      forward(b, data(b));
-      backward(b, data(b));
+    for (int i = t; i < whole; i += threads) {
+      forward(block(i), data(i));
+      backward(block(i), data(i));
     }
-    for (int b = whole; b < blocks; ++b)  // backward halves last
-      if ((b - whole) % threads == t) {
-        while (!forward_done[b]) std::this_thread::yield();
-        backward(b, data(b));
+    for (int i = whole; i < blocks; ++i)  // backward halves last
+      if ((i - whole) % threads == t) {
+        while (!forward_done[i]) std::this_thread::yield();
+        backward(block(i), data(i));
       }
   });
+  if (share_) share_(z.data());
   return z;
 }
 

@@ -49,12 +49,19 @@ class BlockPcg {
   // lives until the next call.
   const Eigen::VectorXd& Multiply(const Eigen::SparseMatrix<double>& upper, const Eigen::VectorXd& p) const;
 
+  // Only `blocks` (ascending) are solved by this process' Precondition; `share(z)` then
+  // fills in the others' entries of z (from the processes that solved them). Default:
+  // every block solved here.
+  void SetSolvedBlocks(std::vector<int> blocks, std::function<void(double* z)> share);
+
   // M^{-1} r.
   Eigen::VectorXd Precondition(const Eigen::VectorXd& r, const HalfSolve& forward, const HalfSolve& backward) const;
 
  private:
   std::vector<int> offsets_;
   int num_threads_;
+  std::vector<int> solved_;  // the blocks Precondition solves
+  std::function<void(double*)> share_;
   mutable std::vector<Eigen::VectorXd> products_;  // Multiply's per-thread sums
 };
 

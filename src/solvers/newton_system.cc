@@ -6,6 +6,8 @@
 #include <exception>
 #include <limits>
 
+#include "shellspace/types.h"
+
 #include "core/parallel.h"
 #include "linalg/cholmod_views.h"
 #include "linalg/supernodal_cholesky.h"
@@ -76,6 +78,15 @@ std::vector<int> BlockOffsets(const PathNewtonProblem& problem) {
   return offsets;
 }
 
+// The blocks this process factorizes and solves: all of them, or with segment groups
+// its own.
+std::vector<int> OwnBlocks(const PathNewtonProblem& problem) {
+  std::vector<int> blocks;
+  for (int b = 0; b < problem.num_blocks(); ++b)
+    if (!problem.segment_groups() || problem.segment_groups()->Owns(b)) blocks.push_back(b);
+  return blocks;
+}
+
 }  // namespace
 
 // (K = 2: one block; kBlockPcg then differs from kCholesky only where H is indefinite:
@@ -85,7 +96,10 @@ NewtonSystem::NewtonSystem(const PathNewtonProblem& problem, NewtonLinearSolver 
       solver_(solver),
       ordering_(ordering),
       full_(std::make_unique<ShiftedCholesky>(ordering, problem.num_threads())),
-      pcg_(BlockOffsets(problem), problem.num_threads()) {}
+      pcg_(BlockOffsets(problem), problem.num_threads()) {
+  if (const SegmentGroups* groups = problem.segment_groups())
+    pcg_.SetSolvedBlocks(OwnBlocks(problem), [groups](double* z) { groups->ShareBlocks(z); });
+}
 
 NewtonSystem::~NewtonSystem() = default;
 
@@ -99,14 +113,17 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
     return true;
   }
   // The blocks are factorized concurrently on the problem's threads (BLAS then runs
-  // single-threaded, SerialBlas).
+  // single-threaded, SerialBlas); with segment groups each process factorizes its own.
+  const SegmentGroups* groups = problem_.segment_groups();
   const int num_blocks = problem_.num_blocks();
   while (static_cast<int>(blocks_.size()) < num_blocks) blocks_.push_back(std::make_unique<ShiftedCholesky>(ordering_, problem_.num_threads()));
-  std::vector<double> shifts(num_blocks, 0.0);
-  std::vector<std::exception_ptr> errors(num_blocks);
+  const std::vector<int> mine = OwnBlocks(problem_);
+  std::vector<double> shifts(mine.size(), 0.0);
+  std::vector<std::exception_ptr> errors(mine.size());
   std::atomic<bool> definite(true);
-  ForEachOnThreads(problem_.num_threads(), num_blocks, [&](int b) {
+  ForEachOnThreads(problem_.num_threads(), static_cast<int>(mine.size()), [&](int i) {
     if (!definite) return;
+    const int b = mine[i];
     try {
       const int begin = problem_.block_offset(b), size = problem_.block_offset(b + 1) - begin;
       const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
@@ -114,16 +131,27 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
       if (!allow_shift) {
         if (!blocks_[b]->TryFactorize(block)) definite = false;
       } else {
-        shifts[b] = blocks_[b]->Factorize(block);
+        shifts[i] = blocks_[b]->Factorize(block);
       }
     } catch (...) {
-      errors[b] = std::current_exception();
+      errors[i] = std::current_exception();
       definite = false;
     }
   });
+  const bool failed = std::any_of(errors.begin(), errors.end(), [](const std::exception_ptr& e) { return bool(e); });
+  // Every process takes the same branch: a failure or indefinite block anywhere is everyone's.
+  const bool failed_anywhere = groups ? !groups->processes().AllOf(!failed) : failed;
   for (const std::exception_ptr& error : errors)
     if (error) std::rethrow_exception(error);
-  if (!definite) return false;
+  if (failed_anywhere) throw Error("Newton: a block factorization failed in another process");
+  if (groups ? !groups->processes().AllOf(definite) : !definite) return false;
+  if (groups) {
+    shifts = groups->GatherBlockValues(shifts);
+    std::vector<double> flops, nonzeros;
+    for (int b : mine) flops.push_back(blocks_[b]->flops()), nonzeros.push_back(blocks_[b]->factor_nonzeros());
+    block_flops_ = groups->GatherBlockValues(flops);
+    block_factor_nonzeros_ = groups->GatherBlockValues(nonzeros);
+  }
   for (double s : shifts) *shift = std::max(*shift, s);
   have_factors_ = true;
   return true;
@@ -137,13 +165,21 @@ void NewtonSystem::Reset() {
 
 double NewtonSystem::FactorizationWork() const {
   double flops = 0.0;
-  for (const auto& block : blocks_) flops += block->flops();
+  if (problem_.segment_groups()) {
+    for (double f : block_flops_) flops += f;
+  } else {
+    for (const auto& block : blocks_) flops += block->flops();
+  }
   return flops;
 }
 
 double NewtonSystem::CgIterationWork(const Eigen::SparseMatrix<double>& hessian) const {
   double flops = 4.0 * static_cast<double>(hessian.nonZeros());
-  for (const auto& block : blocks_) flops += 4.0 * block->factor_nonzeros();
+  if (problem_.segment_groups()) {
+    for (double n : block_factor_nonzeros_) flops += 4.0 * n;
+  } else {
+    for (const auto& block : blocks_) flops += 4.0 * block->factor_nonzeros();
+  }
   return kCgFlopWeight * flops;
 }
 

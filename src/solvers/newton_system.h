@@ -6,7 +6,9 @@
 // shape, concurrently) and runs conjugate gradients on H preconditioned by them
 // (linalg/block_pcg.h); the factors may be kept for later iterations, and the work
 // model below (in factorization flops, not timings, so that runs are reproducible)
-// decides when.
+// decides when. With segment groups (segment_groups.h) each process factorizes and
+// solves its own blocks and the solves are shared, so that every process runs the same
+// CG.
 #ifndef SHELLSPACE_SRC_SOLVERS_NEWTON_SYSTEM_H_
 #define SHELLSPACE_SRC_SOLVERS_NEWTON_SYSTEM_H_
 
@@ -77,6 +79,8 @@ class NewtonSystem {
   std::vector<std::unique_ptr<ShiftedCholesky>> blocks_;
   BlockPcg pcg_;
   bool have_factors_ = false;
+  // With segment groups: every block's analysis counts, from the process that owns it.
+  std::vector<double> block_flops_, block_factor_nonzeros_;
 };
 
 }  // namespace internal

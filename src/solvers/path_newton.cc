@@ -74,6 +74,14 @@ void PathNewtonProblem::Rebind(const std::vector<VertexDofs>& dofs) {
   }
 }
 
+void PathNewtonProblem::SetSegmentGroups(const std::vector<int>& segment_group,
+                                         const ProcessGroup& processes) {
+  std::vector<int> offsets;
+  for (int b = 0; b <= num_blocks(); ++b) offsets.push_back(block_offset(b));
+  groups_ = std::make_shared<const SegmentGroups>(shapes_, segment_group, offsets, assembly_.pattern(),
+                                                  topology_.num_vertices, processes);
+}
+
 void PathNewtonProblem::SetDroppedEnergy(const Path& path) {
   dropped_energy_ = DroppedEnergy(topology_, path, shapes_, material_, model_);
 }
@@ -91,26 +99,41 @@ double PathNewtonProblem::Energy(const Path& path) const {
   // Factored by the first weight, so that a path's equal weights K multiply its sum once.
   const std::vector<ShapeSegment>& segments = shapes_.segments();
   const double unit = segments.front().weight;
+  // The sum over segments [begin, end), +infinity where a triangle degenerates.
+  auto sum = [&](int begin, int end) {
+    double energy = 0.0;
+    Element<3> face;
+    Element<4> hinge;
+    for (int k = begin; k < end; ++k) {
+      const ShapeSegment& segment = segments[k];
+      const double* x = path[segment.undeformed].data();
+      const double* y = path[segment.deformed].data();
+      const double r = segment.weight / unit;
+      for (const std::array<int, 3>& v : graph_.triangles()) {
+        const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
+        const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
+        if (!EvaluateMembraneElement(source_, material_, xs, ys, ElementOrder::kValue, &face))
+          return std::numeric_limits<double>::infinity();
+        energy += r * face.energy;
+      }
+      for (const std::array<int, 4>& v : graph_.hinges()) {
+        const double* xs[4] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2], x + 3 * v[3]};
+        const double* ys[4] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2], y + 3 * v[3]};
+        if (!EvaluateHingeElement(source_, xs, ys, ElementOrder::kValue, &hinge))
+          return std::numeric_limits<double>::infinity();
+        energy += r * (material_.bending_weight * hinge.energy);
+      }
+    }
+    return energy;
+  };
   double energy = 0.0;
-  Element<3> face;
-  Element<4> hinge;
-  for (const ShapeSegment& segment : segments) {
-    const double* x = path[segment.undeformed].data();
-    const double* y = path[segment.deformed].data();
-    const double r = segment.weight / unit;
-    for (const std::array<int, 3>& v : graph_.triangles()) {
-      const double* xs[3] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2]};
-      const double* ys[3] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2]};
-      if (!EvaluateMembraneElement(source_, material_, xs, ys, ElementOrder::kValue, &face))
-        return std::numeric_limits<double>::infinity();
-      energy += r * face.energy;
-    }
-    for (const std::array<int, 4>& v : graph_.hinges()) {
-      const double* xs[4] = {x + 3 * v[0], x + 3 * v[1], x + 3 * v[2], x + 3 * v[3]};
-      const double* ys[4] = {y + 3 * v[0], y + 3 * v[1], y + 3 * v[2], y + 3 * v[3]};
-      if (!EvaluateHingeElement(source_, xs, ys, ElementOrder::kValue, &hinge)) return std::numeric_limits<double>::infinity();
-      energy += r * (material_.bending_weight * hinge.energy);
-    }
+  if (!groups_) {
+    energy = sum(0, static_cast<int>(segments.size()));
+  } else {
+    std::vector<double> mine;
+    for (int g = 0; g < groups_->num_groups(); ++g)
+      if (groups_->Evaluates(g)) mine.push_back(sum(groups_->segment_begin(g), groups_->segment_begin(g + 1)));
+    energy = groups_->SumEnergies(mine);
   }
   energy = unit * energy + dropped_energy_;
   return std::isfinite(energy) ? energy : std::numeric_limits<double>::infinity();
@@ -138,6 +161,7 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   }
   std::vector<double> energies(threads, 0.0);
   std::vector<int> finite(threads, 1);
+  int begin = 0, end = static_cast<int>(segments.size());  // the segments evaluated
   // Owner computes: thread t evaluates the elements touching its vertices and writes
   // only their gradient entries and the Hessian columns of their nodes (race-free,
   // straight into the output); elements on a partition boundary are evaluated twice.
@@ -146,7 +170,7 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
     const PathScatterTarget target{t, &owner, full_gradient_.data(), gradient_magnitude_.data(), values};
     Element<3> face;
     Element<4> hinge;
-    for (int k = 0; k < static_cast<int>(segments.size()); ++k) {
+    for (int k = begin; k < end; ++k) {
       const ShapeSegment& segment = segments[k];
       const double* x = path[segment.undeformed].data();
       const double* y = path[segment.deformed].data();
@@ -185,10 +209,32 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
       }
     }
   };
-  RunOnThreads(threads, work);
+  // The energy of segments [begin, end) and whether it is finite.
+  auto evaluate = [&](int first, int last, bool* all_finite) {
+    begin = first, end = last;
+    std::fill(energies.begin(), energies.end(), 0.0);
+    std::fill(finite.begin(), finite.end(), 1);
+    RunOnThreads(threads, work);
+    double energy = 0.0;
+    *all_finite = true;
+    for (int t = 0; t < threads; ++t) energy += energies[t], *all_finite = *all_finite && finite[t];
+    return energy;
+  };
   double total_energy = 0.0;
   bool all_finite = true;
-  for (int t = 0; t < threads; ++t) total_energy += energies[t], all_finite = all_finite && finite[t];
+  if (!groups_) {
+    total_energy = evaluate(begin, end, &all_finite);
+  } else {
+    const SegmentGroups::Output out{full_gradient_.data(), gradient_magnitude_.data(), values};
+    std::vector<double> buffer;
+    for (int g = 0; g < groups_->num_groups(); ++g) {
+      if (!groups_->Evaluates(g)) continue;
+      bool group_finite = true;
+      const double energy = evaluate(groups_->segment_begin(g), groups_->segment_begin(g + 1), &group_finite);
+      groups_->Pack(g, energy, group_finite, out, &buffer);
+    }
+    total_energy = groups_->Unpack(buffer, out, &all_finite);
+  }
   // Reduce the gradient and take the Euler-Lagrange residual over non-fixed vertices.
   gradient->setZero(num_unknowns_);
   double el = 0.0, scale = 0.0;

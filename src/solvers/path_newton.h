@@ -34,6 +34,7 @@
 #include "model/element_graph.h"
 #include "model/model_reduction.h"
 #include "model/shape_graph.h"
+#include "solvers/segment_groups.h"
 
 namespace shellspace {
 namespace internal {
@@ -107,6 +108,16 @@ class PathNewtonProblem {
   // (Matches). The pattern, the unknowns' order and everything built on them stay.
   void Rebind(const std::vector<VertexDofs>& dofs);
 
+  // Splits the segments into groups (segment_groups.h: `segment_group[k]` for segment k,
+  // 0, 1, ... in segment order) that Energy and Evaluate sum one by one, the shared
+  // entries in group order, and deals them, the blocks' factorizations and solves to
+  // the processes of `processes` (process_group.h); every process
+  // then calls Energy, Evaluate and the Newton method in step. The results do not
+  // depend on the number of processes (they do on the groups).
+  void SetSegmentGroups(const std::vector<int>& segment_group, const ProcessGroup& processes);
+  // Null unless SetSegmentGroups was called.
+  const SegmentGroups* segment_groups() const { return groups_.get(); }
+
   // Records the energy of the left-out elements at `path` (constant while only the
   // unknowns move), so that Energy and Evaluate return the full E.
   void SetDroppedEnergy(const Path& path);
@@ -172,6 +183,7 @@ class PathNewtonProblem {
   // free shapes) and the Hessian columns of its nodes. Per-thread copies of the Hessian
   // instead (tens of MB each) would cost as much to zero and sum as the scattering.
   ElementPartition partition_;
+  std::shared_ptr<const SegmentGroups> groups_;
   // Evaluate's full-coordinate gradient and its magnitude (kept between calls).
   mutable Eigen::VectorXd full_gradient_, gradient_magnitude_;
 };
