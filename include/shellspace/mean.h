@@ -83,7 +83,8 @@ struct MeanOptions {
   // gradient and Hessian block, the energy) are formed in input order on every
   // process, and the rest of the iteration (CG's products, the line search) runs on
   // each. Exchanged per Newton iteration: every path's gradient and Hessian values;
-  // per CG iteration: the preconditioned residual.
+  // per CG iteration: the preconditioned residual. (Inside both means BLAS runs on one
+  // thread, since OpenBLAS's rounding follows the cores a process may use.)
   ProcessGroup processes;
   // Called once per Newton iteration with a one-line message (nullptr: silent).
   std::function<void(const std::string&)> progress;

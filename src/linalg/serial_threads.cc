@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <limits>
 #include <mutex>
 
 namespace shellspace {
@@ -32,6 +33,8 @@ OpenBlas& TheOpenBlas() {
 }
 
 }  // namespace
+
+SerialBlas::SerialBlas() : SerialBlas(std::numeric_limits<int>::max()) {}
 
 SerialBlas::SerialBlas(int solver_threads) : active_(solver_threads > 1 && TheOpenBlas().set != nullptr) {
   if (!active_) return;

@@ -44,8 +44,12 @@ class SerialOpenMp {
 };
 
 // Active only if `solver_threads` > 1 (a single-threaded solver leaves the cores to BLAS).
+// Without an argument always active: for results whose last bits must not depend on
+// the cores the process may use (OpenBLAS sizes its pool by them, and its dense
+// kernels' rounding follows; mpirun binds each rank to a core).
 class SerialBlas {
  public:
+  SerialBlas();
   explicit SerialBlas(int solver_threads);
   ~SerialBlas();
   SerialBlas(const SerialBlas&) = delete;
