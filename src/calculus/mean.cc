@@ -162,8 +162,10 @@ void FillReport(const NewtonResult& r, MeanReport* report) {
 Positions ElasticAverage(const Topology& topology, const std::vector<Positions>& shapes, const Material& material,
                          const MeanOptions& options, MeanReport* report) {
   const Clock::time_point start = Clock::now();
-  // The same bits in every process of a run and in a process alone (MeanOptions::processes).
-  internal::SerialBlas serial_blas;
+  // The same bits in every process of a run and in a process alone (MeanOptions::processes):
+  // OpenBLAS sizes its pool by the cores the process may use (mpirun binds each rank to
+  // a core), and its dense kernels' rounding follows.
+  internal::SerialBlas serial_blas{internal::SerialBlas::Always{}};
   material.Validate();
   CheckCollection(topology, shapes, options, "elastic average");
   const int n = static_cast<int>(shapes.size());
@@ -363,7 +365,7 @@ std::vector<Path> InitialPaths(const Topology& topology, const std::vector<Posit
 GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Positions>& shapes, int num_steps,
                                 const Material& material, const MeanOptions& options, MeanReport* report) {
   const Clock::time_point start = Clock::now();
-  internal::SerialBlas serial_blas;  // (as ElasticAverage's)
+  internal::SerialBlas serial_blas{internal::SerialBlas::Always{}};  // (as ElasticAverage's)
   material.Validate();
   CheckCollection(topology, shapes, options, "geodesic mean");
   if (num_steps < 1) throw Error("geodesic mean: the number of steps K must be >= 1, got " + std::to_string(num_steps));

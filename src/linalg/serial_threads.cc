@@ -2,7 +2,6 @@
 
 #include <dlfcn.h>
 
-#include <limits>
 #include <mutex>
 
 namespace shellspace {
@@ -33,8 +32,6 @@ OpenBlas& TheOpenBlas() {
 }
 
 }  // namespace
-
-SerialBlas::SerialBlas() : SerialBlas(std::numeric_limits<int>::max()) {}
 
 SerialBlas::SerialBlas(int solver_threads) : active_(solver_threads > 1 && TheOpenBlas().set != nullptr) {
   if (!active_) return;

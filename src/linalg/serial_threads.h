@@ -44,13 +44,14 @@ class SerialOpenMp {
 };
 
 // Active only if `solver_threads` > 1 (a single-threaded solver leaves the cores to BLAS).
-// Without an argument always active: for results whose last bits must not depend on
-// the cores the process may use (OpenBLAS sizes its pool by them, and its dense
-// kernels' rounding follows; mpirun binds each rank to a core).
+// With Always, active whatever the threads: the collections' items (distances.h, pga.h)
+// then have last bits that depend on their own thread count only, not on how many run
+// beside them, in this process or in others (item_source.h).
 class SerialBlas {
  public:
-  SerialBlas();
+  struct Always {};
   explicit SerialBlas(int solver_threads);
+  explicit SerialBlas(Always) : SerialBlas(2) {}
   ~SerialBlas();
   SerialBlas(const SerialBlas&) = delete;
   SerialBlas& operator=(const SerialBlas&) = delete;
