@@ -61,6 +61,13 @@ row modes "6 eigenmodes of the metric, hexagon with bump, and a shot" "$cli" mod
 row mean "elastic average of the plate collection" "$cli" mean --list data/collection/shapes.txt --json
 row geodesic_mean "geodesic mean of the plate collection, K = 2" \
     "$cli" mean --list data/collection/shapes.txt --geodesic --steps 2 --json
+# The geodesic mean shared by two MPI ranks of one thread each (docs/collections.md), where
+# the tool has MPI: the same result as the row above (one process, its default threads).
+if command -v mpirun > /dev/null && ldd "$cli" | grep -q libmpi; then
+  row geodesic_mean_mpi2 "geodesic mean of the plate collection, K = 2, mpirun -np 2, one thread per rank" \
+      mpirun --allow-run-as-root --oversubscribe -np 2 "$cli" mean --list data/collection/shapes.txt --geodesic \
+      --steps 2 --threads 1 --json
+fi
 row pga "PGA of the plate collection at its geodesic mean, K = 2 (one principal geodesic)" \
     "$cli" pga --list data/collection/shapes.txt --steps 2 --modes 1 --json
 row distances "distance matrix of the plate collection, K = 2 (45 pairs)" \
@@ -203,9 +210,9 @@ def parse(rid, out):
         d = cli_json(out)
         values = ", ".join(f"{m['eigenvalue']:.4g}" for m in d["modes"][:3])
         return f"eigenvalues {values}, ...", d["seconds"] + d["shot"]["seconds"]
-    if rid in ("mean", "geodesic_mean"):
+    if rid in ("mean", "geodesic_mean", "geodesic_mean_mpi2"):
         d = cli_json(out)
-        extra = f" + {d['elastic_average_iterations'] + d['coarse_iterations']} start" if rid == "geodesic_mean" else ""
+        extra = f" + {d['elastic_average_iterations'] + d['coarse_iterations']} start" if rid != "mean" else ""
         return (f"objective {d['objective']:.10g}, {d['iterations']}{extra} iterations, "
                 f"gradient {sci(d['el_residual'])}"), d["seconds"]
     if rid == "pga":

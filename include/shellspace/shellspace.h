@@ -29,6 +29,7 @@
 #include "shellspace/pga.h"
 #include "shellspace/pga_model_io.h"
 #include "shellspace/procedural.h"
+#include "shellspace/process_group.h"
 #include "shellspace/reference.h"
 #include "shellspace/shape.h"
 #include "shellspace/spline.h"
