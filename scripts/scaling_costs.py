@@ -15,7 +15,7 @@ result record of a pair; a logarithm's 3 m coordinates; the per-path share of th
 gradient and Hessian values that the ranks exchange per iteration).
 
 Usage: python3 scripts/scaling_costs.py [--cli build/shellspace] [--faces DIR]
-           [--out docs/scaling_costs.json]
+           [--faces-from-performance] [--out docs/scaling_costs.json]
 """
 import argparse
 import json
@@ -35,14 +35,23 @@ NEWTON_LINE = re.compile(r"newton: (\d+) iterations .*?, ([0-9.]+) s \(derivativ
 
 
 def run(args, out):
-    """Runs the tool with --out `out`, returns (summary, stderr, wall seconds)."""
+    """Runs the tool with --out `out`, returns (summary, stderr, its CPU seconds over its
+    wall seconds). The summaries' times are wall times: on a machine shared with other
+    work a one-thread run gets only part of a core, and this ratio converts them back
+    to one core's."""
     start = time.monotonic()
-    proc = subprocess.run(args + ["--out", out, "--threads", "1"], capture_output=True, text=True)
-    wall = time.monotonic() - start
-    if proc.returncode != 0:
-        sys.exit(f"scaling_costs: {' '.join(args)} failed ({proc.returncode}): {proc.stderr.strip()[-400:]}")
+    with tempfile.TemporaryFile("w+") as err:
+        proc = subprocess.Popen(args + ["--out", out, "--threads", "1"], stdout=subprocess.DEVNULL, stderr=err,
+                                text=True)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.monotonic() - start
+        err.seek(0)
+        stderr = err.read()
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        sys.exit(f"scaling_costs: {' '.join(args)} failed ({code}): {stderr.strip()[-400:]}")
     with open(os.path.join(out, "summary.json")) as f:
-        return json.load(f), proc.stderr, wall
+        return json.load(f), stderr, min(1.0, (usage.ru_utime + usage.ru_stime) / wall)
 
 
 def plate_list():
@@ -52,35 +61,37 @@ def plate_list():
 
 
 def distances(cli, shapes, extra, K, tmp, label):
-    summary, _, wall = run([cli, "distances", *shapes, "--steps", str(K), "--workers", "1", "--quiet", *extra],
-                           os.path.join(tmp, "d_" + label))
+    summary, _, cpu = run([cli, "distances", *shapes, "--steps", str(K), "--workers", "1", "--quiet", *extra],
+                          os.path.join(tmp, "d_" + label))
     return {"label": label, "steps_K": K, "vertices": summary["vertices"], "faces": summary["faces"],
-            "pair_seconds": [p["seconds"] for p in summary["pairs"]],
+            "pair_seconds": [cpu * p["seconds"] for p in summary["pairs"]],
             "pair_iterations": [p["iterations"] + p["coarse_iterations"] for p in summary["pairs"]],
-            "seconds": summary["seconds"], "wall_seconds": wall}
+            "seconds": cpu * summary["seconds"], "cpu_over_wall": cpu}
 
 
 def pga(cli, shapes, extra, K, tmp, label):
-    summary, _, wall = run([cli, "pga", *shapes, "--steps", str(K), "--modes", "1", "--quiet", *extra],
-                           os.path.join(tmp, "p_" + label))
+    summary, _, cpu = run([cli, "pga", *shapes, "--steps", str(K), "--modes", "1", "--quiet", *extra],
+                          os.path.join(tmp, "p_" + label))
     return {"label": label, "steps_K": K, "vertices": summary["vertices"], "faces": summary["faces"],
             "shapes": summary["shapes"],
-            "logarithm_seconds": [l["seconds"] for l in summary["logarithms"]],
-            "mean_seconds": summary["mean"]["seconds"], "seconds": summary["seconds"], "wall_seconds": wall}
+            "logarithm_seconds": [cpu * l["seconds"] for l in summary["logarithms"]],
+            "mean_seconds": cpu * summary["mean"]["seconds"], "seconds": cpu * summary["seconds"],
+            "cpu_over_wall": cpu}
 
 
 def mean_split(cli, shapes, extra, K, tmp, label):
     """The final joint solve's per-iteration split (its closing `newton:` line is the last)."""
-    summary, stderr, _ = run([cli, "mean", *shapes, "--geodesic", "--steps", str(K), *extra],
-                             os.path.join(tmp, f"m_{label}_{len(shapes)}"))
+    summary, stderr, cpu = run([cli, "mean", *shapes, "--geodesic", "--steps", str(K), *extra],
+                               os.path.join(tmp, f"m_{label}_{len(shapes)}"))
     lines = NEWTON_LINE.findall(stderr)
     if not lines:
         sys.exit("scaling_costs: no Newton summary line in the mean's stderr")
     iterations, total, derivatives, linear, line_search = lines[-1]
     it = max(1, int(iterations))
-    return {"n": len(shapes), "iterations": int(iterations), "seconds": summary["seconds"],
-            "joint_seconds": float(total), "derivatives_per_iteration": float(derivatives) / it,
-            "linear_per_iteration": float(linear) / it, "line_search_per_iteration": float(line_search) / it,
+    return {"n": len(shapes), "iterations": int(iterations), "seconds": cpu * summary["seconds"],
+            "cpu_over_wall": cpu, "joint_seconds": cpu * float(total),
+            "derivatives_per_iteration": cpu * float(derivatives) / it,
+            "linear_per_iteration": cpu * float(linear) / it, "line_search_per_iteration": cpu * float(line_search) / it,
             "vertices": summary.get("vertices"), "faces": summary.get("faces")}
 
 
@@ -143,20 +154,40 @@ def payloads(m, edges, K):
     }
 
 
+def faces_from_performance(page, K):
+    """The faces' mean pair time and mesh size from docs/performance.md (its row of the
+    faces' distance matrix, pairs one by one on one thread), for runs that cannot afford
+    the faces' pairs themselves; the study scales the plates' costs by it."""
+    text = open(page).read()
+    size = re.search(r"faces of the paper's Figure 1 \((\d+) vertices, (\d+) faces", text)
+    row = re.search(r"faces distance matrix of the four faces, K = (\d+) \((\d+) pairs\).*?its pairs one by one "
+                    r"([0-9.]+) s on 1 thread", text)
+    if not size or not row:
+        sys.exit(f"scaling_costs: {page} has no faces distance-matrix row to take the faces' costs from")
+    if int(row.group(1)) != K:
+        sys.exit(f"scaling_costs: {page}'s faces pairs are K = {row.group(1)}, not {K}")
+    m, faces = int(size.group(1)), int(size.group(2))
+    return {"source": os.path.relpath(page, ROOT), "vertices": m, "faces": faces,
+            "pair_mean_seconds": float(row.group(3)) / int(row.group(2)),
+            "payloads": payloads(m, int(round(1.5 * faces)), K)}
+
+
 def add_mpi(cli, plates, K, tmp, result):
-    """The journal's record time, and the share of the mean's per-path part that the
-    processes divide among them: one process' per-iteration time T1 = R + D, two
-    processes' T2 = R + D / 2 (communication neglected), so D = 2 (T1 - T2)."""
+    """The journal's record time; the share of the mean's per-path part that the
+    processes divide among them, counted low: the element evaluation (derivatives, line
+    search) only, the linear solves (whose factorizations and preconditioner solves are
+    dealt too, CG's products repeated) as repeated; and, for the record, rank 0's
+    per-iteration wall time under mpirun -np 1 and -np 2."""
     result["journal_record_seconds"] = journal_record_seconds(tmp)
     mean = result["datasets"]["plates"]["mean"]
+    b = {p: max(0.0, mean[p]["per_path_iteration"]) for p in ("derivatives", "linear", "line_search")}
+    total = sum(b.values())
+    mean["dealt_fraction"] = (b["derivatives"] + b["line_search"]) / total if total > 0 else 0.0
     run = mean["runs"][-1]
     one = mean_under_mpi(cli, plates[:run["n"]], K, tmp, 1)
     two = mean_under_mpi(cli, plates[:run["n"]], K, tmp, 2)
-    if one is None or two is None:
-        return
-    per_path = sum(mean[p]["per_path_iteration"] for p in ("derivatives", "linear", "line_search")) * run["n"]
-    mean["mpi_per_iteration"] = {"ranks_1": one, "ranks_2": two, "load_average": os.getloadavg()[0]}
-    mean["dealt_fraction"] = min(1.0, max(0.0, 2 * (one - two) / per_path)) if per_path > 0 else 0.0
+    if one is not None and two is not None:
+        mean["mpi_per_iteration"] = {"ranks_1": one, "ranks_2": two, "load_average": os.getloadavg()[0]}
 
 
 def main():
@@ -165,6 +196,8 @@ def main():
     parser.add_argument("--faces", default=os.path.join(ROOT, "..", "shared", "data", "faces"))
     parser.add_argument("--out", default=os.path.join(ROOT, "docs", "scaling_costs.json"))
     parser.add_argument("--steps", type=int, default=4, help="K of every run (default 4)")
+    parser.add_argument("--faces-from-performance", action="store_true",
+                        help="take the faces' mean pair time from docs/performance.md instead of running them")
     parser.add_argument("--mpi-only", action="store_true",
                         help="only add the mean's run under mpirun -np 2 and the journal's record time to --out")
     args = parser.parse_args()
@@ -194,7 +227,7 @@ def main():
         data["payloads"] = payloads(m, int(round(1.5 * f)), K)
         result["datasets"]["plates"] = data
         faces = [os.path.join(args.faces, n + ".ply") for n in FACE_NAMES]
-        if all(os.path.exists(p) for p in faces):
+        if all(os.path.exists(p) for p in faces) and not args.faces_from_performance:
             fixed = ["--fixed-boundary"]
             data = {"distances": distances(args.cli, faces, fixed, K, tmp, "faces"),
                     "pga": pga(args.cli, faces, fixed, K, tmp, "faces")}
@@ -205,6 +238,8 @@ def main():
             m, f = data["distances"]["vertices"], data["distances"]["faces"]
             data["payloads"] = payloads(m, int(round(1.5 * f)), K)
             result["datasets"]["faces"] = data
+        elif args.faces_from_performance:
+            result["datasets"]["faces"] = faces_from_performance(os.path.join(ROOT, "docs", "performance.md"), K)
         else:
             print(f"scaling_costs: {args.faces} not found, the faces are left out", file=sys.stderr)
         add_mpi(args.cli, plates, K, tmp, result)

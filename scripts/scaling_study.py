@@ -121,56 +121,59 @@ def load_costs(path):
 
 
 def mesh_data(costs):
-    """The mesh the study is about (the faces where measured) and its per-item costs."""
+    """The mesh the study is about (the faces where known) and its per-item costs: the
+    faces' own where they were run, else the plates' scaled by the ratio of the faces'
+    mean pair time (docs/performance.md) to the plates'."""
     sets = costs["datasets"]
+    plates = sets["plates"]
     name = "faces" if "faces" in sets else "plates"
     d = sets[name]
-    plates = sets["plates"]
-    pair_samples = plates["distances"]["pair_seconds"] + (d["distances"]["pair_seconds"] if name == "faces" else [])
-    pair_rel = [x / np.mean(plates["distances"]["pair_seconds"]) for x in plates["distances"]["pair_seconds"]]
-    if name == "faces":
-        faces_pairs = d["distances"]["pair_seconds"]
-        pair_rel += [x / np.mean(faces_pairs) for x in faces_pairs]
-    log_rel = [x / np.mean(plates["pga"]["logarithm_seconds"]) for x in plates["pga"]["logarithm_seconds"]]
-    if name == "faces":
-        logs = d["pga"]["logarithm_seconds"]
-        log_rel += [x / np.mean(logs) for x in logs]
-    # The mean's split on the plates (as a + b n per iteration; the dealt share from the
-    # run on two ranks), scaled to the mesh by its measured whole per-iteration time.
+    measured = "distances" in d
+    plate_pairs = plates["distances"]["pair_seconds"]
+    pair_rel = [x / np.mean(plate_pairs) for x in plate_pairs]
+    plate_logs = plates["pga"]["logarithm_seconds"]
+    log_rel = [x / np.mean(plate_logs) for x in plate_logs]
+    if measured and name == "faces":
+        pair_rel += [x / np.mean(d["distances"]["pair_seconds"]) for x in d["distances"]["pair_seconds"]]
+        log_rel += [x / np.mean(d["pga"]["logarithm_seconds"]) for x in d["pga"]["logarithm_seconds"]]
+    pair_mean = float(np.mean(d["distances"]["pair_seconds"])) if measured else d["pair_mean_seconds"]
+    scale = pair_mean / float(np.mean(plate_pairs))  # the mesh's cost against the plates'
+    log_mean = float(np.mean(d["pga"]["logarithm_seconds"])) if measured else scale * float(np.mean(plate_logs))
+    # The mean's split on the plates (a + b n per iteration; the dealt share from the
+    # run on two ranks), scaled to the mesh.
     pm = plates["mean"]
     b_total = sum(pm[p]["per_path_iteration"] for p in ("derivatives", "linear", "line_search"))
     a_total = sum(pm[p]["per_iteration"] for p in ("derivatives", "linear", "line_search"))
-    dealt_fraction = pm.get("dealt_fraction", 0.7)
-    if name == "faces":
+    dealt = pm.get("dealt_fraction", 0.5)
+    iterations = pm["iterations"]
+    if measured and name == "faces":
         run = d["mean"]["runs"][0]
-        per_iteration = run["joint_seconds"] / max(1, run["iterations"])
-        scale = per_iteration / (a_total + b_total * run["n"])
+        scale = run["joint_seconds"] / max(1, run["iterations"]) / (a_total + b_total * run["n"])
         iterations = run["iterations"]
-        initial_path = float(np.mean(d["pga"]["logarithm_seconds"]))
-    else:
-        scale = 1.0
-        iterations = pm["iterations"]
-        initial_path = float(np.mean(plates["pga"]["logarithm_seconds"]))
     split = {
         "iterations_per_solve": iterations,
         "levels": 1.5,  # the K/2 level's iterations cost about half the K level's
-        "distributed_per_path": scale * b_total * dealt_fraction,
-        "repeated_per_path": scale * b_total * (1 - dealt_fraction),
-        "constant": scale * a_total,
-        "initial_path": initial_path,
+        "distributed_per_path": scale * b_total * dealt,
+        "repeated_per_path": scale * b_total * (1 - dealt),
+        "constant": scale * max(0.0, a_total),
+        "initial_path": log_mean,
     }
-    pga_tail = max(0.0, d["pga"]["seconds"] - d["pga"]["mean_seconds"] - sum(d["pga"]["logarithm_seconds"]))
+    pga = d["pga"] if measured else plates["pga"]
+    tail = max(0.0, pga["seconds"] - pga["mean_seconds"] - sum(pga["logarithm_seconds"]))
     return {
         "name": name,
-        "vertices": d["distances"]["vertices"],
-        "pair_mean": float(np.mean(d["distances"]["pair_seconds"])),
+        "measured": measured,
+        "scale": scale,
+        "vertices": d["distances"]["vertices"] if measured else d["vertices"],
+        "pair_mean": pair_mean,
         "pair_rel": pair_rel,
-        "log_mean": float(np.mean(d["pga"]["logarithm_seconds"])),
+        "log_mean": log_mean,
         "log_rel": log_rel,
         "payloads": d["payloads"],
         "mean_split": split,
-        "pga_tail": pga_tail,
-        "pga_shapes_measured": d["pga"]["shapes"],
+        "dealt": dealt,
+        "pga_tail": tail if measured else scale * tail,
+        "pga_shapes_measured": pga["shapes"],
         "spread_pairs": max(pair_rel) / min(pair_rel),
         "spread_logs": max(log_rel) / min(log_rel),
     }
@@ -217,13 +220,18 @@ def page(costs, d, rows, pairs, logs, journal_seconds):
     serial_d1000 = sum(pairs[1000])
     lines = [HEADING, "",
              "Generated by `python3 scripts/scaling_study.py` from the per-item costs that "
-             "`python3 scripts/scaling_costs.py` measured here (`docs/scaling_costs.json`: one thread per run, "
+             "`python3 scripts/scaling_costs.py` measured here (`docs/scaling_costs.json`: one thread per run, each run's "
+             "times scaled by its CPU time over its wall time to one core's, "
              f"K = {costs['steps_K']}, load average {costs['load_average_at_start']:.1f} when it started on a "
              "2-core machine shared with other work, so the costs are on the high side). The predictions are a "
              "simulation, not runs on a cluster.", "",
              "### Measured per-item costs (one core)", "",
              "| what | mesh | items | mean | min | max | max / min |", "|---|---|---|---|---|---|---|"]
     for name, data in costs["datasets"].items():
+        if "distances" not in data:
+            lines.append(f"| distance pair (K = {costs['steps_K']} geodesic), mean only | {name}, {data['vertices']} "
+                         f"vertices | from `{data['source']}` | {data['pair_mean_seconds']:.3g} s | | | |")
+            continue
         ps = data["distances"]["pair_seconds"]
         lines.append(f"| distance pair (K = {costs['steps_K']} geodesic) | {name}, {data['distances']['vertices']} "
                      f"vertices | {len(ps)} | {np.mean(ps):.3g} s | {min(ps):.3g} s | {max(ps):.3g} s | "
@@ -243,10 +251,19 @@ def page(costs, d, rows, pairs, logs, journal_seconds):
     for part in ("derivatives", "linear", "line_search"):
         lines.append(f"| {part.replace('_', ' ')} | {pm[part]['per_iteration']:.3g} | "
                      f"{pm[part]['per_path_iteration']:.3g} |")
+    if not d["measured"]:
+        lines += ["", f"The {d['name']}' other costs are the plates' times {d['scale']:.0f} (the ratio of their mean "
+                  "pair times): the faces' own runs did not fit into the time the measurement had on this machine."]
     if "dealt_fraction" in pm:
-        lines += ["", f"Of the per-path part, {pm['dealt_fraction']:.0%} is dealt over the processes (measured: the "
-                  "same mean under `mpirun -np 2`, rank 0's split; the rest is repeated on every process: CG's products "
-                  "with the whole Hessian and the vector operations)."]
+        lines += ["", f"Of the per-path part, {pm['dealt_fraction']:.0%} (the element evaluation: derivatives and line "
+                  "search) is counted as dealt over the processes, the linear solves as repeated on every process "
+                  "(a low count: their block factorizations and preconditioner solves are dealt too, CG's products "
+                  "with the whole Hessian and the vector operations are repeated)."]
+    if "mpi_per_iteration" in pm:
+        r = pm["mpi_per_iteration"]
+        lines += ["", f"Under `mpirun` on this machine (load average {r['load_average']:.1f}, 2 cores, plates): rank 0's "
+                  f"wall time per joint Newton iteration {r['ranks_1']:.3g} s with one rank, {r['ranks_2']:.3g} s with "
+                  "two; on a machine this loaded the collectives wait for the other rank to be scheduled."]
     p = d["payloads"]
     lines += ["",
               f"Communicated per item ({d['name']}, {d['vertices']} vertices): a pair's result "
@@ -258,17 +275,17 @@ def page(costs, d, rows, pairs, logs, journal_seconds):
               "### Assumptions", "",
               f"- Nodes of {CORES_PER_NODE} cores; distances and logarithms one rank per core, one thread each; the "
               f"mean one rank per node with {CORES_PER_NODE} threads at {THREAD_EFFICIENCY:.0%} parallel efficiency.",
-              f"- Item costs drawn (seeded) from the measured ones relative to their mean (plates and faces pooled: "
-              f"max / min {d['spread_pairs']:.1f} for pairs, {d['spread_logs']:.1f} for logarithms), scaled to the "
+              f"- Item costs drawn (seeded) from the measured ones relative to their mean (max / min "
+              f"{d['spread_pairs']:.1f} for pairs, {d['spread_logs']:.1f} for logarithms), scaled to the "
               f"{d['name']}' mean; items handed out in index order.",
               f"- Messages: {LATENCY * 1e6:.0f} us latency, {BANDWIDTH / 1e9:.0f} GB/s; rank 0's dispatcher a single "
               f"server, {DISPATCH * 1e6:.0f} us per request and a mean {POLL * 1e3:.1f} ms before it sees a message "
               "(it polls), plus the journal's record per result.",
-              f"- The mean: {d['mean_split']['iterations_per_solve']} Newton iterations at K (as measured on this "
-              f"mesh), half as many again at K/2, {MEAN_NEWTON_CG} CG iterations per Newton iteration; its per-path "
-              "costs from the plates' fit scaled to this mesh by its measured iteration time.",
+              f"- The mean: {d['mean_split']['iterations_per_solve']} Newton iterations at K (as measured), half as "
+              f"many again at K/2, {MEAN_NEWTON_CG} CG iterations per Newton iteration; its per-path costs the "
+              f"plates' fit scaled to this mesh, {d['dealt']:.0%} of them dealt over the processes.",
               f"- PGA's rest (covariance, eigenvectors, principal geodesics) serial on rank 0: "
-              f"{d['pga_tail']:.1f} s as measured for {d['pga_shapes_measured']} shapes (its n^2 covariance "
+              f"{d['pga_tail']:.1f} s as for {d['pga_shapes_measured']} shapes (its n^2 covariance "
               "products are not scaled up).",
               "- Not modelled: memory (the mean holds every path's Hessian on every rank), failures, the file "
               "system's contention, stragglers beyond the measured spread.",
@@ -308,8 +325,9 @@ def main():
     if args.print:
         print(section)
         return
-    text = open(args.page).read() if os.path.exists(args.page) else "# Scaling\n\n"
-    head = text.split(HEADING)[0].rstrip() + "\n\n"
+    text = open(args.page).read() if os.path.exists(args.page) else ""
+    head = text.split(HEADING)[0].rstrip()
+    head = head + "\n\n" if head else ""
     with open(args.page, "w") as f:
         f.write(head + section)
     print(f"wrote {args.page}")

@@ -3,7 +3,11 @@
 // perturbations), their special cases, invariance under rigid motions of the inputs,
 // and bad input.
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <random>
+#include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -249,6 +253,79 @@ TEST(GeodesicMean, ZeroWeightInputsHaveNoPath) {
   options.weights.clear();
   const GeodesicMeanResult two = GeodesicMean(c.topology, {c.shapes[0], c.shapes[1]}, 2, kMaterial, options, &pair);
   EXPECT_LE(testing::AlignedDistance(two.mean, result.mean), 1e-8);
+}
+
+// `size` processes simulated by threads: an all-gather through shared memory.
+class ThreadProcesses {
+ public:
+  explicit ThreadProcesses(int size) : size_(size), slots_(size) {}
+  ProcessGroup Group(int rank) {
+    ProcessGroup group;
+    group.rank = rank;
+    group.size = size_;
+    group.all_gather = [this, rank](const std::vector<double>& values) { return AllGather(rank, values); };
+    return group;
+  }
+
+ private:
+  std::vector<std::vector<double>> AllGather(int rank, const std::vector<double>& values) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const long round = round_;
+    slots_[rank] = values;
+    if (++arrived_ == size_) {
+      result_ = slots_;
+      arrived_ = 0;
+      ++round_;
+      changed_.notify_all();
+    } else {
+      changed_.wait(lock, [&] { return round_ != round; });
+    }
+    return result_;
+  }
+  int size_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<std::vector<double>> slots_, result_;
+  int arrived_ = 0;
+  long round_ = 0;
+};
+
+// The means shared by 2 and 3 processes (MeanOptions::processes, here threads) equal one
+// process's bit for bit: the shared sums run in path order whoever evaluates a path.
+TEST(Means, SharedByProcessesEqualOneProcess) {
+  const Collection c = MakeCollection();
+  MeanOptions options = Serial();
+  options.weights = {1.0, 2.0, 0.5};
+  MeanReport one_report;
+  const GeodesicMeanResult one = GeodesicMean(c.topology, c.shapes, 4, kMaterial, options, &one_report);
+  ASSERT_TRUE(one_report.converged) << one_report.message;
+  const Positions average = ElasticAverage(c.topology, c.shapes, kMaterial, options);
+  for (int size : {2, 3}) {
+    ThreadProcesses processes(size);
+    std::vector<GeodesicMeanResult> results(size);
+    std::vector<MeanReport> reports(size);
+    std::vector<Positions> averages(size);
+    std::vector<std::thread> threads;
+    for (int rank = 0; rank < size; ++rank)
+      threads.emplace_back([&, rank] {
+        MeanOptions shared = options;
+        shared.processes = processes.Group(rank);
+        results[rank] = GeodesicMean(c.topology, c.shapes, 4, kMaterial, shared, &reports[rank]);
+        averages[rank] = ElasticAverage(c.topology, c.shapes, kMaterial, shared);
+      });
+    for (std::thread& thread : threads) thread.join();
+    for (int rank = 0; rank < size; ++rank) {
+      SCOPED_TRACE(std::to_string(size) + " processes, rank " + std::to_string(rank));
+      EXPECT_EQ(reports[rank].iterations, one_report.iterations);
+      EXPECT_EQ(reports[rank].el_residual, one_report.el_residual);
+      EXPECT_EQ(reports[rank].objective, one_report.objective);
+      EXPECT_EQ((results[rank].mean - one.mean).cwiseAbs().maxCoeff(), 0.0);
+      for (std::size_t i = 0; i < one.paths.size(); ++i)
+        for (std::size_t k = 0; k < one.paths[i].size(); ++k)
+          EXPECT_EQ((results[rank].paths[i][k] - one.paths[i][k]).cwiseAbs().maxCoeff(), 0.0) << i << " " << k;
+      EXPECT_EQ((averages[rank] - average).cwiseAbs().maxCoeff(), 0.0);
+    }
+  }
 }
 
 TEST(Means, RejectBadInput) {

@@ -18,6 +18,7 @@
 #include "shellspace/gauge.h"
 #include "shellspace/input_files.h"
 #include "shellspace/interpolation.h"
+#include "shellspace/item_source.h"
 #include "shellspace/material.h"
 #include "shellspace/mean.h"
 #include "shellspace/membrane_cost.h"
