@@ -2,7 +2,8 @@
 // scenes) share: their items handed out over the MPI ranks the tool runs on
 // (src/distributed/distributed_items.h; one process without mpirun), the journal
 // DIR/TASK.journal with --out DIR (--resume continues it), progress on rank 0, and the
-// stop on SIGINT / SIGTERM (docs/scaling.md).
+// stop on SIGINT / SIGTERM (docs/scaling.md), with results that do not depend on the
+// number of ranks.
 #ifndef SHELLSPACE_APPS_COMMANDS_COLLECTION_RUN_H_
 #define SHELLSPACE_APPS_COMMANDS_COLLECTION_RUN_H_
 
@@ -15,6 +16,7 @@
 #include "commands/scene.h"
 #include "commands/stop_signals.h"
 #include "distributed/distributed_items.h"
+#include "linalg/serial_threads.h"
 
 namespace shellspace {
 namespace cli {
@@ -25,8 +27,9 @@ void AddResumeFlag(CLI::App* command, bool* resume, const std::string& task);
 class CollectionRun {
  public:
   // `task`: "distances" or "pga"; `item`: what progress lines call an item ("pair").
-  // Checks --resume against --out, creates DIR on rank 0 (the journal goes there before
-  // any result) and installs the signal handlers for the run's lifetime.
+  // Checks --resume against --out and installs the signal handlers for the run's
+  // lifetime. Rank 0 creates DIR when the items begin (the journal goes there before
+  // any result; bad input, found before, writes nothing).
   CollectionRun(const std::string& task, const std::string& item, const OutputSettings& output);
 
   // The computation's ItemSource and `cancelled` predicate (a signal, or on ranks other
@@ -35,6 +38,10 @@ class CollectionRun {
   std::function<bool()> cancelled() const;
   // Rank 0 writes the outputs and prints; the other ranks only compute their share.
   bool root() const;
+  // Concurrent items of a rank where `requested` is 0 (automatic): the hardware threads
+  // over `threads_per_item` times the ranks on this machine, at least 1; else
+  // `requested`. (Results do not depend on it.)
+  int WorkersPerRank(int requested, int threads_per_item) const;
   // Whether progress and notes are silent (--quiet, --json, or not rank 0).
   bool quiet() const { return quiet_; }
   // The one line of a stopped run (what finished is in the journal; --resume
@@ -42,9 +49,13 @@ class CollectionRun {
   int Stopped(const Cancelled& stop) const;
 
  private:
-  std::string task_, journal_;
+  std::string task_, item_, journal_;
   bool quiet_ = false;
   StopOnSignals signals_;
+  // OpenBLAS on one thread for the whole run, whatever runs beside it: its default
+  // thread count follows the cores the process may use, which mpirun restricts (it
+  // binds ranks to cores), and the dense kernels' last bits follow the thread count.
+  internal::SerialBlas serial_blas_{internal::SerialBlas::Always()};
   std::shared_ptr<ProgressWithTimeLeft> progress_;
   std::shared_ptr<distributed::DistributedItems> items_;
 };
