@@ -4,7 +4,7 @@
 // other inputs or settings is refused; SIGTERM stops cleanly with exit code 4; and
 // `mpirun -np 1, 2, 3` writes the files of one process. summary.json is compared
 // without what differs between runs by design: its timings (keys "seconds*"),
-// peak_memory_mb, workers and ranks.
+// peak_memory_mb and workers.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -55,12 +55,12 @@ std::string PgaArgs(const std::string& out, int shapes = 6) {
          out;
 }
 
-// The summary without what differs between runs: timings, memory, workers, ranks.
+// The summary without what differs between runs: timings, memory, workers.
 nlohmann::json Comparable(nlohmann::json value) {
   if (value.is_object()) {
     nlohmann::json kept = nlohmann::json::object();
     for (auto& [key, item] : value.items()) {
-      if (key.rfind("seconds", 0) == 0 || key == "peak_memory_mb" || key == "workers" || key == "ranks") continue;
+      if (key.rfind("seconds", 0) == 0 || key == "peak_memory_mb" || key == "workers") continue;
       kept[key] = Comparable(item);
     }
     return kept;
@@ -98,26 +98,38 @@ void ExpectSameOutputs(const std::string& expected, const std::string& actual) {
   }
 }
 
-// Runs the tool with `args` (stdout discarded, stderr into `err`) until `err` shows
-// `marker` (a progress line: the journal has that item by then), then SIGKILLs it.
-// Returns whether it was still running, i.e. killed before the end.
-bool KillWhenPrinted(const std::string& args, const std::string& err, const std::string& marker) {
+// Starts the tool with `args` (stdout discarded, stderr into `err`) in the background.
+pid_t StartTool(const std::string& args, const std::string& err) {
   const pid_t pid = fork();
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", ("exec " + std::string(SHELLSPACE_TOOL) + " " + args + " >/dev/null 2>" + err).c_str(),
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  for (int waited = 0; waited < 600; ++waited) {  // at most a minute
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  return pid;
+}
+
+// Waits (at most a minute) until `err` shows `marker` (a progress line: the journal has
+// that item by then); false where the process finished first.
+bool WaitUntilPrinted(pid_t pid, const std::string& err, const std::string& marker) {
+  for (int waited = 0; waited < 1200; ++waited) {
+    if (testing::ReadFile(err).find(marker) != std::string::npos) return true;
     int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return false;  // finished on its own
-    if (testing::ReadFile(err).find(marker) != std::string::npos) break;
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  return false;
+}
+
+// Runs the tool with `args` until `err` shows `marker`, then SIGKILLs it. Returns
+// whether it was still running, i.e. killed before the end.
+bool KillWhenPrinted(const std::string& args, const std::string& err, const std::string& marker) {
+  const pid_t pid = StartTool(args, err);
+  const bool running = WaitUntilPrinted(pid, err, marker);
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
-  return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+  return running && WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
 }
 
 // The uninterrupted run's folder, computed once per argument builder.
@@ -146,12 +158,8 @@ TEST(CliResume, KilledDistancesResumeToTheUninterruptedRunsFiles) {
   EXPECT_NE(resumed.err.find("items already done"), std::string::npos) << resumed.err;
   EXPECT_EQ(resumed.err.find("/28:"), std::string::npos) << resumed.err;  // fewer pairs to compute
   ExpectSameOutputs(DistancesReference(), out);
-  // Resuming a finished run computes nothing and writes the same files again.
-  const ToolRun again = RunTool(DistancesArgs(out) + " --resume");
-  ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_NE(again.err.find("28 of 28 items already done"), std::string::npos) << again.err;
-  EXPECT_EQ(again.err.find("distances: pair"), std::string::npos) << again.err;
-  ExpectSameOutputs(DistancesReference(), out);
+  // Only an unfinished run keeps its journal.
+  EXPECT_FALSE(fs::exists(out + "/distances.journal"));
 }
 
 TEST(CliResume, KilledPgaResumesToTheUninterruptedRunsFiles) {
@@ -188,31 +196,29 @@ TEST(CliResume, ATornOrCorruptLastRecordIsDroppedAndRecomputed) {
 
 TEST(CliResume, AJournalOfOtherInputsOrSettingsIsRefused) {
   const std::string out = testing::TempDir() + "/out";
-  ASSERT_EQ(RunTool("distances " + Shapes(3) + "--steps 2 --threads 1 --out " + out + " --quiet").exit_code, 0);
+  ASSERT_TRUE(KillWhenPrinted(DistancesArgs(out), out + ".err", "pair 2/28"));
   const std::string before = testing::ReadFile(out + "/distances.journal");
+  const std::string same = "--steps 2 --threads 1 --workers 1";
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"distances " + Shapes(4) + "--steps 2 --threads 1", "its input shapes differ"},
-      {"distances " + Shapes(3) + "--steps 3 --threads 1", "its settings differ"},
-      {"distances " + Shapes(3) + "--steps 2 --threads 1 --tolerance 1e-9", "its settings differ"},
-      {"distances " + Shapes(3) + "--steps 2 --threads 2", "its settings differ"},  // a pair's bits
-      {"pga " + Shapes(3) + "--base " + Collection("flat.obj") + " --steps 2 --threads 1", ""},
+      {"distances " + Shapes(7) + same, "its input shapes differ"},
+      {"distances " + Shapes(8) + "--steps 3 --threads 1 --workers 1", "its settings differ"},
+      {"distances " + Shapes(8) + same + " --tolerance 1e-9", "its settings differ"},
+      {"distances " + Shapes(8) + "--steps 2 --threads 2 --workers 1", "its settings differ"},  // a pair's bits
   };
   for (const auto& [args, reason] : cases) {
     SCOPED_TRACE(args);
     const ToolRun run = RunTool(args + " --out " + out + " --resume --quiet");
-    if (args.rfind("pga", 0) == 0) {  // another task's journal has another name: not in the way
-      EXPECT_EQ(run.exit_code, 0) << run.err;
-      continue;
-    }
     EXPECT_EQ(run.exit_code, 1) << run.err;
     EXPECT_EQ(run.err, "shellspace: error: " + out + "/distances.journal: not the journal of this run (" + reason +
                            "); remove it, or run without --resume to start over\n");
   }
   EXPECT_EQ(testing::ReadFile(out + "/distances.journal"), before);  // refused, not touched
-  // More workers change no result: their journal is this run's.
-  EXPECT_EQ(RunTool("distances " + Shapes(3) + "--steps 2 --threads 1 --workers 2 --out " + out + " --resume --quiet")
-                .exit_code,
-            0);
+  // Another task's journal has another name: not in the way.
+  EXPECT_EQ(RunTool(PgaArgs(out, 3) + " --resume --quiet").exit_code, 0);
+  // More workers change no result: the journal is this run's.
+  const ToolRun more_workers = RunTool("distances " + Shapes(8) + "--steps 2 --threads 1 --workers 2 --out " + out +
+                                       " --resume --quiet");
+  EXPECT_EQ(more_workers.exit_code, 0) << more_workers.err;
   const ToolRun no_out = RunTool("distances " + Shapes(3) + "--steps 2 --resume");
   EXPECT_EQ(no_out.exit_code, 1);
   EXPECT_EQ(no_out.err, "shellspace: error: --resume needs --out DIR (the journal is DIR/distances.journal)\n");
@@ -221,14 +227,8 @@ TEST(CliResume, AJournalOfOtherInputsOrSettingsIsRefused) {
 TEST(CliResume, SigtermStopsCleanlyWithExitCode4AndTheJournalIntact) {
   const std::string out = testing::TempDir() + "/out";
   const std::string err = out + ".err";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + std::string(SHELLSPACE_TOOL) + " " + DistancesArgs(out) + " >/dev/null 2>" + err).c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  while (testing::ReadFile(err).find("pair 2/28") == std::string::npos)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const pid_t pid = StartTool(DistancesArgs(out), err);
+  ASSERT_TRUE(WaitUntilPrinted(pid, err, "pair 2/28"));
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -242,6 +242,26 @@ TEST(CliResume, SigtermStopsCleanlyWithExitCode4AndTheJournalIntact) {
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_EQ(resumed.err.find("dropped"), std::string::npos) << resumed.err;  // nothing torn
   ExpectSameOutputs(DistancesReference(), out);
+}
+
+// Pairs that do not converge (one Newton iteration allowed) are recorded with their
+// residual, the others go on, the summary lists them and the exit code is 3.
+TEST(CliResume, UnconvergedPairsAreRecordedListedAndExit3) {
+  const std::string out = testing::TempDir() + "/out";
+  const std::string args = "distances " + Shapes(3) + "--steps 2 --threads 1 --max-iterations 1 --keep-unconverged --out " + out;
+  const ToolRun run = RunTool(args);
+  EXPECT_EQ(run.exit_code, 3) << run.err;
+  EXPECT_NE(run.err.find("not converged so far"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("pairs did not converge; first: 0 -> 1 (EL residual "), std::string::npos) << run.err;
+  const nlohmann::json summary = nlohmann::json::parse(testing::ReadFile(out + "/summary.json"));
+  EXPECT_EQ(summary["converged"], false);
+  ASSERT_EQ(summary["pairs"].size(), 3u);
+  size_t unconverged = 0;
+  for (const nlohmann::json& pair : summary["pairs"]) unconverged += pair["converged"] ? 0 : 1;
+  ASSERT_GT(unconverged, 0u);
+  ASSERT_EQ(summary["unconverged"].size(), unconverged);
+  EXPECT_GT(summary["unconverged"][0]["el_residual"].get<double>(), 0.0);
+  EXPECT_FALSE(fs::exists(out + "/distances.journal"));  // the run finished
 }
 
 // `mpirun -np N` with what this machine needs: more ranks than cores, and root.
@@ -267,11 +287,22 @@ TEST(CliMpi, DistancesAndPgaOnOneTwoAndThreeRanksWriteTheFilesOfOneProcess) {
     const ToolRun p = RunUnderMpi(ranks, PgaArgs(dir + "/pga") + " --quiet");
     ASSERT_EQ(p.exit_code, 0) << p.err;
     ExpectSameOutputs(PgaReference(), dir + "/pga");
-    if (ranks > 1) {
-      const nlohmann::json summary = nlohmann::json::parse(testing::ReadFile(dir + "/distances/summary.json"));
-      EXPECT_EQ(summary["ranks"], ranks);
-    }
   }
+}
+
+// `run` of a distances scene works under mpirun as the subcommand does.
+TEST(CliMpi, ADistancesSceneRunsOnTwoRanksAsInOneProcess) {
+  SKIP_WITHOUT_MPI();
+  const std::string dir = testing::TempDir();
+  nlohmann::json shapes = nlohmann::json::array();
+  for (const char* name : {"flat.obj", "bent_x.obj", "twisted.obj", "bent_y.obj"}) shapes.push_back(Collection(name));
+  const nlohmann::json scene = {{"task", "distances"}, {"shapes", shapes}, {"steps", 2}, {"solver", {{"threads", 1}}}};
+  std::ofstream(dir + "/scene.json") << scene.dump();
+  const ToolRun one = RunTool("run " + dir + "/scene.json --out " + dir + "/one --quiet");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const ToolRun two = RunUnderMpi(2, "run " + dir + "/scene.json --out " + dir + "/two --quiet");
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  ExpectSameOutputs(dir + "/one", dir + "/two");
 }
 
 // A journal is the same whatever the ranks: a serial run killed midway continues on
@@ -289,8 +320,8 @@ TEST(CliMpi, AKilledSerialRunResumesOnThreeRanks) {
 TEST(CliMpi, AMismatchedJournalIsRefusedOnceWithExitCode1OnEveryRank) {
   SKIP_WITHOUT_MPI();
   const std::string out = testing::TempDir() + "/out";
-  ASSERT_EQ(RunTool("distances " + Shapes(3) + "--steps 2 --threads 1 --out " + out + " --quiet").exit_code, 0);
-  const ToolRun run = RunUnderMpi(2, "distances " + Shapes(3) + "--steps 3 --threads 1 --out " + out + " --resume");
+  ASSERT_TRUE(KillWhenPrinted(DistancesArgs(out), out + ".err", "pair 2/28"));
+  const ToolRun run = RunUnderMpi(2, "distances " + Shapes(8) + "--steps 3 --threads 1 --out " + out + " --resume");
   EXPECT_EQ(run.exit_code, 1);
   // Printed by rank 0 alone (mpirun adds its own lines after it).
   const std::string line = "shellspace: error: " + out +

@@ -105,9 +105,8 @@ int RunSettings(const DistancesSettings& s) {
   }
   std::vector<std::string> shapes;
   for (const std::string& path : paths) shapes.push_back(AbsolutePath(path));
-  nlohmann::json summary = internal::DistancesSummaryJson(
+  const nlohmann::json summary = internal::DistancesSummaryJson(
       options, d, shapes, {in.topology, options.interpolation.fixed.mask, material, s.terms, "", s.accuracy, files});
-  summary["ranks"] = distributed::Communicator::World().size();
   if (!out.empty()) WriteSummary(out, summary);
   if (s.output.json) {
     std::cout << summary.dump() << "\n";
@@ -126,6 +125,7 @@ int RunSettings(const DistancesSettings& s) {
     if (s.both_directions) std::printf("asymmetry max |E_ij - E_ji| / max E: %.3g\n", d.asymmetry);
     if (!out.empty()) std::printf("wrote energies.csv, distances.csv and summary.json to %s\n", out.c_str());
   }
+  run.Finished();
   if (!d.converged)
     return ReportUnconverged("distance matrix", UnconvergedMessage(d), s.output.dir, s.output.keep_unconverged);
   return 0;
@@ -154,7 +154,8 @@ void RegisterDistancesCommand(CLI::App* app) {
   command->add_option("--threads", s->options.interpolation.num_threads, "solver threads of each pair")
       ->capture_default_str();
   command->add_option("--workers", s->options.num_workers,
-                      "pairs solved at once (0: hardware threads / --threads); the results do not depend on it")
+                      "pairs solved at once per rank (0: hardware threads / --threads / ranks on the machine); the results do "
+                      "not depend on it")
       ->capture_default_str();
   AddOutputFlags(command, &s->output,
                  "write DIR/energies.csv, DIR/distances.csv and DIR/summary.json (and the journal "
