@@ -83,14 +83,36 @@ fi
 
 figure fig02_helix_twist
 
-# Fig. 3: the geodesic (t in [0, 1]) and 2 extrapolation steps at each end (Newton with LU:
-# the quasi-Newton default diverges on the first step beyond the bent plate at eta = 1).
+# aligned FROM ONTO OUT: the mesh FROM rigidly aligned onto ONTO (Kabsch), written to OUT.
+# A geodesic's inner shapes sit in an arbitrary rigid placement (their gauge), which an
+# extrapolation's predictor s_k + (s_k - s_{k-1}) would continue as a rotation; W, and so
+# the step's equation, does not depend on it.
+aligned() {
+  "$python" - "$build/python" "$@" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[1])
+import numpy as np
+import shellspace
+moving, faces = shellspace.read_mesh(sys.argv[2])
+target, _ = shellspace.read_mesh(sys.argv[3])
+mc, tc = moving.mean(axis=0), target.mean(axis=0)
+u, _, vt = np.linalg.svd((moving - mc).T @ (target - tc))
+rotation = u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
+shellspace.write_mesh(sys.argv[4], (moving - mc) @ rotation + tc, faces)
+PY
+}
+
+# Fig. 3: the geodesic (t in [0, 1]) and 2 extrapolation steps at each end, from the end
+# shape and its neighbour aligned onto it (the steps are large: the quasi-Newton's chord
+# iteration stalls and Newton-Krylov finishes them).
 echo "== fig03_interpolate"
 "$tool" run "$scenes/fig03_interpolate.json" --quiet --out "$out/fig03"
 "$tool" render "$out/fig03" --data-only > /dev/null
-"$tool" extrapolate "$out/fig03/shape_05.obj" "$out/fig03/shape_06.obj" --thickness 1 --steps 2 --solver lu --max-iterations 50 --quiet \
+aligned "$out/fig03/shape_05.obj" "$out/fig03/shape_06.obj" "$out/fig03_s5_aligned.obj"
+aligned "$out/fig03/shape_01.obj" "$out/fig03/shape_00.obj" "$out/fig03_s1_aligned.obj"
+"$tool" extrapolate "$out/fig03_s5_aligned.obj" "$out/fig03/shape_06.obj" --thickness 1 --steps 2 --quiet \
   --out "$out/fig03_forward"
-"$tool" extrapolate "$out/fig03/shape_01.obj" "$out/fig03/shape_00.obj" --thickness 1 --steps 2 --solver lu --max-iterations 50 --quiet \
+"$tool" extrapolate "$out/fig03_s1_aligned.obj" "$out/fig03/shape_00.obj" --thickness 1 --steps 2 --quiet \
   --out "$out/fig03_backward"
 path fig03_path -"$out/fig03_backward" "$out/fig03" "$out/fig03_forward"
 render fig03_interpolate "$out/fig03_path" "$scenes/fig03_interpolate.json"
