@@ -267,7 +267,8 @@ void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
               s->epsilon = value;
             },
             "scale the variation by this in (0, 1] while it is transported, then back; auto: the largest "
-            "(1-2-5 steps from 1 down to 0.01) whose estimated error of the transported variation is at most " +
+            "(1-2-5 steps from 1 down to " + nlohmann::json(TransportOptions::kMinimumAutomaticEpsilon).dump() +
+                ") whose estimated error of the transported variation is at most " +
                 nlohmann::json(TransportOptions().epsilon_tolerance).dump())
         ->default_str(s->epsilon ? nlohmann::json(*s->epsilon).dump() : "auto");
   } else {

@@ -83,6 +83,9 @@ struct TransportOptions {
   // eps in (0, 1]: the variation's scale while it is transported; unset: chosen from
   // the estimate of the ladder's error (see the top).
   std::optional<double> epsilon;
+  // The smallest eps the automatic choice tries (the paper's value; below it the
+  // parallelograms' short geodesics stall at rounding level).
+  static constexpr double kMinimumAutomaticEpsilon = 1e-2;
   // The automatic eps: the estimated relative error of the transported variation it
   // aims at (> 0).
   double epsilon_tolerance = 1e-3;

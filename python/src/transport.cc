@@ -30,7 +30,8 @@ std::string LadderDoc() {
   const TransportOptions d;
   return "    steps: K of each parallelogram's diagonals, even (default " + std::to_string(d.num_steps) + ").\n"
          "    epsilon: the variation's scale while transported, in (0, 1]; None (default): the largest\n"
-         "        1-2-5 value from 1 down to 0.01 whose estimated error of the transported variation\n"
+         "        1-2-5 value from 1 down to " + NumberDoc(TransportOptions::kMinimumAutomaticEpsilon) +
+         " whose estimated error of the transported variation\n"
          "        is at most " + NumberDoc(d.epsilon_tolerance) + " (report: epsilon, epsilon_error_estimate).\n"
          "    fixed: vertex indices or a boolean mask of n; moved linearly in every geodesic.\n"
          "    solver: the geodesics' solver, " + NamesDoc<InterpolationSolver>() + " (default '" +

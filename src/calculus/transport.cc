@@ -203,7 +203,7 @@ struct FirstRung {
 FirstRung ChooseEpsilon(const Topology& topology, const Path& path, const Positions& variation_shape,
                         const Material& material, const TransportOptions& options, LadderSolvers* solvers,
                         TransportResult* result) {
-  constexpr double kMinEpsilon = 1e-2;
+  constexpr double kMinEpsilon = TransportOptions::kMinimumAutomaticEpsilon;
   constexpr int kMaxTrials = 4;
   const int num_rungs = static_cast<int>(path.size()) - 1;
   const Positions variation = variation_shape - path[0];
