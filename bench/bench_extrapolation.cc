@@ -171,7 +171,7 @@ void BM_ShootFourStepsQuasiNewton(benchmark::State& state) {
 // fraction = range(0) / 100, 3 steps, eta = 1e-3. The steps grow along the shot; the
 // largest are beyond the quasi-Newton chord iteration's reach. Counters per shot:
 // seconds, and summed over the steps: iterations, factorizations, Krylov iterations.
-void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver) {
+void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver, HessianSource jacobian_source) {
   static const auto shipped = [] {
     const Shape face = LoadShape(std::string(SHELLSPACE_DATA_DIR) + "/cylinder.obj");
     const Positions smile = LoadCompatiblePositions(std::string(SHELLSPACE_DATA_DIR) + "/cylinder_twisted.obj", face.topology);
@@ -182,6 +182,7 @@ void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver) {
   const Positions s1 = s0 + fraction * (shipped.shapes[1] - s0);
   ExtrapolationOptions options;
   options.solver = solver;
+  options.jacobian_source = jacobian_source;
   const Material material{1.0, 1.0, 1e-3};
   ShootingReport report;
   double seconds = 0.0;
@@ -212,10 +213,15 @@ void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver) {
   state.SetLabel(label);
 }
 
-BENCHMARK_CAPTURE(BM_ShootLargeStep, quasi_newton, ExtrapolationSolver::kQuasiNewton)
+BENCHMARK_CAPTURE(BM_ShootLargeStep, quasi_newton, ExtrapolationSolver::kQuasiNewton, HessianSource::kHandDerived)
     ->Arg(10)->Arg(25)->Arg(30)->Arg(35)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(BM_ShootLargeStep, lu, ExtrapolationSolver::kNewtonLU)
+BENCHMARK_CAPTURE(BM_ShootLargeStep, quasi_newton_nested_jets, ExtrapolationSolver::kQuasiNewton,
+                  HessianSource::kAutodiff)
+    ->Arg(30)->Arg(35)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_ShootLargeStep, lu, ExtrapolationSolver::kNewtonLU, HessianSource::kHandDerived)
     ->Arg(10)->Arg(25)->Arg(30)->Arg(35)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_ShootLargeStep, lu_nested_jets, ExtrapolationSolver::kNewtonLU, HessianSource::kAutodiff)
+    ->Arg(30)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_StepQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_ShootFourStepsQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_StepNewtonLU)->Unit(benchmark::kMillisecond)->Iterations(5);

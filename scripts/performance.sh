@@ -73,6 +73,15 @@ row pga "PGA of the plate collection at its geodesic mean, K = 2 (one principal 
 row distances "distance matrix of the plate collection, K = 2 (45 pairs)" \
     "$cli" distances --list data/collection/shapes.txt --steps 2 --json
 
+# A large extrapolation step (bench_extrapolation): 3 steps from the shipped cylinder
+# subdivided once (2112 vertices), s_1 = s_0 + 0.3 (twisted - s_0), eta = 1e-3.
+shot_row() {
+  row "shot_$1" "$2" "$build/bench/bench_extrapolation" "--benchmark_filter=^BM_ShootLargeStep/$1/30/" \
+      --benchmark_format=json
+}
+shot_row quasi_newton "3 extrapolation steps with a large first step, cylinder subdivided (2112 vertices), quasi-Newton (default)"
+shot_row lu "the same, Newton with LU"
+
 # Peak memory of reading a mesh (bench_read_memory: each file read in a process of its
 # own; its peak MB column is the writing parent's, the result has the readers').
 row read_memory "peak memory of ReadMesh, a grid of 1M vertices and 2M triangles in each format, \
@@ -272,6 +281,10 @@ def parse(rid, out):
         gradient = f", gradient {sci(b['el_residual'])}" if "el_residual" in b else ""
         return (f"objective {b['objective']:.10g}, {int(b['iterations'])}{start} iterations{gradient}"), \
             b["real_time"] * unit
+    if rid.startswith("shot_"):
+        b = json.loads(out)["benchmarks"][0]
+        return (f"{int(b['iterations'])} iterations, {int(b['krylov_iterations'])} GMRES iterations, "
+                f"{int(b['factorizations'])} factorizations, converged {int(b['converged'])}"), b["shot_s"]
     if rid.startswith("energy_") or (rid.startswith("faces_") and out.lstrip().startswith("{")):
         d = json.loads(out)
         b = d["benchmarks"][0]

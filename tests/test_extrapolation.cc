@@ -104,30 +104,32 @@ std::vector<Triple> SmallTriples() {
 
 const Material kMaterial{1.3, 0.7, 0.05};
 
-// F = d2 W[s_{k-1}, s_k] + d1 W[s_k, s_{k+1}] and its Jacobian dF/ds_{k+1} from the
-// functors' nested Jets agree with the hand-derived gradients and the hand-derived
-// mixed Hessian hess_mixed of W[s_k, s_{k+1}] (rows s_k, columns s_{k+1}), not its
-// transpose. Agreement is at rounding level (observed ~1e-15 relative).
+// F = d2 W[s_{k-1}, s_k] + d1 W[s_k, s_{k+1}] from the functors' Jets and its Jacobian
+// dF/ds_{k+1}, from the functors' nested Jets and from the hand-derived element
+// Hessians, agree with the hand-derived gradients and the hand-derived mixed Hessian
+// hess_mixed of W[s_k, s_{k+1}] (rows s_k, columns s_{k+1}), not its transpose.
+// Agreement is at rounding level (observed ~1e-15 relative).
 TEST(Extrapolation, ResidualAndJacobianMatchHandDerived) {
-  for (const Triple& t : SmallTriples()) {
-    SCOPED_TRACE(t.name);
-    const ExtrapolationSystem system =
-        EvaluateExtrapolationSystem(t.topology, t.previous, t.current, t.next, kMaterial);
-    const reference::Derivatives first =
-        reference::ElasticEnergyDerivatives(t.topology, t.previous, t.current, kMaterial);
-    const reference::Derivatives second =
-        reference::ElasticEnergyDerivatives(t.topology, t.current, t.next, kMaterial);
-    const VectorXd expected = first.grad_deformed + second.grad_undeformed;
-    EXPECT_LT(MaxRelativeError(system.residual, expected), 1e-12);
-    const MatrixXd jacobian(system.jacobian), mixed(second.hess_mixed);
-    EXPECT_LT(MaxRelativeError(jacobian, mixed), 1e-12);
-    EXPECT_GT(MaxRelativeError(jacobian, mixed.transpose()), 1e-2) << "the Jacobian is not symmetric here";
-    // The values-only evaluation gives the same F.
-    EXPECT_LT(MaxRelativeError(EvaluateExtrapolationSystem(t.topology, t.previous, t.current, t.next, kMaterial, false)
-                                   .residual,
-                               system.residual),
-              1e-14);
-  }
+  for (const Triple& t : SmallTriples())
+    for (const HessianSource source : {HessianSource::kAutodiff, HessianSource::kHandDerived}) {
+      SCOPED_TRACE(t.name + (source == HessianSource::kAutodiff ? ", nested Jets" : ", hand-derived"));
+      const ExtrapolationSystem system =
+          EvaluateExtrapolationSystem(t.topology, t.previous, t.current, t.next, kMaterial, true, source);
+      const reference::Derivatives first =
+          reference::ElasticEnergyDerivatives(t.topology, t.previous, t.current, kMaterial);
+      const reference::Derivatives second =
+          reference::ElasticEnergyDerivatives(t.topology, t.current, t.next, kMaterial);
+      const VectorXd expected = first.grad_deformed + second.grad_undeformed;
+      EXPECT_LT(MaxRelativeError(system.residual, expected), 1e-12);
+      const MatrixXd jacobian(system.jacobian), mixed(second.hess_mixed);
+      EXPECT_LT(MaxRelativeError(jacobian, mixed), 1e-12);
+      EXPECT_GT(MaxRelativeError(jacobian, mixed.transpose()), 1e-2) << "the Jacobian is not symmetric here";
+      // The values-only evaluation gives the same F.
+      EXPECT_LT(MaxRelativeError(EvaluateExtrapolationSystem(t.topology, t.previous, t.current, t.next, kMaterial, false)
+                                     .residual,
+                                 system.residual),
+                1e-14);
+    }
 }
 
 // F is orthogonal to the rigid motions at s_k (W[s, .] is invariant under rigid

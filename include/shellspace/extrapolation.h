@@ -12,9 +12,10 @@
 // s_{k+1} is the mixed second derivative of W[s_k, s_{k+1}],
 //     M_ab = dF_a / d(s_{k+1})_b = d^2 W[s_k, s_{k+1}] / (d(s_k)_a d(s_{k+1})_b)
 // (rows: undeformed s_k, columns: deformed s_{k+1}; reference.h's hess_mixed, not its
-// transpose; not symmetric). F and M come from the Ceres functors' code
-// (membrane_cost.h, bending_cost.h) by automatic differentiation, never by finite
-// differences.
+// transpose; not symmetric). F comes from the Ceres functors' code (membrane_cost.h,
+// bending_cost.h) by automatic differentiation; M, which only steers Newton's steps, by
+// default from the hand-derived reference (as interpolation's Hessian), optionally from
+// the functors' nested Jets; never by finite differences.
 //
 // F is invariant under rigid motions of s_{k+1}: each step removes that gauge exactly
 // (gauge.h, chosen on the predictor s_k + (s_k - s_{k-1})). Fixed vertices (a mask)
@@ -41,7 +42,7 @@
 //    (ExtrapolationReport::fallback says why) if the Cholesky fails, a step stays
 //    degenerate, or Newton-Krylov does not converge either.
 //  - kNewtonLU: Newton's method on the gauge-reduced square system with the Jacobian
-//    by nested Jets, factorized by UMFPACK's sparse LU, with an Armijo line search on
+//    M (jacobian_source), factorized by UMFPACK's sparse LU, with an Armijo line search on
 //    1/2 |F|^2; quadratic convergence.
 //  - kCeresLeastSquares: ceres::Solve of the least-squares problem whose residuals are
 //    F's components; Ceres' normal equations square M's condition number, so it is the
@@ -81,6 +82,12 @@ struct ExtrapolationOptions {
   FixedVertices fixed{{}, FixedMotion::kHold};
   double relative_tolerance = 1e-12;
   double absolute_tolerance = 0.0;
+  // Where Newton's Jacobian M comes from (F always comes from the functors' Jets):
+  // the hand-derived reference's element Hessians (reference.h), several times cheaper,
+  // or the functors' nested Jets (kAutodiff). Both agree to rounding, so the root is
+  // the same; only the Newton steps' cost differs. The quasi-Newton iteration's metric
+  // always comes from the functors' first-order Jets.
+  HessianSource jacobian_source = HessianSource::kHandDerived;
   // Newton (or Ceres) iterations per step, each one linear solve.
   int max_iterations = 20;
   // kQuasiNewton: its iterations (one values-only evaluation and one pair of
@@ -231,7 +238,8 @@ Positions Logarithm(const Topology& topology, const Positions& a, const Position
 // F(next) and its Jacobian dF/d(next) for s_{k-1} = previous, s_k = current,
 // s_{k+1} = next, with the same element code the solvers use: 3m entries and a
 // 3m x 3m matrix (3 x 3 blocks for every pair of vertices that share a triangle or a
-// hinge), all vertices included. The Jacobian is left empty unless `jacobian`. Throws
+// hinge), all vertices included. The Jacobian is left empty unless `jacobian`; it
+// comes from `source` (ExtrapolationOptions::jacobian_source). Throws
 // shellspace::Error for bad sizes or if `next` has a degenerate triangle.
 struct ExtrapolationSystem {
   Eigen::VectorXd residual;
@@ -239,7 +247,8 @@ struct ExtrapolationSystem {
 };
 ExtrapolationSystem EvaluateExtrapolationSystem(const Topology& topology, const Positions& previous,
                                                 const Positions& current, const Positions& next,
-                                                const Material& material, bool jacobian = true);
+                                                const Material& material, bool jacobian = true,
+                                                HessianSource source = HessianSource::kHandDerived);
 
 }  // namespace shellspace
 

@@ -65,7 +65,7 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
                const ExtrapolationOptions& options, ExtrapolationReport* report) {
   const auto start = Clock::now();
   *report = ExtrapolationReport();
-  SystemEvaluator evaluator(&structure, material, options.num_threads);
+  SystemEvaluator evaluator(&structure, material, options.num_threads, options.jacobian_source);
   evaluator.SetStep(previous, current);
 
   // Predictor s_k + beta (s_k - s_{k-1}), fixed vertices where fixed.motion puts them
@@ -300,13 +300,13 @@ Eigen::SparseMatrix<double> RestHessian(const Topology& topology, const Position
 
 ExtrapolationSystem EvaluateExtrapolationSystem(const Topology& topology, const Positions& previous,
                                                 const Positions& current, const Positions& next,
-                                                const Material& material, bool jacobian) {
+                                                const Material& material, bool jacobian, HessianSource source) {
   material.Validate();
   CheckShape(topology, previous, "s_{k-1}");
   CheckShape(topology, current, "s_k");
   CheckShape(topology, next, "s_{k+1}");
   const SystemStructure structure(topology, ActiveModelOf(topology, material, {}));
-  SystemEvaluator evaluator(&structure, material, 1);
+  SystemEvaluator evaluator(&structure, material, 1, source);
   evaluator.SetStep(previous, current);
   if (!evaluator.Evaluate(next.data(), jacobian))
     throw Error("extrapolation: F is not finite at s_{k+1} (degenerate triangle)");

@@ -4,12 +4,28 @@
 #include <cmath>
 
 #include "core/parallel.h"
+#include "derivatives/element_evaluation.h"
 
 namespace shellspace {
 namespace internal {
+namespace {
+
+// The element's M = d1 d2 W (kV vertices): rows the undeformed vertices, columns the
+// deformed ones, row-major, from the undeformed-deformed block of its Hessian (local
+// order x then y), times `scale`. False if not finite.
+template <int kSize>
+bool CopyMixedBlock(const Eigen::Matrix<double, kSize, kSize>& hessian, double scale, double* m) {
+  constexpr int kHalf = kSize / 2;
+  for (int i = 0; i < kHalf; ++i)
+    for (int j = 0; j < kHalf; ++j) m[kHalf * i + j] = scale * hessian(i, kHalf + j);
+  return std::all_of(m, m + kHalf * kHalf, [](double v) { return std::isfinite(v); });
+}
+
+}  // namespace
 
 void SystemEvaluator::SetStep(const Positions& previous, const Positions& current) {
   const auto start = Clock::now();
+  current_ = current;
   const auto& triangles = structure_->graph().triangles();
   const auto& hinges = structure_->graph().hinges();
   triangle_rest_.resize(triangles.size());
@@ -52,25 +68,43 @@ bool SystemEvaluator::Evaluate(const double* y, bool jacobian) {
   const auto& triangles = structure_->graph().triangles();
   const auto& hinges = structure_->graph().hinges();
   auto p = [y](int v) { return y + 3 * v; };
+  auto x = [this](int v) { return current_.data() + 3 * v; };
+  const bool hand_derived = jacobian_source_ == HessianSource::kHandDerived;
   std::vector<int> ok(num_threads_, 1);
   ParallelFor(num_threads_, static_cast<int>(triangles.size()), [&](int thread, int begin, int end) {
+    Element<3> triangle;
     bool good = true;
     for (int e = begin; e < end && good; ++e) {
       const auto& t = triangles[e];
+      double* m = jacobian ? element_m_.data() + kTriangleM * static_cast<std::size_t>(e) : nullptr;
       good = TriangleElement(triangle_rest_[e], {p(t[0]), p(t[1]), p(t[2])}, material_.mu, material_.lambda,
-                             element_f_.data() + kTriangleF * e,
-                             jacobian ? element_m_.data() + kTriangleM * static_cast<std::size_t>(e) : nullptr);
+                             element_f_.data() + kTriangleF * e, hand_derived ? nullptr : m);
+      if (good && m && hand_derived) {
+        const double* const xs[3] = {x(t[0]), x(t[1]), x(t[2])};
+        const double* const ys[3] = {p(t[0]), p(t[1]), p(t[2])};
+        good = EvaluateMembraneElement(HessianSource::kHandDerived, material_, xs, ys, ElementOrder::kHessian,
+                                       &triangle) &&
+               CopyMixedBlock(triangle.hessian, 1.0, m);
+      }
     }
     ok[thread] = ok[thread] && good;
   });
   ParallelFor(num_threads_, static_cast<int>(hinges.size()), [&](int thread, int begin, int end) {
+    Element<4> hinge;
     bool good = true;
     for (int e = begin; e < end && good; ++e) {
       const auto& h = hinges[e];
-      good = HingeElement(
-          hinge_rest_[e], {p(h[0]), p(h[1]), p(h[2]), p(h[3])}, material_.bending_weight,
-          element_f_.data() + structure_->hinge_f_base() + kHingeF * static_cast<std::size_t>(e),
-          jacobian ? element_m_.data() + structure_->hinge_m_base() + kHingeM * static_cast<std::size_t>(e) : nullptr);
+      double* m =
+          jacobian ? element_m_.data() + structure_->hinge_m_base() + kHingeM * static_cast<std::size_t>(e) : nullptr;
+      good = HingeElement(hinge_rest_[e], {p(h[0]), p(h[1]), p(h[2]), p(h[3])}, material_.bending_weight,
+                          element_f_.data() + structure_->hinge_f_base() + kHingeF * static_cast<std::size_t>(e),
+                          hand_derived ? nullptr : m);
+      if (good && m && hand_derived) {
+        const double* const xs[4] = {x(h[0]), x(h[1]), x(h[2]), x(h[3])};
+        const double* const ys[4] = {p(h[0]), p(h[1]), p(h[2]), p(h[3])};
+        good = EvaluateHingeElement(HessianSource::kHandDerived, xs, ys, ElementOrder::kHessian, &hinge) &&
+               CopyMixedBlock(hinge.hessian, material_.bending_weight, m);
+      }
     }
     ok[thread] = ok[thread] && good;
   });

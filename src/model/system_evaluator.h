@@ -5,7 +5,8 @@
 // Conventions: y is m x 3 row-major (3m doubles, like Positions); F is per vertex
 // (3m); the Jacobian's blocks as in model/system_structure.h. Results are bitwise the
 // same for any number of threads. Cost: one pass of the element kernels
-// (derivatives/mixed_derivatives.h) per evaluation, nested Jets only with the Jacobian.
+// (derivatives/mixed_derivatives.h) per evaluation; with the Jacobian also the
+// hand-derived element Hessians (derivatives/element_evaluation.h) or nested Jets.
 #ifndef SHELLSPACE_SRC_MODEL_SYSTEM_EVALUATOR_H_
 #define SHELLSPACE_SRC_MODEL_SYSTEM_EVALUATOR_H_
 
@@ -17,6 +18,7 @@
 #include "derivatives/mixed_derivatives.h"
 #include "model/element_graph.h"
 #include "model/system_structure.h"
+#include "shellspace/interpolation.h"
 #include "shellspace/material.h"
 #include "shellspace/types.h"
 
@@ -28,10 +30,16 @@ class SystemEvaluator {
  public:
   // The Jacobian's blocks are added owner-computes by max(1, min(num_threads, m / 128))
   // threads (at least 128 vertices a thread); everything else runs on num_threads.
-  SystemEvaluator(const SystemStructure* structure, const Material& material, int num_threads)
+  // `jacobian_source`: where the Jacobian's element blocks come from (F always comes
+  // from the functors' Jets): the hand-derived reference's element Hessians (their
+  // undeformed-deformed block), several times cheaper than the nested Jets of
+  // kAutodiff; both agree to rounding.
+  SystemEvaluator(const SystemStructure* structure, const Material& material, int num_threads,
+                  HessianSource jacobian_source = HessianSource::kHandDerived)
       : structure_(structure),
         material_(material),
         num_threads_(std::max(1, num_threads)),
+        jacobian_source_(jacobian_source),
         partition_(PartitionElements(structure->graph(), std::min(num_threads_, structure->num_vertices() / 128),
                                      ElementListOrder::kAsListed)) {
     element_f_.resize(structure->element_f_size());
@@ -68,6 +76,8 @@ class SystemEvaluator {
   const SystemStructure* structure_;
   Material material_;
   int num_threads_;
+  HessianSource jacobian_source_;
+  Positions current_;  // s_k, for the hand-derived Jacobian
   ElementPartition partition_;  // of the Jacobian's blocks
   Eigen::VectorXd constant_, residual_;
   std::vector<MembraneRest<MemInner>> triangle_rest_;
