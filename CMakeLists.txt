@@ -101,6 +101,9 @@ add_library(shellspace
   src/calculus/pga.cc
   src/io/pga_model_io.cc
   src/io/summary_json.cc
+  src/multires/mesh_hierarchy.cc
+  src/multires/subdivision_levels.cc
+  src/multires/level_restriction.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC

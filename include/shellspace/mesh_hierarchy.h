@@ -15,6 +15,8 @@
 //    coarser mesh in every shape (new vertices at their edge's midpoints), the exact
 //    coarse mesh it was made from.
 // A fixed vertex (fixed_vertices.h) of the fine level stays fixed where it survives.
+// The details (criteria, tolerances) are in src/multires/simultaneous_decimation.h and
+// src/multires/subdivision_levels.h.
 #ifndef SHELLSPACE_MESH_HIERARCHY_H_
 #define SHELLSPACE_MESH_HIERARCHY_H_
 
@@ -46,15 +48,32 @@ struct MeshHierarchy {
 struct HierarchyOptions {
   // Levels in all, the input included (1: the input alone).
   int num_levels = 2;
-  // Each decimated level keeps about this fraction of the finer level's vertices.
+  // Each decimated level keeps about this fraction of the finer level's vertices
+  // (ceil(vertex_ratio n) is its target), in (0, 1).
   double vertex_ratio = 0.25;
-  // No level is decimated below this many vertices (fewer levels are built instead).
+  // No level has fewer than this many vertices (fewer levels are built instead), >= 3.
   int min_vertices = 100;
+  // Look for exact subdivision levels first (false: decimate every level).
+  bool detect_subdivision = true;
+  // A decimation never creates a triangle of quality 4 sqrt(3) area / (sum of its
+  // squared edges) below this in any shape (1: equilateral), in [0, 1).
+  double min_triangle_quality = 0.2;
+  // Nor one whose normal in a shape turns more than this from the area-weighted vertex
+  // normal of the finer level at any of its corners, in (0, 180].
+  double max_normal_deviation_degrees = 60.0;
 };
 
 // The hierarchy of `shapes` (each topology.num_vertices x 3, at least one) with
-// `fixed` on the input level. Exact subdivision levels are used where they exist,
-// decimation otherwise. Throws shellspace::Error for bad input.
+// `fixed` on the input level. Order: while the current coarsest level is an exact
+// midpoint subdivision (and detect_subdivision), its coarse mesh is the next level;
+// below the first level that is not, each level is decimated from the one above to
+// about vertex_ratio of its vertices. The hierarchy ends early where a level would
+// fall below min_vertices or a decimation gets less than halfway to its target (no
+// collapse left that the rules allow). Fixed vertices: the coarse mask is the fine
+// mask on the surviving vertices; decimation removes a fixed vertex only into a fixed
+// neighbour. Decimation costs about O(n log n) per level and shape, subdivision
+// detection O(n). Deterministic. Throws shellspace::Error for no shapes, a shape or
+// mask of the wrong size, or an option outside its range.
 MeshHierarchy BuildMeshHierarchy(const Topology& topology, const std::vector<Positions>& shapes,
                                  const FixedVertices& fixed, const HierarchyOptions& options = HierarchyOptions());
 
