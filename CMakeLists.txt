@@ -104,6 +104,7 @@ add_library(shellspace
   src/multires/mesh_hierarchy.cc
   src/multires/subdivision_levels.cc
   src/multires/level_restriction.cc
+  src/multires/simultaneous_decimation.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC

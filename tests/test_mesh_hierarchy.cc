@@ -1,11 +1,14 @@
 // The mesh hierarchy: exact subdivision levels (recovered topology and shapes, and no
 // level where the mesh is not a subdivision), the correspondence every level keeps,
 // and the input checks.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <set>
-
-#include <gtest/gtest.h>
+#include <string>
 
 #include "shellspace/mesh_hierarchy.h"
 #include "shellspace/procedural.h"
@@ -45,8 +48,7 @@ void ExpectNested(const MeshHierarchy& h) {
       if (i > 0) ASSERT_LT(coarse.fine_vertex[i - 1], coarse.fine_vertex[i]);
       for (size_t s = 0; s < coarse.shapes.size(); ++s)
         ASSERT_EQ(coarse.shapes[s].row(i), fine.shapes[s].row(coarse.fine_vertex[i])) << l << " " << i;
-      if (!fine.fixed.mask.empty())
-        ASSERT_EQ(coarse.fixed.mask[i], fine.fixed.mask[coarse.fine_vertex[i]]);
+      if (!fine.fixed.mask.empty()) ASSERT_EQ(coarse.fixed.mask[i], fine.fixed.mask[coarse.fine_vertex[i]]);
     }
     EXPECT_EQ(coarse.fixed.mask.empty(), fine.fixed.mask.empty());
   }
@@ -152,9 +154,9 @@ TEST(SubdivisionLevels, NoneWhereTheMeshIsNoSubdivision) {
     const Topology* topology;
     std::vector<Positions> shapes;
   };
-  for (const Case& c : {Case{"plate", &plate.topology, plate.shapes},
-                        Case{"sphere", &sphere_topology, {sphere.vertices}},
-                        Case{"moved midpoint", &once.topology, moved}}) {
+  for (const Case& c :
+       {Case{"plate", &plate.topology, plate.shapes}, Case{"sphere", &sphere_topology, {sphere.vertices}},
+        Case{"moved midpoint", &once.topology, moved}}) {
     options.detect_subdivision = true;
     const MeshHierarchy h = BuildMeshHierarchy(*c.topology, c.shapes, FixedVertices(), options);
     for (const MeshLevel& level : h.levels) EXPECT_FALSE(level.from_subdivision) << c.name;
@@ -187,8 +189,9 @@ TEST(MeshHierarchy, RejectsBadInput) {
   const Plate plate = SmallPlate();
   EXPECT_NE(ErrorOf([&] { BuildMeshHierarchy(plate.topology, {}, FixedVertices()); }).find("no shapes"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { BuildMeshHierarchy(plate.topology, {Positions(3, 3)}, FixedVertices()); })
-                .find("shape 0 has 3 vertices"),
+  EXPECT_NE(ErrorOf([&] {
+              BuildMeshHierarchy(plate.topology, {Positions(3, 3)}, FixedVertices());
+            }).find("shape 0 has 3 vertices"),
             std::string::npos);
   FixedVertices short_mask;
   short_mask.mask.assign(4, true);
@@ -203,9 +206,9 @@ TEST(MeshHierarchy, RejectsBadInput) {
            {[](HierarchyOptions* o) { o->max_normal_deviation_degrees = 0.0; }, "max_normal_deviation"}}) {
     HierarchyOptions options;
     change(&options);
-    EXPECT_NE(ErrorOf([&] { BuildMeshHierarchy(plate.topology, plate.shapes, FixedVertices(), options); })
-                  .find(message),
-              std::string::npos)
+    EXPECT_NE(
+        ErrorOf([&] { BuildMeshHierarchy(plate.topology, plate.shapes, FixedVertices(), options); }).find(message),
+        std::string::npos)
         << message;
   }
   // One level: the input alone, fine_vertex the identity.
@@ -215,6 +218,221 @@ TEST(MeshHierarchy, RejectsBadInput) {
   ASSERT_EQ(h.levels.size(), 1u);
   for (int v = 0; v < plate.topology.num_vertices; ++v) EXPECT_EQ(h.levels[0].fine_vertex[v], v);
   EXPECT_EQ(h.levels[0].shapes[1], plate.shapes[1]);
+}
+
+// Decimation.
+
+int EulerCharacteristic(const Topology& t) { return t.num_vertices - static_cast<int>(t.edges.size()) + t.num_faces(); }
+
+std::vector<bool> BoundaryVertices(const Topology& t) {
+  std::vector<bool> on(t.num_vertices, false);
+  for (const auto& [u, v] : t.boundary_edges) on[u] = on[v] = true;
+  return on;
+}
+
+// Unit area-weighted vertex normals.
+std::vector<Eigen::Vector3d> VertexNormals(const Topology& t, const Positions& x) {
+  std::vector<Eigen::Vector3d> n(t.num_vertices, Eigen::Vector3d::Zero());
+  for (int f = 0; f < t.num_faces(); ++f) {
+    const Eigen::Vector3d a = x.row(t.faces(f, 0)), b = x.row(t.faces(f, 1)), c = x.row(t.faces(f, 2));
+    for (int k = 0; k < 3; ++k) n[t.faces(f, k)] += (b - a).cross(c - a);
+  }
+  for (auto& v : n) v.normalize();
+  return n;
+}
+
+// What every decimated level promises against the level above: nested, manifold
+// (FromFaces accepted it), same Euler characteristic, boundary loops and components,
+// boundary vertices exactly the fine boundary vertices that survive, and in every shape
+// every coarse triangle of quality >= options.min_triangle_quality and with a normal
+// within options.max_normal_deviation_degrees of the fine area-weighted vertex normal
+// at each of its corners (no flip, nothing degenerate).
+void ExpectDecimated(const MeshHierarchy& h, const HierarchyOptions& options, const std::string& name) {
+  ExpectNested(h);
+  const double cos_max = std::cos(options.max_normal_deviation_degrees * M_PI / 180.0);
+  for (size_t l = 1; l < h.levels.size(); ++l) {
+    const MeshLevel& fine = h.levels[l - 1];
+    const MeshLevel& coarse = h.levels[l];
+    EXPECT_FALSE(coarse.from_subdivision) << name;
+    EXPECT_LT(coarse.topology.num_vertices, fine.topology.num_vertices) << name;
+    EXPECT_EQ(EulerCharacteristic(coarse.topology), EulerCharacteristic(fine.topology)) << name;
+    EXPECT_EQ(coarse.topology.boundary_loops.size(), fine.topology.boundary_loops.size()) << name;
+    EXPECT_EQ(coarse.topology.num_components, fine.topology.num_components) << name;
+    const std::vector<bool> fine_boundary = BoundaryVertices(fine.topology);
+    const std::vector<bool> coarse_boundary = BoundaryVertices(coarse.topology);
+    for (int v = 0; v < coarse.topology.num_vertices; ++v)
+      EXPECT_EQ(coarse_boundary[v], fine_boundary[coarse.fine_vertex[v]]) << name << " vertex " << v;
+    double worst_quality = 1, worst_cos = 1;
+    for (size_t s = 0; s < fine.shapes.size(); ++s) {
+      const std::vector<Eigen::Vector3d> normals = VertexNormals(fine.topology, fine.shapes[s]);
+      const Positions& x = coarse.shapes[s];
+      for (int f = 0; f < coarse.topology.num_faces(); ++f) {
+        const int i = coarse.topology.faces(f, 0), j = coarse.topology.faces(f, 1), k = coarse.topology.faces(f, 2);
+        const Eigen::Vector3d a = x.row(i), b = x.row(j), c = x.row(k);
+        const Eigen::Vector3d cross = (b - a).cross(c - a);
+        const double quality =
+            2 * std::sqrt(3.0) * cross.norm() / ((b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm());
+        worst_quality = std::min(worst_quality, quality);
+        for (int v : {i, j, k}) worst_cos = std::min(worst_cos, cross.normalized().dot(normals[coarse.fine_vertex[v]]));
+      }
+    }
+    EXPECT_GE(worst_quality, options.min_triangle_quality) << name << " level " << l;
+    EXPECT_GE(worst_cos, cos_max - 1e-12) << name << " level " << l;
+  }
+}
+
+HierarchyOptions DecimationOnly(int num_levels) {
+  HierarchyOptions options;
+  options.num_levels = num_levels;
+  options.detect_subdivision = false;
+  options.min_vertices = 20;
+  return options;
+}
+
+TEST(Decimation, KeepsCorrespondenceTopologyAndOrientationInEveryShape) {
+  struct Case {
+    const char* base;
+    std::vector<const char*> others;
+  };
+  for (const Case& c : {Case{"plate.obj", {"plate_bent.obj", "plate_rolled.obj", "plate_bump.obj"}},
+                        Case{"cylinder.obj", {"cylinder_twisted.obj"}}, Case{"sphere.obj", {}},
+                        Case{"face.obj", {"face_smile.obj", "face_disgust.obj"}}}) {
+    const Shape base = LoadShape(DataPath(c.base));
+    std::vector<Positions> shapes{base.positions};
+    for (const char* other : c.others) shapes.push_back(LoadCompatiblePositions(DataPath(other), base.topology));
+    const HierarchyOptions options = DecimationOnly(3);
+    const MeshHierarchy h = BuildMeshHierarchy(base.topology, shapes, FixedVertices(), options);
+    EXPECT_EQ(h.levels.size(), 3u) << c.base;
+    ExpectDecimated(h, options, c.base);
+    // The first level reaches its target.
+    if (h.levels.size() > 1) {
+      EXPECT_LE(h.levels[1].topology.num_vertices, std::ceil(0.25 * base.topology.num_vertices) + 1) << c.base;
+    }
+  }
+}
+
+// Decimated far down (5% of the vertices per level), where collapses across the
+// boundary would be among the cheap ones: the boundary rules still hold.
+TEST(Decimation, BoundaryKeptWhenDecimatedFarDown) {
+  for (const char* name : {"plate.obj", "cylinder.obj", "hexagon.obj"}) {
+    const Shape base = LoadShape(DataPath(name));
+    HierarchyOptions options = DecimationOnly(3);
+    options.vertex_ratio = 0.05;
+    options.min_vertices = 8;
+    const MeshHierarchy h = BuildMeshHierarchy(base.topology, {base.positions}, FixedVertices(), options);
+    EXPECT_GE(h.levels.size(), 2u) << name;
+    ExpectDecimated(h, options, name);
+  }
+}
+
+TEST(Decimation, PlateKeepsItsCorners) {
+  const Shape plate = LoadShape(DataPath("plate.obj"));
+  const Positions bent = LoadCompatiblePositions(DataPath("plate_bent.obj"), plate.topology);
+  const MeshHierarchy h =
+      BuildMeshHierarchy(plate.topology, {plate.positions, bent}, FixedVertices(), DecimationOnly(3));
+  ASSERT_EQ(h.levels.size(), 3u);
+  // The corners of the fine plate: its boundary vertices with two incident faces at most.
+  std::vector<int> valence(plate.topology.num_vertices, 0);
+  for (int f = 0; f < plate.topology.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) ++valence[plate.topology.faces(f, k)];
+  const Eigen::Vector3d lo = plate.positions.colwise().minCoeff(), hi = plate.positions.colwise().maxCoeff();
+  int corners = 0;
+  for (int v = 0; v < plate.topology.num_vertices; ++v) {
+    const Eigen::Vector3d x = plate.positions.row(v);
+    if ((x.x() != lo.x() && x.x() != hi.x()) || (x.y() != lo.y() && x.y() != hi.y())) continue;
+    ++corners;
+    // Vertex v of level 0 is in the coarsest level.
+    int index = v;
+    for (size_t l = 1; l < h.levels.size() && index >= 0; ++l) {
+      const auto& map = h.levels[l].fine_vertex;
+      const auto it = std::lower_bound(map.begin(), map.end(), index);
+      index = it != map.end() && *it == index ? static_cast<int>(it - map.begin()) : -1;
+    }
+    EXPECT_GE(index, 0) << "corner " << v << " was removed";
+  }
+  EXPECT_EQ(corners, 4);
+}
+
+// The bump is a feature of one shape: decimating the flat hexagon with the bumped one
+// keeps more vertices under the bump than decimating the flat one with itself.
+TEST(Decimation, FeaturesOfAnyShapeKept) {
+  const Shape flat = LoadShape(DataPath("hexagon.obj"));
+  const Positions bump = LoadCompatiblePositions(DataPath("hexagon_bump.obj"), flat.topology);
+  HierarchyOptions options = DecimationOnly(2);
+  auto under_bump = [&](const std::vector<Positions>& shapes) {
+    const MeshHierarchy h = BuildMeshHierarchy(flat.topology, shapes, FixedVertices(), options);
+    EXPECT_EQ(h.levels.size(), 2u);
+    ExpectDecimated(h, options, "hexagon");
+    int count = 0;
+    for (int v : h.levels.back().fine_vertex) count += flat.positions.row(v).norm() < 0.6 ? 1 : 0;
+    return count;
+  };
+  const int with_bump = under_bump({flat.positions, bump});
+  const int without = under_bump({flat.positions, flat.positions});
+  EXPECT_GT(with_bump, without + without / 2) << with_bump << " vs " << without;
+}
+
+TEST(Decimation, FixedVerticesRemovedOnlyIntoFixedNeighbours) {
+  const Shape plate = LoadShape(DataPath("plate.obj"));
+  const Positions bent = LoadCompatiblePositions(DataPath("plate_bent.obj"), plate.topology);
+  const Eigen::Vector3d lo = plate.positions.colwise().minCoeff(), hi = plate.positions.colwise().maxCoeff();
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  FixedVertices fixed;
+  fixed.mask.assign(plate.topology.num_vertices, false);
+  int lone = -1;
+  double nearest = 1e300;
+  for (int v = 0; v < plate.topology.num_vertices; ++v) {
+    const Eigen::Vector3d x = plate.positions.row(v);
+    if (x.x() < lo.x() + 0.25 * (hi.x() - lo.x())) fixed.mask[v] = true;  // a fixed strip
+    if ((x - centre).norm() < nearest) nearest = (x - centre).norm(), lone = v;
+  }
+  fixed.mask[lone] = true;  // and one fixed vertex with free neighbours only
+  const HierarchyOptions options = DecimationOnly(2);
+  const MeshHierarchy h = BuildMeshHierarchy(plate.topology, {plate.positions, bent}, fixed, options);
+  ASSERT_EQ(h.levels.size(), 2u);
+  ExpectDecimated(h, options, "plate");
+  const MeshLevel& coarse = h.levels[1];
+  EXPECT_TRUE(std::binary_search(coarse.fine_vertex.begin(), coarse.fine_vertex.end(), lone));
+  int fixed_fine = 0, fixed_coarse = 0;
+  for (bool b : fixed.mask) fixed_fine += b;
+  for (bool b : coarse.fixed.mask) fixed_coarse += b;
+  EXPECT_GT(fixed_coarse, 1);
+  EXPECT_LT(fixed_coarse, fixed_fine);  // the strip itself is decimated
+  // The fixed/free interface survives: some coarse edge joins a fixed and a free vertex.
+  bool interface = false;
+  for (const auto& [u, v] : coarse.topology.edges) interface |= coarse.fixed.mask[u] != coarse.fixed.mask[v];
+  EXPECT_TRUE(interface);
+}
+
+TEST(Decimation, Deterministic) {
+  const Shape face = LoadShape(DataPath("face.obj"));
+  const Positions smile = LoadCompatiblePositions(DataPath("face_smile.obj"), face.topology);
+  const MeshHierarchy a =
+      BuildMeshHierarchy(face.topology, {face.positions, smile}, FixedVertices(), DecimationOnly(3));
+  const MeshHierarchy b =
+      BuildMeshHierarchy(face.topology, {face.positions, smile}, FixedVertices(), DecimationOnly(3));
+  ASSERT_EQ(a.levels.size(), b.levels.size());
+  for (size_t l = 0; l < a.levels.size(); ++l) {
+    EXPECT_EQ(a.levels[l].fine_vertex, b.levels[l].fine_vertex);
+    EXPECT_EQ(a.levels[l].topology.faces, b.levels[l].topology.faces);
+    for (size_t s = 0; s < 2; ++s) EXPECT_EQ(a.levels[l].shapes[s], b.levels[l].shapes[s]);
+  }
+}
+
+// Below the exact levels of a subdivided mesh come decimated ones.
+TEST(MeshHierarchy, SubdivisionLevelsThenDecimation) {
+  const Plate plate = SmallPlate();
+  const SubdividedShapes twice = SubdivideMidpoint(plate.topology, plate.shapes, 2);
+  HierarchyOptions options;
+  options.num_levels = 4;
+  options.min_vertices = 10;
+  const MeshHierarchy h = BuildMeshHierarchy(twice.topology, twice.shapes, FixedVertices(), options);
+  ASSERT_EQ(h.levels.size(), 4u);
+  EXPECT_TRUE(h.levels[1].from_subdivision);
+  EXPECT_TRUE(h.levels[2].from_subdivision);
+  EXPECT_FALSE(h.levels[3].from_subdivision);
+  EXPECT_LE(h.levels[3].topology.num_vertices, std::ceil(0.25 * plate.topology.num_vertices));
+  ExpectNested(h);
 }
 
 }  // namespace

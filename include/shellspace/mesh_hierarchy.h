@@ -57,7 +57,7 @@ struct HierarchyOptions {
   bool detect_subdivision = true;
   // A decimation never creates a triangle of quality 4 sqrt(3) area / (sum of its
   // squared edges) below this in any shape (1: equilateral), in [0, 1).
-  double min_triangle_quality = 0.2;
+  double min_triangle_quality = 0.3;
   // Nor one whose normal in a shape turns more than this from the area-weighted vertex
   // normal of the finer level at any of its corners, in (0, 180].
   double max_normal_deviation_degrees = 60.0;

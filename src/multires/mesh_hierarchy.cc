@@ -1,10 +1,12 @@
 #include "shellspace/mesh_hierarchy.h"
 
+#include <cmath>
 #include <numeric>
 #include <optional>
 #include <string>
 #include <utility>
 
+#include "multires/simultaneous_decimation.h"
 #include "multires/subdivision_levels.h"
 
 namespace shellspace {
@@ -19,15 +21,13 @@ void Validate(const Topology& topology, const std::vector<Positions>& shapes, co
       throw Error(where + "shape " + std::to_string(s) + " has " + std::to_string(shapes[s].rows()) +
                   " vertices, the topology " + std::to_string(topology.num_vertices));
   fixed.Validate(topology.num_vertices, "mesh hierarchy");
-  if (options.num_levels < 1)
-    throw Error(where + "num_levels must be >= 1, got " + std::to_string(options.num_levels));
+  if (options.num_levels < 1) throw Error(where + "num_levels must be >= 1, got " + std::to_string(options.num_levels));
   if (!(options.vertex_ratio > 0 && options.vertex_ratio < 1))
     throw Error(where + "vertex_ratio must be in (0, 1), got " + std::to_string(options.vertex_ratio));
   if (options.min_vertices < 3)
     throw Error(where + "min_vertices must be >= 3, got " + std::to_string(options.min_vertices));
   if (!(options.min_triangle_quality >= 0 && options.min_triangle_quality < 1))
-    throw Error(where + "min_triangle_quality must be in [0, 1), got " +
-                std::to_string(options.min_triangle_quality));
+    throw Error(where + "min_triangle_quality must be in [0, 1), got " + std::to_string(options.min_triangle_quality));
   if (!(options.max_normal_deviation_degrees > 0 && options.max_normal_deviation_degrees <= 180))
     throw Error(where + "max_normal_deviation_degrees must be in (0, 180], got " +
                 std::to_string(options.max_normal_deviation_degrees));
@@ -35,6 +35,7 @@ void Validate(const Topology& topology, const std::vector<Positions>& shapes, co
 
 // The next coarser level below `fine`, or nullopt where the hierarchy ends.
 std::optional<MeshLevel> Coarsen(const MeshLevel& fine, bool try_subdivision, const HierarchyOptions& options) {
+  const int n = fine.topology.num_vertices;
   if (try_subdivision) {
     std::optional<MeshLevel> exact = CoarsenSubdivision(fine);
     if (exact) {
@@ -42,7 +43,15 @@ std::optional<MeshLevel> Coarsen(const MeshLevel& fine, bool try_subdivision, co
       return exact;
     }
   }
-  return std::nullopt;
+  DecimationOptions decimation;
+  decimation.target_vertices = static_cast<int>(std::ceil(options.vertex_ratio * n));
+  decimation.min_triangle_quality = options.min_triangle_quality;
+  decimation.max_normal_deviation_degrees = options.max_normal_deviation_degrees;
+  if (decimation.target_vertices < options.min_vertices || decimation.target_vertices >= n) return std::nullopt;
+  MeshLevel coarse = DecimateLevel(fine, decimation);
+  // A level that got less than halfway to its target saves too little to be worth a solve.
+  if (n - coarse.topology.num_vertices < (n - decimation.target_vertices) / 2) return std::nullopt;
+  return coarse;
 }
 
 }  // namespace

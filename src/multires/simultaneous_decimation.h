@@ -8,8 +8,9 @@
 //    area-weighted planes of the incident faces, plus planes through each boundary edge
 //    perpendicular to its face; the removed vertex's quadrics are added to the kept
 //    one's), both directions tried and the cheaper one taken (ties: the higher index
-//    is removed), plus a tie-breaking 1e-6 times the squared edge length over the mean
-//    squared edge length, so that flat regions decimate evenly;
+//    is removed), plus per shape 1e-6 times the squared edge length times the shape's
+//    mean squared edge length (a tie-breaker of the quadrics' units), so that flat
+//    regions, where the quadrics vanish, decimate short edges first and evenly;
 //  - placement: the kept vertex stays where it is in every shape (nested levels);
 //  - rules: a boundary vertex is removed only into a boundary neighbour along a
 //    boundary edge (so the boundary loops keep their number; CGAL's link condition
@@ -20,7 +21,11 @@
 //    4 sqrt(3) area / (sum of squared edges) below min_triangle_quality (1 for an
 //    equilateral triangle), or a unit normal n with n . N_v < cos(max_normal_deviation)
 //    at one of its corners v, N_v the unit area-weighted normal of the input level's
-//    triangles around v in that shape (so no triangle flips against the input surface).
+//    triangles around v in that shape (so no triangle flips against the input surface);
+//    CGAL's own geometric test (no fold between adjacent new triangles) applies to the
+//    first shape. Triangles no collapse touches stay as they are, so an input triangle
+//    worse than the thresholds can survive.
+// Boundary and interior vertices keep their kind through every collapse.
 // It stops at target_vertices or when no collapse is allowed. Survivors are numbered
 // in increasing input index. Deterministic: the same input gives the same level bit for
 // bit. Cost about O(n log n * S) for n vertices and S shapes.
@@ -33,7 +38,7 @@ namespace shellspace {
 
 struct DecimationOptions {
   int target_vertices = 0;
-  double min_triangle_quality = 0.2;
+  double min_triangle_quality = 0.3;
   double max_normal_deviation_degrees = 60.0;
 };
 

@@ -96,8 +96,12 @@ bool IsMidpoint(const std::vector<Positions>& shapes, int m, int u, int w) {
 class ComponentSolver {
  public:
   ComponentSolver(const FineMesh& mesh, const std::vector<Positions>& shapes, int num_vertices)
-      : mesh_(mesh), shapes_(shapes), type_(mesh.faces.rows(), -1), claimed_(mesh.faces.rows(), false),
-        role_(num_vertices, -1), ends_(num_vertices, {-1, -1}) {}
+      : mesh_(mesh),
+        shapes_(shapes),
+        type_(mesh.faces.rows(), -1),
+        claimed_(mesh.faces.rows(), false),
+        role_(num_vertices, -1),
+        ends_(num_vertices, {-1, -1}) {}
 
   // The coarsening of the component made of `faces` (ascending) under the hypothesis
   // that its first face has type `seed_type`, or false.
@@ -222,8 +226,7 @@ class ComponentSolver {
       claimed += 4;
       const std::array<int, 3> abc{a, b, c};
       const int key = std::min(g, *std::min_element(corner_children.begin(), corner_children.end()));
-      result.faces.push_back(
-          {key, {abc[lowest_corner], abc[(lowest_corner + 1) % 3], abc[(lowest_corner + 2) % 3]}});
+      result.faces.push_back({key, {abc[lowest_corner], abc[(lowest_corner + 1) % 3], abc[(lowest_corner + 2) % 3]}});
     }
     if (claimed != faces.size()) return false;
     for (int f : faces)
