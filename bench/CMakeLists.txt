@@ -54,3 +54,8 @@ target_compile_definitions(bench_spline PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PR
 # The generated inputs of the robustness table (scripts/robustness.sh, docs/robustness.md).
 add_executable(robustness_data robustness_data.cc)
 target_link_libraries(robustness_data PRIVATE shellspace CLI11::CLI11)
+
+# Building the mesh hierarchy: simultaneous decimation and exact subdivision levels.
+add_executable(bench_hierarchy bench_hierarchy.cc)
+target_link_libraries(bench_hierarchy PRIVATE shellspace benchmark::benchmark)
+target_compile_definitions(bench_hierarchy PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -18,7 +18,7 @@ while [ $# -gt 0 ]; do
 done
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build" -j2 --target shellspace_cli bench_energy bench_interpolation bench_extrapolation \
-      bench_transport bench_scene bench_mean bench_collections bench_read_memory bench_spline
+      bench_transport bench_scene bench_mean bench_collections bench_read_memory bench_spline bench_hierarchy
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 rows="$work/rows"
@@ -77,6 +77,16 @@ row distances "distance matrix of the plate collection, K = 2 (45 pairs)" \
 # own; its peak MB column is the writing parent's, the result has the readers').
 row read_memory "peak memory of ReadMesh, a grid of 1M vertices and 2M triangles in each format, \
 and LoadShape refusing 1M unused vertices" "$build/bench/bench_read_memory" 1000000
+
+# The mesh hierarchy (bench_hierarchy): one decimated level of ~100k vertices with 2 and 5
+# shapes, and the exact levels of a twice-subdivided plate.
+# hierarchy_row ID BENCHMARK WHAT
+hierarchy_row() {
+  row "hierarchy_$1" "$3" "$build/bench/bench_hierarchy" "--benchmark_filter=^BM_$2/" --benchmark_format=json
+}
+hierarchy_row plate2 DecimatePlate/2 "mesh hierarchy: decimation to a quarter, plate 158 x 158 subdivided once, 2 shapes"
+hierarchy_row plate5 DecimatePlate/5 "the same, 5 shapes"
+hierarchy_row exact ExactLevelsPlate "mesh hierarchy: the 2 exact levels of a plate subdivided twice, 2 shapes"
 
 # The derivatives of W (bench_energy: the faces neutral -> smile where present, else an
 # 85 x 85 plate rolled by pi).
@@ -139,6 +149,8 @@ if [ $faces = 1 ]; then
       "$build/bench/bench_spline" "--benchmark_filter=^BM_PiecewiseGeodesic/" --benchmark_format=json
   row facesspline_Spline "faces spline through the four faces as key frames, 4 steps per segment (K = 12)" \
       "$build/bench/bench_spline" "--benchmark_filter=^BM_Spline/" --benchmark_format=json
+  hierarchy_row faces2 DecimateFaces/2 "mesh hierarchy: decimation to a quarter, faces subdivided twice, neutral and smile"
+  hierarchy_row faces5 DecimateFaces/5 "the same, the four faces and the mean of smile and disgust"
   # Schild's ladder: disgust along the 4-step geodesic neutral -> smile (paper Fig. 1).
   row faces_transport "faces transport, disgust along neutral -> smile, 4 rungs, K = 4" \
       "$build/bench/bench_transport" 4 1
@@ -250,6 +262,13 @@ def parse(rid, out):
         return (f"mean W[s, r] {b['error_W']:.6g} on 2 modes; {int(b['mean_iterations'])} Newton iterations of the "
                 f"means, {int(b['log_iterations'])} of the logarithms, converged {int(b['converged'])}"), \
             b["real_time"] * unit
+    if rid.startswith("hierarchy_"):
+        b = json.loads(out)["benchmarks"][0]
+        unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]
+        if "error_message" in b:
+            return b["error_message"], None
+        return (f"{int(b['vertices'])} -> {int(b['coarse_vertices'])} vertices ({int(b['levels'])} levels), "
+                f"{int(b['shapes'])} shapes"), b["real_time"] * unit
     if rid.startswith("facesspline_"):
         b = json.loads(out)["benchmarks"][0]
         unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]
