@@ -135,12 +135,45 @@ TEST(SubdivisionLevels, FoundWhateverTheNumbering) {
   EXPECT_EQ(OrientedTriangles(mapped), OrientedTriangles(plate.topology.faces));
 }
 
+// A mesh that SubdivideMidpoint did not make but that is a midpoint subdivision: the
+// regular hexagon of 4 rings is the one of 2 rings subdivided (and that one the
+// 1-ring hexagon), with vertices and faces in MakeHexagon's order.
+TEST(SubdivisionLevels, FoundInTheRegularHexagon) {
+  const TriangleMesh fine = MakeHexagon(4), coarse = MakeHexagon(2);
+  HierarchyOptions options;
+  options.num_levels = 3;
+  options.min_vertices = 3;
+  const MeshHierarchy h = BuildMeshHierarchy(Topology::FromFaces(fine.faces, static_cast<int>(fine.vertices.rows())),
+                                             {fine.vertices}, FixedVertices(), options);
+  ExpectNested(h);
+  ASSERT_EQ(h.levels.size(), 3u);
+  ASSERT_TRUE(h.levels[1].from_subdivision);
+  EXPECT_TRUE(h.levels[2].from_subdivision);
+  const MeshLevel& level = h.levels[1];
+  ASSERT_EQ(level.topology.num_vertices, coarse.vertices.rows());
+  // Each coarse vertex is at a vertex of MakeHexagon(2); the triangles are the same.
+  std::vector<int> match(level.topology.num_vertices, -1);
+  for (int v = 0; v < level.topology.num_vertices; ++v)
+    for (int w = 0; w < coarse.vertices.rows(); ++w)
+      if ((level.shapes[0].row(v) - coarse.vertices.row(w)).norm() < 1e-12) match[v] = w;
+  Faces mapped = level.topology.faces;
+  for (int f = 0; f < mapped.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_GE(match[mapped(f, c)], 0);
+      mapped(f, c) = match[mapped(f, c)];
+    }
+  EXPECT_EQ(OrientedTriangles(mapped), OrientedTriangles(coarse.faces));
+}
+
 TEST(SubdivisionLevels, NoneWhereTheMeshIsNoSubdivision) {
   HierarchyOptions options;
   options.min_vertices = 3;
   options.num_levels = 2;
-  // The plate is no subdivision at all.
+  // The plate is no subdivision at all, however regular (an 8 x 8 grid, each cell
+  // split by a diagonal).
   const Plate plate = SmallPlate();
+  const TriangleMesh grid = MakePlate(8, 8);
+  const Topology grid_topology = Topology::FromFaces(grid.faces, static_cast<int>(grid.vertices.rows()));
   // The sphere is the icosahedron subdivided, but its new vertices are pushed out to the
   // sphere: the connectivity of a subdivision without the midpoints.
   const TriangleMesh sphere = MakeSphere(2);
@@ -155,8 +188,8 @@ TEST(SubdivisionLevels, NoneWhereTheMeshIsNoSubdivision) {
     std::vector<Positions> shapes;
   };
   for (const Case& c :
-       {Case{"plate", &plate.topology, plate.shapes}, Case{"sphere", &sphere_topology, {sphere.vertices}},
-        Case{"moved midpoint", &once.topology, moved}}) {
+       {Case{"plate", &plate.topology, plate.shapes}, Case{"grid", &grid_topology, {grid.vertices}},
+        Case{"sphere", &sphere_topology, {sphere.vertices}}, Case{"moved midpoint", &once.topology, moved}}) {
     options.detect_subdivision = true;
     const MeshHierarchy h = BuildMeshHierarchy(*c.topology, c.shapes, FixedVertices(), options);
     for (const MeshLevel& level : h.levels) EXPECT_FALSE(level.from_subdivision) << c.name;
@@ -323,6 +356,20 @@ TEST(Decimation, BoundaryKeptWhenDecimatedFarDown) {
     EXPECT_GE(h.levels.size(), 2u) << name;
     ExpectDecimated(h, options, name);
   }
+}
+
+// Whatever order the faces come in (CGAL's mesh is built face by face).
+TEST(Decimation, AnyFaceOrder) {
+  const Shape plate = LoadShape(DataPath("plate.obj"));
+  const Positions bent = LoadCompatiblePositions(DataPath("plate_bent.obj"), plate.topology);
+  const int nf = plate.topology.num_faces();
+  Faces shuffled(nf, 3);
+  for (int f = 0; f < nf; ++f) shuffled.row(f) = plate.topology.faces.row((f * 13 + 5) % nf);  // 800 is prime to 13
+  const Topology topology = Topology::FromFaces(shuffled, plate.topology.num_vertices);
+  const HierarchyOptions options = DecimationOnly(3);
+  const MeshHierarchy h = BuildMeshHierarchy(topology, {plate.positions, bent}, FixedVertices(), options);
+  EXPECT_EQ(h.levels.size(), 3u);
+  ExpectDecimated(h, options, "shuffled plate");
 }
 
 TEST(Decimation, PlateKeepsItsCorners) {
