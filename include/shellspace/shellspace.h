@@ -22,6 +22,7 @@
 #include "shellspace/material.h"
 #include "shellspace/mean.h"
 #include "shellspace/membrane_cost.h"
+#include "shellspace/mesh_hierarchy.h"
 #include "shellspace/mesh_io.h"
 #include "shellspace/metric.h"
 #include "shellspace/names.h"
