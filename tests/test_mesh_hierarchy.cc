@@ -66,21 +66,21 @@ Plate SmallPlate() {
           {mesh.vertices, BendPlate(mesh.vertices, 1.0, 0.3)}};
 }
 
+// Two exact levels, then a decimated one: the plate itself is no subdivision.
 TEST(SubdivisionLevels, OnceAndTwiceGiveBackThePlate) {
   const Plate plate = SmallPlate();
   const SubdividedShapes twice = SubdivideMidpoint(plate.topology, plate.shapes, 2);
   HierarchyOptions options;
-  options.num_levels = 5;
-  options.min_vertices = 3;
+  options.num_levels = 4;
+  options.min_vertices = 10;
   const MeshHierarchy h = BuildMeshHierarchy(twice.topology, twice.shapes, FixedVertices(), options);
   ExpectNested(h);
-  // Two exact levels, then nothing: the plate itself is no subdivision, and decimation
-  // is not part of this test.
-  ASSERT_GE(h.levels.size(), 3u);
+  ASSERT_EQ(h.levels.size(), 4u);
   EXPECT_FALSE(h.levels[0].from_subdivision);
   EXPECT_TRUE(h.levels[1].from_subdivision);
   EXPECT_TRUE(h.levels[2].from_subdivision);
-  if (h.levels.size() > 3) EXPECT_FALSE(h.levels[3].from_subdivision);
+  EXPECT_FALSE(h.levels[3].from_subdivision);
+  EXPECT_LE(h.levels[3].topology.num_vertices, std::ceil(0.25 * plate.topology.num_vertices));
   const SubdividedShapes once = SubdivideMidpoint(plate.topology, plate.shapes, 1);
   for (const auto& [level, expected] : {std::pair{1, &once}, std::pair{2, (const SubdividedShapes*)nullptr}}) {
     const MeshLevel& got = h.levels[level];
@@ -464,22 +464,6 @@ TEST(Decimation, Deterministic) {
     EXPECT_EQ(a.levels[l].topology.faces, b.levels[l].topology.faces);
     for (size_t s = 0; s < 2; ++s) EXPECT_EQ(a.levels[l].shapes[s], b.levels[l].shapes[s]);
   }
-}
-
-// Below the exact levels of a subdivided mesh come decimated ones.
-TEST(MeshHierarchy, SubdivisionLevelsThenDecimation) {
-  const Plate plate = SmallPlate();
-  const SubdividedShapes twice = SubdivideMidpoint(plate.topology, plate.shapes, 2);
-  HierarchyOptions options;
-  options.num_levels = 4;
-  options.min_vertices = 10;
-  const MeshHierarchy h = BuildMeshHierarchy(twice.topology, twice.shapes, FixedVertices(), options);
-  ASSERT_EQ(h.levels.size(), 4u);
-  EXPECT_TRUE(h.levels[1].from_subdivision);
-  EXPECT_TRUE(h.levels[2].from_subdivision);
-  EXPECT_FALSE(h.levels[3].from_subdivision);
-  EXPECT_LE(h.levels[3].topology.num_vertices, std::ceil(0.25 * plate.topology.num_vertices));
-  ExpectNested(h);
 }
 
 }  // namespace
