@@ -212,6 +212,11 @@ TEST(SubdivisionLevels, FixedMaskRestrictedAndTooSmallLevelsLeftOut) {
   ASSERT_EQ(h.levels.size(), 2u);
   ExpectNested(h);
   EXPECT_EQ(h.levels[1].fixed.motion, fixed.motion);
+  // Nor one where every vertex would be fixed: here only the new vertices are free.
+  FixedVertices coarse_fixed;
+  coarse_fixed.mask.assign(once.topology.num_vertices, false);
+  for (int v = 0; v < plate.topology.num_vertices; ++v) coarse_fixed.mask[v] = true;
+  EXPECT_EQ(BuildMeshHierarchy(once.topology, once.shapes, coarse_fixed, options).levels.size(), 1u);
   // A coarse level below min_vertices is not built (nor a decimated one, whose target
   // is smaller still).
   options.min_vertices = plate.topology.num_vertices + 1;
@@ -419,27 +424,33 @@ TEST(Decimation, FeaturesOfAnyShapeKept) {
   EXPECT_GT(with_bump, without + without / 2) << with_bump << " vs " << without;
 }
 
-TEST(Decimation, FixedVerticesRemovedOnlyIntoFixedNeighbours) {
+TEST(Decimation, VerticesRemovedOnlyIntoTheirOwnKind) {
   const Shape plate = LoadShape(DataPath("plate.obj"));
   const Positions bent = LoadCompatiblePositions(DataPath("plate_bent.obj"), plate.topology);
   const Eigen::Vector3d lo = plate.positions.colwise().minCoeff(), hi = plate.positions.colwise().maxCoeff();
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   FixedVertices fixed;
   fixed.mask.assign(plate.topology.num_vertices, false);
-  int lone = -1;
-  double nearest = 1e300;
+  // A fixed strip along x = min with one free vertex in it, and one fixed vertex in the
+  // middle of the free part.
+  const Eigen::Vector3d in_strip(lo.x() + 0.1 * (hi.x() - lo.x()), centre.y(), lo.z());
+  int lone = -1, lone_free = -1;
   for (int v = 0; v < plate.topology.num_vertices; ++v) {
     const Eigen::Vector3d x = plate.positions.row(v);
-    if (x.x() < lo.x() + 0.25 * (hi.x() - lo.x())) fixed.mask[v] = true;  // a fixed strip
-    if ((x - centre).norm() < nearest) nearest = (x - centre).norm(), lone = v;
+    if (x.x() < lo.x() + 0.25 * (hi.x() - lo.x())) fixed.mask[v] = true;
+    if (lone < 0 || (x - centre).norm() < (plate.positions.row(lone).transpose() - centre).norm()) lone = v;
+    if (lone_free < 0 || (x - in_strip).norm() < (plate.positions.row(lone_free).transpose() - in_strip).norm())
+      lone_free = v;
   }
-  fixed.mask[lone] = true;  // and one fixed vertex with free neighbours only
+  fixed.mask[lone] = true;
+  fixed.mask[lone_free] = false;
   const HierarchyOptions options = DecimationOnly(2);
   const MeshHierarchy h = BuildMeshHierarchy(plate.topology, {plate.positions, bent}, fixed, options);
   ASSERT_EQ(h.levels.size(), 2u);
   ExpectDecimated(h, options, "plate");
   const MeshLevel& coarse = h.levels[1];
   EXPECT_TRUE(std::binary_search(coarse.fine_vertex.begin(), coarse.fine_vertex.end(), lone));
+  EXPECT_TRUE(std::binary_search(coarse.fine_vertex.begin(), coarse.fine_vertex.end(), lone_free));
   int fixed_fine = 0, fixed_coarse = 0;
   for (bool b : fixed.mask) fixed_fine += b;
   for (bool b : coarse.fixed.mask) fixed_coarse += b;

@@ -69,9 +69,11 @@ struct HierarchyOptions {
 // below the first level that is not, each level is decimated from the one above to
 // about vertex_ratio of its vertices. The hierarchy ends early where a level would
 // fall below min_vertices or a decimation gets less than halfway to its target (no
-// collapse left that the rules allow). Fixed vertices: the coarse mask is the fine
-// mask on the surviving vertices; decimation removes a fixed vertex only into a fixed
-// neighbour. Decimation costs about O(n log n) per level and shape, subdivision
+// collapse left that the rules allow) or would have every vertex fixed where the one
+// above has free ones. Fixed vertices: the coarse mask is the fine mask on the
+// surviving vertices; decimation removes a fixed vertex only into a fixed neighbour
+// and a free one only into a free neighbour, so both regions keep their extent.
+// Decimation costs about O(n log n) per level and shape, subdivision
 // detection O(n). Deterministic. Throws shellspace::Error for no shapes, a shape or
 // mask of the wrong size, or an option outside its range.
 MeshHierarchy BuildMeshHierarchy(const Topology& topology, const std::vector<Positions>& shapes,

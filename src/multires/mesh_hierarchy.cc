@@ -1,5 +1,6 @@
 #include "shellspace/mesh_hierarchy.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <optional>
@@ -33,8 +34,12 @@ void Validate(const Topology& topology, const std::vector<Positions>& shapes, co
                 std::to_string(options.max_normal_deviation_degrees));
 }
 
+bool AnyFree(const FixedVertices& fixed) {
+  return fixed.mask.empty() || std::find(fixed.mask.begin(), fixed.mask.end(), false) != fixed.mask.end();
+}
+
 // The next coarser level below `fine`, or nullopt where the hierarchy ends.
-std::optional<MeshLevel> Coarsen(const MeshLevel& fine, bool try_subdivision, const HierarchyOptions& options) {
+std::optional<MeshLevel> CoarsenOnce(const MeshLevel& fine, bool try_subdivision, const HierarchyOptions& options) {
   const int n = fine.topology.num_vertices;
   if (try_subdivision) {
     std::optional<MeshLevel> exact = CoarsenSubdivision(fine);
@@ -51,6 +56,14 @@ std::optional<MeshLevel> Coarsen(const MeshLevel& fine, bool try_subdivision, co
   MeshLevel coarse = DecimateLevel(fine, decimation);
   // A level that got less than halfway to its target saves too little to be worth a solve.
   if (n - coarse.topology.num_vertices < (n - decimation.target_vertices) / 2) return std::nullopt;
+  return coarse;
+}
+
+// CoarsenOnce, except that a level with nothing left to solve for (every vertex fixed
+// where the finer level had free ones) ends the hierarchy too.
+std::optional<MeshLevel> Coarsen(const MeshLevel& fine, bool try_subdivision, const HierarchyOptions& options) {
+  std::optional<MeshLevel> coarse = CoarsenOnce(fine, try_subdivision, options);
+  if (coarse && AnyFree(fine.fixed) && !AnyFree(coarse->fixed)) return std::nullopt;
   return coarse;
 }
 

@@ -126,7 +126,7 @@ class Decimation {
     for (const auto& [removed, kept] : {std::pair{profile.v0(), profile.v1()}, std::pair{profile.v1(), profile.v0()}}) {
       const int r = FineIndex(removed), k = FineIndex(kept);
       if (boundary_[r] && !border_edge) continue;
-      if (fine_.fixed.IsFixed(r) && !fine_.fixed.IsFixed(k)) continue;
+      if (fine_.fixed.IsFixed(r) != fine_.fixed.IsFixed(k)) continue;
       double cost = 0;
       for (size_t s = 0; s < quadrics_.size(); ++s) {
         const Vector3 x_k = fine_.shapes[s].row(k);

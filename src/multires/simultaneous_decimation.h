@@ -14,9 +14,11 @@
 //  - placement: the kept vertex stays where it is in every shape (nested levels);
 //  - rules: a boundary vertex is removed only into a boundary neighbour along a
 //    boundary edge (so the boundary loops keep their number; CGAL's link condition
-//    keeps the Euler characteristic and refuses to close a loop); a fixed vertex only
-//    into a fixed neighbour (a fixed region shrinks, a lone fixed vertex survives, the
-//    coarse mask is the surviving fixed vertices);
+//    keeps the Euler characteristic and refuses to close a loop); a vertex only into
+//    a neighbour of its own kind, fixed into fixed and free into free (so the fixed and
+//    the free regions keep their extent and the interface between them its place, a
+//    lone fixed or free vertex survives, every free region keeps a vertex; the coarse
+//    mask is the surviving fixed vertices);
 //  - filter: a collapse is refused if in any shape a triangle it creates has quality
 //    4 sqrt(3) area / (sum of squared edges) below min_triangle_quality (1 for an
 //    equilateral triangle), or a unit normal n with n . N_v < cos(max_normal_deviation)
