@@ -101,6 +101,10 @@ add_library(shellspace
   src/calculus/pga.cc
   src/io/pga_model_io.cc
   src/io/summary_json.cc
+  src/multires/mesh_hierarchy.cc
+  src/multires/subdivision_levels.cc
+  src/multires/level_restriction.cc
+  src/multires/simultaneous_decimation.cc
 )
 add_library(shellspace::shellspace ALIAS shellspace)
 target_include_directories(shellspace PUBLIC
