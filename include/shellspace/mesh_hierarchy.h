@@ -72,7 +72,7 @@ struct HierarchyOptions {
 // collapse left that the rules allow) or would have every vertex fixed where the one
 // above has free ones. Fixed vertices: the coarse mask is the fine mask on the
 // surviving vertices; decimation removes a fixed vertex only into a fixed neighbour
-// and a free one only into a free neighbour, so both regions keep their extent.
+// and a free one only into a free neighbour, so neither region takes over the other.
 // Decimation costs about O(n log n) per level and shape, subdivision
 // detection O(n). Deterministic. Throws shellspace::Error for no shapes, a shape or
 // mask of the wrong size, or an option outside its range.

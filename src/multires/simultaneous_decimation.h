@@ -15,10 +15,10 @@
 //  - rules: a boundary vertex is removed only into a boundary neighbour along a
 //    boundary edge (so the boundary loops keep their number; CGAL's link condition
 //    keeps the Euler characteristic and refuses to close a loop); a vertex only into
-//    a neighbour of its own kind, fixed into fixed and free into free (so the fixed and
-//    the free regions keep their extent and the interface between them its place, a
-//    lone fixed or free vertex survives, every free region keeps a vertex; the coarse
-//    mask is the surviving fixed vertices);
+//    a neighbour of its own kind, fixed into fixed and free into free (so neither kind
+//    takes over the other's vertices: every connected fixed or free region keeps a
+//    vertex, a lone fixed or free vertex survives; the coarse mask is the surviving
+//    fixed vertices);
 //  - filter: a collapse is refused if in any shape a triangle it creates has quality
 //    4 sqrt(3) area / (sum of squared edges) below min_triangle_quality (1 for an
 //    equilateral triangle), or a unit normal n with n . N_v < cos(max_normal_deviation)
