@@ -3,9 +3,10 @@
 // boundary loop fixed) next to the piecewise geodesic through them that initializes
 // it (the three 4-step geodesics, one after another): the speed target is the spline
 // within 10 times the piecewise geodesic's time.
-// Counters: iterations, evaluations of F, Newton iterations of the midpoints, F of the
-// spline and of the piecewise geodesic, the reduced gradient. Each benchmark runs its
-// solve once per repetition; skips when the faces are absent.
+// Counters: iterations, CG iterations of their directions, evaluations of F, Newton
+// iterations of the midpoints, F of the spline and of the piecewise geodesic, the
+// reduced gradient, the seconds of the initialization and of the iterations' parts.
+// Each benchmark runs its solve once per repetition; skips when the faces are absent.
 #include <benchmark/benchmark.h>
 
 #include "shellspace/interpolation.h"
@@ -53,6 +54,7 @@ void BM_Spline(benchmark::State& state) {
   for (auto _ : state)
     Spline(faces.topology, EvenlySpacedKeyFrames(faces.shapes, kStepsPerSegment), K, kMaterial, options, &report);
   state.counters["iterations"] = report.iterations;
+  state.counters["cg_iterations"] = report.cg_iterations;
   state.counters["evaluations"] = report.evaluations;
   state.counters["midpoint_iterations"] = report.midpoint_iterations;
   state.counters["spline_energy"] = report.spline_energy;
@@ -60,6 +62,9 @@ void BM_Spline(benchmark::State& state) {
   state.counters["residual"] = report.residual;
   state.counters["converged"] = report.converged;
   state.counters["initialization_s"] = report.seconds_initialization;
+  state.counters["direction_s"] = report.seconds_direction;
+  state.counters["line_search_s"] = report.seconds_line_search;
+  state.counters["gradient_s"] = report.seconds_gradient;
 }
 BENCHMARK(BM_Spline)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 

@@ -258,7 +258,8 @@ def parse(rid, out):
         if "spline_energy" not in b:
             return f"{int(b['iterations'])} Newton iterations", b["real_time"] * unit
         return (f"F {b['spline_energy']:.8g} (piecewise geodesic {b['piecewise_energy']:.8g}), "
-                f"{int(b['iterations'])} iterations, {int(b['evaluations'])} evaluations of F, reduced gradient "
+                f"{int(b['iterations'])} Gauss-Newton iterations ({int(b['cg_iterations'])} CG), "
+                f"{int(b['evaluations'])} evaluations of F, reduced gradient "
                 f"{sci(b['residual'])}, converged {int(b['converged'])}"), b["real_time"] * unit
     if rid.startswith("facesmean_"):
         b = json.loads(out)["benchmarks"][0]

@@ -1,5 +1,6 @@
 // shellspace spline: the files and summary it writes, agreement with the library on the
-// written shapes, its scene task, render's acceleration, and one-line errors.
+// written shapes, its scene task, render's acceleration, the accuracy preset, render's
+// wrap-around step of a periodic spline, and one-line errors.
 #include <string>
 
 #include <gtest/gtest.h>
@@ -59,6 +60,27 @@ TEST(CliSpline, SceneTaskRunsTheSameSpline) {
   EXPECT_EQ(scene["spline_energy"], direct["spline_energy"]);
   const testing::ToolRun check = RunTool("run --check " + DataPath("scenes/spline_plate.json"));
   EXPECT_EQ(check.exit_code, 0) << check.err;
+}
+
+TEST(CliSpline, AccuracyPresetAndPeriodicRenderWrapsAround) {
+  const std::string dir = testing::TempDir() + "/spline_periodic";
+  const nlohmann::json summary =
+      RunToolJson("spline " + kKeys + " -M 2 --periodic --accuracy preview --bending-weight 0.001 --out " + dir);
+  ASSERT_TRUE(summary.value("converged", false)) << summary.dump();
+  EXPECT_EQ(summary["accuracy"], "preview");
+  EXPECT_EQ(summary["tolerance"].get<double>(), 1e-2 * summary["initial_residual"].get<double>());
+  ASSERT_EQ(summary["dissipation"].size(), 6u);
+  // render draws the K steps of the loop: the last one returns from shape 5 to shape 0.
+  const testing::ToolRun render = RunTool("render " + dir + " --data-only");
+  ASSERT_EQ(render.exit_code, 0) << render.err;
+  const nlohmann::json data = nlohmann::json::parse(testing::ReadFile(dir + "/dissipation.json"));
+  ASSERT_EQ(data["steps"].size(), 6u);
+  ASSERT_EQ(data["shapes"].size(), 7u);
+  EXPECT_EQ(data["shapes"][6], data["shapes"][0]);
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(data["steps"][k]["total"].get<double>(), summary["dissipation"][k].get<double>(),
+                1e-12 * summary["dissipation"][k].get<double>())
+        << "step " << k + 1;
 }
 
 TEST(CliSpline, BadInputGivesOneLineErrors) {

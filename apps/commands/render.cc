@@ -133,7 +133,8 @@ std::vector<EnergySplit> SummarySteps(const nlohmann::json& summary, size_t num_
   const nlohmann::json& list = summary.contains("steps") ? summary["steps"] : nlohmann::json::array();
   if (summary.contains("spline")) {
     // A spline (spline.cc): K + 1 shapes, or K for a periodic one (its wrap-around step
-    // is not drawn); per-step dissipation K^2 W and per-shape acceleration, totals only.
+    // is drawn by repeating the first shape at the end); per-step dissipation K^2 W and
+    // per-shape acceleration, totals only.
     const double K = Number(summary, "steps_K", where);
     const bool periodic = summary["spline"] == "periodic";
     if ((periodic ? K : K + 1) != double(num_shapes))
@@ -634,13 +635,19 @@ int Render(const RenderSettings& settings) {
     return 0;
   }
 
-  const std::vector<std::string> files = ShapeFiles(dir, summary);
+  std::vector<std::string> files = ShapeFiles(dir, summary);
   if (files.size() < 2)
     throw Error(dir + ": " + std::to_string(files.size()) + " shapes found (shape_*.obj or .ply); a path needs two or more");
-  const InputShapes in = LoadInputShapes(files);  // mismatched shapes: an error naming the file
+  InputShapes in = LoadInputShapes(files);  // mismatched shapes: an error naming the file
   std::string kind;
   double scale = 1.0;
   const std::vector<EnergySplit> reported = SummarySteps(summary, files.size(), summary_path, &kind, &scale);
+  if (kind == "spline" && summary["spline"] == "periodic") {
+    // A periodic spline's last step returns to its first shape: the strip ends with
+    // that shape again, coloured by the step, and the plot has all K steps.
+    files.push_back(files.front());
+    in.shapes.push_back(in.shapes.front());
+  }
 
   // Per-face dissipation of every step, in the summary's scale.
   const int num_steps = static_cast<int>(files.size()) - 1;

@@ -7,6 +7,7 @@
 
 #include "commands/commands.h"
 #include "commands/scene.h"
+#include "shellspace/accuracy.h"
 #include "shellspace/path_io.h"
 #include "shellspace/spline.h"
 
@@ -24,6 +25,7 @@ struct SplineSettings {
   FixedSettings fixed;
   OutputSettings output;
   std::string hessian = "hand", ordering = "auto";
+  std::string accuracy = "default";  // preset applied to `defaults` (accuracy.h)
   SplineOptions defaults;  // tolerances, max_iterations, num_threads, reduce_model
   std::string where = "spline";
   std::string save_scene;
@@ -38,6 +40,7 @@ void ReadScene(SceneReader& scene, SplineSettings* s) {
   ReadMaterial(scene, &s->material, &s->terms);
   ReadFixed(scene, &s->fixed);
   SceneReader solver = scene.Object("solver");
+  ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
   solver.Choice("hessian", &s->hessian, Names<HessianSource>());
   solver.Choice("ordering", &s->ordering, Names<FillOrdering>());
   ReadTolerances(solver, &s->defaults);
@@ -55,7 +58,8 @@ nlohmann::json WriteScene(const SplineSettings& s) {
   scene["periodic"] = s.periodic;
   WriteMaterial(s.material, s.terms, &scene);
   WriteFixed(s.fixed, &scene);
-  scene["solver"] = {{"hessian", s.hessian},
+  scene["solver"] = {{"accuracy", s.accuracy},
+                     {"hessian", s.hessian},
                      {"ordering", s.ordering},
                      {"tolerance", s.defaults.relative_tolerance},
                      {"absolute_tolerance", s.defaults.absolute_tolerance},
@@ -116,7 +120,7 @@ int RunSettings(const SplineSettings& settings) {
     files = WritePathShapes(out, path, in.topology.faces, in.extension);
   }
   const nlohmann::json summary = internal::SplineSummaryJson(
-      s.periodic, K, keys, paths, report, {in.topology, options.fixed.mask, material, s.terms, "", "default", files});
+      s.periodic, K, keys, paths, report, {in.topology, options.fixed.mask, material, s.terms, "", s.accuracy, files});
   char text[400];
   std::snprintf(text, sizeof(text),
                 "%s spline through %zu key frames, K = %d: F %.12g (piecewise geodesic %.12g), %d iterations, "
@@ -151,6 +155,7 @@ void RegisterSplineCommand(CLI::App* app) {
   AddChoice<HessianSource>(command, "--hessian", &s->hessian,
       "the Hessians' source: hand (hand-derived) or autodiff (nested Jets)");
   AddChoice<FillOrdering>(command, "--ordering", &s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis");
+  AddAccuracyFlag(command, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->defaults); });
   AddToleranceFlags(command, &s->defaults);
   command->add_option("--threads", s->defaults.num_threads, "threads of the solvers")->capture_default_str();
   command->add_flag_callback("--full-model", [s]() { s->defaults.reduce_model = false; },

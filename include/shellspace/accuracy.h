@@ -34,6 +34,7 @@
 #include "shellspace/extrapolation.h"
 #include "shellspace/interpolation.h"
 #include "shellspace/mean.h"
+#include "shellspace/spline.h"
 #include "shellspace/transport.h"
 
 namespace shellspace {
@@ -47,6 +48,14 @@ void ApplyAccuracy(Accuracy accuracy, InterpolationOptions* options);
 void ApplyAccuracy(Accuracy accuracy, MeanOptions* options);
 void ApplyAccuracy(Accuracy accuracy, ExtrapolationOptions* options);
 void ApplyAccuracy(Accuracy accuracy, EigenmodeOptions* options);
+// The spline's reduced-gradient tolerance (relative to the piecewise geodesic's):
+// preview kSplinePreviewTolerance, default SplineOptions' (1e-4), reference
+// kSplineReferenceTolerance with twice the iterations (its Gauss-Newton method has no
+// rounding-floor rule to run on to). Its initializing geodesics: interpolation's
+// preview tolerance (1e-4) and reference one (1e-10), SplineOptions' 1e-8 by default.
+constexpr double kSplinePreviewTolerance = 1e-2;
+constexpr double kSplineReferenceTolerance = 1e-7;
+void ApplyAccuracy(Accuracy accuracy, SplineOptions* options);
 // Its geodesics (from TransportOptions' own defaults, not InterpolationOptions') and
 // its extrapolation steps.
 void ApplyAccuracy(Accuracy accuracy, TransportOptions* options);

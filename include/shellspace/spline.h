@@ -23,13 +23,20 @@
 // in s~ (rigid-motion gauge removed, gauge.h),
 //     dF/ds_j = dF/ds_j|_{s~ fixed} - sum_{k = j +- 1} (d^2 E_k / ds~ ds_j)^T H_k^{-1} dF/ds~_k,
 // one solve with H_k's factors per k and one product with the hand-derived mixed
-// Hessian. F is minimized by L-BFGS whose initial inverse Hessian is the inverse of the
-// quadratic model of F near a smooth path, K^3 (D^T D) (x) G: D the second difference in
-// time over the free shapes, G the Hessian of W at rest at one shape (twice the
-// metric), factorized once; applying it costs one solve with G per free shape. A
-// backtracking (Armijo) line search on F keeps every step a descent that respects the
-// membrane barrier. The midpoints are solved loosely while the reduced gradient is large
-// and tightly near the end (their tolerance falls with its square).
+// Hessian. F is minimized by a Gauss-Newton method on the reduced problem: with
+// r_k = s~_k - s_k and W ~ 1/2 r^T G r, the step solves P^T A P d = -dF/ds, A the
+// Gauss-Newton matrix J^T J of F's terms in (s~, s) (the functors' residuals, exact
+// at r = 0) and P = [ds~/ds; I], ds~/ds = -H~^{-1} (d^2 E / ds~ ds). A product with
+// P^T A P costs two solves with the H_k's factors (already there for the gradient) and
+// three sparse products. CG solves it to a relative residual of
+// min(0.1, sqrt(|g| / |g_0|)) (g the reduced gradient, g_0 at the piecewise geodesic),
+// preconditioned by the quadratic model of F near a smooth path, K^3 (D^T D) (x) G: D
+// the second difference in time over the free shapes, G the Hessian of W at rest at
+// one shape (twice the metric), factorized once; applying it costs one solve with G
+// per free shape. A backtracking (Armijo) line search on F keeps every step a descent
+// that respects the membrane barrier; its trials warm-start the dual shapes from their
+// linear prediction along the step. The midpoints are solved loosely while the reduced
+// gradient is large and tightly near the end (their tolerance falls with its square).
 // Initialization: the piecewise discrete geodesic through the key frames (Interpolate,
 // each segment with its number of steps).
 //
@@ -38,9 +45,13 @@
 //     max(relative_tolerance * (its value at the piecewise geodesic), absolute_tolerance).
 // Cost per iteration (line search trials aside): one evaluation of the midpoints'
 // elements with Hessians (coupled to their neighbours) and one factorization of each of
-// the K - 1 (periodic: K) blocks, a few gradient evaluations and back-substitutions for
-// the chord steps, one gradient evaluation of F's elements and one solve with G per free
-// shape. L-BFGS takes tens to hundreds of iterations (docs/splines.md).
+// the K - 1 (periodic: K) blocks, one evaluation of F's elements with the Gauss-Newton
+// matrix, per CG iteration two back-substitutions with the blocks and one solve with G
+// per free shape, and a few gradient evaluations and back-substitutions for the
+// midpoints' chord steps. Gauss-Newton neglects only terms that vanish with the r_k
+// (the residuals' curvature and the adjoint's, proportional to dF/ds~), so it converges
+// linearly, fast where the accelerations are small (iterations measured:
+// docs/splines.md).
 #ifndef SHELLSPACE_SPLINE_H_
 #define SHELLSPACE_SPLINE_H_
 
@@ -85,7 +96,6 @@ struct SplineOptions {
   double relative_tolerance = 1e-4;
   double absolute_tolerance = 1e-10;
   int max_iterations = 300;
-  int lbfgs_history = 8;  // pairs kept by L-BFGS
   int num_threads = DefaultNumThreads();
   // Called once per iteration with a one-line progress message (nullptr: silent).
   std::function<void(const std::string&)> progress;
@@ -95,7 +105,8 @@ struct SplineReport {
   bool converged = false;
   Termination termination = Termination::kMaxIterations;
   std::string message;
-  int iterations = 0;            // L-BFGS iterations
+  int iterations = 0;            // Gauss-Newton iterations
+  int cg_iterations = 0;         // CG iterations of their directions, in total
   int evaluations = 0;           // evaluations of F (midpoint solves), line search included
   int midpoint_iterations = 0;   // Newton iterations of the midpoint solves, in total
   int geodesic_iterations = 0;   // Newton iterations of the initializing geodesics
@@ -111,6 +122,11 @@ struct SplineReport {
   std::vector<double> acceleration;
   double seconds = 0.0;
   double seconds_initialization = 0.0;  // the piecewise geodesic
+  // Of the iterations: the directions (CG), the line searches (the midpoint solves) and
+  // the reduced gradients with the Hessians and factorizations they need.
+  double seconds_direction = 0.0;
+  double seconds_line_search = 0.0;
+  double seconds_gradient = 0.0;
 };
 
 // The spline through `key_frames` with K = num_steps steps: K + 1 shapes (open) or K

@@ -86,7 +86,7 @@ void RegisterSpline(py::module_& m) {
        "    ordering: " + NamesDoc<FillOrdering>() + " (default '" + NameOf(d.ordering) + "').\n"
        "    tolerance: of the reduced gradient, relative (default " + NumberDoc(d.relative_tolerance) + ").\n"
        "    absolute_tolerance: (default " + NumberDoc(d.absolute_tolerance) + ").\n"
-       "    max_iterations: L-BFGS iterations (default " + std::to_string(d.max_iterations) + ").\n"
+       "    max_iterations: Gauss-Newton iterations (default " + std::to_string(d.max_iterations) + ").\n"
        "    threads: solver threads (default: the hardware threads, " + std::to_string(d.num_threads) + ").\n"
        "    reduce_model: leave out what fixed vertices make constant (default " +
        (d.reduce_model ? "True" : "False") + ").\n"

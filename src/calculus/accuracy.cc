@@ -61,6 +61,19 @@ void ApplyAccuracy(Accuracy accuracy, EigenmodeOptions* options) {
   options->max_iterations = accuracy == Accuracy::kReference ? 2 * defaults.max_iterations : defaults.max_iterations;
 }
 
+void ApplyAccuracy(Accuracy accuracy, SplineOptions* options) {
+  const SplineOptions defaults;
+  options->relative_tolerance = accuracy == Accuracy::kPreview     ? kSplinePreviewTolerance
+                                : accuracy == Accuracy::kReference ? kSplineReferenceTolerance
+                                                                   : defaults.relative_tolerance;
+  options->absolute_tolerance = defaults.absolute_tolerance;
+  options->max_iterations = accuracy == Accuracy::kReference ? 2 * defaults.max_iterations : defaults.max_iterations;
+  InterpolationOptions geodesic;
+  ApplyAccuracy(accuracy, &geodesic);
+  options->geodesic_relative_tolerance =
+      accuracy == Accuracy::kDefault ? defaults.geodesic_relative_tolerance : geodesic.relative_tolerance;
+}
+
 void ApplyAccuracy(Accuracy accuracy, TransportOptions* options) {
   ApplyInterpolation(accuracy, TransportOptions().interpolation, &options->interpolation);
   ApplyAccuracy(accuracy, &options->extrapolation);

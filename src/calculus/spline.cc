@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <limits>
 #include <memory>
 #include <string>
@@ -20,6 +19,8 @@
 #include "linalg/fill_ordering.h"
 #include "model/shape_graph.h"
 #include "model/vertex_dofs.h"
+#include "linalg/block_pcg.h"
+#include "solvers/line_search.h"
 #include "solvers/newton_system.h"
 #include "solvers/path_newton.h"
 
@@ -192,7 +193,8 @@ class SplineModel {
   double Gradient(Eigen::VectorXd* gradient, double* residual) {
     Eigen::VectorXd partial, midpoint_gradient;
     double el = 0.0;
-    const double energy = objective_->Evaluate(all_, &partial, &el, nullptr);
+    const double energy =
+        objective_->Evaluate(all_, &partial, &el, coupled_ ? &objective_hessian_ : nullptr, nullptr, true);
     if (!std::isfinite(energy)) return energy;
     // The midpoints' Hessian is the coupled one's leading block (the same pattern).
     if (coupled_) {
@@ -237,6 +239,24 @@ class SplineModel {
     }
   }
 
+  // The product of the reduced Gauss-Newton matrix P^T A P with v (the free shapes'
+  // unknowns), A the Gauss-Newton matrix of F's terms in (s~, s) and P = [ds~/ds; I],
+  // ds~/ds = -H~^{-1} C with C the midpoints' mixed Hessian, all from the last Gradient:
+  //     P^T A P v = u_s - C^T H~^{-1} u_s~,  u = A [-H~^{-1} C v; v].
+  // Two solves with H~'s factors and three sparse products.
+  Eigen::VectorXd ReducedGaussNewtonProduct(const Eigen::VectorXd& v) const {
+    const int m = num_midpoint_unknowns_, n = num_unknowns();
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(m + n);
+    x.tail(n) = v;
+    const Eigen::VectorXd cv = coupled_hessian_.selfadjointView<Eigen::Upper>() * x;
+    x.head(m) = -SolveMidpointHessian(cv.head(m));
+    const Eigen::VectorXd u = objective_hessian_.selfadjointView<Eigen::Upper>() * x;
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(m + n);
+    z.head(m) = SolveMidpointHessian(u.head(m));
+    const Eigen::VectorXd ctz = coupled_hessian_.selfadjointView<Eigen::Upper>() * z;
+    return u.tail(n) - ctz.tail(n);
+  }
+
   // 4 K^4 W[s_k, s~_k] per term.
   std::vector<double> Accelerations() const {
     std::vector<double> a;
@@ -274,14 +294,15 @@ class SplineModel {
   internal::PathNewtonProblem* midpoints_ = nullptr;
   std::unique_ptr<internal::PathNewtonProblem> coupled_, objective_;
   std::unique_ptr<internal::NewtonSystem> adjoint_;
-  Eigen::SparseMatrix<double> midpoint_hessian_, coupled_hessian_;
+  Eigen::SparseMatrix<double> midpoint_hessian_, coupled_hessian_, objective_hessian_;
   bool have_factors_ = false;  // adjoint_ holds the factors of midpoint_hessian_
   int num_midpoint_unknowns_ = 0;
 };
 
-// The initial inverse Hessian of L-BFGS: (K^3 (D^T D) (x) G)^{-1} (spline.h), D the
-// second differences of the free shapes' unknowns (all of one layout), G the Hessian of
-// W[r, .] at r for the reference shape r, in its gauge-removed unknowns.
+// The preconditioner of the Gauss-Newton system's CG: (K^3 (D^T D) (x) G)^{-1}
+// (spline.h), D the second differences of the free shapes' unknowns (all of one
+// layout), G the Hessian of W[r, .] at r for the reference shape r, in its
+// gauge-removed unknowns.
 class KroneckerPreconditioner {
  public:
   KroneckerPreconditioner(const Topology& topology, const Material& material, const SplineOptions& options,
@@ -379,7 +400,6 @@ void CheckInput(const Topology& topology, const SplineKeyFrames& key_frames, int
   if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
     throw Error(w + ": tolerances must be >= 0");
   if (options.max_iterations < 0) throw Error(w + ": max_iterations must be >= 0");
-  if (options.lbfgs_history < 1) throw Error(w + ": lbfgs_history must be >= 1");
 }
 
 // The loosest midpoint tolerance relative to the reduced gradient's max-norm r over the
@@ -387,8 +407,11 @@ void CheckInput(const Topology& topology, const SplineKeyFrames& key_frames, int
 // shrinks with r^2 (see MidpointTolerance), so that F resolves the line search's
 // decreases.
 constexpr double kMidpointForcing = 1e-2;
-constexpr double kArmijo = 1e-4;
-constexpr int kMaxBacktracks = 30;
+// The Gauss-Newton direction's CG: its largest forcing and iteration limit; the line
+// search's shortest step.
+constexpr double kMaxForcing = 0.1;
+constexpr int kMaxCgIterations = 100;
+constexpr double kMinStep = 1.0 / (1 << 20);
 
 double MidpointTolerance(double residual, double initial_residual, double absolute, double weight) {
   const double r = std::max(residual, absolute);
@@ -525,9 +548,6 @@ Path Spline(const Topology& topology, const SplineKeyFrames& key_frames, int num
     preconditioner = std::make_unique<KroneckerPreconditioner>(topology, material, options, model,
                                                                path[free[free.size() / 2]]);
   }
-  std::deque<Eigen::VectorXd> s_history, y_history;
-  std::deque<double> rho_history;
-  double gamma = 1.0;
   for (int iteration = 0; std::isfinite(energy); ++iteration) {
     if (residual <= tolerance || n == 0) {
       report.converged = true;
@@ -540,76 +560,53 @@ Path Spline(const Topology& topology, const SplineKeyFrames& key_frames, int num
                        Format(residual) + " > " + Format(tolerance);
       break;
     }
-    // L-BFGS two-loop recursion with the Kronecker model as the initial inverse Hessian.
-    Eigen::VectorXd q = gradient;
-    const int h = static_cast<int>(s_history.size());
-    std::vector<double> alpha(h);
-    for (int i = h - 1; i >= 0; --i) {
-      alpha[i] = rho_history[i] * s_history[i].dot(q);
-      q -= alpha[i] * y_history[i];
-    }
-    Eigen::VectorXd direction = gamma * preconditioner->Apply(q);
-    for (int i = 0; i < h; ++i) {
-      const double beta = rho_history[i] * y_history[i].dot(direction);
-      direction += (alpha[i] - beta) * s_history[i];
-    }
-    direction = -direction;
+    // The Gauss-Newton direction: CG on the reduced Gauss-Newton matrix, preconditioned
+    // by the Kronecker model, to a relative residual that shrinks with the gradient.
+    Clock::time_point phase = Clock::now();
+    const double forcing = std::min(kMaxForcing, std::sqrt(residual / report.initial_residual));
+    internal::CgResult cg;
+    Eigen::VectorXd direction = internal::PreconditionedCg(
+        -gradient, forcing, kMaxCgIterations,
+        [&](const Eigen::VectorXd& v) { return model.ReducedGaussNewtonProduct(v); },
+        [&](const Eigen::VectorXd& r) { return preconditioner->Apply(r); }, &cg);
+    report.cg_iterations += cg.iterations;
     double slope = gradient.dot(direction);
     if (!(slope < 0)) {
-      s_history.clear(), y_history.clear(), rho_history.clear();
       direction = -preconditioner->Apply(gradient);
       slope = gradient.dot(direction);
     }
+    report.seconds_direction += SecondsSince(phase);
+    phase = Clock::now();
     const double midpoint_tolerance =
         MidpointTolerance(residual, report.initial_residual, options.absolute_tolerance, weight);
     const Path current = model.shapes();
-    double step = 1.0, trial_energy = std::numeric_limits<double>::infinity();
-    bool accepted = false;
-    // Backtracking by the minimizer of the quadratic through F(0), F'(0) and F(step),
-    // safeguarded to [0.01, 0.5] of the step (a halving where F is infinite).
-    auto shorten = [&](double f) {
-      const double curvature = f - energy - step * slope;
-      const double ratio = std::isfinite(f) && curvature > 0 ? -slope * step / (2 * curvature) : 0.5;
-      step *= std::clamp(ratio, 0.01, 0.5);
-    };
-    for (int backtrack = 0; backtrack < kMaxBacktracks; ++backtrack, shorten(trial_energy)) {
+    const double slack = internal::RoundingSlack(energy);
+    double trial_energy = energy;
+    const double step = internal::Backtrack(kMinStep, [&](double alpha) {
       model.SetShapes(current);
-      model.PredictedStep(direction, step);
+      model.PredictedStep(direction, alpha);
       ++report.evaluations;
-      trial_energy = std::numeric_limits<double>::infinity();
-      if (!model.SolveMidpoints(midpoint_tolerance, &report.midpoint_iterations)) continue;
+      if (!model.SolveMidpoints(midpoint_tolerance, &report.midpoint_iterations)) return false;
       trial_energy = model.Energy();
-      if (std::isfinite(trial_energy) && trial_energy <= energy + kArmijo * step * slope) {
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted) {
+      return internal::SufficientDecrease(trial_energy, energy, slope, alpha, slack);
+    });
+    report.seconds_line_search += SecondsSince(phase);
+    if (step == 0.0) {
       model.SetShapes(current);
       report.converged = residual <= 10 * tolerance;
       report.termination = Termination::kLineSearchFailed;
       report.message = std::string(report.converged ? "converged" : "not converged") +
-                       ": no decrease of F along the L-BFGS direction, reduced gradient " + Format(residual) +
+                       ": no decrease of F along the Gauss-Newton direction, reduced gradient " + Format(residual) +
                        " (tolerance " + Format(tolerance) + ")";
       break;
     }
-    Eigen::VectorXd new_gradient;
-    double new_residual = 0.0;
-    energy = model.Gradient(&new_gradient, &new_residual);
-    Eigen::VectorXd s = step * direction, y = new_gradient - gradient;
-    const double sy = s.dot(y);
-    if (sy > 0) {
-      s_history.push_back(s), y_history.push_back(y), rho_history.push_back(1.0 / sy);
-      if (static_cast<int>(s_history.size()) > options.lbfgs_history)
-        s_history.pop_front(), y_history.pop_front(), rho_history.pop_front();
-      const Eigen::VectorXd hy = preconditioner->Apply(y);
-      gamma = sy / y.dot(hy);
-    }
-    gradient = std::move(new_gradient);
-    residual = new_residual;
+    phase = Clock::now();
+    energy = model.Gradient(&gradient, &residual);
+    report.seconds_gradient += SecondsSince(phase);
     report.iterations = iteration + 1;
-    Say(options, "spline: iteration " + std::to_string(iteration + 1) + ", F " + Format(energy, 10) + ", reduced gradient " +
-                     Format(residual) + ", step " + Format(step));
+    Say(options, "spline: iteration " + std::to_string(iteration + 1) + ", F " + Format(energy, 10) +
+                     ", reduced gradient " + Format(residual) + ", step " + Format(step) + ", " +
+                     std::to_string(cg.iterations) + " CG iterations");
   }
   path.assign(model.shapes().begin(), model.shapes().begin() + N);
   for (int i = 0; i < static_cast<int>(key_frames.shapes.size()); ++i) path[key_frames.indices[i]] = key_frames.shapes[i];

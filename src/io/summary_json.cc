@@ -453,6 +453,7 @@ nlohmann::json SplineSummaryJson(bool periodic, int num_steps, const SplineKeyFr
                             {"termination", NameOf(report.termination)},
                             {"message", report.message},
                             {"iterations", report.iterations},
+                            {"cg_iterations", report.cg_iterations},
                             {"evaluations", report.evaluations},
                             {"midpoint_iterations", report.midpoint_iterations},
                             {"geodesic_iterations", report.geodesic_iterations},
@@ -461,6 +462,10 @@ nlohmann::json SplineSummaryJson(bool periodic, int num_steps, const SplineKeyFr
                             {"tolerance", report.tolerance},
                             {"seconds", report.seconds},
                             {"seconds_initialization", report.seconds_initialization},
+                            {"seconds_direction", report.seconds_direction},
+                            {"seconds_line_search", report.seconds_line_search},
+                            {"seconds_gradient", report.seconds_gradient},
+                            {"accuracy", run.accuracy},
                             {"terms", run.terms},
                             {"files", run.files}};
   summary.update(ProblemJson(run.topology, run.fixed, run.material));

@@ -19,19 +19,20 @@ void BlockPcg::SetSolvedBlocks(std::vector<int> blocks, std::function<void(doubl
   share_ = std::move(share);
 }
 
-Eigen::VectorXd BlockPcg::Solve(const Eigen::SparseMatrix<double>& upper, const Eigen::VectorXd& b, double forcing,
-                                int max_iterations, const HalfSolve& forward, const HalfSolve& backward,
-                                CgResult* result) const {
+Eigen::VectorXd PreconditionedCg(const Eigen::VectorXd& b, double forcing, int max_iterations,
+                                 const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& multiply,
+                                 const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& precondition,
+                                 CgResult* result) {
   *result = CgResult();
   Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size());
   Eigen::VectorXd r = b;
-  Eigen::VectorXd z = Precondition(r, forward, backward);
+  Eigen::VectorXd z = precondition(r);
   Eigen::VectorXd p = z;
   double rz = r.dot(z);
   const double target = forcing * b.norm();
   result->reached = false;
   for (int i = 0; i < max_iterations; ++i) {
-    const Eigen::VectorXd& ap = Multiply(upper, p);
+    const Eigen::VectorXd ap = multiply(p);
     const double curvature = p.dot(ap);
     ++result->iterations;
     if (curvature <= 0.0) {
@@ -46,12 +47,20 @@ Eigen::VectorXd BlockPcg::Solve(const Eigen::SparseMatrix<double>& upper, const 
       result->reached = true;
       break;
     }
-    z = Precondition(r, forward, backward);
+    z = precondition(r);
     const double rz_next = r.dot(z);
     p = z + (rz_next / rz) * p;
     rz = rz_next;
   }
   return x;
+}
+
+Eigen::VectorXd BlockPcg::Solve(const Eigen::SparseMatrix<double>& upper, const Eigen::VectorXd& b, double forcing,
+                                int max_iterations, const HalfSolve& forward, const HalfSolve& backward,
+                                CgResult* result) const {
+  return PreconditionedCg(
+      b, forcing, max_iterations, [&](const Eigen::VectorXd& p) { return Multiply(upper, p); },
+      [&](const Eigen::VectorXd& r) { return Precondition(r, forward, backward); }, result);
 }
 
 const Eigen::VectorXd& BlockPcg::Multiply(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& p) const {

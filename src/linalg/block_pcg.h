@@ -28,6 +28,17 @@ struct CgResult {
   bool negative_curvature = false;  // truncated at a direction of non-positive curvature
 };
 
+// Preconditioned conjugate gradients from zero on an operator given by its product:
+// multiply(p) = A p, precondition(r) = M^{-1} r, both symmetric, M positive definite.
+// Stops at |r| <= forcing |b|, after max_iterations, or at the first direction of
+// non-positive curvature (truncated as described above: the iterate so far, at the
+// first direction M^{-1} b). BlockPcg::Solve is this with a matrix and block factors;
+// a matrix-free operator (a reduced Hessian's product) uses it directly.
+Eigen::VectorXd PreconditionedCg(const Eigen::VectorXd& b, double forcing, int max_iterations,
+                                 const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& multiply,
+                                 const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& precondition,
+                                 CgResult* result);
+
 class BlockPcg {
  public:
   // v <- one half of block b's solve, v pointing at the block's first unknown.
