@@ -16,10 +16,10 @@
 #include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
 #include "core/parallel.h"
+#include "linalg/block_pcg.h"
 #include "linalg/fill_ordering.h"
 #include "model/shape_graph.h"
 #include "model/vertex_dofs.h"
-#include "linalg/block_pcg.h"
 #include "solvers/line_search.h"
 #include "solvers/newton_system.h"
 #include "solvers/path_newton.h"
@@ -581,14 +581,12 @@ Path Spline(const Topology& topology, const SplineKeyFrames& key_frames, int num
         MidpointTolerance(residual, report.initial_residual, options.absolute_tolerance, weight);
     const Path current = model.shapes();
     const double slack = internal::RoundingSlack(energy);
-    double trial_energy = energy;
     const double step = internal::Backtrack(kMinStep, [&](double alpha) {
       model.SetShapes(current);
       model.PredictedStep(direction, alpha);
       ++report.evaluations;
       if (!model.SolveMidpoints(midpoint_tolerance, &report.midpoint_iterations)) return false;
-      trial_energy = model.Energy();
-      return internal::SufficientDecrease(trial_energy, energy, slope, alpha, slack);
+      return internal::SufficientDecrease(model.Energy(), energy, slope, alpha, slack);
     });
     report.seconds_line_search += SecondsSince(phase);
     if (step == 0.0) {
