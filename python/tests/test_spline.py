@@ -13,7 +13,8 @@ def test_spline_equals_the_tool(cli):
     tool, out = cli("spline", *[DATA / "spline" / k for k in KEYS], "--steps-per-segment", 2)
     shapes = [mesh(f"spline/{k}") for k in KEYS]
     path, report = ss.spline([V for V, _ in shapes], shapes[0][1], 2)
-    same_summary(report, tool, ignore=("file", "seconds_initialization"))
+    same_summary(report, tool, ignore=("file", "seconds_initialization", "seconds_direction", "seconds_line_search",
+                                       "seconds_gradient"))
     assert [k["index"] for k in report["key_frames"]] == [0, 2, 4]
     same_shapes(path, sorted(out.glob("shape_*.obj")))
 
