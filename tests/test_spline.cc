@@ -68,7 +68,7 @@ TEST(Spline, LowerThanPiecewiseGeodesicWithKeyFramesBitForBit) {
   ASSERT_EQ(spline.size(), 5u);
   EXPECT_LT(report.spline_energy, 0.9 * report.piecewise_spline_energy);
   EXPECT_LE(report.residual, report.tolerance);
-  // Gauss-Newton converges in a few iterations here (L-BFGS needed tens).
+  // The Gauss-Newton outer method converges in a few iterations here.
   EXPECT_LE(report.iterations, 10);
   EXPECT_GT(report.cg_iterations, 0);
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(spline[2 * i] == keys.shapes[i]) << "key frame " << i;
