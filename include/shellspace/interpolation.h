@@ -131,7 +131,9 @@ struct InterpolationOptions {
   // coarsest level starts from kElasticAverages instead of the linear blend (where
   // initial_path is kLinear) and there is no continuation; for rho < 1e-3 (a
   // compressed membrane with little bending stiffness is indefinite) from a stiffer
-  // one, factor 10, until rho >= 1e-3; at most 4 levels; otherwise none.
+  // one, factor 10, until rho >= 1e-3; at most 4 levels; otherwise none. Every level
+  // is solved to this solve's relative_tolerance (a seed not resolved in the soft
+  // near-isometries of a small eta leaves Newton crawling along them).
   static constexpr int kAutomaticContinuation = -1;
   int continuation_levels = kAutomaticContinuation;
   double continuation_factor = 10.0;

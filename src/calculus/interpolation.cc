@@ -427,12 +427,17 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     path.front() = a;
     path.back() = b;
   } else if (options.continuation_levels > 0 && material.bending_weight > 0.0) {
-    // The geodesic for a stiffer shell (itself by continuation) seeds this one.
+    // The geodesic for a stiffer shell (itself by continuation) seeds this one. It is
+    // solved to the requested tolerance, not loosely as a coarse level is: a soft
+    // shell's near-isometries have a curvature of order eta, and a seed left
+    // unresolved in them leaves Newton to crawl along that ill-conditioned valley,
+    // while a resolved one is within an iteration or two of the softer geodesic
+    // (tests/test_extremes.cc,
+    // SmallBendingWeightContinuesFromResolvedLevels).
     Material stiffer = material;
     stiffer.bending_weight *= options.continuation_factor;
     InterpolationOptions stiffer_options = options;
     stiffer_options.continuation_levels = options.continuation_levels - 1;
-    stiffer_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
     stiffer_options.continue_to_rounding_floor = false;
     if (options.progress) {
       char line[120];

@@ -325,6 +325,7 @@ struct NewtonStep {
   Eigen::VectorXd direction;
   double shift = 0.0;     // the largest diagonal shift of the factorization
   bool newton = true;     // a Newton step (not Gauss-Newton or preconditioned steepest descent)
+  bool gauss_newton = false;  // H was not positive definite and J^T J was factorized instead
   double forcing = 0.0;   // CG's relative residual target
   CgResult cg;
 };
@@ -367,7 +368,7 @@ class NewtonMinimizer {
   void EvaluateNewIterate(const NewtonStep& step, double alpha);
   // True if the step was a loose one taken back (the path is `previous` again).
   bool TakeBackLooseStep(const NewtonStep& step, double alpha, Path* previous);
-  void UpdateStall(const NewtonStep& step);
+  void UpdateStall(const NewtonStep& step, double previous_energy);
   void SayIteration(bool chord, const NewtonStep& step, double alpha) const;
   std::string FloorNote() const;
   std::string IndefiniteNote() const;
@@ -401,6 +402,7 @@ class NewtonMinimizer {
   // has reached its rounding level; three in a row end the solve.
   double best_el_ = 0.0;
   int stalled_ = 0;
+  double stall_decrease_ = 0.0;  // E's decrease over those steps
   bool tight_forcing_ = false;  // CG forced to kTightForcing (after a loose step was taken back)
   int floor_rejections_ = 0;    // iterates within the floor that E showed not to be minima
   int indefinite_iterations_ = 0;  // H not positive definite (Gauss-Newton or truncated CG steps)
@@ -454,9 +456,22 @@ bool NewtonMinimizer::Stopped() {
   if (stalled_ >= 3) {
     report_.converged = el_ <= 10 * tolerance_;
     report_.termination = Termination::kStalled;
-    char buffer[200];
-    std::snprintf(buffer, sizeof(buffer), "%s: EL residual %.3g stalled at its rounding level (tolerance %.3g)",
-                  report_.converged ? "converged" : "not converged", el_, tolerance_);
+    char buffer[400];
+    // Where E resolved the decrease of those steps (above kUnresolvedDecrease ulps),
+    // they still made progress: the residual is not at its rounding level but in a
+    // valley so ill-conditioned that Newton's steps hardly reduce it (soft
+    // near-isometries at small bending weights, whose curvature is of order eta).
+    if (stall_decrease_ <= kUnresolvedDecrease * std::numeric_limits<double>::epsilon() * std::abs(energy_)) {
+      std::snprintf(buffer, sizeof(buffer), "%s: EL residual %.3g stalled at its rounding level (tolerance %.3g)",
+                    report_.converged ? "converged" : "not converged", el_, tolerance_);
+    } else {
+      std::snprintf(buffer, sizeof(buffer),
+                    "%s: EL residual %.3g stalled above the tolerance %.3g while E still fell by %.3g of itself over "
+                    "the last %d Newton steps: not its rounding level but an ill-conditioned valley, along which "
+                    "Newton's steps make slow progress",
+                    report_.converged ? "converged" : "not converged", el_, tolerance_,
+                    stall_decrease_ / std::abs(energy_), stalled_);
+    }
     report_.message = buffer;
     return true;
   }
@@ -484,7 +499,7 @@ void NewtonMinimizer::FactorizeHessian(NewtonStep* step) {
     t_ = Clock::now();
     system_->Factorize(gauss_newton_matrix_, true, &step->shift);
     report_.seconds_factorization += SecondsSince(t_);
-    ++report_.gauss_newton_iterations;
+    step->gauss_newton = true;
   }
   cg_work_since_factorization_ = 0.0;
 }
@@ -551,7 +566,6 @@ void NewtonMinimizer::ComputeStep(NewtonStep* step) {
   // CG stopped at its first direction (then it is preconditioned steepest descent).
   // (Negative curvature met later is typically rounding near the solution.)
   if (reuse && cg.negative_curvature && cg.iterations == 1) step->newton = false;
-  if (!step->newton || cg.negative_curvature) ++indefinite_iterations_;
   last_solve_clean_ = cg.reached && !cg.negative_curvature;
   report_.seconds_factorization += SecondsSince(t_);
 }
@@ -673,9 +687,10 @@ bool NewtonMinimizer::TakeBackLooseStep(const NewtonStep& step, double alpha, Pa
 // that must be cut while EL does not halve has met the rounding of E and EL, or an
 // ill-conditioned valley no step resolves better (plate bent by 0.6, K = 4,
 // eta = 1e-7, where steps are otherwise cut for the whole iteration budget).
-void NewtonMinimizer::UpdateStall(const NewtonStep& step) {
+void NewtonMinimizer::UpdateStall(const NewtonStep& step, double previous_energy) {
   const bool near_tolerance = el_ <= 1e3 * tolerance_;
   stalled_ = step.newton && near_tolerance && el_ > 0.5 * best_el_ ? stalled_ + 1 : 0;
+  stall_decrease_ = stalled_ > 0 ? stall_decrease_ + (previous_energy - energy_) : 0.0;
   best_el_ = std::min(best_el_, el_);
 }
 
@@ -784,14 +799,18 @@ NewtonReport NewtonMinimizer::Run() {
       break;
     }
     Path previous = std::move(*path_);  // kept for a loose step that is taken back
+    const double previous_energy = energy_;
     *path_ = std::move(trial);
     ++report_.iterations;
+    // Counted for the steps taken only, not for one computed at the iteration limit.
+    report_.gauss_newton_iterations += step.gauss_newton;
+    if (!step.newton || step.cg.negative_curvature) ++indefinite_iterations_;
     if (!evaluated)
       EvaluateNewIterate(step, alpha);
     else
       chord_step_ = false;
     if (TakeBackLooseStep(step, alpha, &previous)) continue;
-    UpdateStall(step);
+    UpdateStall(step, previous_energy);
     KeepBestIterate();
     SayIteration(chord_now, step, alpha);
   }
