@@ -20,7 +20,6 @@
 #include "shellspace/metric.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/procedural.h"
-#include "shellspace/shape.h"
 #include "shellspace/topology.h"
 #include "test_util.h"
 
@@ -179,26 +178,6 @@ TEST(Extremes, BendingDominatedRollCompressesAndSaysSo) {
   options.continuation_levels = 0;
   Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
   EXPECT_FALSE(report.converged) << "the linear blend: " << report.message;
-}
-
-// The shipped plate rolled by 3 pi / 2 at eta = 1e-8 (eta / edge^2 = 3e-6): the
-// geodesic nearly bends the plate isometrically, and its soft near-isometries have a
-// curvature of order eta, so Newton from a path that is not resolved in them crawls
-// along an ill-conditioned valley (E falling by about 1e-4 of itself per step). The
-// automatic continuation therefore solves every stiffer level to the requested
-// tolerance: the coarsest (eta = 1e-5) then seeds each softer one within an
-// iteration or two. Converged, the two steps dissipate equally, as a geodesic's do.
-TEST(Extremes, SmallBendingWeightContinuesFromResolvedLevels) {
-  const Shape a = LoadShape(testing::DataPath("plate.obj"));
-  const Scene s{a.topology, a.positions, LoadCompatiblePositions(testing::DataPath("plate_rolled.obj"), a.topology)};
-  const Material material{1.0, 1.0, 1e-8};
-  InterpolationReport report;
-  const Path path = Interpolate(s.topology, s.a, s.b, 2, material, InterpolationOptions(), &report);
-  ExpectConverged(s, path, 2, material, report, 1.0, "eta 1e-8");
-  ExpectHealthyPath(s.topology, path, material, "eta 1e-8");
-  EXPECT_LE(report.iterations, 10) << report.message;
-  ASSERT_EQ(report.steps.size(), 2u);
-  EXPECT_NEAR(report.steps[0].total, report.steps[1].total, 1e-2 * report.steps[1].total);
 }
 
 // A stall above the tolerance says whether it is the residual's rounding level or

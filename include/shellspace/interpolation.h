@@ -131,10 +131,7 @@ struct InterpolationOptions {
   // coarsest level starts from kElasticAverages instead of the linear blend (where
   // initial_path is kLinear) and there is no continuation; for rho < 1e-3 (a
   // compressed membrane with little bending stiffness is indefinite) from a stiffer
-  // one, factor 10, until rho >= 1e-3; at most 4 levels; otherwise none. Every level
-  // is solved to a relative tolerance of 1e-9 (or relative_tolerance if tighter): a
-  // seed not resolved in the soft near-isometries of a small eta leaves Newton
-  // crawling along them.
+  // one, factor 10, until rho >= 1e-3; at most 4 levels; otherwise none.
   static constexpr int kAutomaticContinuation = -1;
   int continuation_levels = kAutomaticContinuation;
   double continuation_factor = 10.0;

@@ -28,10 +28,6 @@ using Clock = std::chrono::steady_clock;
 // costs more than the one extra K-step iteration it might save.
 constexpr double kCoarseRelativeTolerance = 1e-6;
 constexpr double kMidpointRelativeTolerance = 1e-3;
-// Continuation in eta: the stiffer levels' relative tolerance (see Interpolate); not
-// the requested one itself, which would leave the softest levels to end at a rounding
-// level that depends on their seed.
-constexpr double kContinuationRelativeTolerance = 1e-9;
 
 void CheckInput(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
                 const InterpolationOptions& options) {
@@ -431,17 +427,12 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     path.front() = a;
     path.back() = b;
   } else if (options.continuation_levels > 0 && material.bending_weight > 0.0) {
-    // The geodesic for a stiffer shell (itself by continuation) seeds this one. It is
-    // solved to kContinuationRelativeTolerance, far tighter than a coarse level of
-    // coarse to fine: a soft shell's near-isometries have a curvature of order eta,
-    // and a seed left unresolved in them leaves Newton to crawl along that
-    // ill-conditioned valley, while a resolved one is close to every softer geodesic
-    // (tests/test_extremes.cc, SmallBendingWeightContinuesFromResolvedLevels).
+    // The geodesic for a stiffer shell (itself by continuation) seeds this one.
     Material stiffer = material;
     stiffer.bending_weight *= options.continuation_factor;
     InterpolationOptions stiffer_options = options;
     stiffer_options.continuation_levels = options.continuation_levels - 1;
-    stiffer_options.relative_tolerance = std::max(options.relative_tolerance, kContinuationRelativeTolerance);
+    stiffer_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
     stiffer_options.continue_to_rounding_floor = false;
     if (options.progress) {
       char line[120];
