@@ -161,6 +161,9 @@ TEST(Extremes, BendingDominatedRollCompressesAndSaysSo) {
   InterpolationReport report;
   Path path = Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
   ASSERT_FALSE(report.converged);
+  EXPECT_EQ(report.iterations, 3);
+  // Every step taken was indefinite, and only those count (not the one computed at the limit).
+  EXPECT_NE(report.message.find("indefinite at 3 of 3 iterations"), std::string::npos) << report.message;
   EXPECT_NE(report.message.find("compresses the shell"), std::string::npos) << report.message;
   EXPECT_EQ(report.message.find("larger bending weight"), std::string::npos) << report.message;
   // From the linear blend (continuation or not) 300 iterations do not converge; from
@@ -175,6 +178,26 @@ TEST(Extremes, BendingDominatedRollCompressesAndSaysSo) {
   options.continuation_levels = 0;
   Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
   EXPECT_FALSE(report.converged) << "the linear blend: " << report.message;
+}
+
+// A stall above the tolerance says whether it is the residual's rounding level or
+// an ill-conditioned valley in which E still falls (an 11 x 11 plate rolled by
+// 3 pi / 2 at eta = 1e-8, one continuation level: Newton's steps stop halving EL at
+// about 1e2 of the tolerance while E falls by ~1e-7 of itself per three steps, far
+// above its rounding).
+TEST(Extremes, StallAboveTheToleranceNamesItsCause) {
+  const TriangleMesh plate = MakePlate(10, 10);
+  const Scene s = MakeScene(plate, RollPlate(plate.vertices, 1.5 * M_PI));
+  const Material material{1.0, 1.0, 1e-8};
+  InterpolationOptions options;
+  options.continuation_levels = 1;
+  InterpolationReport report;
+  const Path path = Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
+  ASSERT_FALSE(report.converged) << report.message;
+  EXPECT_EQ(report.termination, Termination::kStalled) << report.message;
+  EXPECT_NE(report.message.find("ill-conditioned valley"), std::string::npos) << report.message;
+  EXPECT_EQ(report.message.find("stalled at its rounding level"), std::string::npos) << report.message;
+  ExpectHealthyPath(s.topology, path, material, "stalled");
 }
 
 // ---------------------------------------------------------------------------------
