@@ -87,6 +87,8 @@ add_library(shellspace
   src/energy/dissipation.cc
   src/calculus/accuracy.cc
   src/core/subdivision.cc
+  src/multires/prolongation.cc
+  src/multires/multires_interpolation.cc
   src/linalg/serial_threads.cc
   src/linalg/supernodal_solve.cc
   src/linalg/cholmod_context.cc

@@ -55,6 +55,9 @@ shellspace_test(test_memory_budget)
 target_include_directories(test_memory_budget PRIVATE ${PROJECT_SOURCE_DIR}/src)
 shellspace_test(test_supernodal_solve)
 target_include_directories(test_supernodal_solve PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# Prolongation and multiresolution interpolation (src/multires/), internal too.
+shellspace_test(test_multires)
+target_include_directories(test_multires PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # An outside project builds and runs against the installed package (install into a
 # temporary prefix, find_package(shellspace CONFIG), link shellspace::shellspace).

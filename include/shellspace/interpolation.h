@@ -123,6 +123,19 @@ struct InterpolationOptions {
   // then solve with K. The K-step Hessian couples all inner shapes, so its
   // factorization costs far more per iteration than the coarser and the local solves.
   bool coarse_to_fine = true;
+  // Multiresolution (docs/solvers.md): with L > 1 levels, the mesh hierarchy of A and
+  // B (mesh_hierarchy.h, BuildMeshHierarchy with L levels) is built, the geodesic is
+  // solved on the coarsest level (with coarse to fine in K and continuation as usual),
+  // prolonged to the next finer level with the fine end shapes' detail (each inner
+  // shape from its coarse one) and solved there from it, up to the input mesh, whose
+  // solve has the same stopping rule as a single-level solve (the result is the fine
+  // problem's). Coarse levels are solved to a relative tolerance of at most 1e-6.
+  // 1: the input mesh alone. kAutomaticLevels chooses from the vertex count
+  // (AutomaticLevels): 1 below kMultiresolutionMinVertices, so small meshes solve as
+  // before. Not used with an initial_guess.
+  static constexpr int kAutomaticLevels = -1;
+  static constexpr int kMultiresolutionMinVertices = 20000;
+  int levels = kAutomaticLevels;
   // Continuation in the bending weight: solve first with eta * factor^n, ...,
   // eta * factor, each solve starting from the previous geodesic (n = 0: off).
   // kAutomaticContinuation chooses from the dimensionless stiffness ratio
@@ -175,6 +188,7 @@ struct InterpolationReport {
   int iterations = 0;
   double initial_el_residual = 0.0;
   double el_residual = 0.0;  // max-norm of dE at the returned path (free coordinates)
+  double tolerance = 0.0;    // the last solve's bound on it (with Newton's rounding floor)
   double path_energy = 0.0;  // K sum_k W[s_{k-1}, s_k]
   double length = 0.0;       // sum_k sqrt(W[s_{k-1}, s_k])
   std::vector<EnergySplit> steps;  // W[s_{k-1}, s_k] per step, k = 1..K
@@ -188,7 +202,27 @@ struct InterpolationReport {
   // The size of the final K-step solve's model, and of the full model (path_energy.h).
   ModelSize modelled;
   ModelSize full;
+  // Multiresolution: one entry per level solved, levels[0] the input mesh (the rest
+  // coarser, as in MeshHierarchy); a single-level solve has none. The top-level
+  // iterations are the input level's; coarse_iterations includes the coarse levels'.
+  struct Level {
+    int vertices = 0;
+    int iterations = 0;         // the level's last K-step solve
+    int coarse_iterations = 0;  // its coarse to fine in K, continuation, midpoints
+    double el_residual = 0.0;
+    double tolerance = 0.0;     // of its stopping rule
+    bool converged = false;
+    double seconds = 0.0;       // the level's prolongation and solve
+  };
+  std::vector<Level> levels;
+  double seconds_hierarchy = 0.0;  // building the mesh hierarchy
 };
+
+// The number of levels kAutomaticLevels stands for on a mesh of `num_vertices`: 1
+// below InterpolationOptions::kMultiresolutionMinVertices, otherwise as many as keep
+// the coarsest level at about kMultiresolutionMinVertices / 4 vertices or more (each
+// level about a quarter of the one above).
+int AutomaticLevels(int num_vertices);
 
 // The discrete geodesic from `a` to `b` with K >= 1 steps (K + 1 shapes, a and b
 // included unchanged). Throws shellspace::Error for bad input; a solve that does not

@@ -40,6 +40,8 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
   if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
     throw Error("interpolation: tolerances must be >= 0");
   if (options.max_iterations < 0) throw Error("interpolation: max_iterations must be >= 0");
+  if (options.levels < 1 && options.levels != InterpolationOptions::kAutomaticLevels)
+    throw Error("interpolation: levels must be >= 1 or automatic, got " + std::to_string(options.levels));
 }
 
 double TriangleArea(const Topology& topology, const Positions& x, int f) {
@@ -470,6 +472,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
                                                                  result.indefinite_iterations, result.iterations);
     report->iterations = result.iterations;
     report->initial_el_residual = result.initial_el;
+    report->tolerance = result.tolerance;
     // The defined quantity (the solvers' own assembly agrees to rounding).
     report->el_residual = PathEulerLagrangeResidual(topology, path, material, options.fixed.mask, options.num_threads);
     report->path_energy = summary.energy;
@@ -487,6 +490,13 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
 }
 
 }  // namespace internal
+
+int AutomaticLevels(int num_vertices) {
+  const double coarsest = InterpolationOptions::kMultiresolutionMinVertices / 4.0;
+  int levels = 1;
+  for (double n = num_vertices; n / 4.0 >= coarsest; n /= 4.0) ++levels;
+  return levels;
+}
 
 Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
                  const Material& material, const InterpolationOptions& options, InterpolationReport* report) {
