@@ -54,3 +54,10 @@ target_compile_definitions(bench_spline PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PR
 # The generated inputs of the robustness table (scripts/robustness.sh, docs/robustness.md).
 add_executable(robustness_data robustness_data.cc)
 target_link_libraries(robustness_data PRIVATE shellspace CLI11::CLI11)
+
+# Multiresolution against single-level interpolation on subdivided plates and faces.
+add_executable(bench_multires bench_multires.cc)
+target_link_libraries(bench_multires PRIVATE shellspace)
+target_include_directories(bench_multires PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(bench_multires PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                                  SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

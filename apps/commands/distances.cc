@@ -39,6 +39,7 @@ void ReadScene(SceneReader& scene, DistancesSettings* s) {
   SceneReader solver = scene.Object("solver");
   ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->options.interpolation); });
   ReadTolerances(solver, &s->options.interpolation);
+  ReadLevels(solver, &s->options.interpolation.levels);
   solver.Integer("threads", &s->options.interpolation.num_threads, 1, 256);
   solver.Integer("workers", &s->options.num_workers, 0, 256);
   solver.Finish();
@@ -151,6 +152,7 @@ void RegisterDistancesCommand(CLI::App* app) {
   AddFixedFlags(command, &s->fixed,
                 "file of zero-based vertex indices held in every path's inner shapes at their linear blend");
   AddToleranceFlags(command, &s->options.interpolation);
+  AddLevelsFlag(command, &s->options.interpolation.levels);
   command->add_option("--threads", s->options.interpolation.num_threads, "solver threads of each pair")
       ->capture_default_str();
   command->add_option("--workers", s->options.num_workers,

@@ -52,6 +52,7 @@ void ReadScene(SceneReader& scene, InterpolateSettings* s) {
   solver.Choice("init", &s->init, Names<InitialPath>());
   solver.Bool("coarse_to_fine", &s->coarse_to_fine);
   solver.Integer("continuation", &s->defaults.continuation_levels, -1, 12);
+  ReadLevels(solver, &s->defaults.levels);
   ReadTolerances(solver, &s->defaults);
   solver.Integer("threads", &s->defaults.num_threads, 1, 256);
   solver.Bool("reduce_model", &s->defaults.reduce_model);
@@ -73,6 +74,7 @@ nlohmann::json WriteScene(const InterpolateSettings& s) {
                      {"init", s.init},
                      {"coarse_to_fine", s.coarse_to_fine},
                      {"continuation", s.defaults.continuation_levels},
+                     {"levels", LevelsName(s.defaults.levels)},
                      {"tolerance", s.defaults.relative_tolerance},
                      {"absolute_tolerance", s.defaults.absolute_tolerance},
                      {"max_iterations", s.defaults.max_iterations},
@@ -129,6 +131,12 @@ int RunSettings(const InterpolateSettings& settings) {
       std::printf("%4zu  %24.12g %18.12g %18.12g\n", k + 1, K2 * report.steps[k].membrane, K2 * report.steps[k].bending,
                   K2 * report.steps[k].total);
     }
+    for (size_t l = report.levels.size(); l-- > 0;) {
+      const InterpolationReport::Level& level = report.levels[l];
+      std::printf("level %zu: %d vertices, %d iterations (+%d coarse), EL residual %.3g -> %.3g, %.2f s\n", l,
+                  level.vertices, level.iterations, level.coarse_iterations, level.initial_el_residual,
+                  level.el_residual, level.seconds);
+    }
     if (options.reduce_model && report.modelled.variables < report.full.variables)
       std::printf("model: %s\n", ModelSizeLine(report.modelled, report.full).c_str());
     if (!out.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), out.c_str());
@@ -172,6 +180,7 @@ void RegisterInterpolateCommand(CLI::App* app) {
                       "levels of continuation in the bending weight (-1: automatic from eta / edge length^2)")
       ->check(CLI::Range(-1, 12))
       ->capture_default_str();
+  AddLevelsFlag(command, &s->defaults.levels);
   AddToleranceFlags(command, &s->defaults);
   command->add_option("--threads", s->defaults.num_threads, "threads for derivatives and Ceres")
       ->capture_default_str();

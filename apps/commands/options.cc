@@ -1,3 +1,6 @@
+#include <optional>
+#include <string>
+
 #include "commands/commands.h"
 #include "commands/scene.h"
 
@@ -118,6 +121,56 @@ void ReadTolerances(SceneReader& solver, MeanOptions* options) {
 void ReadTolerances(SceneReader& solver, SplineOptions* options) {
   ReadStopping(solver, &options->relative_tolerance, &options->absolute_tolerance, &options->max_iterations,
                nullptr);
+}
+
+}  // namespace cli
+}  // namespace shellspace
+
+namespace shellspace {
+namespace cli {
+
+namespace {
+
+// "auto" or an integer in [1, kMaxLevels] as InterpolationOptions::levels; Error otherwise.
+constexpr int kMaxLevels = 12;
+
+int ParseLevels(const std::string& text, const std::string& where) {
+  if (text == "auto") return InterpolationOptions::kAutomaticLevels;
+  int value = 0;
+  try {
+    size_t used = 0;
+    value = std::stoi(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw Error(where + ": expected an integer in [1, " + std::to_string(kMaxLevels) + "] or auto, got " + text);
+  }
+  if (value < 1 || value > kMaxLevels)
+    throw Error(where + ": must be in [1, " + std::to_string(kMaxLevels) + "] or auto, got " + text);
+  return value;
+}
+
+}  // namespace
+
+std::string LevelsName(int levels) {
+  return levels == InterpolationOptions::kAutomaticLevels ? "auto" : std::to_string(levels);
+}
+
+void AddLevelsFlag(CLI::App* command, int* levels) {
+  command
+      ->add_option_function<std::string>(
+          "--levels", [levels](const std::string& text) { *levels = ParseLevels(text, "--levels"); },
+          "mesh levels of a multiresolution solve (1: the input mesh alone); auto: 1 below " +
+              std::to_string(InterpolationOptions::kMultiresolutionMinVertices) +
+              " vertices, else one more per fourfold size (coarsest level >= " +
+              std::to_string(InterpolationOptions::kMultiresolutionMinVertices / 4) + " vertices)")
+      ->default_str(LevelsName(*levels));
+}
+
+void ReadLevels(SceneReader& solver, int* levels) {
+  if (!solver.Has("levels")) return;
+  std::optional<int> value;
+  solver.IntegerOrAuto("levels", &value, 1, kMaxLevels);
+  *levels = value ? *value : InterpolationOptions::kAutomaticLevels;
 }
 
 }  // namespace cli

@@ -51,6 +51,7 @@ void ReadScene(SceneReader& scene, PgaSettings* s) {
   SceneReader solver = scene.Object("solver");
   ReadAccuracy(solver, &s->accuracy, [s](Accuracy a) { ApplyAccuracy(a, &s->interpolation); });
   ReadTolerances(solver, &s->interpolation);
+  ReadLevels(solver, &s->interpolation.levels);
   solver.Integer("threads", &s->threads, 1, 256);
   solver.Finish();
   ReadOutput(scene, &s->output, true);
@@ -70,6 +71,7 @@ nlohmann::json WriteScene(const PgaSettings& s) {
                      {"tolerance", s.interpolation.relative_tolerance},
                      {"absolute_tolerance", s.interpolation.absolute_tolerance},
                      {"max_iterations", s.interpolation.max_iterations},
+                     {"levels", LevelsName(s.interpolation.levels)},
                      {"threads", s.threads}};
   WriteOutput(s.output, &scene);
   return scene;
@@ -231,6 +233,7 @@ void RegisterPgaCommand(CLI::App* app) {
   AddTermsFlag(command, &s->terms);
   AddFixedFlags(command, &s->fixed, "file of zero-based vertex indices fixed (moving linearly) in every geodesic");
   AddToleranceFlags(command, &s->interpolation);
+  AddLevelsFlag(command, &s->interpolation.levels);
   command->add_option("--threads", s->threads, "threads in total (the logarithms run concurrently)")
       ->capture_default_str();
   AddOutputFlags(command, &s->output,

@@ -88,6 +88,20 @@ void SceneReader::NumberOrAuto(const std::string& key, std::optional<double>* va
   if (present) *value = x;
 }
 
+void SceneReader::IntegerOrAuto(const std::string& key, std::optional<int>* value, int min, int max) {
+  if (Has(key) && value_.at(key).is_string()) {
+    read_.push_back(key);
+    if (value_.at(key).get<std::string>() != "auto")
+      Fail(key, "expected an integer or \"auto\", got " + Show(value_.at(key)));
+    value->reset();
+    return;
+  }
+  int x = value->value_or(min);
+  const bool present = Has(key);
+  Integer(key, &x, min, max);
+  if (present) *value = x;
+}
+
 void SceneReader::Integer(const std::string& key, int* value, int min, int max) {
   const nlohmann::json* v = Get(key, nlohmann::json::value_t::number_integer, "an integer");
   if (!v) return;

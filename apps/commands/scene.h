@@ -52,6 +52,8 @@ class SceneReader {
   // A number as Number, or the string "auto" (nullopt: the library chooses).
   void NumberOrAuto(const std::string& key, std::optional<double>* value, double min, double max,
                     bool exclusive_min = false);
+  // An integer as Integer, or the string "auto" (nullopt).
+  void IntegerOrAuto(const std::string& key, std::optional<int>* value, int min, int max);
   void Bool(const std::string& key, bool* value);
   void String(const std::string& key, std::string* value);
   void Choice(const std::string& key, std::string* value, const std::vector<std::string>& choices);
@@ -162,6 +164,8 @@ void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::functio
 
 // The solver section's "tolerance", "absolute_tolerance" and "max_iterations" of an
 // interpolation or a mean (absent: unchanged). Defined in options.cc next to AddToleranceFlags.
+// The solver's "levels": an integer >= 1 or "auto" (InterpolationOptions::levels).
+void ReadLevels(SceneReader& solver, int* levels);
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options);
 void ReadTolerances(SceneReader& solver, MeanOptions* options);
 void ReadTolerances(SceneReader& solver, SplineOptions* options);

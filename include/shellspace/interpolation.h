@@ -209,6 +209,7 @@ struct InterpolationReport {
     int vertices = 0;
     int iterations = 0;         // the level's last K-step solve
     int coarse_iterations = 0;  // its coarse to fine in K, continuation, midpoints
+    double initial_el_residual = 0.0;  // of the last solve's start (the prolonged path)
     double el_residual = 0.0;
     double tolerance = 0.0;     // of its stopping rule
     bool converged = false;

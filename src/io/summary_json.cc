@@ -90,6 +90,21 @@ nlohmann::json InterpolationSummaryJson(int num_steps, const InterpolationReport
           {"accuracy", run.accuracy},
           {"model", {{"modelled", ModelSizeJson(report.modelled)}, {"full", ModelSizeJson(report.full)}}},
           {"files", run.files}};
+  // Multiresolution only (a single-level summary is unchanged): levels[0] the input mesh.
+  if (!report.levels.empty()) {
+    nlohmann::json levels = nlohmann::json::array();
+    for (const InterpolationReport::Level& level : report.levels)
+      levels.push_back({{"vertices", level.vertices},
+                        {"iterations", level.iterations},
+                        {"coarse_iterations", level.coarse_iterations},
+                        {"initial_el_residual", level.initial_el_residual},
+                        {"el_residual", level.el_residual},
+                        {"tolerance", level.tolerance},
+                        {"converged", level.converged},
+                        {"seconds", level.seconds}});
+    summary["levels"] = levels;
+    summary["seconds_hierarchy"] = report.seconds_hierarchy;
+  }
   summary.update(OutcomeJson(report.converged, report.termination, report.message));
   summary.update(ProblemJson(run.topology, run.fixed, run.material));
   return summary;

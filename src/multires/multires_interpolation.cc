@@ -60,6 +60,7 @@ Path InterpolateOnHierarchy(const MeshHierarchy& hierarchy, int num_steps, const
     entry.vertices = level.topology.num_vertices;
     entry.iterations = r.iterations;
     entry.coarse_iterations = r.coarse_iterations;
+    entry.initial_el_residual = r.initial_el_residual;
     entry.el_residual = r.el_residual;
     entry.tolerance = r.tolerance;
     entry.converged = r.converged;
