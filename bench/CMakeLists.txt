@@ -61,3 +61,8 @@ target_link_libraries(bench_multires PRIVATE shellspace)
 target_include_directories(bench_multires PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(bench_multires PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                                   SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# Building the mesh hierarchy: simultaneous decimation and exact subdivision levels.
+add_executable(bench_hierarchy bench_hierarchy.cc)
+target_link_libraries(bench_hierarchy PRIVATE shellspace benchmark::benchmark)
+target_compile_definitions(bench_hierarchy PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
