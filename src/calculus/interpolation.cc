@@ -11,9 +11,11 @@
 #include <ceres/ceres.h>
 
 #include "shellspace/mean.h"
+#include "shellspace/mesh_hierarchy.h"
 #include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
 #include "linalg/fill_ordering.h"
+#include "multires/multires_interpolation.h"
 #include "solvers/ceres_termination.h"
 #include "solvers/path_newton.h"
 #include "linalg/serial_threads.h"
@@ -413,6 +415,28 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
   material.Validate();
   CheckInput(topology, a, b, num_steps, options_in);
   InterpolationOptions options = options_in;
+  const int levels =
+      options.levels == InterpolationOptions::kAutomaticLevels ? AutomaticLevels(topology.num_vertices) : options.levels;
+  // Every solve below (coarse to fine in K, continuation) is on this mesh alone.
+  options.levels = 1;
+  if (levels > 1 && options.initial_guess.empty()) {
+    HierarchyOptions hierarchy_options;
+    hierarchy_options.num_levels = levels;
+    const MeshHierarchy hierarchy = BuildMeshHierarchy(topology, {a, b}, options.fixed, hierarchy_options);
+    const double seconds_hierarchy = std::chrono::duration<double>(Clock::now() - start).count();
+    if (options.progress) {
+      char line[160];
+      std::snprintf(line, sizeof(line), "multiresolution: %zu levels (%.2f s to build)", hierarchy.levels.size(),
+                    seconds_hierarchy);
+      options.progress(line);
+    }
+    const Path path = InterpolateOnHierarchy(hierarchy, num_steps, material, options, report);
+    if (report) {
+      report->seconds_hierarchy = seconds_hierarchy;
+      report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    }
+    return path;
+  }
   ChooseContinuation(topology, a, material, &options);
   Path path(num_steps + 1);
   InterpolationReport work;  // the share of continuation, coarse levels and midpoints
