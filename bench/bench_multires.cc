@@ -2,13 +2,18 @@
 // geodesic per process, timed as a whole solve, one CSV row (header with --header),
 // with the process's peak resident memory.
 //
-//   bench_multires SCENE ROUNDS K LEVELS [TRANSFER]
+//   bench_multires SCENE ROUNDS K LEVELS [HIERARCHY] [TRANSFER]
 //     SCENE: plate (data/plate.obj, 441 vertices, subdivided ROUNDS times, then bent by
 //     BendPlate(pi/2, pi/6) as in the study; eta = 1e-3, boundary free) | faces
 //     (../shared/data/faces neutral -> smile subdivided ROUNDS times, eta = 1/3, the
 //     outer boundary loop fixed, as in bench_interpolation);
-//     LEVELS: 1 single level, N >= 2 the exact subdivision hierarchy with N levels;
-//     TRANSFER: local (default) | global | none, the prolongation's detail.
+//     LEVELS: 1 single level, N >= 2 levels;
+//     HIERARCHY: built (default: InterpolationOptions::levels = N, the hierarchy
+//     BuildMeshHierarchy makes: exact subdivision levels for the faces, decimation for
+//     the plate, whose bent shape is not a subdivided one) | subdivision (the exact
+//     subdivision levels of the topology, for both);
+//     TRANSFER (subdivision only): local (default) | global | none, the prolongation's
+//     detail.
 // The level column lists vertices:iterations+coarse iterations:seconds:initial EL
 // residual per level, finest first. scripts/performance.sh runs the configurations of docs/performance.md.
 #include <sys/resource.h>
@@ -65,31 +70,32 @@ bool LoadScene(const std::string& name, Scene* scene) {
 int main(int argc, char** argv) {
   using namespace shellspace;
   if (argc > 1 && std::string(argv[1]) == "--header") {
-    std::printf("scene,vertices,K,levels,transfer,seconds,iterations,coarse_iterations,el_residual,tolerance,converged,"
+    std::printf("scene,vertices,K,levels,hierarchy,seconds,iterations,coarse_iterations,el_residual,tolerance,converged,"
                 "path_energy,peak_mb,per_level\n");
     return 0;
   }
   if (argc < 5) {
-    std::cerr << "usage: bench_multires plate|faces ROUNDS K LEVELS [local|global|none] | --header\n";
+    std::cerr << "usage: bench_multires plate|faces ROUNDS K LEVELS [built|subdivision] [local|global|none] | --header\n";
     return 2;
   }
   const std::string name = argv[1];
   const int rounds = std::atoi(argv[2]), K = std::atoi(argv[3]), levels = std::atoi(argv[4]);
-  const std::string transfer_name = argc > 5 ? argv[5] : "local";
+  const std::string hierarchy_name = argc > 5 ? argv[5] : "built";
+  const std::string transfer_name = argc > 6 ? argv[6] : "local";
   const internal::DetailTransfer transfer = transfer_name == "none"     ? internal::DetailTransfer::kNone
                                             : transfer_name == "global" ? internal::DetailTransfer::kGlobal
                                                                         : internal::DetailTransfer::kLocalFrames;
   Scene scene;
   if (!LoadScene(name, &scene)) return 0;
-  if (levels < 1 || levels > rounds + 1) {
-    std::cerr << "bench_multires: LEVELS must be 1 .. ROUNDS + 1\n";
+  if (levels < 1 || (hierarchy_name != "built" && levels > rounds + 1)) {
+    std::cerr << "bench_multires: LEVELS must be 1 .. ROUNDS + 1 for the subdivision hierarchy\n";
     return 2;
   }
   // Level j of the hierarchy is the base subdivided rounds - j times; subdivision keeps
   // the coarser vertices' indices, so each level's vertices are the first rows of the
   // finer one's.
   std::vector<Topology> topologies;
-  for (int j = 0; j < levels; ++j) topologies.push_back(SubdivideMidpoint(scene.base, {}, rounds - j).topology);
+  for (int j = 0; j < levels && hierarchy_name != "built"; ++j) topologies.push_back(SubdivideMidpoint(scene.base, {}, rounds - j).topology);
   const SubdividedShapes fine = SubdivideMidpoint(scene.base, scene.base_shapes, rounds);
   std::vector<Positions> shapes = fine.shapes;
   if (name == "plate") shapes.push_back(BendPlate(shapes[0], M_PI / 2, M_PI / 6));
@@ -99,8 +105,8 @@ int main(int argc, char** argv) {
   if (name == "faces") options.fixed.mask = VertexMask(BoundaryVertices(fine.topology, 6137), fine.topology.num_vertices);
   options.progress = [](const std::string& line) { std::cerr << line << "\n"; };
   InterpolationReport r;
-  if (levels == 1) {
-    options.levels = 1;
+  if (levels == 1 || hierarchy_name == "built") {
+    options.levels = levels;
     Interpolate(fine.topology, a, b, K, scene.material, options, &r);
   } else {
     MeshHierarchy hierarchy;
@@ -116,6 +122,7 @@ int main(int argc, char** argv) {
     }
     internal::InterpolateOnHierarchy(hierarchy, K, scene.material, options, &r, transfer);
   }
+  const std::string label = levels == 1 ? "-" : hierarchy_name == "built" ? "built" : "subdivision-" + transfer_name;
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::string per_level;
@@ -126,7 +133,7 @@ int main(int argc, char** argv) {
     per_level += cell;
   }
   std::printf("%s,%d,%d,%d,%s,%.2f,%d,%d,%.3e,%.3e,%d,%.9g,%.0f,%s\n", name.c_str(), fine.topology.num_vertices, K,
-              levels, levels == 1 ? "-" : transfer_name.c_str(), r.seconds, r.iterations, r.coarse_iterations,
+              levels, label.c_str(), r.seconds, r.iterations, r.coarse_iterations,
               r.el_residual, r.tolerance, r.converged, r.path_energy, usage.ru_maxrss / 1024.0, per_level.c_str());
   return 0;
 }

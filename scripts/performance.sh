@@ -18,7 +18,8 @@ while [ $# -gt 0 ]; do
 done
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build" -j2 --target shellspace_cli bench_energy bench_interpolation bench_extrapolation \
-      bench_transport bench_scene bench_mean bench_collections bench_read_memory bench_spline bench_hierarchy
+      bench_transport bench_scene bench_mean bench_collections bench_read_memory bench_spline bench_hierarchy \
+      bench_multires
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 rows="$work/rows"
@@ -96,6 +97,33 @@ hierarchy_row() {
 hierarchy_row plate2 DecimatePlate/2 "mesh hierarchy: decimation to a quarter, plate 158 x 158 subdivided once, 2 shapes"
 hierarchy_row plate5 DecimatePlate/5 "the same, 5 shapes"
 hierarchy_row exact ExactLevelsPlate "mesh hierarchy: the 2 exact levels of a plate subdivided twice, 2 shapes"
+
+# Multiresolution against single-level geodesics (bench_multires, K = 4): data/plate.obj
+# subdivided 2 to 5 times (6561 to 410k vertices) and bent as in the study (eta = 1e-3),
+# with the hierarchy BuildMeshHierarchy makes (decimated levels, about a quarter each:
+# the bent plate is not a subdivided shape), and the faces (exact subdivision levels);
+# the largest plate multiresolution only (its single-level solve takes far longer than
+# the rest of this script).
+# multires_row ID WHAT ARGS...
+multires_row() {
+  local id="$1" what="$2"
+  shift 2
+  row "multires_$id" "$what" nice "$build/bench/bench_multires" "$@"
+}
+multires_row plate6k_single "plate 6561 vertices, K = 4, single level" plate 2 4 1
+multires_row plate6k "the same, 3 levels" plate 2 4 3
+multires_row plate26k_single "plate 25921 vertices, K = 4, single level" plate 3 4 1
+multires_row plate26k "the same, 3 levels" plate 3 4 3
+multires_row plate103k_single "plate 103041 vertices, K = 4, single level" plate 4 4 1
+multires_row plate103k "the same, 3 levels" plate 4 4 3
+multires_row plate410k "plate 409601 vertices, K = 4, 4 levels" plate 5 4 4
+if [ $faces = 1 ]; then
+  multires_row faces28k_single "faces subdivided once (28273 vertices), K = 4, eta = 1/3, boundary fixed, single level" \
+      faces 1 4 1
+  multires_row faces28k "the same, 2 levels (the exact level of 7118 vertices)" faces 1 4 2
+  multires_row faces114k_single "faces subdivided twice, the same, single level" faces 2 4 1
+  multires_row faces114k "the same, 3 levels (the exact levels)" faces 2 4 3
+fi
 
 # The derivatives of W (bench_energy: the faces neutral -> smile where present, else an
 # 85 x 85 plate rolled by pi).
@@ -317,6 +345,11 @@ def parse(rid, out):
                 b["seconds_per_step"]
         return (f"{int(b['iterations'])} iterations, {int(b['factorizations'])} factorizations, residual "
                 f"{sci(b['residual'])}, converged {int(b['converged'])}"), b["real_time"] * unit
+    if rid.startswith("multires_"):
+        f = out.strip().splitlines()[-1].split(",")
+        levels = f", per level (vertices:iterations+coarse:s:initial EL) {f[13]}" if len(f) > 13 and f[13] else ""
+        return (f"E = {f[11]}, {f[6]} + {f[7]} coarse iterations, EL {f[8]} (tolerance {f[9]}), "
+                f"converged {f[10]}{levels}"), float(f[5])
     if rid.startswith("faces_k"):
         f = out.strip().splitlines()[-1].split(",")
         return (f"E = {f[12]}, {f[8]} + {f[9]} coarse iterations, EL {f[10]}, converged {f[11]}"), float(f[7])

@@ -172,5 +172,41 @@ TEST(Cli, ShippedDataIsWhatTheGeneratorWrites) {
   }
 }
 
+TEST(Cli, InterpolateLevels) {
+  // Bad values: one line naming the flag (or the scene key), nothing on stdout.
+  for (const char* bad : {"0", "13", "two", "2.5", ""}) {
+    const ToolRun run = RunTool(std::string("interpolate --steps 2 --levels '") + bad + "'");
+    EXPECT_NE(run.exit_code, 0) << bad;
+    EXPECT_EQ(CountLines(run.err), 1) << bad << ": " << run.err;
+    EXPECT_NE(run.err.find("--levels"), std::string::npos) << bad << ": " << run.err;
+    EXPECT_TRUE(run.out.empty()) << bad;
+  }
+  // Two levels on the shipped plate: the same geodesic as one, with a report per level.
+  const nlohmann::json one = testing::RunToolJson("interpolate --steps 2 --json --levels 1");
+  const std::string scene = testing::TempDir() + "/scene.json";
+  const nlohmann::json two = testing::RunToolJson("interpolate --steps 2 --json --levels 2 --save-scene " + scene);
+  ASSERT_FALSE(one.empty() || two.empty());
+  EXPECT_FALSE(one.contains("levels"));
+  ASSERT_TRUE(two.contains("levels"));
+  ASSERT_EQ(two.at("levels").size(), 2u);
+  EXPECT_EQ(two.at("levels")[0].at("vertices").get<int>(), 441);
+  EXPECT_LT(two.at("levels")[1].at("vertices").get<int>(), 441);
+  EXPECT_TRUE(two.at("converged").get<bool>());
+  EXPECT_NEAR(two.at("path_energy").get<double>(), one.at("path_energy").get<double>(),
+              1e-8 * one.at("path_energy").get<double>());
+  // The scene keeps the setting, and a bad scene value is a one-line error too.
+  nlohmann::json saved = nlohmann::json::parse(testing::ReadFile(scene));
+  EXPECT_EQ(saved.at("solver").at("levels"), 2);
+  const nlohmann::json replayed = testing::RunToolJson("run " + scene);
+  ASSERT_FALSE(replayed.empty());
+  EXPECT_EQ(replayed.at("path_energy"), two.at("path_energy"));
+  saved["solver"]["levels"] = "many";
+  std::ofstream(scene) << saved.dump();
+  const ToolRun bad = RunTool("run " + scene);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_EQ(CountLines(bad.err), 1) << bad.err;
+  EXPECT_NE(bad.err.find("levels"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace shellspace

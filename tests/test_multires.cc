@@ -168,7 +168,8 @@ void ExpectSameGeodesic(const PlatePair& pair, int K, const InterpolationOptions
   const Solved multi = SolveMultires(pair, K, options);
   ASSERT_TRUE(single.report.converged) << single.report.message;
   ASSERT_TRUE(multi.report.converged) << multi.report.message;
-  EXPECT_LE(multi.report.el_residual, single.report.tolerance * 10);
+  EXPECT_LE(multi.report.el_residual, multi.report.tolerance);
+  EXPECT_LE(single.report.el_residual, single.report.tolerance);
   EXPECT_NEAR(multi.report.tolerance, single.report.tolerance, 1e-3 * single.report.tolerance);
   ASSERT_EQ(multi.report.levels.size(), 2u);
   EXPECT_EQ(multi.report.levels[0].vertices, pair.fine.num_vertices);
@@ -198,6 +199,40 @@ TEST(MultiresInterpolation, FixedVerticesAtTheirBlendOnEveryLevel) {
     for (int v = 0; v < pair.fine.num_vertices; ++v)
       if (options.fixed.mask[v])
         EXPECT_LT((multi.path[k].row(v) - Blend(pair.a, pair.b, k / 4.0).row(v)).norm(), 1e-15);
+}
+
+// Through the public API, with the hierarchy BuildMeshHierarchy makes: decimated
+// where B is bent after subdivision, the exact subdivision level where both shapes are
+// subdivided.
+TEST(MultiresInterpolation, BuiltHierarchyGivesTheSingleLevelGeodesic) {
+  const PlatePair bent_after = MakePlatePair(12, 1);
+  const TriangleMesh plate = MakePlate(12, 12);
+  const Topology coarse = Topology::FromFaces(plate.faces, plate.vertices.rows());
+  const SubdividedShapes subdivided =
+      SubdivideMidpoint(coarse, {plate.vertices, BendPlate(plate.vertices, M_PI / 2, M_PI / 6)}, 1);
+  const PlatePair bent_before{coarse, subdivided.topology, subdivided.shapes[0], subdivided.shapes[1]};
+  for (const PlatePair* pair : {&bent_after, &bent_before}) {
+    InterpolationOptions options;
+    options.levels = 1;
+    InterpolationReport single, multi;
+    const Path one = Interpolate(pair->fine, pair->a, pair->b, 2, Material(), options, &single);
+    options.levels = 2;
+    const Path two = Interpolate(pair->fine, pair->a, pair->b, 2, Material(), options, &multi);
+    ASSERT_TRUE(single.converged && multi.converged) << multi.message;
+    ASSERT_EQ(multi.levels.size(), 2u);
+    EXPECT_LT(multi.levels[1].vertices, pair->fine.num_vertices);
+    EXPECT_LE(multi.el_residual, multi.tolerance);
+    EXPECT_LT(testing::AlignedDistance(one[1], two[1]), 1e-6);
+    EXPECT_NEAR(multi.path_energy, single.path_energy, 1e-9 * single.path_energy);
+  }
+}
+
+TEST(MultiresInterpolation, BadLevelsAreRejected) {
+  const PlatePair pair = MakePlatePair(3, 1);
+  InterpolationOptions options;
+  options.levels = 0;
+  EXPECT_NE(testing::ErrorOf([&] { Interpolate(pair.fine, pair.a, pair.b, 2, Material(), options); }).find("levels"),
+            std::string::npos);
 }
 
 TEST(MultiresInterpolation, AutomaticLevels) {

@@ -52,9 +52,9 @@ void AddToleranceFlags(CLI::App* command, SplineOptions* options);
 
 // --levels N|auto into *levels (InterpolationOptions::levels: kAutomaticLevels for
 // auto), a one-line Error for anything else; scenes: the solver's "levels" key
-// (ReadLevels in scene.h). LevelsName gives the flag's and the scene's spelling.
+// (ReadLevels in scene.h), written by LevelsJson (the integer or "auto").
 void AddLevelsFlag(CLI::App* command, int* levels);
-std::string LevelsName(int levels);
+nlohmann::json LevelsJson(int levels);
 
 // --FLAG NAME for an option enum: one of Names<Enum>() (names.h) into *value, its
 // current value shown as the default.

@@ -74,7 +74,7 @@ nlohmann::json WriteScene(const InterpolateSettings& s) {
                      {"init", s.init},
                      {"coarse_to_fine", s.coarse_to_fine},
                      {"continuation", s.defaults.continuation_levels},
-                     {"levels", LevelsName(s.defaults.levels)},
+                     {"levels", LevelsJson(s.defaults.levels)},
                      {"tolerance", s.defaults.relative_tolerance},
                      {"absolute_tolerance", s.defaults.absolute_tolerance},
                      {"max_iterations", s.defaults.max_iterations},

@@ -151,8 +151,8 @@ int ParseLevels(const std::string& text, const std::string& where) {
 
 }  // namespace
 
-std::string LevelsName(int levels) {
-  return levels == InterpolationOptions::kAutomaticLevels ? "auto" : std::to_string(levels);
+nlohmann::json LevelsJson(int levels) {
+  return levels == InterpolationOptions::kAutomaticLevels ? nlohmann::json("auto") : nlohmann::json(levels);
 }
 
 void AddLevelsFlag(CLI::App* command, int* levels) {
@@ -163,7 +163,7 @@ void AddLevelsFlag(CLI::App* command, int* levels) {
               std::to_string(InterpolationOptions::kMultiresolutionMinVertices) +
               " vertices, else one more per fourfold size (coarsest level >= " +
               std::to_string(InterpolationOptions::kMultiresolutionMinVertices / 4) + " vertices)")
-      ->default_str(LevelsName(*levels));
+      ->default_str(*levels == InterpolationOptions::kAutomaticLevels ? "auto" : std::to_string(*levels));
 }
 
 void ReadLevels(SceneReader& solver, int* levels) {

@@ -71,7 +71,7 @@ nlohmann::json WriteScene(const PgaSettings& s) {
                      {"tolerance", s.interpolation.relative_tolerance},
                      {"absolute_tolerance", s.interpolation.absolute_tolerance},
                      {"max_iterations", s.interpolation.max_iterations},
-                     {"levels", LevelsName(s.interpolation.levels)},
+                     {"levels", LevelsJson(s.interpolation.levels)},
                      {"threads", s.threads}};
   WriteOutput(s.output, &scene);
   return scene;

@@ -73,15 +73,17 @@ void SceneReader::Number(const std::string& key, double* value, double min, doub
   *value = x;
 }
 
+bool SceneReader::IsAuto(const std::string& key, const char* type_name) {
+  if (!Has(key) || !value_.at(key).is_string()) return false;
+  read_.push_back(key);
+  if (value_.at(key).get<std::string>() != "auto")
+    Fail(key, std::string("expected ") + type_name + " or \"auto\", got " + Show(value_.at(key)));
+  return true;
+}
+
 void SceneReader::NumberOrAuto(const std::string& key, std::optional<double>* value, double min, double max,
                                bool exclusive_min) {
-  if (Has(key) && value_.at(key).is_string()) {
-    read_.push_back(key);
-    if (value_.at(key).get<std::string>() != "auto")
-      Fail(key, "expected a number or \"auto\", got " + Show(value_.at(key)));
-    value->reset();
-    return;
-  }
+  if (IsAuto(key, "a number")) return value->reset();
   double x = value->value_or(0.0);
   const bool present = Has(key);
   Number(key, &x, min, max, exclusive_min);
@@ -89,13 +91,7 @@ void SceneReader::NumberOrAuto(const std::string& key, std::optional<double>* va
 }
 
 void SceneReader::IntegerOrAuto(const std::string& key, std::optional<int>* value, int min, int max) {
-  if (Has(key) && value_.at(key).is_string()) {
-    read_.push_back(key);
-    if (value_.at(key).get<std::string>() != "auto")
-      Fail(key, "expected an integer or \"auto\", got " + Show(value_.at(key)));
-    value->reset();
-    return;
-  }
+  if (IsAuto(key, "an integer")) return value->reset();
   int x = value->value_or(min);
   const bool present = Has(key);
   Integer(key, &x, min, max);

@@ -76,6 +76,9 @@ class SceneReader {
   const std::string& file() const { return file_; }
 
  private:
+  // True (the key read) where the key's value is the string "auto"; Fail for another
+  // string ("expected <type_name> or \"auto\"").
+  bool IsAuto(const std::string& key, const char* type_name);
   const nlohmann::json* Get(const std::string& key, nlohmann::json::value_t type, const char* type_name);
   std::string KeyPath(const std::string& key) const;
   void ReadNumbers(const std::string& key, const nlohmann::json& v, std::vector<double>* value) const;
