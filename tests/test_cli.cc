@@ -17,6 +17,7 @@
 #include "shellspace/elastic_energy.h"
 #include "shellspace/types.h"
 #include "shellspace/shape.h"
+#include "cli_test_util.h"
 #include "test_util.h"
 
 namespace shellspace {
