@@ -99,11 +99,10 @@ hierarchy_row plate5 DecimatePlate/5 "the same, 5 shapes"
 hierarchy_row exact ExactLevelsPlate "mesh hierarchy: the 2 exact levels of a plate subdivided twice, 2 shapes"
 
 # Multiresolution against single-level geodesics (bench_multires, K = 4): data/plate.obj
-# subdivided 2 to 5 times (6561 to 410k vertices) and bent as in the study (eta = 1e-3),
+# subdivided 2 to 4 times (6561 to 103k vertices) and bent as in the study (eta = 1e-3),
 # with the hierarchy BuildMeshHierarchy makes (decimated levels, about a quarter each:
-# the bent plate is not a subdivided shape), and the faces (exact subdivision levels);
-# the largest plate multiresolution only (its single-level solve takes far longer than
-# the rest of this script).
+# the bent plate is not a subdivided shape), and the faces (exact subdivision levels).
+# The 103k-vertex rows take minutes each (a single-level solve about 20 on 2 cores).
 # multires_row ID WHAT ARGS...
 multires_row() {
   local id="$1" what="$2"
@@ -116,12 +115,11 @@ multires_row plate26k_single "plate 25921 vertices, K = 4, single level" plate 3
 multires_row plate26k "the same, 3 levels" plate 3 4 3
 multires_row plate103k_single "plate 103041 vertices, K = 4, single level" plate 4 4 1
 multires_row plate103k "the same, 3 levels" plate 4 4 3
-multires_row plate410k "plate 409601 vertices, K = 4, 4 levels" plate 5 4 4
 if [ $faces = 1 ]; then
   multires_row faces28k_single "faces subdivided once (28273 vertices), K = 4, eta = 1/3, boundary fixed, single level" \
       faces 1 4 1
   multires_row faces28k "the same, 2 levels (the exact level of 7118 vertices)" faces 1 4 2
-  multires_row faces114k_single "faces subdivided twice, the same, single level" faces 2 4 1
+  multires_row faces114k_single "faces subdivided twice (112694 vertices), the same, single level" faces 2 4 1
   multires_row faces114k "the same, 3 levels (the exact levels)" faces 2 4 3
 fi
 
