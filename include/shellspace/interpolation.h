@@ -129,7 +129,9 @@ struct InterpolationOptions {
   // prolonged to the next finer level with the fine end shapes' detail (each inner
   // shape from its coarse one) and solved there from it, up to the input mesh, whose
   // solve has the same stopping rule as a single-level solve (the result is the fine
-  // problem's). Coarse levels are solved to a relative tolerance of at most 1e-6.
+  // problem's). Coarse levels are solved to a relative tolerance of 1e-6 (or the
+  // requested one where that is looser). Cost: the input level's solve from the
+  // prolonged path, plus the coarse levels' (about a quarter each).
   // 1: the input mesh alone. kAutomaticLevels chooses from the vertex count
   // (AutomaticLevels): 1 below kMultiresolutionMinVertices, so small meshes solve as
   // before. Not used with an initial_guess.
