@@ -55,6 +55,13 @@ target_compile_definitions(bench_spline PRIVATE SHELLSPACE_SHARED_DATA_DIR="${PR
 add_executable(robustness_data robustness_data.cc)
 target_link_libraries(robustness_data PRIVATE shellspace CLI11::CLI11)
 
+# Multiresolution against single-level interpolation on subdivided plates and faces.
+add_executable(bench_multires bench_multires.cc)
+target_link_libraries(bench_multires PRIVATE shellspace)
+target_include_directories(bench_multires PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(bench_multires PRIVATE SHELLSPACE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                                  SHELLSPACE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
 # Building the mesh hierarchy: simultaneous decimation and exact subdivision levels.
 add_executable(bench_hierarchy bench_hierarchy.cc)
 target_link_libraries(bench_hierarchy PRIVATE shellspace benchmark::benchmark)

@@ -52,6 +52,8 @@ class SceneReader {
   // A number as Number, or the string "auto" (nullopt: the library chooses).
   void NumberOrAuto(const std::string& key, std::optional<double>* value, double min, double max,
                     bool exclusive_min = false);
+  // An integer as Integer, or the string "auto" (nullopt).
+  void IntegerOrAuto(const std::string& key, std::optional<int>* value, int min, int max);
   void Bool(const std::string& key, bool* value);
   void String(const std::string& key, std::string* value);
   void Choice(const std::string& key, std::string* value, const std::vector<std::string>& choices);
@@ -74,6 +76,9 @@ class SceneReader {
   const std::string& file() const { return file_; }
 
  private:
+  // True (the key read) where the key's value is the string "auto"; Fail for another
+  // string ("expected <type_name> or \"auto\"").
+  bool IsAuto(const std::string& key, const char* type_name);
   const nlohmann::json* Get(const std::string& key, nlohmann::json::value_t type, const char* type_name);
   std::string KeyPath(const std::string& key) const;
   void ReadNumbers(const std::string& key, const nlohmann::json& v, std::vector<double>* value) const;
@@ -162,6 +167,8 @@ void ReadAccuracy(SceneReader& solver, std::string* accuracy, const std::functio
 
 // The solver section's "tolerance", "absolute_tolerance" and "max_iterations" of an
 // interpolation or a mean (absent: unchanged). Defined in options.cc next to AddToleranceFlags.
+// The solver's "levels": an integer >= 1 or "auto" (InterpolationOptions::levels).
+void ReadLevels(SceneReader& solver, int* levels);
 void ReadTolerances(SceneReader& solver, InterpolationOptions* options);
 void ReadTolerances(SceneReader& solver, MeanOptions* options);
 void ReadTolerances(SceneReader& solver, SplineOptions* options);

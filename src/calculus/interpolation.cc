@@ -11,9 +11,11 @@
 #include <ceres/ceres.h>
 
 #include "shellspace/mean.h"
+#include "shellspace/mesh_hierarchy.h"
 #include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
 #include "linalg/fill_ordering.h"
+#include "multires/multires_interpolation.h"
 #include "solvers/ceres_termination.h"
 #include "solvers/path_newton.h"
 #include "linalg/serial_threads.h"
@@ -40,6 +42,8 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
   if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
     throw Error("interpolation: tolerances must be >= 0");
   if (options.max_iterations < 0) throw Error("interpolation: max_iterations must be >= 0");
+  if (options.levels < 1 && options.levels != InterpolationOptions::kAutomaticLevels)
+    throw Error("interpolation: levels must be >= 1 or automatic, got " + std::to_string(options.levels));
 }
 
 double TriangleArea(const Topology& topology, const Positions& x, int f) {
@@ -411,6 +415,28 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
   material.Validate();
   CheckInput(topology, a, b, num_steps, options_in);
   InterpolationOptions options = options_in;
+  const int levels =
+      options.levels == InterpolationOptions::kAutomaticLevels ? AutomaticLevels(topology.num_vertices) : options.levels;
+  // Every solve below (coarse to fine in K, continuation) is on this mesh alone.
+  options.levels = 1;
+  if (levels > 1 && options.initial_guess.empty()) {
+    HierarchyOptions hierarchy_options;
+    hierarchy_options.num_levels = levels;
+    const MeshHierarchy hierarchy = BuildMeshHierarchy(topology, {a, b}, options.fixed, hierarchy_options);
+    const double seconds_hierarchy = std::chrono::duration<double>(Clock::now() - start).count();
+    if (options.progress) {
+      char line[160];
+      std::snprintf(line, sizeof(line), "multiresolution: %zu levels (%.2f s to build)", hierarchy.levels.size(),
+                    seconds_hierarchy);
+      options.progress(line);
+    }
+    const Path path = InterpolateOnHierarchy(hierarchy, num_steps, material, options, report);
+    if (report) {
+      report->seconds_hierarchy = seconds_hierarchy;
+      report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    }
+    return path;
+  }
   ChooseContinuation(topology, a, material, &options);
   Path path(num_steps + 1);
   InterpolationReport work;  // the share of continuation, coarse levels and midpoints
@@ -470,6 +496,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
                                                                  result.indefinite_iterations, result.iterations);
     report->iterations = result.iterations;
     report->initial_el_residual = result.initial_el;
+    report->tolerance = result.tolerance;
     // The defined quantity (the solvers' own assembly agrees to rounding).
     report->el_residual = PathEulerLagrangeResidual(topology, path, material, options.fixed.mask, options.num_threads);
     report->path_energy = summary.energy;
@@ -487,6 +514,13 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
 }
 
 }  // namespace internal
+
+int AutomaticLevels(int num_vertices) {
+  const double coarsest = InterpolationOptions::kMultiresolutionMinVertices / 4.0;
+  int levels = 1;
+  for (double n = num_vertices; n / 4.0 >= coarsest; n /= 4.0) ++levels;
+  return levels;
+}
 
 Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
                  const Material& material, const InterpolationOptions& options, InterpolationReport* report) {
