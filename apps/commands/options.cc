@@ -129,24 +129,29 @@ void ReadTolerances(SceneReader& solver, SplineOptions* options) {
 namespace shellspace {
 namespace cli {
 
+std::optional<double> ParseNumberOrAuto(const std::string& text, const std::string& flag, const std::string& what,
+                                        bool integer) {
+  if (text == "auto") return std::nullopt;
+  try {
+    size_t used = 0;
+    const double value = integer ? std::stoi(text, &used) : std::stod(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  throw Error(flag + ": expected " + what + " or auto, got " + text);
+}
+
 namespace {
 
 // "auto" or an integer in [1, kMaxLevels] as InterpolationOptions::levels; Error otherwise.
 constexpr int kMaxLevels = 12;
 
 int ParseLevels(const std::string& text, const std::string& where) {
-  if (text == "auto") return InterpolationOptions::kAutomaticLevels;
-  int value = 0;
-  try {
-    size_t used = 0;
-    value = std::stoi(text, &used);
-    if (used != text.size()) throw std::invalid_argument(text);
-  } catch (const std::exception&) {
-    throw Error(where + ": expected an integer in [1, " + std::to_string(kMaxLevels) + "] or auto, got " + text);
-  }
-  if (value < 1 || value > kMaxLevels)
-    throw Error(where + ": must be in [1, " + std::to_string(kMaxLevels) + "] or auto, got " + text);
-  return value;
+  const std::string range = "[1, " + std::to_string(kMaxLevels) + "]";
+  const std::optional<double> value = ParseNumberOrAuto(text, where, "an integer in " + range, true);
+  if (!value) return InterpolationOptions::kAutomaticLevels;
+  if (*value < 1 || *value > kMaxLevels) throw Error(where + ": must be in " + range + " or auto, got " + text);
+  return static_cast<int>(*value);
 }
 
 }  // namespace

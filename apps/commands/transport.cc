@@ -250,19 +250,8 @@ void AddLadderFlags(CLI::App* command, LadderSettings* s, bool ladder = true) {
         ->add_option_function<std::string>(
             "--epsilon",
             [s](const std::string& text) {
-              if (text == "auto") {
-                s->epsilon.reset();
-                return;
-              }
-              double value = 0.0;
-              try {
-                size_t used = 0;
-                value = std::stod(text, &used);
-                if (used != text.size()) throw std::invalid_argument(text);
-              } catch (const std::exception&) {
-                throw Error("--epsilon: expected a number in (0, 1] or auto, got " + text);
-              }
-              if (!(value > 0.0 && value <= 1.0))
+              const std::optional<double> value = ParseNumberOrAuto(text, "--epsilon", "a number in (0, 1]", false);
+              if (value && !(*value > 0.0 && *value <= 1.0))
                 throw Error("--epsilon: must be in (0, 1] or auto, got " + text);
               s->epsilon = value;
             },
