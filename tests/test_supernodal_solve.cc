@@ -338,6 +338,36 @@ TEST(SupernodalCholesky, HalvesAndThreadsAgreeWithTheSolve) {
   EXPECT_LE((threaded - x).norm(), 1e-13 * x.norm());
 }
 
+TEST(SupernodalCholesky, ColumnsAreSolvedTogetherAsEachAlone) {
+  const Sparse a = Grid(18, 16, 31);
+  SupernodalCholesky cholesky({CholeskyOrdering::kMetis});
+  const cholmod_sparse view = SymmetricView(a, StoredTriangle::kLower);
+  ASSERT_TRUE(cholesky.Analyze(view));
+  ASSERT_TRUE(cholesky.Factorize(view));
+  const int n = static_cast<int>(a.rows());
+  for (int columns : {1, 3, 8}) {
+    Eigen::MatrixXd b(n, columns);
+    for (int c = 0; c < columns; ++c) b.col(c) = RandomVector(n, 40 + c);
+    Eigen::MatrixXd x = b;
+    cholesky.SolveColumns(x.data(), columns);
+    for (int c = 0; c < columns; ++c) {
+      Eigen::VectorXd alone(n);
+      cholesky.Solve(b.col(c).data(), alone.data());
+      EXPECT_LE((x.col(c) - alone).norm(), 1e-13 * alone.norm()) << "column " << c << " of " << columns;
+      EXPECT_LE((a * x.col(c) - b.col(c)).norm(), 1e-12 * b.col(c).norm());
+    }
+  }
+  // The single-column workspaces are kept apart: a solve after the columns is unchanged.
+  const Eigen::VectorXd b = RandomVector(n, 50);
+  Eigen::VectorXd first(n), again(n);
+  cholesky.Solve(b.data(), first.data());
+  Eigen::MatrixXd two(n, 2);
+  two << b, b;
+  cholesky.SolveColumns(two.data(), 2);
+  cholesky.Solve(b.data(), again.data());
+  EXPECT_EQ((first - again).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(SupernodalCholesky, ShiftsIndefiniteMatricesAndRefactorizations) {
   const Sparse a = Grid(12, 10, 23);
   const int n = static_cast<int>(a.rows());

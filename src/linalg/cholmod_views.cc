@@ -46,10 +46,11 @@ cholmod_sparse SymmetricView(const Eigen::SparseMatrix<double>& a, StoredTriangl
   return view;
 }
 
-cholmod_dense DenseView(double* x, int n) {
+cholmod_dense DenseView(double* x, int n, int num_columns) {
   cholmod_dense b{};
-  b.nrow = b.d = b.nzmax = static_cast<std::size_t>(n);
-  b.ncol = 1;
+  b.nrow = b.d = static_cast<std::size_t>(n);
+  b.ncol = static_cast<std::size_t>(num_columns);
+  b.nzmax = b.nrow * b.ncol;
   b.x = x;
   b.xtype = CHOLMOD_REAL;
   b.dtype = CHOLMOD_DOUBLE;

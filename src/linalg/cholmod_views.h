@@ -25,7 +25,7 @@ cholmod_sparse SymmetricView(int n, const int* p, const int* i, const double* x,
 cholmod_sparse SymmetricView(const Eigen::SparseMatrix<double>& a, StoredTriangle triangle);
 
 // The column vector x[0..n).
-cholmod_dense DenseView(double* x, int n);
+cholmod_dense DenseView(double* x, int n, int num_columns = 1);
 
 }  // namespace internal
 }  // namespace shellspace

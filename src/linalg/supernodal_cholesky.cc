@@ -46,7 +46,8 @@ SupernodalCholesky::SupernodalCholesky(const SupernodalCholeskyOptions& options)
 
 SupernodalCholesky::~SupernodalCholesky() {
   solver_.reset();
-  for (cholmod_dense** w : {&x_, &p_, &y_, &e_}) cholmod_free_dense(w, context_.get());
+  for (cholmod_dense** w : {&x_, &p_, &y_, &e_, &columns_x_, &columns_y_, &columns_e_})
+    cholmod_free_dense(w, context_.get());
   if (factor_ != nullptr) cholmod_free_factor(&factor_, context_.get());
 }
 
@@ -102,6 +103,17 @@ void SupernodalCholesky::Apply(int system, double* v, cholmod_dense** out) const
 void SupernodalCholesky::Solve(const double* b, double* x) const {
   if (x != b) std::copy_n(b, size(), x);
   Apply(CHOLMOD_A, x, &x_);
+}
+
+void SupernodalCholesky::SolveColumns(double* x, int num_columns) const {
+  const int n = size();
+  const std::size_t count = static_cast<std::size_t>(n) * num_columns;
+  cholmod_dense b = DenseView(x, n, num_columns);
+  if (!cholmod_solve2(CHOLMOD_A, factor_, &b, nullptr, &columns_x_, nullptr, &columns_y_, &columns_e_,
+                      context_.get()))
+    std::fill_n(x, count, std::numeric_limits<double>::quiet_NaN());
+  else
+    std::copy_n(static_cast<const double*>(columns_x_->x), count, x);
 }
 
 void SupernodalCholesky::Forward(double* v) const {

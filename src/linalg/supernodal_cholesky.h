@@ -73,6 +73,10 @@ class SupernodalCholesky {
   // x = A^{-1} b by cholmod_solve2 into the kept workspaces. x may be b. NaN if
   // CHOLMOD fails (out of memory).
   void Solve(const double* b, double* x) const;
+  // X = A^{-1} X in place for the n x num_columns column-major X: one pass over the
+  // factor for all columns (BLAS 3 kernels), much cheaper than a solve per column.
+  // NaN if CHOLMOD fails.
+  void SolveColumns(double* x, int num_columns) const;
   // v <- L^{-1} P v, and v <- P^T L^{-T} v: Backward(Forward(v)) is Solve's result,
   // whichever thread runs each half.
   void Forward(double* v) const;
@@ -100,6 +104,8 @@ class SupernodalCholesky {
   // cholmod_solve2's workspaces: results of the triangular and the permutation
   // systems, and its internal Y and E.
   mutable cholmod_dense *x_ = nullptr, *p_ = nullptr, *y_ = nullptr, *e_ = nullptr;
+  // SolveColumns' (kept apart: their shapes differ from the single column's).
+  mutable cholmod_dense *columns_x_ = nullptr, *columns_y_ = nullptr, *columns_e_ = nullptr;
 };
 
 }  // namespace internal

@@ -52,6 +52,8 @@ class ShiftedCholesky {
     llt_.Backward(x.data());
     return x;
   }
+  // X <- A^{-1} X for the columns of X, in one pass over the factor.
+  void SolveColumns(Eigen::MatrixXd* x) const { llt_.SolveColumns(x->data(), static_cast<int>(x->cols())); }
   void Forward(double* v) const { llt_.Forward(v); }
   void Backward(double* v) const { llt_.Backward(v); }
   // The symbolic analysis' counts: flops of a factorization, non-zeros of the factor.
@@ -190,6 +192,20 @@ Eigen::VectorXd NewtonSystem::Solve(const Eigen::SparseMatrix<double>& hessian, 
   return pcg_.Solve(
       hessian, -gradient, forcing, max_iterations, [this](int b, double* v) { blocks_[b]->Forward(v); },
       [this](int b, double* v) { blocks_[b]->Backward(v); }, result);
+}
+
+Eigen::MatrixXd NewtonSystem::SolveColumns(Eigen::MatrixXd b) const {
+  if (solver_ != NewtonLinearSolver::kCholesky) throw Error("NewtonSystem::SolveColumns needs kCholesky");
+  full_->SolveColumns(&b);
+  return b;
+}
+
+Eigen::VectorXd NewtonSystem::SolveWithBlockFactors(const Eigen::VectorXd& b) const {
+  if (solver_ != NewtonLinearSolver::kBlockPcg || !have_factors_)
+    throw Error("NewtonSystem::SolveWithBlockFactors needs kBlockPcg and its factors");
+  return pcg_.Precondition(
+      b, [this](int block, double* v) { blocks_[block]->Forward(v); },
+      [this](int block, double* v) { blocks_[block]->Backward(v); });
 }
 
 }  // namespace internal

@@ -71,6 +71,14 @@ class NewtonSystem {
   Eigen::VectorXd Solve(const Eigen::SparseMatrix<double>& hessian, const Eigen::VectorXd& gradient, double forcing,
                         int max_iterations, CgResult* result) const;
 
+  // kCholesky: H^{-1} B for the columns of B (the last factorization's, shifted as it
+  // was), in one pass over the factor.
+  Eigen::MatrixXd SolveColumns(Eigen::MatrixXd b) const;
+
+  // kBlockPcg with factors: M^{-1} b, M the block diagonal of the factorized H (H^{-1} b
+  // itself where H is block diagonal).
+  Eigen::VectorXd SolveWithBlockFactors(const Eigen::VectorXd& b) const;
+
  private:
   const PathNewtonProblem& problem_;
   NewtonLinearSolver solver_;
