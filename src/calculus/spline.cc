@@ -18,6 +18,7 @@
 #include "core/parallel.h"
 #include "linalg/block_pcg.h"
 #include "linalg/fill_ordering.h"
+#include "linalg/serial_threads.h"
 #include "model/shape_graph.h"
 #include "model/vertex_dofs.h"
 #include "solvers/line_search.h"
@@ -204,9 +205,8 @@ class SplineModel {
     }
     if (!coupled_ || midpoint_hessian_.nonZeros() != midpoints_->pattern().nonZeros())
       midpoints_->Evaluate(all_, &midpoint_gradient, &el, &midpoint_hessian_);
-    double shift = 0.0;
     adjoint_->Reset();
-    adjoint_->Factorize(midpoint_hessian_, true, &shift);
+    adjoint_->Factorize(midpoint_hessian_, true, &midpoint_shift_);
     have_factors_ = true;
     const Eigen::VectorXd lambda = SolveMidpointHessian(partial.head(num_midpoint_unknowns_));
     const int n = num_unknowns();
@@ -270,9 +270,10 @@ class SplineModel {
  private:
   // H~^{-1} b with the factors of the last Gradient's midpoint Hessian.
   Eigen::VectorXd SolveMidpointHessian(const Eigen::VectorXd& b) const {
+    // The Hessian is block diagonal: its blocks' factors solve it, unless a block was
+    // shifted to be factorized (then CG on the Hessian itself, preconditioned by them).
+    if (midpoint_shift_ == 0.0) return adjoint_->SolveWithBlockFactors(b);
     internal::CgResult cg;
-    // The Hessian is block diagonal: preconditioned by its blocks' factors, CG is exact
-    // after one iteration.
     return -adjoint_->Solve(midpoint_hessian_, b, 1e-14, 10, &cg);
   }
 
@@ -296,6 +297,7 @@ class SplineModel {
   std::unique_ptr<internal::NewtonSystem> adjoint_;
   Eigen::SparseMatrix<double> midpoint_hessian_, coupled_hessian_, objective_hessian_;
   bool have_factors_ = false;  // adjoint_ holds the factors of midpoint_hessian_
+  double midpoint_shift_ = 0.0;  // the shift of those factors
   int num_midpoint_unknowns_ = 0;
 };
 
@@ -335,25 +337,29 @@ class KroneckerPreconditioner {
     system_->Factorize(hessian_, true, &shift);
   }
 
+  // The modes (r's shapes in the eigenbasis of D^T D) are solved with G together, in
+  // one pass over its factor.
   Eigen::VectorXd Apply(const Eigen::VectorXd& r) const {
     const int n = static_cast<int>(values_.size());
     const int size = free_dofs_.num_dofs;
-    Eigen::VectorXd out = Eigen::VectorXd::Zero(r.size());
+    const VertexDofs& g_dofs = problem_->dofs().front();
+    const Eigen::MatrixXd modes = Eigen::Map<const Eigen::MatrixXd>(r.data(), size, n) * basis_;
     Positions full(num_vertices_, 3);
-    Eigen::VectorXd reduced(problem_->num_unknowns()), mode(size);
-    internal::CgResult cg;
+    Eigen::MatrixXd reduced(problem_->num_unknowns(), n);
     for (int i = 0; i < n; ++i) {
-      mode.setZero();
-      for (int j = 0; j < n; ++j) mode += basis_(j, i) * r.segment(j * size, size);
       full.setZero();
-      internal::Prolong(free_dofs_, mode.data(), 1.0, &full);
-      internal::Restrict(problem_->dofs().front(), full.data(), reduced.data());
-      const Eigen::VectorXd z = -system_->Solve(hessian_, reduced, 0.0, 0, &cg) / values_(i);
-      full.setZero();
-      internal::Prolong(problem_->dofs().front(), z.data(), 1.0, &full);
-      internal::Restrict(free_dofs_, full.data(), mode.data());
-      for (int j = 0; j < n; ++j) out.segment(j * size, size) += basis_(j, i) * mode;
+      internal::Prolong(free_dofs_, modes.col(i).data(), 1.0, &full);
+      internal::Restrict(g_dofs, full.data(), reduced.col(i).data());
     }
+    reduced = system_->SolveColumns(std::move(reduced));
+    Eigen::MatrixXd solved(size, n);
+    for (int i = 0; i < n; ++i) {
+      full.setZero();
+      internal::Prolong(g_dofs, reduced.col(i).data(), 1.0 / values_(i), &full);
+      internal::Restrict(free_dofs_, full.data(), solved.col(i).data());
+    }
+    Eigen::VectorXd out(r.size());
+    Eigen::Map<Eigen::MatrixXd>(out.data(), size, n) = solved * basis_.transpose();
     return out;
   }
 
@@ -515,6 +521,9 @@ Path Spline(const Topology& topology, const SplineKeyFrames& key_frames, int num
   const int K = num_steps;
   if (K < 1) throw Error("spline: the number of steps K must be >= 1, got " + std::to_string(K));
   CheckInput(topology, key_frames, K, options);
+  // The CG products and the preconditioner run many single-vector triangular solves,
+  // several at once on the solver's threads: OpenBLAS's own threads only contend.
+  internal::SerialBlas serial_blas(options.num_threads);
   SplineReport report;
   Path path = PiecewiseGeodesic(topology, key_frames, K, material, options, &report.geodesic_iterations);
   report.seconds_initialization = SecondsSince(start);
