@@ -1,6 +1,9 @@
 // Accuracy presets: names, what each preset sets, and that the reference preset
 // really terminates (converged, at the rounding floor) with a residual no larger than
 // the default's and a path that the default approximates.
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "shellspace/accuracy.h"
@@ -126,6 +129,30 @@ TEST(Accuracy, ReferenceNeverEndsAboveDefault) {
           << reports[1].message;
     }
   }
+}
+
+// Within the rounding floor, a Newton step of loose CG that does not reduce EL ends
+// the solve at the iterate before it: no step with CG forced to 1e-12 follows, which
+// would cost tens of CG iterations to move EL by rounding only.
+TEST(Accuracy, AFailedStepWithinTheRoundingFloorEndsTheSolve) {
+  const Shape a = LoadShape(DataPath("plate.obj"));
+  const Positions b = LoadCompatiblePositions(DataPath("plate_bent.obj"), a.topology);
+  InterpolationOptions options;
+  ApplyAccuracy(Accuracy::kReference, &options);
+  std::vector<std::string> lines;
+  options.progress = [&lines](const std::string& line) { lines.push_back(line); };
+  InterpolationReport report;
+  Interpolate(a.topology, a.positions, b, 4, Material(), options, &report);
+  ASSERT_TRUE(report.converged) << report.message;
+  EXPECT_EQ(report.termination, Termination::kRoundingFloor) << report.message;
+  bool stopped_at_floor = false;
+  for (const std::string& line : lines) {
+    EXPECT_EQ(line.find("CG forced"), std::string::npos) << line;
+    stopped_at_floor |= line.find("at the rounding floor, the last step") != std::string::npos;
+  }
+  EXPECT_TRUE(stopped_at_floor) << report.message;
+  EXPECT_NE(report.message.find("the next Newton step left it at"), std::string::npos) << report.message;
+  EXPECT_LE(report.el_residual, report.tolerance);
 }
 
 TEST(Accuracy, ReferenceExtrapolationConverges) {

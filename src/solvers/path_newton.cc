@@ -366,8 +366,13 @@ class NewtonMinimizer {
   double LineSearch(const NewtonStep& step, double slope, Path* trial, bool* evaluated);
   // E, the gradient and (unless not needed, or a chord step follows) H at the new iterate.
   void EvaluateNewIterate(const NewtonStep& step, double alpha);
+  // A Newton step of loose CG that did not halve EL near the tolerance.
+  bool LooseStepFailed(const NewtonStep& step) const;
   // True if the step was a loose one taken back (the path is `previous` again).
   bool TakeBackLooseStep(const NewtonStep& step, double alpha, Path* previous);
+  // True if such a step started within the rounding floor: the path is `previous`
+  // again and the solve has converged there.
+  bool StopAtFloorAfterLooseStep(const NewtonStep& step, double previous_energy, Path* previous);
   void UpdateStall(const NewtonStep& step, double previous_energy);
   void SayIteration(bool chord, const NewtonStep& step, double alpha) const;
   std::string FloorNote() const;
@@ -664,11 +669,36 @@ void NewtonMinimizer::EvaluateNewIterate(const NewtonStep& step, double alpha) {
 // by the line search, so tightening only from the iterate reached does not help
 // (plate bent by 0.6, K = 4, eta = 1e-10, tests/test_extremes.cc). Costs one
 // evaluation, at most once per solve.
+bool NewtonMinimizer::LooseStepFailed(const NewtonStep& step) const {
+  return system_->block_preconditioned() && step.newton && !step.cg.negative_curvature && !tight_forcing_ &&
+         step.forcing > kTightForcing && report_.el_history.back() <= 1e3 * tolerance_ && el_ > target_ &&
+         el_ > 0.5 * report_.el_history.back();
+}
+
+// Where the step started with EL already within its rounding floor (a tolerance
+// requested below the floor, or continue_to_rounding_floor), the failed step shows the
+// floor reached: a step with CG forced to kTightForcing would cost tens of CG
+// iterations to move EL by rounding only.
+bool NewtonMinimizer::StopAtFloorAfterLooseStep(const NewtonStep& step, double previous_energy, Path* previous) {
+  if (!LooseStepFailed(step) || !(report_.el_history.back() <= floor_)) return false;
+  const double failed_el = el_;
+  *path_ = std::move(*previous);
+  energy_ = previous_energy;
+  el_ = report_.el_history.back();  // (kept as the best iterate when it was reached, if continuing)
+  report_.converged = true;
+  report_.termination = Termination::kRoundingFloor;
+  char buffer[240];
+  std::snprintf(buffer, sizeof(buffer),
+                "converged to the rounding floor: EL residual %.3g <= floor %.3g (requested %.3g); the next Newton "
+                "step left it at %.3g",
+                el_, floor_, target_, failed_el);
+  report_.message = buffer;
+  Say("newton: at the rounding floor, the last step (EL " + Format(failed_el) + ") taken back");
+  return true;
+}
+
 bool NewtonMinimizer::TakeBackLooseStep(const NewtonStep& step, double alpha, Path* previous) {
-  if (!(system_->block_preconditioned() && step.newton && !step.cg.negative_curvature && !tight_forcing_ &&
-        step.forcing > kTightForcing && report_.el_history.back() <= 1e3 * tolerance_ && el_ > target_ &&
-        el_ > 0.5 * report_.el_history.back()))
-    return false;
+  if (!LooseStepFailed(step)) return false;
   char buffer[200];
   std::snprintf(buffer, sizeof(buffer), "taken back %3d  EL %.3e  (forcing %.3g, step %.3g): CG forced to %.0e",
                 report_.iterations, el_, step.forcing, alpha, kTightForcing);
@@ -809,6 +839,7 @@ NewtonReport NewtonMinimizer::Run() {
       EvaluateNewIterate(step, alpha);
     else
       chord_step_ = false;
+    if (StopAtFloorAfterLooseStep(step, previous_energy, &previous)) break;
     if (TakeBackLooseStep(step, alpha, &previous)) continue;
     UpdateStall(step, previous_energy);
     KeepBestIterate();
