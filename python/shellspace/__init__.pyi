@@ -126,7 +126,7 @@ def project(V: Shape, F: FacesLike, model: str, num_modes: int = 0, *, accuracy:
 def spline(shapes: Union[Sequence[Shape], npt.ArrayLike], F: FacesLike, steps_per_segment: int = 4, *,
            times: Optional[Sequence[int]] = None, periodic: bool = False, mu: float = ..., lambda_: float = ...,
            bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
-           fixed: Fixed = None, hessian: HessianSource = ..., ordering: FillOrdering = ...,
-           tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
-           max_iterations: Optional[int] = None, threads: int = ..., reduce_model: bool = ...,
-           progress: Progress = None) -> Tuple[List[Array], Report]: ...
+           fixed: Fixed = None, accuracy: Accuracy = "default", hessian: HessianSource = ...,
+           ordering: FillOrdering = ..., tolerance: Optional[float] = None,
+           absolute_tolerance: Optional[float] = None, max_iterations: Optional[int] = None, threads: int = ...,
+           reduce_model: bool = ..., progress: Progress = None) -> Tuple[List[Array], Report]: ...

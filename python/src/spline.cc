@@ -3,6 +3,7 @@
 
 #include "convert.h"
 #include "io/summary_json.h"
+#include "shellspace/accuracy.h"
 #include "shellspace/spline.h"
 
 namespace shellspace {
@@ -14,8 +15,8 @@ void RegisterSpline(py::module_& m) {
       "spline",
       [](const py::object& shapes, const py::object& F, int steps_per_segment, const py::object& times, bool periodic,
          double mu, double lambda, std::optional<double> bending_weight, std::optional<double> thickness,
-         const std::string& terms, const py::object& fixed, const std::string& hessian, const std::string& ordering,
-         std::optional<double> tolerance, std::optional<double> absolute_tolerance,
+         const std::string& terms, const py::object& fixed, const std::string& accuracy, const std::string& hessian,
+         const std::string& ordering, std::optional<double> tolerance, std::optional<double> absolute_tolerance,
          std::optional<int> max_iterations, int threads, bool reduce_model, const py::object& progress) {
         if (!py::isinstance<py::iterable>(shapes) || py::len(shapes) == 0)
           throw Error("spline: give the key frames");
@@ -42,6 +43,7 @@ void RegisterSpline(py::module_& m) {
           keys = {std::move(inputs), std::vector<int>(t.begin(), t.begin() + n)};
         }
         SplineOptions options;
+        ApplyAccuracy(ToEnum<Accuracy>(accuracy, "accuracy"), &options);  // before the explicit settings
         options.periodic = periodic;
         options.fixed.mask = ToFixedMask(fixed, topology.num_vertices);
         options.hessian = ToEnum<HessianSource>(hessian, "hessian");
@@ -58,12 +60,12 @@ void RegisterSpline(py::module_& m) {
         std::vector<std::string> names;
         for (int i = 0; i < n; ++i) names.push_back("shapes[" + std::to_string(i) + "]");
         const nlohmann::json summary = internal::SplineSummaryJson(
-            periodic, K, keys, names, report, {topology, options.fixed.mask, material, terms, "", "default", {}});
+            periodic, K, keys, names, report, {topology, options.fixed.mask, material, terms, "", accuracy, {}});
         return py::make_tuple(ToList(path), ToPython(summary));
       },
       py::arg("shapes"), py::arg("F"), py::arg("steps_per_segment") = 4, py::kw_only(), py::arg("times") = py::none(),
       py::arg("periodic") = false, SHELLSPACE_MATERIAL_ARGS, py::arg("fixed") = py::none(),
-      py::arg("hessian") = NameOf(d.hessian), py::arg("ordering") = NameOf(d.ordering),
+      py::arg("accuracy") = "default", py::arg("hessian") = NameOf(d.hessian), py::arg("ordering") = NameOf(d.ordering),
       py::arg("tolerance") = py::none(), py::arg("absolute_tolerance") = py::none(),
       py::arg("max_iterations") = py::none(), py::arg("threads") = d.num_threads,
       py::arg("reduce_model") = d.reduce_model, py::arg("progress") = py::none(),
@@ -82,6 +84,8 @@ void RegisterSpline(py::module_& m) {
        "    periodic: a closed loop, the last segment returning to the first key frame.\n" +
        MaterialDoc() +
        "    fixed: vertex indices or a boolean mask, moving linearly between the key frames.\n"
+       "    accuracy: preset of the tolerances and iteration caps, " + NamesDoc<Accuracy>() +
+       " (default 'default'); explicit tolerances win.\n"
        "    hessian: " + NamesDoc<HessianSource>() + " (default '" + NameOf(d.hessian) + "').\n"
        "    ordering: " + NamesDoc<FillOrdering>() + " (default '" + NameOf(d.ordering) + "').\n"
        "    tolerance: of the reduced gradient, relative (default " + NumberDoc(d.relative_tolerance) + ").\n"
