@@ -1,7 +1,6 @@
 #include "shellspace/distances.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -17,7 +16,8 @@
 namespace shellspace {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using internal::Clock;
+using internal::SecondsSince;
 
 void CheckInput(const Topology& topology, const std::vector<Positions>& shapes, const DistanceMatrixOptions& options) {
   if (shapes.size() < 2)
@@ -175,7 +175,7 @@ DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector
       DistanceProgress progress;
       progress.done = done;
       progress.total = total;
-      progress.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      progress.elapsed = SecondsSince(start);
       progress.remaining = progress.elapsed * (total - done) / done;
       progress.pair = &pair;
       options.progress(progress);
@@ -193,7 +193,7 @@ DistanceMatrix ComputeDistanceMatrix(const Topology& topology, const std::vector
   for (int p = 0; p < total; ++p) result.pairs[p] = DecodePair(run.records[p], result.pairs[p]);
 
   FillMatrices(n, options.both_directions, &result);
-  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  result.seconds = SecondsSince(start);
   return result;
 }
 

@@ -1,6 +1,5 @@
 #include "shellspace/interpolation.h"
 
-#include <chrono>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,16 +13,18 @@
 #include "shellspace/mesh_hierarchy.h"
 #include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
+#include "core/parallel.h"
 #include "linalg/fill_ordering.h"
+#include "linalg/serial_threads.h"
 #include "multires/multires_interpolation.h"
 #include "solvers/ceres_termination.h"
 #include "solvers/path_newton.h"
-#include "linalg/serial_threads.h"
 
 namespace shellspace {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using internal::Clock;
+using internal::SecondsSince;
 
 // Coarse to fine: the K/2-step geodesic and the inserted midpoints only seed the
 // K-step solve, which converges quadratically from them; solving them more tightly
@@ -215,7 +216,7 @@ class ElStoppingCallback : public ceres::IterationCallback {
       char buffer[200];
       std::snprintf(buffer, sizeof(buffer), "ceres  %3d  E %.12g  EL %.3e  radius %.2g  (%.2f s)", summary.iteration,
                     summary.cost, el_, summary.trust_region_radius,
-                    std::chrono::duration<double>(Clock::now() - start_).count());
+                    SecondsSince(start_));
       options_.progress(buffer);
     }
     return el_ <= tolerance_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
@@ -423,7 +424,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     HierarchyOptions hierarchy_options;
     hierarchy_options.num_levels = levels;
     const MeshHierarchy hierarchy = BuildMeshHierarchy(topology, {a, b}, options.fixed, hierarchy_options);
-    const double seconds_hierarchy = std::chrono::duration<double>(Clock::now() - start).count();
+    const double seconds_hierarchy = SecondsSince(start);
     if (options.progress) {
       char line[160];
       std::snprintf(line, sizeof(line), "multiresolution: %zu levels (%.2f s to build)", hierarchy.levels.size(),
@@ -433,7 +434,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     const Path path = InterpolateOnHierarchy(hierarchy, num_steps, material, options, report);
     if (report) {
       report->seconds_hierarchy = seconds_hierarchy;
-      report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+      report->seconds = SecondsSince(start);
     }
     return path;
   }
@@ -502,7 +503,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     report->path_energy = summary.energy;
     report->length = summary.length;
     report->steps = summary.steps;
-    report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    report->seconds = SecondsSince(start);
     report->seconds_derivatives = work.seconds_derivatives + result.seconds_derivatives;
     report->seconds_linear_solves = work.seconds_linear_solves + result.seconds_linear_solves;
     report->seconds_line_search = work.seconds_line_search + result.seconds_line_search;

@@ -1,6 +1,5 @@
 #include "shellspace/mean.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <algorithm>
@@ -13,6 +12,7 @@
 #include "shellspace/transport.h"
 #include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
+#include "core/parallel.h"
 #include "linalg/fill_ordering.h"
 #include "linalg/serial_threads.h"
 #include "model/shape_graph.h"
@@ -21,7 +21,8 @@
 namespace shellspace {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using internal::Clock;
+using internal::SecondsSince;
 
 void CheckCollection(const Topology& topology, const std::vector<Positions>& shapes, const MeanOptions& options,
                      const char* where) {
@@ -191,7 +192,7 @@ Positions ElasticAverage(const Topology& topology, const std::vector<Positions>&
     report->weights = weights;
     for (int i = 0; i < n; ++i) report->energies.push_back(ElasticEnergy(topology, shapes[i], mean, material).total);
     for (int i = 0; i < n; ++i) report->objective += weights[i] * report->energies[i];
-    report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    report->seconds = SecondsSince(start);
   }
   return mean;
 }
@@ -411,7 +412,7 @@ GeodesicMeanResult GeodesicMean(const Topology& topology, const std::vector<Posi
       report->energies.push_back(energy);
       report->objective += weights[i] * energy;
     }
-    report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    report->seconds = SecondsSince(start);
   }
   return result;
 }

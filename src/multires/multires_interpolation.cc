@@ -1,16 +1,15 @@
 #include "multires/multires_interpolation.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 
+#include "core/parallel.h"
+
 namespace shellspace {
 namespace internal {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 // A coarse level's geodesic only seeds the next finer solve, which corrects the
 // prolonged path anyway: a tighter coarse solve costs more than it saves there.
@@ -64,7 +63,7 @@ Path InterpolateOnHierarchy(const MeshHierarchy& hierarchy, int num_steps, const
     entry.el_residual = r.el_residual;
     entry.tolerance = r.tolerance;
     entry.converged = r.converged;
-    entry.seconds = std::chrono::duration<double>(Clock::now() - level_start).count();
+    entry.seconds = SecondsSince(level_start);
     seconds_derivatives += r.seconds_derivatives;
     seconds_linear_solves += r.seconds_linear_solves;
     seconds_line_search += r.seconds_line_search;
@@ -78,7 +77,7 @@ Path InterpolateOnHierarchy(const MeshHierarchy& hierarchy, int num_steps, const
     report->seconds_linear_solves = seconds_linear_solves;
     report->seconds_line_search = seconds_line_search;
     report->levels = std::move(levels);
-    report->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    report->seconds = SecondsSince(start);
   }
   return path;
 }

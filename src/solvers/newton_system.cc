@@ -189,9 +189,7 @@ Eigen::VectorXd NewtonSystem::Solve(const Eigen::SparseMatrix<double>& hessian, 
                                     double forcing, int max_iterations, CgResult* result) const {
   *result = CgResult();
   if (solver_ == NewtonLinearSolver::kCholesky) return full_->Solve(-gradient);
-  return pcg_.Solve(
-      hessian, -gradient, forcing, max_iterations, [this](int b, double* v) { blocks_[b]->Forward(v); },
-      [this](int b, double* v) { blocks_[b]->Backward(v); }, result);
+  return pcg_.Solve(hessian, -gradient, forcing, max_iterations, BlockForward(), BlockBackward(), result);
 }
 
 Eigen::MatrixXd NewtonSystem::SolveColumns(Eigen::MatrixXd b) const {
@@ -203,9 +201,15 @@ Eigen::MatrixXd NewtonSystem::SolveColumns(Eigen::MatrixXd b) const {
 Eigen::VectorXd NewtonSystem::SolveWithBlockFactors(const Eigen::VectorXd& b) const {
   if (solver_ != NewtonLinearSolver::kBlockPcg || !have_factors_)
     throw Error("NewtonSystem::SolveWithBlockFactors needs kBlockPcg and its factors");
-  return pcg_.Precondition(
-      b, [this](int block, double* v) { blocks_[block]->Forward(v); },
-      [this](int block, double* v) { blocks_[block]->Backward(v); });
+  return pcg_.Precondition(b, BlockForward(), BlockBackward());
+}
+
+BlockPcg::HalfSolve NewtonSystem::BlockForward() const {
+  return [this](int block, double* v) { blocks_[block]->Forward(v); };
+}
+
+BlockPcg::HalfSolve NewtonSystem::BlockBackward() const {
+  return [this](int block, double* v) { blocks_[block]->Backward(v); };
 }
 
 }  // namespace internal

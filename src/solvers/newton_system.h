@@ -80,6 +80,10 @@ class NewtonSystem {
   Eigen::VectorXd SolveWithBlockFactors(const Eigen::VectorXd& b) const;
 
  private:
+  // The halves of the block factors' solves, as BlockPcg takes them.
+  BlockPcg::HalfSolve BlockForward() const;
+  BlockPcg::HalfSolve BlockBackward() const;
+
   const PathNewtonProblem& problem_;
   NewtonLinearSolver solver_;
   CholeskyOrdering ordering_;

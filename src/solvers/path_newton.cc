@@ -661,14 +661,9 @@ void NewtonMinimizer::EvaluateNewIterate(const NewtonStep& step, double alpha) {
   report_.seconds_derivatives += SecondsSince(t_);
 }
 
-// A Newton step from near the tolerance (1e3, as for the stall) solved to a loose
-// forcing that does not halve EL is taken back, and the rest of the solve forces CG
-// to kTightForcing. Where H is ill-conditioned (small bending weights: the soft
-// near-isometries), the error H^{-1} r of an inexact step lands in the soft modes
-// and moves the iterate far along them; from there even exact Newton steps are cut
-// by the line search, so tightening only from the iterate reached does not help
-// (plate bent by 0.6, K = 4, eta = 1e-10, tests/test_extremes.cc). Costs one
-// evaluation, at most once per solve.
+// The loose step of TakeBackLooseStep and StopAtFloorAfterLooseStep: a Newton step
+// from near the tolerance (1e3, as for the stall), solved to a loose forcing, that
+// does not halve EL.
 bool NewtonMinimizer::LooseStepFailed(const NewtonStep& step) const {
   return system_->block_preconditioned() && step.newton && !step.cg.negative_curvature && !tight_forcing_ &&
          step.forcing > kTightForcing && report_.el_history.back() <= 1e3 * tolerance_ && el_ > target_ &&
@@ -678,7 +673,8 @@ bool NewtonMinimizer::LooseStepFailed(const NewtonStep& step) const {
 // Where the step started with EL already within its rounding floor (a tolerance
 // requested below the floor, or continue_to_rounding_floor), the failed step shows the
 // floor reached: a step with CG forced to kTightForcing would cost tens of CG
-// iterations to move EL by rounding only.
+// iterations to move EL by rounding only. The solve ends here, so gradient_ and
+// hessian_ are left as the failed iterate's.
 bool NewtonMinimizer::StopAtFloorAfterLooseStep(const NewtonStep& step, double previous_energy, Path* previous) {
   if (!LooseStepFailed(step) || !(report_.el_history.back() <= floor_)) return false;
   const double failed_el = el_;
@@ -697,6 +693,13 @@ bool NewtonMinimizer::StopAtFloorAfterLooseStep(const NewtonStep& step, double p
   return true;
 }
 
+// Such a step is taken back, and the rest of the solve forces CG to kTightForcing.
+// Where H is ill-conditioned (small bending weights: the soft
+// near-isometries), the error H^{-1} r of an inexact step lands in the soft modes
+// and moves the iterate far along them; from there even exact Newton steps are cut
+// by the line search, so tightening only from the iterate reached does not help
+// (plate bent by 0.6, K = 4, eta = 1e-10, tests/test_extremes.cc). Costs one
+// evaluation, at most once per solve.
 bool NewtonMinimizer::TakeBackLooseStep(const NewtonStep& step, double alpha, Path* previous) {
   if (!LooseStepFailed(step)) return false;
   char buffer[200];
