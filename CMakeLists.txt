@@ -87,6 +87,7 @@ add_library(shellspace
   src/energy/dissipation.cc
   src/calculus/accuracy.cc
   src/core/subdivision.cc
+  src/core/rigid_blend.cc
   src/multires/prolongation.cc
   src/multires/multires_interpolation.cc
   src/linalg/serial_threads.cc

@@ -167,17 +167,52 @@ TEST(Extremes, BendingDominatedRollCompressesAndSaysSo) {
   EXPECT_NE(report.message.find("compresses the shell"), std::string::npos) << report.message;
   EXPECT_EQ(report.message.find("larger bending weight"), std::string::npos) << report.message;
   // From the linear blend (continuation or not) 300 iterations do not converge; from
-  // the elastic averages (automatic here) it takes tens.
+  // the rigid blend (automatic here: the linear blend shrinks triangles to below a
+  // tenth) or the elastic averages it takes tens.
   options.max_iterations = 300;
   path = Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
   ExpectConverged(s, path, 2, material, report, 10.0, "default");
   ExpectHealthyPath(s.topology, path, material, "default");
   EXPECT_LE(report.iterations + report.coarse_iterations, 100) << report.message;
   EXPECT_LT(MeshArea(s.topology, path[1]), 0.8 * MeshArea(s.topology, s.a));
+  options.initial_path = InitialPath::kElasticAverages;
+  path = Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
+  ExpectConverged(s, path, 2, material, report, 10.0, "elastic averages");
+  EXPECT_LE(report.iterations + report.coarse_iterations, 100) << report.message;
   options.initial_path = InitialPath::kLinear;
   options.continuation_levels = 0;
+  options.initial_guess = {s.a, Blend(s.a, s.b, 0.5), s.b};
   Interpolate(s.topology, s.a, s.b, 2, material, options, &report);
   EXPECT_FALSE(report.converged) << "the linear blend: " << report.message;
+}
+
+// Where the linear blend collapses triangles the solve starts from the rigid blend
+// (rigid_blend.h). A cylinder twisted by 2 pi: the linear blend's midpoint puts
+// opposite points of the middle ring on the axis, so Newton could not start ("the
+// initial path has a degenerate triangle").
+TEST(Extremes, TwoPiTwistStartsFromTheRigidBlend) {
+  const TriangleMesh cylinder = MakeCylinder(32, 16);
+  const Scene s = MakeScene(cylinder, TwistCylinder(cylinder.vertices, 2 * M_PI));
+  const Material material{1.0, 1.0, 1e-4};
+  InterpolationReport report;
+  const Path path = Interpolate(s.topology, s.a, s.b, 2, material, InterpolationOptions(), &report);
+  ExpectConverged(s, path, 2, material, report, 1.0, "2 pi twist");
+  ExpectHealthyPath(s.topology, path, material, "2 pi twist");
+  EXPECT_LE(report.iterations + report.coarse_iterations, 30) << report.message;
+}
+
+// A 41 x 41 plate rolled by pi at eta = 1e-6 (membrane-dominated: the geodesic is
+// nearly an isometric roll). From the linear blend, which shrinks the middle
+// triangles to 2% of their area, Newton stalls in the valley of the wrinkled membrane
+// after some 70 iterations; the rigid blend is nearly the roll itself.
+TEST(Extremes, MembraneDominatedRollStartsFromTheRigidBlend) {
+  const TriangleMesh plate = MakePlate(40, 40);
+  const Scene s = MakeScene(plate, RollPlate(plate.vertices, M_PI));
+  const Material material{1.0, 1.0, 1e-6};
+  InterpolationReport report;
+  const Path path = Interpolate(s.topology, s.a, s.b, 2, material, InterpolationOptions(), &report);
+  ExpectConverged(s, path, 2, material, report, 1.0, "roll");
+  EXPECT_LE(report.iterations + report.coarse_iterations, 10) << report.message;
 }
 
 // A stall above the tolerance says whether it is the residual's rounding level or

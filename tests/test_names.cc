@@ -37,7 +37,7 @@ TEST(Names, EveryTableIsComplete) {
   ExpectCompleteTable<FillOrdering>(4);
   ExpectCompleteTable<CeresStrategy>(2);
   ExpectCompleteTable<CeresLinearSolver>(3);
-  ExpectCompleteTable<InitialPath>(3);
+  ExpectCompleteTable<InitialPath>(4);
   ExpectCompleteTable<ExtrapolationSolver>(3);
   ExpectCompleteTable<FixedMotion>(2);
   ExpectCompleteTable<CombineMethod>(3);

@@ -173,7 +173,7 @@ void RegisterInterpolateCommand(CLI::App* app) {
   AddChoice<NewtonLinearSolver>(command, "--linear-solver", &s->linear_solver,
       "Newton's linear solver: pcg (CG, per-shape Cholesky preconditioner) or cholesky");
   AddChoice<FillOrdering>(command, "--ordering", &s->ordering, "fill-reducing ordering: auto, amd, metis, nesdis");
-  AddChoice<InitialPath>(command, "--init", &s->init, "initial path: linear (blend), paper (A..A,B + Gauss-Seidel) or elastic (elastic averages of A and B; automatic for eta / edge^2 > 10)");
+  AddChoice<InitialPath>(command, "--init", &s->init, "initial path: linear (blend), paper (A..A,B + Gauss-Seidel), elastic (elastic averages of A and B; automatic for eta / edge^2 > 10) or rigid (rotations and stretches of the triangles blended; automatic where the linear blend collapses a triangle)");
   command->add_flag_callback("--no-coarse-to-fine", [s]() { s->coarse_to_fine = false; },
                              "do not solve with K/2 steps first");
   command->add_option("--continuation", s->defaults.continuation_levels,

@@ -12,8 +12,9 @@
 //    Hessian is not positive definite the Gauss-Newton matrix J^T J gives the
 //    direction, and an Armijo line search on E keeps every step a descent that
 //    respects the membrane barrier. By default the K/2-step geodesic seeds the K-step
-//    one (coarse to fine), soft shells start from a continuation in eta and
-//    bending-dominated ones from elastic averages of A and B (InitialPath).
+//    one (coarse to fine), soft shells start from a continuation in eta,
+//    bending-dominated ones from elastic averages of A and B, and shapes turned far
+//    against each other from the rigid blend of their triangles (InitialPath).
 //  - kCeresTrustRegion: ceres::Solve on the path-energy problem of path_energy.h
 //    (Levenberg-Marquardt or dogleg over Gauss-Newton, SPARSE_NORMAL_CHOLESKY on
 //    SuiteSparse).
@@ -96,15 +97,28 @@ enum class CeresStrategy { kLevenbergMarquardt, kDogleg };
 enum class CeresLinearSolver { kSuiteSparseCholesky, kEigenSparseCholesky, kCgnr };
 
 enum class InitialPath {
-  kLinear,       // s_k = (1 - k/K) A + k/K B
+  // s_k = (1 - k/K) A + k/K B; where that shrinks a triangle to below
+  // kCollapsedBlendAreaRatio of its area in A and B (LinearBlendAreaRatio: shapes
+  // turned far against each other, a plate rolled up, a cylinder twisted by 2 pi),
+  // kRigidBlend instead.
+  kLinear,
   kPaperScheme,  // A, ..., A, B, then Gauss-Seidel sweeps over odd and even shapes
   // s_k = argmin_s (1 - k/K) W[A, s] + k/K W[B, s] (mean.h, ElasticAverage), each from
   // s_{k-1}: between isometric shapes the path of linearly blended dihedral angles at
   // the edge lengths of A, far closer to a bending-dominated geodesic than the linear
   // blend, which compresses the shell where A and B are bent apart. Chosen
-  // automatically for rho > 10 (see continuation_levels).
+  // automatically for rho > 10 (see continuation_levels) unless the linear blend
+  // collapses a triangle (then kRigidBlend).
   kElasticAverages,
+  // Each triangle's rotation and stretch blended from A to B and the vertices fitted
+  // to them (rigid_blend.h, RigidBlendPath): no collapse where A and B are turned
+  // against each other, turns beyond pi included.
+  kRigidBlend,
 };
+
+// InitialPath::kLinear: the smallest area ratio of the linear blend's triangles below
+// which it starts from the rigid blend.
+constexpr double kCollapsedBlendAreaRatio = 0.1;
 
 struct InterpolationOptions {
   InterpolationSolver solver = InterpolationSolver::kNewton;

@@ -30,9 +30,9 @@ struct NamedValue {
 // InterpolationSolver ("newton", "ceres"), HessianSource ("hand", "autodiff"),
 // NewtonLinearSolver ("cholesky", "pcg"), FillOrdering ("auto", "amd", "metis",
 // "nesdis"), CeresStrategy ("lm", "dogleg"), CeresLinearSolver ("suitesparse",
-// "eigen", "cgnr"), InitialPath ("linear", "paper"), ExtrapolationSolver
-// ("quasi-newton", "lu", "ceres"), FixedMotion ("hold", "linear"), CombineMethod ("A",
-// "B", "C"), Accuracy ("preview", "default", "reference") and Termination
+// "eigen", "cgnr"), InitialPath ("linear", "paper", "elastic", "rigid"),
+// ExtrapolationSolver ("quasi-newton", "lu", "ceres"), FixedMotion ("hold", "linear"),
+// CombineMethod ("A", "B", "C"), Accuracy ("preview", "default", "reference") and Termination
 // ("converged", "rounding_floor", "stalled", "max_iterations", "line_search_failed",
 // "rounding_floor_unverified", "singular", "degenerate", "gauge_rotated",
 // "solver_failed").

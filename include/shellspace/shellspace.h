@@ -34,6 +34,7 @@
 #include "shellspace/procedural.h"
 #include "shellspace/process_group.h"
 #include "shellspace/reference.h"
+#include "shellspace/rigid_blend.h"
 #include "shellspace/shape.h"
 #include "shellspace/spline.h"
 #include "shellspace/subdivision.h"

@@ -11,6 +11,7 @@
 
 #include "shellspace/mean.h"
 #include "shellspace/mesh_hierarchy.h"
+#include "shellspace/rigid_blend.h"
 #include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
 #include "core/parallel.h"
@@ -360,6 +361,25 @@ void ElasticAverages(const Topology& topology, const Material& material, const I
                      " iterations)");
 }
 
+// The path InitialPath::kLinear or kRigidBlend starts from: the linear blend, or the
+// rigid blend where asked for or where the linear blend collapses a triangle.
+bool LinearBlendCollapses(const Topology& topology, const Positions& a, const Positions& b, int num_steps) {
+  return LinearBlendAreaRatio(topology, a, b, num_steps) < kCollapsedBlendAreaRatio;
+}
+
+Path BlendedPath(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
+                 const InterpolationOptions& options) {
+  if (options.initial_path == InitialPath::kRigidBlend ||
+      (options.initial_path == InitialPath::kLinear && LinearBlendCollapses(topology, a, b, num_steps))) {
+    if (options.progress && options.initial_path == InitialPath::kLinear)
+      options.progress("initial path: the linear blend collapses a triangle, starting from the rigid blend");
+    return RigidBlendPath(topology, a, b, num_steps, options.fixed.mask);
+  }
+  Path path(num_steps + 1);
+  for (int k = 0; k <= num_steps; ++k) path[k] = Blend(a, b, double(k) / num_steps);
+  return path;
+}
+
 // The initial path of a K-step solve from the K/2-step geodesic: its shapes at the even
 // indices and, between them, the geodesic midpoints of each pair of neighbours.
 // `cache`: the midpoint solves' Newton structure (they share it, 1 inner shape each).
@@ -375,7 +395,7 @@ Path RefineByMidpoints(const Topology& topology, const Material& material, const
   local.relative_tolerance = std::max(options.relative_tolerance, kMidpointRelativeTolerance);
   for (int j = 0; j <= coarse_steps; ++j) path[2 * j] = coarse[j];
   for (int j = 0; j < coarse_steps; ++j) {
-    Path triple = {coarse[j], Blend(coarse[j], coarse[j + 1], 0.5), coarse[j + 1]};
+    Path triple = BlendedPath(topology, coarse[j], coarse[j + 1], 2, local);
     const SolveResult r = SolvePath(topology, material, local, &triple, cache);
     work->coarse_iterations += r.iterations;
     work->seconds_derivatives += r.seconds_derivatives;
@@ -387,8 +407,8 @@ Path RefineByMidpoints(const Topology& topology, const Material& material, const
 }
 
 // The continuation levels and factor kAutomaticContinuation stands for.
-void ChooseContinuation(const Topology& topology, const Positions& a, const Material& material,
-                        InterpolationOptions* options) {
+void ChooseContinuation(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
+                        const Material& material, InterpolationOptions* options) {
   if (options->continuation_levels != InterpolationOptions::kAutomaticContinuation) return;
   options->continuation_levels = 0;
   if (material.bending_weight <= 0.0 || topology.edges.empty()) return;
@@ -398,7 +418,11 @@ void ChooseContinuation(const Topology& topology, const Positions& a, const Mate
   // Newton from the elastic averages, which reaches the geodesic of a rolled plate
   // (K = 2) in tens of iterations where the linear blend needs hundreds.
   if (rho > kBendingDominated) {
-    if (options->initial_path == InitialPath::kLinear) options->initial_path = InitialPath::kElasticAverages;
+    // Where the linear blend collapses a triangle the rigid blend (BlendedPath) starts
+    // closer than the averages, which begin from A: on a cylinder twisted by 2 pi they
+    // do not converge where it does.
+    if (options->initial_path == InitialPath::kLinear && !LinearBlendCollapses(topology, a, b, num_steps))
+      options->initial_path = InitialPath::kElasticAverages;
   } else if (rho < kMembraneDominated) {
     options->continuation_factor = 10.0;
     options->continuation_levels = std::min(4, static_cast<int>(std::ceil(std::log10(kMembraneDominated / rho))));
@@ -438,7 +462,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     }
     return path;
   }
-  ChooseContinuation(topology, a, material, &options);
+  ChooseContinuation(topology, a, b, num_steps, material, &options);
   Path path(num_steps + 1);
   InterpolationReport work;  // the share of continuation, coarse levels and midpoints
   auto add_work = [&work]() { work.coarse_iterations += work.iterations; };
@@ -481,7 +505,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     path = RefineByMidpoints(topology, material, options, coarse, &work, &coarse_cache);
     if (options.progress) options.progress("coarse to fine: midpoints inserted, solving with K = " + std::to_string(num_steps));
   } else {
-    for (int k = 0; k <= num_steps; ++k) path[k] = Blend(a, b, double(k) / num_steps);
+    path = BlendedPath(topology, a, b, num_steps, options);
     if (options.initial_path == InitialPath::kPaperScheme) PaperScheme(topology, material, options, 2, &path);
     if (options.initial_path == InitialPath::kElasticAverages) ElasticAverages(topology, material, options, &path, &work);
   }

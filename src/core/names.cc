@@ -21,7 +21,7 @@ SHELLSPACE_NAME_TABLE(CeresStrategy, {CeresStrategy::kLevenbergMarquardt, "lm"},
 SHELLSPACE_NAME_TABLE(CeresLinearSolver, {CeresLinearSolver::kSuiteSparseCholesky, "suitesparse"},
                       {CeresLinearSolver::kEigenSparseCholesky, "eigen"}, {CeresLinearSolver::kCgnr, "cgnr"})
 SHELLSPACE_NAME_TABLE(InitialPath, {InitialPath::kLinear, "linear"}, {InitialPath::kPaperScheme, "paper"},
-                      {InitialPath::kElasticAverages, "elastic"})
+                      {InitialPath::kElasticAverages, "elastic"}, {InitialPath::kRigidBlend, "rigid"})
 SHELLSPACE_NAME_TABLE(ExtrapolationSolver, {ExtrapolationSolver::kQuasiNewton, "quasi-newton"},
                       {ExtrapolationSolver::kNewtonLU, "lu"}, {ExtrapolationSolver::kCeresLeastSquares, "ceres"})
 SHELLSPACE_NAME_TABLE(FixedMotion, {FixedMotion::kHold, "hold"}, {FixedMotion::kLinear, "linear"})
