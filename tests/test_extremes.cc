@@ -20,6 +20,7 @@
 #include "shellspace/metric.h"
 #include "shellspace/path_energy.h"
 #include "shellspace/procedural.h"
+#include "shellspace/rigid_blend.h"
 #include "shellspace/topology.h"
 #include "test_util.h"
 
@@ -199,6 +200,25 @@ TEST(Extremes, TwoPiTwistStartsFromTheRigidBlend) {
   ExpectConverged(s, path, 2, material, report, 1.0, "2 pi twist");
   ExpectHealthyPath(s.topology, path, material, "2 pi twist");
   EXPECT_LE(report.iterations + report.coarse_iterations, 30) << report.message;
+}
+
+// The same twist of a coarser, stiffer shell (eta / edge^2 about 40: bending-
+// dominated, so the elastic averages start, each from the rigid blend's shape). The
+// linear blend's residual, 1e30 from the membrane barrier, would make any path
+// "converged" at once; the tolerance's scale is the rigid blend's residual instead.
+TEST(Extremes, TwoPiTwistOfAStiffShellConverges) {
+  const TriangleMesh cylinder = MakeCylinder(16, 8);
+  const Scene s = MakeScene(cylinder, TwistCylinder(cylinder.vertices, 2 * M_PI));
+  const Material material{1.0, 1.0, 1.0};
+  InterpolationReport report;
+  const Path path = Interpolate(s.topology, s.a, s.b, 2, material, InterpolationOptions(), &report);
+  ASSERT_TRUE(report.converged) << report.message;
+  ExpectHealthyPath(s.topology, path, material, "2 pi twist, eta = 1");
+  const double scale = PathEulerLagrangeResidual(s.topology, RigidBlendPath(s.topology, s.a, s.b, 2), material);
+  EXPECT_LE(report.tolerance, std::max(InterpolationOptions().relative_tolerance * scale, 1e-8));
+  EXPECT_LE(report.el_residual, report.tolerance);
+  EXPECT_GT(report.iterations, 0);
+  EXPECT_LE(report.iterations + report.coarse_iterations, 300) << report.message;
 }
 
 // A 41 x 41 plate rolled by pi at eta = 1e-6 (membrane-dominated: the geodesic is

@@ -30,7 +30,8 @@
 // when it is at most
 //     max(relative_tolerance * EL(linear blend of A and B), absolute_tolerance)
 // (the linear blend gives a scale of the problem that does not depend on how good the
-// initial path is); Newton also stops at the rounding floor of the gradient, the
+// initial path is; the rigid blend where the linear one nearly collapses a triangle,
+// kDegenerateBlendAreaRatio); Newton also stops at the rounding floor of the gradient, the
 // larger of 1e3 eps times the largest sum of absolute element contributions to one
 // gradient entry and 2 eps max_i sum_j |H_ij| |x_j| (the gradient's change when the
 // unknowns are rounded; it dominates for stiff bending and tiny deformations).
@@ -106,9 +107,9 @@ enum class InitialPath {
   // s_k = argmin_s (1 - k/K) W[A, s] + k/K W[B, s] (mean.h, ElasticAverage), each from
   // s_{k-1}: between isometric shapes the path of linearly blended dihedral angles at
   // the edge lengths of A, far closer to a bending-dominated geodesic than the linear
-  // blend, which compresses the shell where A and B are bent apart. Chosen
-  // automatically for rho > 10 (see continuation_levels) unless the linear blend
-  // collapses a triangle (then kRigidBlend).
+  // blend, which compresses the shell where A and B are bent apart. Where the linear
+  // blend collapses (kLinear), each average starts from the rigid blend's s_k. Chosen
+  // automatically for rho > 10 (see continuation_levels).
   kElasticAverages,
   // Each triangle's rotation and stretch blended from A to B and the vertices fitted
   // to them (rigid_blend.h, RigidBlendPath): no collapse where A and B are turned
@@ -119,6 +120,9 @@ enum class InitialPath {
 // InitialPath::kLinear: the smallest area ratio of the linear blend's triangles below
 // which it starts from the rigid blend.
 constexpr double kCollapsedBlendAreaRatio = 0.1;
+// Below this ratio the rigid blend also replaces the linear blend as the scale of the
+// relative tolerance (the linear blend's residual then measures the membrane barrier).
+constexpr double kDegenerateBlendAreaRatio = 1e-3;
 
 struct InterpolationOptions {
   InterpolationSolver solver = InterpolationSolver::kNewton;

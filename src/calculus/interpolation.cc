@@ -289,12 +289,21 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
 
 // The tolerance on the Euler-Lagrange residual: relative to its value at the linear
 // blend of the end shapes (a scale of the problem that does not depend on how good
-// the initial path is), with an absolute floor.
+// the initial path is), with an absolute floor. Where the linear blend nearly
+// collapses a triangle (kDegenerateBlendAreaRatio) its residual measures the membrane
+// barrier, not the problem (1e30 on a cylinder twisted by 2 pi), and the rigid blend
+// stands in for it.
 double Tolerance(const Topology& topology, const Material& material, const InterpolationOptions& options,
                  const Path& path) {
   const int num_steps = static_cast<int>(path.size()) - 1;
+  const Positions& a = path.front();
+  const Positions& b = path.back();
   Path linear(num_steps + 1);
-  for (int k = 0; k <= num_steps; ++k) linear[k] = Blend(path.front(), path.back(), double(k) / num_steps);
+  if (LinearBlendAreaRatio(topology, a, b, num_steps) < kDegenerateBlendAreaRatio) {
+    linear = RigidBlendPath(topology, a, b, num_steps, options.fixed.mask);
+  } else {
+    for (int k = 0; k <= num_steps; ++k) linear[k] = Blend(a, b, double(k) / num_steps);
+  }
   PlaceFixedVertices(options.fixed.mask, &linear);
   const double el = PathEulerLagrangeResidual(topology, linear, material, options.fixed.mask, options.num_threads);
   return std::max(options.relative_tolerance * el, options.absolute_tolerance);
@@ -338,10 +347,12 @@ void PaperScheme(const Topology& topology, const Material& material, const Inter
 }
 
 // InitialPath::kElasticAverages: s_k = argmin_s (1 - k/K) W[A, s] + k/K W[B, s], each
-// from s_{k-1}, solved loosely (an initial guess only); an average that does not
+// from s_{k-1}, or from the rigid blend's s_k where `path` is that (the averages
+// walking from A towards a shape turned far from it would pass the collapse of the
+// linear blend), solved loosely (an initial guess only); an average that does not
 // converge keeps its last iterate, which the path solve corrects.
 void ElasticAverages(const Topology& topology, const Material& material, const InterpolationOptions& options,
-                     Path* path, InterpolationReport* work) {
+                     bool from_path, Path* path, InterpolationReport* work) {
   const int num_steps = static_cast<int>(path->size()) - 1;
   MeanOptions mean;
   internal::CopySharedOptions(options, &mean);
@@ -351,7 +362,7 @@ void ElasticAverages(const Topology& topology, const Material& material, const I
   const std::vector<Positions> ends = {path->front(), path->back()};
   for (int k = 1; k < num_steps; ++k) {
     mean.weights = {1.0 - double(k) / num_steps, double(k) / num_steps};
-    mean.initial_mean = (*path)[k - 1];
+    mean.initial_mean = from_path ? (*path)[k] : (*path)[k - 1];
     MeanReport report;
     (*path)[k] = ElasticAverage(topology, ends, material, mean, &report);
     work->coarse_iterations += report.iterations;
@@ -361,17 +372,18 @@ void ElasticAverages(const Topology& topology, const Material& material, const I
                      " iterations)");
 }
 
-// The path InitialPath::kLinear or kRigidBlend starts from: the linear blend, or the
-// rigid blend where asked for or where the linear blend collapses a triangle.
-bool LinearBlendCollapses(const Topology& topology, const Positions& a, const Positions& b, int num_steps) {
-  return LinearBlendAreaRatio(topology, a, b, num_steps) < kCollapsedBlendAreaRatio;
-}
-
+// The path InitialPath::kLinear, kRigidBlend and kElasticAverages start from: the
+// linear blend, or the rigid blend where asked for or where the linear blend shrinks a
+// triangle below kCollapsedBlendAreaRatio. `rigid` (may be null): which it is.
 Path BlendedPath(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
-                 const InterpolationOptions& options) {
-  if (options.initial_path == InitialPath::kRigidBlend ||
-      (options.initial_path == InitialPath::kLinear && LinearBlendCollapses(topology, a, b, num_steps))) {
-    if (options.progress && options.initial_path == InitialPath::kLinear)
+                 const InterpolationOptions& options, bool* rigid = nullptr) {
+  const bool automatic =
+      options.initial_path == InitialPath::kLinear || options.initial_path == InitialPath::kElasticAverages;
+  const bool use_rigid = options.initial_path == InitialPath::kRigidBlend ||
+                         (automatic && LinearBlendAreaRatio(topology, a, b, num_steps) < kCollapsedBlendAreaRatio);
+  if (rigid) *rigid = use_rigid;
+  if (use_rigid) {
+    if (options.progress && automatic)
       options.progress("initial path: the linear blend collapses a triangle, starting from the rigid blend");
     return RigidBlendPath(topology, a, b, num_steps, options.fixed.mask);
   }
@@ -407,8 +419,8 @@ Path RefineByMidpoints(const Topology& topology, const Material& material, const
 }
 
 // The continuation levels and factor kAutomaticContinuation stands for.
-void ChooseContinuation(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
-                        const Material& material, InterpolationOptions* options) {
+void ChooseContinuation(const Topology& topology, const Positions& a, const Material& material,
+                        InterpolationOptions* options) {
   if (options->continuation_levels != InterpolationOptions::kAutomaticContinuation) return;
   options->continuation_levels = 0;
   if (material.bending_weight <= 0.0 || topology.edges.empty()) return;
@@ -418,11 +430,7 @@ void ChooseContinuation(const Topology& topology, const Positions& a, const Posi
   // Newton from the elastic averages, which reaches the geodesic of a rolled plate
   // (K = 2) in tens of iterations where the linear blend needs hundreds.
   if (rho > kBendingDominated) {
-    // Where the linear blend collapses a triangle the rigid blend (BlendedPath) starts
-    // closer than the averages, which begin from A: on a cylinder twisted by 2 pi they
-    // do not converge where it does.
-    if (options->initial_path == InitialPath::kLinear && !LinearBlendCollapses(topology, a, b, num_steps))
-      options->initial_path = InitialPath::kElasticAverages;
+    if (options->initial_path == InitialPath::kLinear) options->initial_path = InitialPath::kElasticAverages;
   } else if (rho < kMembraneDominated) {
     options->continuation_factor = 10.0;
     options->continuation_levels = std::min(4, static_cast<int>(std::ceil(std::log10(kMembraneDominated / rho))));
@@ -462,7 +470,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     }
     return path;
   }
-  ChooseContinuation(topology, a, b, num_steps, material, &options);
+  ChooseContinuation(topology, a, material, &options);
   Path path(num_steps + 1);
   InterpolationReport work;  // the share of continuation, coarse levels and midpoints
   auto add_work = [&work]() { work.coarse_iterations += work.iterations; };
@@ -505,9 +513,11 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     path = RefineByMidpoints(topology, material, options, coarse, &work, &coarse_cache);
     if (options.progress) options.progress("coarse to fine: midpoints inserted, solving with K = " + std::to_string(num_steps));
   } else {
-    path = BlendedPath(topology, a, b, num_steps, options);
+    bool rigid = false;
+    path = BlendedPath(topology, a, b, num_steps, options, &rigid);
     if (options.initial_path == InitialPath::kPaperScheme) PaperScheme(topology, material, options, 2, &path);
-    if (options.initial_path == InitialPath::kElasticAverages) ElasticAverages(topology, material, options, &path, &work);
+    if (options.initial_path == InitialPath::kElasticAverages)
+      ElasticAverages(topology, material, options, rigid, &path, &work);
   }
   PlaceFixedVertices(options.fixed.mask, &path);
   const SolveResult result = SolvePath(topology, material, options, &path, cache);
