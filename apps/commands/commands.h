@@ -50,12 +50,6 @@ void AddToleranceFlags(CLI::App* command, InterpolationOptions* options);
 void AddToleranceFlags(CLI::App* command, MeanOptions* options);
 void AddToleranceFlags(CLI::App* command, SplineOptions* options);
 
-// A flag's value that is a number or "auto": nullopt for "auto", else the whole text
-// read as an integer (`integer`) or a number; otherwise throws Error("<flag>: expected <what> or auto,
-// got <text>"). Range checks are the caller's.
-std::optional<double> ParseNumberOrAuto(const std::string& text, const std::string& flag, const std::string& what,
-                                        bool integer);
-
 // --levels N|auto into *levels (InterpolationOptions::levels: kAutomaticLevels for
 // auto), a one-line Error for anything else; scenes: the solver's "levels" key
 // (ReadLevels in scene.h), written by LevelsJson (the integer or "auto").

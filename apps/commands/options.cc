@@ -129,33 +129,6 @@ void ReadTolerances(SceneReader& solver, SplineOptions* options) {
 namespace shellspace {
 namespace cli {
 
-std::optional<double> ParseNumberOrAuto(const std::string& text, const std::string& flag, const std::string& what,
-                                        bool integer) {
-  if (text == "auto") return std::nullopt;
-  try {
-    size_t used = 0;
-    const double value = integer ? std::stoi(text, &used) : std::stod(text, &used);
-    if (used == text.size()) return value;
-  } catch (const std::exception&) {
-  }
-  throw Error(flag + ": expected " + what + " or auto, got " + text);
-}
-
-namespace {
-
-// "auto" or an integer in [1, kMaxLevels] as InterpolationOptions::levels; Error otherwise.
-constexpr int kMaxLevels = 12;
-
-int ParseLevels(const std::string& text, const std::string& where) {
-  const std::string range = "[1, " + std::to_string(kMaxLevels) + "]";
-  const std::optional<double> value = ParseNumberOrAuto(text, where, "an integer in " + range, true);
-  if (!value) return InterpolationOptions::kAutomaticLevels;
-  if (*value < 1 || *value > kMaxLevels) throw Error(where + ": must be in " + range + " or auto, got " + text);
-  return static_cast<int>(*value);
-}
-
-}  // namespace
-
 nlohmann::json LevelsJson(int levels) {
   return levels == InterpolationOptions::kAutomaticLevels ? nlohmann::json("auto") : nlohmann::json(levels);
 }

@@ -3,10 +3,13 @@
 // The names of the values of the option enums and of Termination: one table per
 // enum, used wherever a value is spelled out (the command-line tool's flags, the
 // scene files, summary.json, the study program). Names are lower case ASCII;
-// CombineMethod's are the paper's A, B, C.
+// CombineMethod's are the paper's A, B, C. Also the spelling of the options that are a
+// number or "auto" (InterpolationOptions::levels), shared by the tool and the Python
+// module.
 #ifndef SHELLSPACE_NAMES_H_
 #define SHELLSPACE_NAMES_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -67,6 +70,18 @@ Enum ParseName(const std::string& name, const std::string& what) {
   }
   throw Error(what + ": expected " + expected + ", got '" + name + "'");
 }
+
+// A value that is a number or "auto": nullopt for "auto", else the whole text read as
+// an integer (`integer`) or a number; otherwise throws Error("<where>: expected <what>
+// or auto, got <text>"). Range checks are the caller's.
+std::optional<double> ParseNumberOrAuto(const std::string& text, const std::string& where, const std::string& what,
+                                        bool integer);
+
+// InterpolationOptions::levels spelled out (the tool's --levels and scene key "levels",
+// the Python module's levels=): "auto" (kAutomaticLevels) or an integer in [1,
+// kMaxLevels]. Throws Error("<where>: ...") naming the range for anything else.
+constexpr int kMaxLevels = 12;
+int ParseLevels(const std::string& text, const std::string& where);
 
 }  // namespace shellspace
 

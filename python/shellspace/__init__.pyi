@@ -27,6 +27,8 @@ InitialPath = Literal["linear", "paper", "elastic"]
 ExtrapolationSolver = Literal["quasi-newton", "lu", "ceres"]
 FixedMotion = Literal["hold", "linear"]
 CombineMethod = Literal["A", "B", "C"]
+# An integer in [1, 12] or "auto".
+Levels = Union[int, Literal["auto"]]
 
 def read_mesh(path: str) -> Tuple[Array, npt.NDArray[np.int32]]: ...
 def write_mesh(path: str, V: Shape, F: FacesLike) -> None: ...
@@ -43,7 +45,7 @@ def interpolate(A: Shape, B: Shape, F: FacesLike, steps: int, *, mu: float = ...
                 bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
                 fixed: Fixed = None, accuracy: Accuracy = "default", solver: InterpolationSolver = ...,
                 hessian: HessianSource = ..., linear_solver: NewtonLinearSolver = ..., ordering: FillOrdering = ...,
-                init: InitialPath = ..., coarse_to_fine: bool = ..., continuation: int = ...,
+                init: InitialPath = ..., coarse_to_fine: bool = ..., continuation: int = ..., levels: Levels = "auto",
                 tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
                 max_iterations: Optional[int] = None, threads: int = ..., reduce_model: bool = ...,
                 progress: Progress = None) -> Tuple[List[Array], Report]: ...
@@ -51,7 +53,7 @@ def log(A: Shape, B: Shape, F: FacesLike, steps: int, *, mu: float = ..., lambda
         bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
         fixed: Fixed = None, accuracy: Accuracy = "default", solver: InterpolationSolver = ...,
         hessian: HessianSource = ..., linear_solver: NewtonLinearSolver = ..., ordering: FillOrdering = ...,
-        init: InitialPath = ..., coarse_to_fine: bool = ..., continuation: int = ...,
+        init: InitialPath = ..., coarse_to_fine: bool = ..., continuation: int = ..., levels: Levels = "auto",
         tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
         max_iterations: Optional[int] = None, threads: int = ..., reduce_model: bool = ...,
         progress: Progress = None) -> Tuple[Array, List[Array], Report]: ...
@@ -109,15 +111,16 @@ def distances(shapes: Union[Sequence[Shape], npt.ArrayLike], F: FacesLike, steps
               both_directions: bool = False, mu: float = ..., lambda_: float = ...,
               bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
               fixed: Fixed = None, accuracy: Accuracy = "default", tolerance: Optional[float] = None,
-              absolute_tolerance: Optional[float] = None, max_iterations: Optional[int] = None, threads: int = 1,
-              workers: int = 0, progress: Progress = None) -> Tuple[Array, Array, Report]: ...
+              absolute_tolerance: Optional[float] = None, max_iterations: Optional[int] = None,
+              levels: Levels = "auto", threads: int = 1, workers: int = 0,
+              progress: Progress = None) -> Tuple[Array, Array, Report]: ...
 def pga(shapes: Union[Sequence[Shape], npt.ArrayLike], F: FacesLike, steps: int = 4, *,
         base: Optional[Shape] = None, modes: int = 0, weights: Optional[Sequence[float]] = None,
         sigmas: Optional[Sequence[float]] = None, mu: float = ..., lambda_: float = ...,
         bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
         fixed: Fixed = None, accuracy: Accuracy = "default", tolerance: Optional[float] = None,
-        absolute_tolerance: Optional[float] = None, max_iterations: Optional[int] = None, threads: int = ...,
-        save_model: Optional[Union[str, "os.PathLike[str]"]] = None,
+        absolute_tolerance: Optional[float] = None, max_iterations: Optional[int] = None,
+        levels: Levels = "auto", threads: int = ..., save_model: Optional[Union[str, "os.PathLike[str]"]] = None,
         progress: Progress = None) -> Tuple[Dict[str, Any], Report]: ...
 def project(V: Shape, F: FacesLike, model: str, num_modes: int = 0, *, accuracy: Accuracy = "default",
             tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,

@@ -142,6 +142,26 @@ Material ToMaterial(double mu, double lambda, const std::optional<double>& bendi
   return material;
 }
 
+int ToLevels(const py::handle& levels) {
+  // str() of a bool or a float ("True", "2.0") is not an integer, so these are refused
+  // as the tool refuses the same text.
+  return ParseLevels(py::str(levels), "levels");
+}
+
+py::object LevelsValue(int levels) {
+  if (levels == InterpolationOptions::kAutomaticLevels) return py::str("auto");
+  return py::int_(levels);
+}
+
+std::string LevelsDoc(int levels) {
+  return "    levels: mesh levels of a multiresolution solve, an integer in [1, " + std::to_string(kMaxLevels) +
+         "] (1: the\n"
+         "        input mesh alone) or 'auto': 1 below " +
+         std::to_string(InterpolationOptions::kMultiresolutionMinVertices) +
+         " vertices, else one more per fourfold size\n"
+         "        (default " + py::cast<std::string>(py::repr(LevelsValue(levels))) + "; shellspace/interpolation.h).\n";
+}
+
 std::vector<bool> ToFixedMask(const py::handle& fixed, int num_vertices) {
   if (fixed.is_none()) return {};
   const std::string expected = "an index array or a boolean mask of " + std::to_string(num_vertices) + " entries";

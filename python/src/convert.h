@@ -57,6 +57,14 @@ Material ToMaterial(double mu, double lambda, const std::optional<double>& bendi
 // The fixed vertices: None (none), an index array or a boolean mask of n entries.
 std::vector<bool> ToFixedMask(const py::handle& fixed, int num_vertices);
 
+// InterpolationOptions::levels from levels= "auto" or an integer (as the tool's --levels,
+// names.h ParseLevels): Error("levels: ...") for anything else.
+int ToLevels(const py::handle& levels);
+// The Python value of `levels`: 'auto' for kAutomaticLevels, else the integer.
+py::object LevelsValue(int levels);
+// The argument's description for the docstrings, its default `levels`.
+std::string LevelsDoc(int levels);
+
 // The value named `name` (names.h), or Error("WHAT: expected a, b or c, got 'x'").
 template <typename Enum>
 Enum ToEnum(const std::string& name, const std::string& what) {

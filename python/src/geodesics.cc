@@ -16,6 +16,7 @@ struct InterpolationArgs {
   std::string accuracy, solver, hessian, linear_solver, ordering, init;
   bool coarse_to_fine;
   int continuation;
+  py::object levels;
   std::optional<double> tolerance, absolute_tolerance;
   std::optional<int> max_iterations;
   int threads;
@@ -29,7 +30,8 @@ struct InterpolationArgs {
       py::arg("ordering") = NameOf(InterpolationOptions().ordering),                                               \
       py::arg("init") = NameOf(InterpolationOptions().initial_path),                                               \
       py::arg("coarse_to_fine") = InterpolationOptions().coarse_to_fine,                                           \
-      py::arg("continuation") = InterpolationOptions().continuation_levels, py::arg("tolerance") = py::none(),     \
+      py::arg("continuation") = InterpolationOptions().continuation_levels,                                        \
+      py::arg("levels") = LevelsValue(InterpolationOptions().levels), py::arg("tolerance") = py::none(),           \
       py::arg("absolute_tolerance") = py::none(), py::arg("max_iterations") = py::none(),                          \
       py::arg("threads") = InterpolationOptions().num_threads, py::arg("reduce_model") = InterpolationOptions().reduce_model, \
       py::arg("progress") = py::none()
@@ -45,7 +47,8 @@ std::string InterpolationDoc() {
          "    init: initial path, " + NamesDoc<InitialPath>() + " (default '" + NameOf(d.initial_path) + "').\n"
          "    coarse_to_fine: solve with K/2 steps first (default " + (d.coarse_to_fine ? "True" : "False") + ").\n"
          "    continuation: levels of continuation in eta (-1: automatic; default " +
-         std::to_string(d.continuation_levels) + ").\n"
+         std::to_string(d.continuation_levels) + ").\n" +
+         LevelsDoc(d.levels) +
          "    tolerance: stop at an Euler-Lagrange residual of this times the linear blend's\n"
          "        (default: the accuracy preset's; 'default' is " + NumberDoc(d.relative_tolerance) + ").\n"
          "    absolute_tolerance: EL residual floor, units mu * length (default: the preset's; " +
@@ -70,6 +73,7 @@ InterpolationOptions ToInterpolationOptions(const InterpolationArgs& a, std::vec
   if (a.continuation < -1 || a.continuation > 12)
     throw Error("continuation: expected -1 .. 12, got " + std::to_string(a.continuation));
   options.continuation_levels = a.continuation;
+  options.levels = ToLevels(a.levels);
   if (a.tolerance) options.relative_tolerance = *a.tolerance;
   if (a.absolute_tolerance) options.absolute_tolerance = *a.absolute_tolerance;
   // An explicit tolerance wins over the reference preset's continuation (as the CLI's).
@@ -168,7 +172,8 @@ auto InterpolationFunction(Finish finish) {
                   std::optional<double> bending_weight, std::optional<double> thickness, const std::string& terms,
                   const py::object& fixed, const std::string& accuracy, const std::string& solver,
                   const std::string& hessian, const std::string& linear_solver, const std::string& ordering,
-                  const std::string& init, bool coarse_to_fine, int continuation, std::optional<double> tolerance,
+                  const std::string& init, bool coarse_to_fine, int continuation, const py::object& levels,
+                  std::optional<double> tolerance,
                   std::optional<double> absolute_tolerance, std::optional<int> max_iterations, int threads,
                   bool reduce_model, const py::object& progress) {
     CheckSteps(steps);
@@ -176,7 +181,7 @@ auto InterpolationFunction(Finish finish) {
     PrepareShapes(&call, A, "A", B, "B", F);
     call.material = ToMaterial(mu, lambda, bending_weight, thickness, terms, false);
     call.options = ToInterpolationOptions({accuracy, solver, hessian, linear_solver, ordering, init, coarse_to_fine,
-                                           continuation, tolerance, absolute_tolerance, max_iterations, threads,
+                                           continuation, levels, tolerance, absolute_tolerance, max_iterations, threads,
                                            reduce_model},
                                           ToFixedMask(fixed, call.topology.num_vertices));
     call.options.progress = ProgressHook(progress);

@@ -30,14 +30,16 @@ std::pair<Topology, std::vector<Positions>> ToCollection(const py::object& shape
   return {std::move(topology), std::move(inputs)};
 }
 
-// The tolerances as the tool's AddToleranceFlags set them after the preset.
+// The tolerances as the tool's AddToleranceFlags set them after the preset, and the
+// levels as its --levels.
 void SetTolerances(const std::string& accuracy, std::optional<double> tolerance,
                    std::optional<double> absolute_tolerance, std::optional<int> max_iterations,
-                   InterpolationOptions* interpolation) {
+                   const py::object& levels, InterpolationOptions* interpolation) {
   ApplyAccuracy(ToEnum<Accuracy>(accuracy, "accuracy"), interpolation);
   if (tolerance) interpolation->relative_tolerance = *tolerance;
   if (absolute_tolerance) interpolation->absolute_tolerance = *absolute_tolerance;
   if (max_iterations) interpolation->max_iterations = *max_iterations;
+  interpolation->levels = ToLevels(levels);
 }
 
 const char* kTolerancesDoc =
@@ -55,13 +57,13 @@ void RegisterPga(py::module_& m) {
       [](const py::object& shapes, const py::object& F, int steps, bool both_directions, double mu, double lambda,
          std::optional<double> bending_weight, std::optional<double> thickness, const std::string& terms,
          const py::object& fixed, const std::string& accuracy, std::optional<double> tolerance,
-         std::optional<double> absolute_tolerance, std::optional<int> max_iterations, int threads, int workers,
-         const py::object& progress) {
+         std::optional<double> absolute_tolerance, std::optional<int> max_iterations, const py::object& levels,
+         int threads, int workers, const py::object& progress) {
         const auto [topology, inputs] = ToCollection(shapes, F, "distances");
         const Material material = ToMaterial(mu, lambda, bending_weight, thickness, terms, false);
         // As `shellspace distances` sets them up (apps/commands/distances.cc).
         DistanceMatrixOptions options;
-        SetTolerances(accuracy, tolerance, absolute_tolerance, max_iterations, &options.interpolation);
+        SetTolerances(accuracy, tolerance, absolute_tolerance, max_iterations, levels, &options.interpolation);
         options.num_steps = steps;
         options.both_directions = both_directions;
         options.interpolation.fixed.mask = ToFixedMask(fixed, topology.num_vertices);
@@ -96,7 +98,8 @@ void RegisterPga(py::module_& m) {
       py::arg("shapes"), py::arg("F"), py::arg("steps") = dd.num_steps, py::kw_only(),
       py::arg("both_directions") = false, SHELLSPACE_MATERIAL_ARGS, py::arg("fixed") = py::none(),
       py::arg("accuracy") = "default", py::arg("tolerance") = py::none(), py::arg("absolute_tolerance") = py::none(),
-      py::arg("max_iterations") = py::none(), py::arg("threads") = 1, py::arg("workers") = 0,
+      py::arg("max_iterations") = py::none(), py::arg("levels") = LevelsValue(d.levels), py::arg("threads") = 1,
+      py::arg("workers") = 0,
       py::arg("progress") = py::none(),
       ("distances(shapes, F, steps=" + std::to_string(dd.num_steps) +
        ", *, ...) -> (D, E, report)\n\n"
@@ -111,7 +114,7 @@ void RegisterPga(py::module_& m) {
        "    both_directions: solve j -> i too (W is not symmetric); report the asymmetry.\n" +
        MaterialDoc() +
        "    fixed: vertex indices or a boolean mask, held at their linear blend in every path.\n" +
-       kTolerancesDoc +
+       kTolerancesDoc + LevelsDoc(d.levels) +
        "    threads: solver threads of each pair (default 1).\n"
        "    workers: pairs solved at once (default 0: hardware threads / threads); the results do\n"
        "        not depend on it.\n"
@@ -126,8 +129,8 @@ void RegisterPga(py::module_& m) {
          const py::object& weights, const py::object& sigmas, double mu, double lambda,
          std::optional<double> bending_weight, std::optional<double> thickness, const std::string& terms,
          const py::object& fixed, const std::string& accuracy, std::optional<double> tolerance,
-         std::optional<double> absolute_tolerance, std::optional<int> max_iterations, int threads,
-         const py::object& save_model, const py::object& progress) {
+         std::optional<double> absolute_tolerance, std::optional<int> max_iterations, const py::object& levels,
+         int threads, const py::object& save_model, const py::object& progress) {
         const auto [topology, inputs] = ToCollection(shapes, F, "pga");
         const int n = static_cast<int>(inputs.size());
         if (steps < 1) throw Error("steps: expected >= 1, got " + std::to_string(steps));
@@ -145,7 +148,7 @@ void RegisterPga(py::module_& m) {
         options.num_steps = steps;
         if (!weights.is_none()) options.weights = py::cast<std::vector<double>>(weights);
         options.fixed.mask = ToFixedMask(fixed, topology.num_vertices);
-        SetTolerances(accuracy, tolerance, absolute_tolerance, max_iterations, &options.interpolation);
+        SetTolerances(accuracy, tolerance, absolute_tolerance, max_iterations, levels, &options.interpolation);
         ApplyAccuracy(ToEnum<Accuracy>(accuracy, "accuracy"), &options.extrapolation);
         options.extrapolation.max_iterations =
             std::max(options.extrapolation.max_iterations, PgaOptions().extrapolation.max_iterations);
@@ -223,7 +226,8 @@ void RegisterPga(py::module_& m) {
       py::arg("base") = py::none(), py::arg("modes") = 0, py::arg("weights") = py::none(),
       py::arg("sigmas") = py::none(), SHELLSPACE_MATERIAL_ARGS, py::arg("fixed") = py::none(),
       py::arg("accuracy") = "default", py::arg("tolerance") = py::none(), py::arg("absolute_tolerance") = py::none(),
-      py::arg("max_iterations") = py::none(), py::arg("threads") = d.num_threads, py::arg("save_model") = py::none(),
+      py::arg("max_iterations") = py::none(), py::arg("levels") = LevelsValue(d.levels),
+      py::arg("threads") = d.num_threads, py::arg("save_model") = py::none(),
       py::arg("progress") = py::none(),
       ("pga(shapes, F, steps=" + std::to_string(PgaOptions().num_steps) +
        ", *, ...) -> (model, report)\n\n"
@@ -243,7 +247,7 @@ void RegisterPga(py::module_& m) {
        "    sigmas: the multiples t (default -2, -1, 1, 2).\n" +
        MaterialDoc() +
        "    fixed: vertex indices or a boolean mask, moving linearly in every geodesic.\n" +
-       kTolerancesDoc +
+       kTolerancesDoc + LevelsDoc(d.levels) +
        "    threads: threads in total; the logarithms run concurrently (default: the hardware\n"
        "        threads, " + std::to_string(d.num_threads) + ").\n"
        "    save_model: a folder to write the model to, for project (default None: not saved).\n"

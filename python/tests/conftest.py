@@ -12,7 +12,8 @@ import shellspace as ss
 DATA = pathlib.Path(os.environ.get("SHELLSPACE_DATA", pathlib.Path(__file__).resolve().parents[2] / "data"))
 
 # Keys whose values depend on the run, not on the computation.
-RUN_KEYS = {"seconds", "seconds_logarithms", "seconds_split", "peak_memory_mb", "files", "file", "base_seconds"}
+RUN_KEYS = {"seconds", "seconds_logarithms", "seconds_split", "peak_memory_mb", "files", "file", "base_seconds",
+            "seconds_hierarchy"}
 
 
 def mesh(name):

@@ -78,6 +78,17 @@ def test_distances_equal_the_tool(cli):
     assert D.dtype == np.float64 and D.shape == (3, 3)
 
 
+def test_distances_levels_equal_the_tool_and_the_single_level_energies(cli):
+    tool, _ = cli("distances", *[C / n for n in DIST_NAMES], "--steps", 2, "--levels", 2, "--workers", 2)
+    shapes = [mesh(f"collection/{n}") for n in DIST_NAMES]
+    V = [V for V, _ in shapes]
+    D, E, report = ss.distances(V, shapes[0][1], steps=2, levels=2, workers=2)
+    same_summary(report, tool, ignore=("shapes",))
+    np.testing.assert_array_equal(E, np.array(tool["energies"]))
+    _, E1, _ = ss.distances(V, shapes[0][1], steps=2, levels=1, workers=2)
+    np.testing.assert_allclose(E, E1, rtol=1e-9, atol=0)
+
+
 def test_distances_do_not_depend_on_the_workers_and_report_progress():
     shapes = [mesh(f"collection/{n}") for n in DIST_NAMES]
     lines = []
@@ -132,6 +143,8 @@ def test_pga_at_a_base_point_with_fewer_modes():
     (lambda S, F: ss.pga(S, F, modes=3), "modes: expected 0 .. 2, got 3"),
     (lambda S, F: ss.pga(S, F, sigmas=[]), "sigmas: give at least one"),
     (lambda S, F: ss.pga(S, F, weights=[1.0]), "weights"),
+    (lambda S, F: ss.pga(S, F, levels=0), "levels: must be in [1, 12] or auto, got 0"),
+    (lambda S, F: ss.distances(S, F, levels="many"), "levels: expected an integer in [1, 12] or auto, got many"),
 ])
 def test_collections_bad_input_raises_value_error(call, message):
     S = [mesh(f"collection/{n}")[0] for n in DIST_NAMES]

@@ -1,4 +1,6 @@
 """interpolate, extrapolate, exp and log against the tool, bit for bit."""
+import re
+
 import numpy as np
 import pytest
 
@@ -96,3 +98,39 @@ def test_bad_names_raise_the_librarys_message():
         ss.extrapolate(A, A, F, 1, accuracy="high")
     with pytest.raises(ValueError, match="steps: expected >= 1"):
         ss.interpolate(A, A, F, 0)
+
+
+def test_levels_equal_the_tool_and_give_the_single_level_geodesic(cli):
+    A, F = mesh("plate.obj")
+    B, _ = mesh("plate_bent.obj")
+    tool, _ = cli("interpolate", DATA / "plate.obj", DATA / "plate_bent.obj", "--steps", 2, "--levels", 2)
+    path, report = ss.interpolate(A, B, F, 2, levels=2)
+    same_summary(report, tool)
+    same_shapes(path, tool["files"])
+    assert [level["vertices"] for level in report["levels"]][0] == A.shape[0]
+    assert len(report["levels"]) == 2 and report["levels"][1]["vertices"] < A.shape[0]
+    # The fine solve meets the single-level stopping rule, so the two geodesics differ by
+    # about |H^-1| times the tolerance (tests/test_multires.cc): far below 1e-6 here.
+    single, single_report = ss.interpolate(A, B, F, 2, levels=1)
+    assert "levels" not in single_report and report["converged"] and single_report["converged"]
+    assert np.abs(rigidly_aligned(path[1], single[1]) - single[1]).max() < 1e-6
+    assert abs(report["path_energy"] - single_report["path_energy"]) < 1e-9 * single_report["path_energy"]
+    # 'auto' is one level below 20000 vertices, and numpy integers are integers.
+    _, auto_report = ss.interpolate(A, B, F, 2, levels="auto")
+    assert auto_report["path_energy"] == single_report["path_energy"]
+    _, _, numpy_report = ss.log(A, B, F, 2, levels=np.int64(2))
+    assert numpy_report["path_energy"] == report["path_energy"]
+
+
+@pytest.mark.parametrize("levels, message", [
+    (0, "levels: must be in [1, 12] or auto, got 0"),
+    (13, "levels: must be in [1, 12] or auto, got 13"),
+    ("two", "levels: expected an integer in [1, 12] or auto, got two"),
+    (2.5, "levels: expected an integer in [1, 12] or auto, got 2.5"),
+    (True, "levels: expected an integer in [1, 12] or auto, got True"),
+    (None, "levels: expected an integer in [1, 12] or auto, got None"),
+])
+def test_bad_levels_raise_the_tools_message(levels, message):
+    A, F = mesh("collection/flat.obj")
+    with pytest.raises(ValueError, match=re.escape(message)):
+        ss.interpolate(A, A, F, 2, levels=levels)

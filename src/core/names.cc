@@ -1,5 +1,7 @@
 #include "shellspace/names.h"
 
+#include <exception>
+
 namespace shellspace {
 
 // Explicit specializations, one table per enum.
@@ -38,5 +40,25 @@ SHELLSPACE_NAME_TABLE(Termination, {Termination::kConverged, "converged"},
                       {Termination::kGaugeRotated, "gauge_rotated"}, {Termination::kSolverFailed, "solver_failed"})
 
 #undef SHELLSPACE_NAME_TABLE
+
+std::optional<double> ParseNumberOrAuto(const std::string& text, const std::string& where, const std::string& what,
+                                        bool integer) {
+  if (text == "auto") return std::nullopt;
+  try {
+    size_t used = 0;
+    const double value = integer ? std::stoi(text, &used) : std::stod(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  throw Error(where + ": expected " + what + " or auto, got " + text);
+}
+
+int ParseLevels(const std::string& text, const std::string& where) {
+  const std::string range = "[1, " + std::to_string(kMaxLevels) + "]";
+  const std::optional<double> value = ParseNumberOrAuto(text, where, "an integer in " + range, true);
+  if (!value) return InterpolationOptions::kAutomaticLevels;
+  if (*value < 1 || *value > kMaxLevels) throw Error(where + ": must be in " + range + " or auto, got " + text);
+  return static_cast<int>(*value);
+}
 
 }  // namespace shellspace
