@@ -1,7 +1,12 @@
 // The Newton structure kept between path solves (src/solvers/path_newton.h PathNewtonCache,
 // src/calculus/interpolation_cache.h): what is reused and when it is rebuilt, and that solves
-// through the cache return exactly what fresh solves return.
+// through the cache return exactly what fresh solves return; the block factors' symbolic
+// analyses (src/solvers/newton_system.h), shared by the blocks of one pattern.
 #include "calculus/interpolation_cache.h"
+#include "linalg/cholmod_views.h"
+#include "linalg/serial_threads.h"
+#include "linalg/supernodal_cholesky.h"
+#include "solvers/newton_system.h"
 #include "solvers/path_newton.h"
 
 #include <cmath>
@@ -150,6 +155,54 @@ TEST(PathNewton, ChordStepsOfWarmStartsMeetTheTolerance) {
     previous = path;
   }
   EXPECT_GE(chord_iterations, 1);  // the case this test is about occurred
+}
+
+// NewtonSystem's block factors: the blocks of one pattern share one symbolic analysis,
+// a block of another pattern (other gauge vertices, as a differently shaped inner
+// shape chooses; the same number of unknowns) gets its own, and every block's solve is
+// bitwise that of an analysis of its own block (BLAS on one thread throughout, as in
+// Newton's solves, so that the dense kernels' rounding is the same in both).
+TEST(NewtonSystem, BlocksOfOnePatternShareOneAnalysisAndSolveAsTheirOwn) {
+  const internal::SerialBlas serial_blas{internal::SerialBlas::Always()};
+  const Plate s = MakeTestPlate();
+  const Material material{1.0, 1.0, 1e-2};
+  InterpolationOptions options;
+  options.coarse_to_fine = false;
+  const Path path = Interpolate(s.topology, s.flat, RollPlate(s.flat, 0.8), 4, material, options);
+  const VertexDofs flat = ChooseVertexDofs(s.topology, s.flat, {});
+  const VertexDofs other = ChooseVertexDofs(s.topology, path[2], {});
+  ASSERT_EQ(other.num_dofs, flat.num_dofs);
+  ASSERT_NE(other.dims, flat.dims);  // the case of a pattern of its own
+  for (const bool mixed : {false, true}) {
+    SCOPED_TRACE(mixed ? "the middle block of another pattern" : "one pattern");
+    internal::PathNewtonProblem problem(s.topology, material, internal::ShapeGraph::Chain(4),
+                                        {flat, mixed ? other : flat, flat}, {}, HessianSource::kHandDerived, 2);
+    Eigen::VectorXd gradient;
+    double el_residual = 0.0;
+    Eigen::SparseMatrix<double> hessian;
+    problem.Evaluate(path, &gradient, &el_residual, &hessian);
+    internal::NewtonSystem system(problem, NewtonLinearSolver::kBlockPcg, internal::CholeskyOrdering::kMetis);
+    double shift = -1.0;
+    ASSERT_TRUE(system.Factorize(hessian, false, &shift));  // positive definite at the geodesic
+    EXPECT_EQ(system.symbolic_analyses(), mixed ? 2 : 1);
+    const Eigen::VectorXd solved = system.SolveWithBlockFactors(gradient);
+    for (int b = 0; b < problem.num_blocks(); ++b) {
+      const int begin = problem.block_offset(b), size = problem.block_offset(b + 1) - begin;
+      const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
+      const cholmod_sparse view = internal::SymmetricView(block, internal::StoredTriangle::kUpper);
+      internal::SupernodalCholesky own({internal::CholeskyOrdering::kMetis, true, false, problem.num_threads()});
+      ASSERT_TRUE(own.Analyze(view));
+      ASSERT_TRUE(own.Factorize(view));
+      Eigen::VectorXd x = gradient.segment(begin, size);
+      own.Forward(x.data());
+      own.Backward(x.data());
+      EXPECT_EQ((x - solved.segment(begin, size)).cwiseAbs().maxCoeff(), 0.0) << "block " << b;
+    }
+    // Later factorizations keep the analyses.
+    ASSERT_TRUE(system.Factorize(hessian, true, &shift));
+    EXPECT_EQ(shift, 0.0);
+    EXPECT_EQ(system.symbolic_analyses(), mixed ? 2 : 1);
+  }
 }
 
 }  // namespace

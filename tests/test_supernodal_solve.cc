@@ -4,7 +4,8 @@
 // construction, and the library's rest Hessian; the same bits for any thread count.
 // The factorization layer around it (src/linalg/supernodal_cholesky.h,
 // fill_ordering.h): solves in halves, shifts, indefinite matrices, refactorizations on
-// a kept analysis, and a matrix put in a postordered fill-reducing order by the caller.
+// a kept analysis, an analysis copied for another matrix of the pattern, and a matrix
+// put in a postordered fill-reducing order by the caller.
 #include "linalg/supernodal_solve.h"
 #include "linalg/supernodal_cholesky.h"
 
@@ -389,6 +390,68 @@ TEST(SupernodalCholesky, ShiftsIndefiniteMatricesAndRefactorizations) {
   ASSERT_TRUE(cholesky.Factorize(SymmetricView(a, StoredTriangle::kLower)));
   cholesky.Solve(b.data(), x.data());
   EXPECT_LE((a * x - b).norm(), 1e-12 * b.norm());
+}
+
+// Bitwise equality of two supernodal factors: permutation, supernodes, row indices and
+// (if numeric) values.
+void ExpectSameFactor(const cholmod_factor& f, const cholmod_factor& g) {
+  ASSERT_EQ(f.n, g.n);
+  ASSERT_EQ(f.is_super, g.is_super);
+  ASSERT_EQ(f.xtype, g.xtype);
+  ASSERT_TRUE(f.is_super);
+  ASSERT_EQ(f.nsuper, g.nsuper);
+  ASSERT_EQ(f.ssize, g.ssize);
+  ASSERT_EQ(f.xsize, g.xsize);
+  auto same = [](const void* a, const void* b, std::size_t count, std::size_t bytes) {
+    return std::equal(static_cast<const char*>(a), static_cast<const char*>(a) + count * bytes,
+                      static_cast<const char*>(b));
+  };
+  EXPECT_TRUE(same(f.Perm, g.Perm, f.n, sizeof(int)));
+  EXPECT_TRUE(same(f.super, g.super, f.nsuper + 1, sizeof(int)));
+  EXPECT_TRUE(same(f.pi, g.pi, f.nsuper + 1, sizeof(int)));
+  EXPECT_TRUE(same(f.px, g.px, f.nsuper + 1, sizeof(int)));
+  EXPECT_TRUE(same(f.s, g.s, f.ssize, sizeof(int)));
+  if (f.xtype == CHOLMOD_REAL) EXPECT_TRUE(same(f.x, g.x, f.xsize, sizeof(double)));
+}
+
+// A copy of an analysis stands for an analysis of its own: for another matrix of the
+// pattern, the factor and the solves are those of analysing that matrix, bit for bit,
+// and the analysis copied from is still factorized as before.
+TEST(SupernodalCholesky, CopiedAnalysisFactorizesAsItsOwn) {
+  const Sparse a = Grid(18, 16, 61), b = Grid(18, 16, 62);
+  ASSERT_TRUE(std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.outerSize() + 1, b.outerIndexPtr()));
+  ASSERT_TRUE(std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), b.innerIndexPtr()));
+  ASSERT_NE((a - b).norm(), 0.0);
+  const cholmod_sparse view_a = SymmetricView(a, StoredTriangle::kLower);
+  const cholmod_sparse view_b = SymmetricView(b, StoredTriangle::kLower);
+  const int n = static_cast<int>(a.rows());
+  const Eigen::VectorXd rhs = RandomVector(n, 63);
+  for (const CholeskyOrdering method : {CholeskyOrdering::kCholmodDefault, CholeskyOrdering::kMetis}) {
+    SCOPED_TRACE(static_cast<int>(method));
+    SupernodalCholesky analysed({method}), copied({method}), own({method});
+    ASSERT_TRUE(analysed.Analyze(view_a));
+    ASSERT_TRUE(copied.CopyAnalysis(analysed));
+    ASSERT_TRUE(own.Analyze(view_b));
+    ExpectSameFactor(*copied.factor(), *own.factor());
+    EXPECT_EQ(copied.flops(), own.flops());
+    EXPECT_EQ(copied.factor_nonzeros(), own.factor_nonzeros());
+    ASSERT_TRUE(copied.Factorize(view_b));
+    ASSERT_TRUE(own.Factorize(view_b));
+    ExpectSameFactor(*copied.factor(), *own.factor());
+    Eigen::VectorXd x(n), y(n);
+    copied.Solve(rhs.data(), x.data());
+    own.Solve(rhs.data(), y.data());
+    EXPECT_EQ((x - y).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_LE((b * x - rhs).norm(), 1e-12 * rhs.norm());
+    // The source: its own matrix, unaffected by the copy.
+    ASSERT_TRUE(analysed.Factorize(view_a));
+    analysed.Solve(rhs.data(), x.data());
+    EXPECT_LE((a * x - rhs).norm(), 1e-12 * rhs.norm());
+    // A factorized analysis is not copied (its values would be).
+    SupernodalCholesky late({method});
+    EXPECT_THROW(late.CopyAnalysis(analysed), Error);
+    EXPECT_FALSE(late.analyzed());
+  }
 }
 
 // The caller's own order: a fill-reducing order, postordered, applied to the matrix,

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "linalg/memory_budget.h"
+#include "shellspace/types.h"
 
 #include <algorithm>
 #include <cstddef>
@@ -45,34 +46,55 @@ SupernodalCholesky::SupernodalCholesky(const SupernodalCholeskyOptions& options)
 }
 
 SupernodalCholesky::~SupernodalCholesky() {
-  solver_.reset();
   for (cholmod_dense** w : {&x_, &p_, &y_, &e_, &columns_x_, &columns_y_, &columns_e_})
     cholmod_free_dense(w, context_.get());
+  Release();
+}
+
+void SupernodalCholesky::Release() {
+  solver_.reset();
   if (factor_ != nullptr) cholmod_free_factor(&factor_, context_.get());
+  flops_ = factor_nonzeros_ = 0.0;
 }
 
 bool SupernodalCholesky::Analyze(const cholmod_sparse& a) {
   CholmodContext::Serial serial(options_.num_threads);
-  solver_.reset();
-  if (factor_ != nullptr) cholmod_free_factor(&factor_, context_.get());
+  Release();
   factor_ = cholmod_analyze(const_cast<cholmod_sparse*>(&a), context_.get());
   if (factor_ == nullptr) return false;
+  flops_ = context_->fl;
+  factor_nonzeros_ = context_->lnz;
+  return FinishAnalysis();
+}
+
+bool SupernodalCholesky::CopyAnalysis(const SupernodalCholesky& other) {
+  if (!other.analyzed() || other.factor_->xtype != CHOLMOD_PATTERN)
+    throw Error("SupernodalCholesky::CopyAnalysis needs an analysis not yet factorized");
+  Release();
+  factor_ = cholmod_copy_factor(other.factor_, context_.get());
+  if (factor_ == nullptr) return false;
+  flops_ = other.flops_;
+  factor_nonzeros_ = other.factor_nonzeros_;
+  return FinishAnalysis();
+}
+
+bool SupernodalCholesky::FinishAnalysis() {
   // The numeric factor's values (a supernodal factor's dense blocks, xsize, or the
   // factor's non-zeros) and a row index per non-zero at most.
-  const double values = factor_->is_super ? static_cast<double>(factor_->xsize) : context_->lnz;
-  const double bytes = values * sizeof(double) + context_->lnz * sizeof(int);
+  const double values = factor_->is_super ? static_cast<double>(factor_->xsize) : factor_nonzeros_;
+  const double bytes = values * sizeof(double) + factor_nonzeros_ * sizeof(int);
   try {
     CheckFitsInMemory(bytes, "a sparse Cholesky factor of " + std::to_string(factor_->n) + " unknowns (" +
-                                 std::to_string(static_cast<long long>(context_->lnz)) + " non-zeros)");
+                                 std::to_string(static_cast<long long>(factor_nonzeros_)) + " non-zeros)");
   } catch (...) {
-    cholmod_free_factor(&factor_, context_.get());
+    Release();
     throw;
   }
   if (options_.advise_huge_pages) {
     // The numeric factor allocated now (CHOLMOD leaves it uninitialized) and advised
     // before the factorization first writes it.
     if (!cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, factor_, context_.get())) {
-      cholmod_free_factor(&factor_, context_.get());
+      Release();
       return false;
     }
     AdviseHugePages(factor_->x, factor_->xsize * sizeof(double));

@@ -6,6 +6,7 @@
 //   SupernodalCholesky cholesky({CholeskyOrdering::kMetis});
 //   const cholmod_sparse a = SymmetricView(matrix, StoredTriangle::kUpper);
 //   if (!cholesky.analyzed()) cholesky.Analyze(a);      // once per pattern
+//   other.CopyAnalysis(cholesky);                       // another matrix of a's pattern
 //   if (!cholesky.Factorize(a)) { ... not positive definite ... }
 //   cholesky.Solve(b, x);                               // x = A^{-1} b
 //   cholesky.Forward(v); cholesky.Backward(v);          // the same, in halves
@@ -64,6 +65,14 @@ class SupernodalCholesky {
   // fails; throws Error if the numeric factor would not fit in memory (memory_budget.h).
   bool Analyze(const cholmod_sparse& a);
   bool analyzed() const { return factor_ != nullptr; }
+  // The analysis of `other` (analyzed, not yet factorized, without advise_huge_pages),
+  // replacing an earlier one, for matrices of the pattern `other` analyzed: a copy of
+  // its symbolic factor, so the same permutation and supernodes as Analyze of that
+  // pattern gives (the factorizations and solves are the same bit for bit) at the cost
+  // of copying the symbolic factor instead of ordering. The options that shape an
+  // analysis (ordering, postorder) must be other's. False if CHOLMOD fails; throws
+  // Error as Analyze.
+  bool CopyAnalysis(const SupernodalCholesky& other);
 
   // The numeric factorization of a + shift I (a with the analyzed pattern). False if
   // that is not positive definite (or CHOLMOD fails); the factor is then unusable
@@ -88,18 +97,23 @@ class SupernodalCholesky {
 
   int size() const { return factor_ != nullptr ? static_cast<int>(factor_->n) : 0; }
   // The analysis' counts: flops of one factorization, non-zeros of L.
-  double flops() const { return context_->fl; }
-  double factor_nonzeros() const { return context_->lnz; }
+  double flops() const { return flops_; }
+  double factor_nonzeros() const { return factor_nonzeros_; }
   const cholmod_factor* factor() const { return factor_; }
   CholmodContext* context() { return &context_; }
 
  private:
+  // Frees the analysis and what was built on it.
+  void Release();
+  // After factor_ holds a new analysis: the memory check, the huge pages.
+  bool FinishAnalysis();
   // out <- the `system` (CHOLMOD_P, CHOLMOD_L, ...) solve of v, then copied into v.
   void Apply(int system, double* v, cholmod_dense** out) const;
 
   SupernodalCholeskyOptions options_;
   mutable CholmodContext context_;
   cholmod_factor* factor_ = nullptr;
+  double flops_ = 0.0, factor_nonzeros_ = 0.0;  // the analysis' counts
   std::unique_ptr<SupernodalSolver> solver_;  // for factor_'s analysis
   // cholmod_solve2's workspaces: results of the triangular and the permutation
   // systems, and its internal Y and E.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <utility>
 
 #include "shellspace/types.h"
 
@@ -27,6 +28,13 @@ class ShiftedCholesky {
     if (llt_.analyzed()) return;
     if (!llt_.Analyze(SymmetricView(a, StoredTriangle::kUpper)))
       throw Error("Newton: the symbolic analysis of the Hessian failed (out of memory?)");
+  }
+  bool analyzed() const { return llt_.analyzed(); }
+  // The analysis of `other` (analysed, not yet factorized) instead, for matrices of its
+  // pattern: the same ordering, without computing it again.
+  void CopyAnalysis(const ShiftedCholesky& other) {
+    if (!llt_.CopyAnalysis(other.llt_))
+      throw Error("Newton: copying the symbolic analysis of the Hessian failed (out of memory?)");
   }
   double Factorize(const Eigen::SparseMatrix<double>& a) {
     double max_diagonal = 0.0;
@@ -89,6 +97,26 @@ std::vector<int> OwnBlocks(const PathNewtonProblem& problem) {
   return blocks;
 }
 
+// True if the diagonal blocks [a, a + size) and [b, b + size) of the column-major `m`
+// store the same pattern (the row indices of each column, relative to the block),
+// that is, if m.block(a, a, size, size) and m.block(b, b, size, size) have the same
+// outer and inner index arrays. Reads the two blocks' columns once, copying nothing.
+bool SameBlockPattern(const Eigen::SparseMatrix<double>& m, int a, int b, int size) {
+  using Entry = Eigen::SparseMatrix<double>::InnerIterator;
+  for (int j = 0; j < size; ++j) {
+    Entry p(m, a + j), q(m, b + j);
+    while (p && p.row() < a) ++p;
+    while (q && q.row() < b) ++q;
+    for (;; ++p, ++q) {
+      const bool in_a = p && p.row() < a + size, in_b = q && q.row() < b + size;
+      if (in_a != in_b) return false;
+      if (!in_a) break;
+      if (p.row() - a != q.row() - b) return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 // (K = 2: one block; kBlockPcg then differs from kCholesky only where H is indefinite:
@@ -122,14 +150,16 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
   const std::vector<int> mine = OwnBlocks(problem_);
   std::vector<double> shifts(mine.size(), 0.0);
   std::vector<std::exception_ptr> errors(mine.size());
-  std::atomic<bool> definite(true);
+  // (An analysis that failed is reported as the first block's failure, so that the
+  // processes agree on it below as on any other.)
+  if (!mine.empty()) errors[0] = AnalyzeBlocks(hessian, mine);
+  std::atomic<bool> definite(errors.empty() || !errors[0]);
   ForEachOnThreads(problem_.num_threads(), static_cast<int>(mine.size()), [&](int i) {
     if (!definite) return;
     const int b = mine[i];
     try {
       const int begin = problem_.block_offset(b), size = problem_.block_offset(b + 1) - begin;
       const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
-      blocks_[b]->Analyze(block);
       if (!allow_shift) {
         if (!blocks_[b]->TryFactorize(block)) definite = false;
       } else {
@@ -157,6 +187,52 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
   for (double s : shifts) *shift = std::max(*shift, s);
   have_factors_ = true;
   return true;
+}
+
+std::exception_ptr NewtonSystem::AnalyzeBlocks(const Eigen::SparseMatrix<double>& hessian,
+                                               const std::vector<int>& mine) {
+  // The blocks to analyse, one per distinct pattern, and the others with the block
+  // whose analysis they copy.
+  std::vector<int> analysed;
+  std::vector<std::pair<int, int>> copies;
+  for (int b : mine) {
+    if (blocks_[b]->analyzed()) continue;
+    const int begin = problem_.block_offset(b), size = problem_.block_offset(b + 1) - begin;
+    int source = -1;
+    for (int a : analysed) {
+      if (problem_.block_offset(a + 1) - problem_.block_offset(a) == size &&
+          SameBlockPattern(hessian, problem_.block_offset(a), begin, size)) {
+        source = a;
+        break;
+      }
+    }
+    if (source < 0)
+      analysed.push_back(b);
+    else
+      copies.emplace_back(b, source);
+  }
+  std::vector<std::exception_ptr> errors(analysed.size());
+  ForEachOnThreads(problem_.num_threads(), static_cast<int>(analysed.size()), [&](int i) {
+    const int b = analysed[i];
+    try {
+      const int begin = problem_.block_offset(b), size = problem_.block_offset(b + 1) - begin;
+      const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
+      blocks_[b]->Analyze(block);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  });
+  symbolic_analyses_ += static_cast<int>(analysed.size());
+  for (const std::exception_ptr& error : errors)
+    if (error) return error;
+  // (Before any factorization: a copy reads the analysed factor, which the
+  // factorization then turns numeric.)
+  try {
+    for (const auto& [b, source] : copies) blocks_[b]->CopyAnalysis(*blocks_[source]);
+  } catch (...) {
+    return std::current_exception();
+  }
+  return nullptr;
 }
 
 void NewtonSystem::Reset() {

@@ -12,6 +12,7 @@
 #ifndef SHELLSPACE_SRC_SOLVERS_NEWTON_SYSTEM_H_
 #define SHELLSPACE_SRC_SOLVERS_NEWTON_SYSTEM_H_
 
+#include <exception>
 #include <memory>
 #include <vector>
 
@@ -49,6 +50,12 @@ class NewtonSystem {
   // needed; returns true. `shift` is the largest shift used.
   bool Factorize(const Eigen::SparseMatrix<double>& hessian, bool allow_shift, double* shift);
 
+  // kBlockPcg: the symbolic analyses run so far by this process. Blocks of one pattern
+  // (compared as stored: the inner shapes of a path usually have the same) share one
+  // analysis, copied to the others before their first factorization: the orderings,
+  // factors and solves are bitwise those of an analysis per block.
+  int symbolic_analyses() const { return symbolic_analyses_; }
+
   // A new solve on the same problem: the symbolic analyses stay, factors and shifts
   // are forgotten.
   void Reset();
@@ -80,6 +87,9 @@ class NewtonSystem {
   Eigen::VectorXd SolveWithBlockFactors(const Eigen::VectorXd& b) const;
 
  private:
+  // The symbolic analyses of the blocks in `mine` not yet analysed: one per distinct
+  // pattern, concurrently, then the copies. The first error, or null.
+  std::exception_ptr AnalyzeBlocks(const Eigen::SparseMatrix<double>& hessian, const std::vector<int>& mine);
   // The halves of the block factors' solves, as BlockPcg takes them.
   BlockPcg::HalfSolve BlockForward() const;
   BlockPcg::HalfSolve BlockBackward() const;
@@ -91,6 +101,7 @@ class NewtonSystem {
   std::vector<std::unique_ptr<ShiftedCholesky>> blocks_;
   BlockPcg pcg_;
   bool have_factors_ = false;
+  int symbolic_analyses_ = 0;
   // With segment groups: every block's analysis counts, from the process that owns it.
   std::vector<double> block_flops_, block_factor_nonzeros_;
 };
