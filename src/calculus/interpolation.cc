@@ -423,7 +423,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
   if (levels > 1 && options.initial_guess.empty()) {
     HierarchyOptions hierarchy_options;
     hierarchy_options.num_levels = levels;
-    const MeshHierarchy hierarchy = BuildMeshHierarchy(topology, {a, b}, options.fixed, hierarchy_options);
+    MeshHierarchy hierarchy = BuildMeshHierarchy(topology, {a, b}, options.fixed, hierarchy_options);
     const double seconds_hierarchy = SecondsSince(start);
     if (options.progress) {
       char line[160];
@@ -431,7 +431,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
                     seconds_hierarchy);
       options.progress(line);
     }
-    const Path path = InterpolateOnHierarchy(hierarchy, num_steps, material, options, report);
+    const Path path = InterpolateOnHierarchy(std::move(hierarchy), num_steps, material, options, report);
     if (report) {
       report->seconds_hierarchy = seconds_hierarchy;
       report->seconds = SecondsSince(start);
@@ -450,7 +450,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
       if (shape.rows() != topology.num_vertices || !shape.allFinite())
         throw Error("interpolation: every shape of the initial guess needs " + std::to_string(topology.num_vertices) +
                     " finite vertices");
-    path = options.initial_guess;
+    path = std::move(options.initial_guess);  // (options is this call's copy)
     path.front() = a;
     path.back() = b;
   } else if (options.continuation_levels > 0 && material.bending_weight > 0.0) {

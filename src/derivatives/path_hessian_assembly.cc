@@ -1,9 +1,17 @@
 #include "derivatives/path_hessian_assembly.h"
 
 #include <algorithm>
+#include <utility>
 
 namespace shellspace {
 namespace internal {
+
+void SparsePattern::Apply(Eigen::SparseMatrix<double>* matrix) const {
+  matrix->resize(size, size);
+  matrix->resizeNonZeros(nonZeros());
+  std::copy(outer.begin(), outer.end(), matrix->outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), matrix->innerIndexPtr());
+}
 
 PathHessianAssembly::PathHessianAssembly(const ElementGraph& graph, const ShapeGraph& shapes,
                                          const std::vector<VertexDofs>& dofs, const std::vector<int>& block_offset,
@@ -55,11 +63,10 @@ PathHessianAssembly::PathHessianAssembly(const ElementGraph& graph, const ShapeG
       }
     }
   }
-  pattern_.resize(num_unknowns, num_unknowns);
-  pattern_.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
-  std::copy(outer.begin(), outer.end(), pattern_.outerIndexPtr());
-  std::copy(inner.begin(), inner.end(), pattern_.innerIndexPtr());
-  std::fill(pattern_.valuePtr(), pattern_.valuePtr() + inner.size(), 0.0);
+  inner.shrink_to_fit();  // (grown by push_back)
+  pattern_.size = num_unknowns;
+  pattern_.outer = std::move(outer);
+  pattern_.inner = std::move(inner);
 }
 
 }  // namespace internal

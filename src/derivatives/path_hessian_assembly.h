@@ -26,6 +26,18 @@
 namespace shellspace {
 namespace internal {
 
+// A square matrix's sparsity pattern without values: the column starts and row indices
+// of its compressed columns (Eigen's layout). The Hessian's pattern is kept this way, so
+// that no matrix of zeros the size of the Hessian stays allocated beside the Hessian.
+struct SparsePattern {
+  int size = 0;
+  std::vector<int> outer;  // size + 1 column starts
+  std::vector<int> inner;  // the row indices of each column, ascending
+  Eigen::Index nonZeros() const { return static_cast<Eigen::Index>(inner.size()); }
+  // Gives *matrix this pattern (compressed); its values are left to the caller.
+  void Apply(Eigen::SparseMatrix<double>* matrix) const;
+};
+
 // Where Scatter adds, for one thread of an owner-computes partition (element_graph.h).
 struct PathScatterTarget {
   int thread = 0;
@@ -44,8 +56,8 @@ class PathHessianAssembly {
   PathHessianAssembly(const ElementGraph& graph, const ShapeGraph& shapes, const std::vector<VertexDofs>& dofs,
                       const std::vector<int>& block_offset, int num_unknowns);
 
-  // The pattern (values zero) the Hessian is assembled into.
-  const Eigen::SparseMatrix<double>& pattern() const { return pattern_; }
+  // The pattern the Hessian is assembled into.
+  const SparsePattern& pattern() const { return pattern_; }
 
   // Adds one element of segment `segment` of the shape graph, its vertices and slots as
   // in the element graph, gradient and Hessian in local order (element_evaluation.h:
@@ -75,7 +87,7 @@ class PathHessianAssembly {
   // DOFs). r = 0: block b itself; r >= 1: lower_neighbours(b)[r - 1].
   std::vector<std::vector<std::vector<std::array<int, 3>>>> position_;
   std::vector<int> stride_;  // 1 + L_b
-  Eigen::SparseMatrix<double> pattern_;
+  SparsePattern pattern_;
 };
 
 template <int n>

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "core/parallel.h"
 
@@ -17,7 +18,7 @@ constexpr double kCoarseLevelRelativeTolerance = 1e-6;
 
 }  // namespace
 
-Path InterpolateOnHierarchy(const MeshHierarchy& hierarchy, int num_steps, const Material& material,
+Path InterpolateOnHierarchy(MeshHierarchy hierarchy, int num_steps, const Material& material,
                             const InterpolationOptions& options, InterpolationReport* report,
                             DetailTransfer transfer) {
   const Clock::time_point start = Clock::now();
@@ -44,8 +45,12 @@ Path InterpolateOnHierarchy(const MeshHierarchy& hierarchy, int num_steps, const
       local.continue_to_rounding_floor = false;
     }
     if (l + 1 < num_levels) {
-      const Prolongation prolongation(level.topology, hierarchy.levels[l + 1], a);
-      local.initial_guess = ProlongPath(prolongation, path, a, b, transfer);
+      {
+        const Prolongation prolongation(level.topology, hierarchy.levels[l + 1], a);
+        local.initial_guess = ProlongPath(prolongation, path, a, b, transfer);
+      }
+      hierarchy.levels[l + 1] = MeshLevel();
+      Path().swap(path);
     }
     if (options.progress) {
       char line[160];

@@ -15,8 +15,10 @@ namespace internal {
 
 // `hierarchy.levels[l].shapes` hold A and B first (further shapes are ignored);
 // `options.levels` and `options.fixed` are ignored (each level has its fixed
-// vertices), `options.initial_guess` must be empty. Fills report->levels.
-Path InterpolateOnHierarchy(const MeshHierarchy& hierarchy, int num_steps, const Material& material,
+// vertices), `options.initial_guess` must be empty. Fills report->levels. Each coarse
+// level is freed once prolonged from, so that the finer solves run beside as little of
+// the hierarchy as possible (pass it moved to save the copy).
+Path InterpolateOnHierarchy(MeshHierarchy hierarchy, int num_steps, const Material& material,
                             const InterpolationOptions& options, InterpolationReport* report,
                             DetailTransfer transfer = DetailTransfer::kLocalFrames);
 

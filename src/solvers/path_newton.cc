@@ -147,8 +147,8 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   const std::vector<ShapeSegment>& segments = shapes_.segments();
   const bool want_hessian = hessian != nullptr;
   const ElementOrder order = want_hessian ? ElementOrder::kHessian : ElementOrder::kGradient;
-  const Eigen::SparseMatrix<double>& pattern = assembly_.pattern();
-  if (want_hessian && hessian->nonZeros() != pattern.nonZeros()) *hessian = pattern;
+  const SparsePattern& pattern = assembly_.pattern();
+  if (want_hessian && hessian->nonZeros() != pattern.nonZeros()) pattern.Apply(hessian);  // values zeroed below
   const Eigen::Index nnz = pattern.nonZeros();
   const int threads = partition_.num_threads();
   double* values = want_hessian ? hessian->valuePtr() : nullptr;

@@ -142,8 +142,8 @@ class PathNewtonProblem {
                   Eigen::SparseMatrix<double>* hessian, double* gradient_scale = nullptr,
                   bool gauss_newton = false) const;
 
-  // The pattern (values zero) the Hessian is assembled into.
-  const Eigen::SparseMatrix<double>& pattern() const { return assembly_.pattern(); }
+  // The pattern the Hessian is assembled into.
+  const SparsePattern& pattern() const { return assembly_.pattern(); }
 
   // The reduced unknowns of block b: [block_offset(b), block_offset(b + 1)).
   int block_offset(int b) const { return b < shapes_.num_blocks() ? block_offset_[b] : num_unknowns_; }

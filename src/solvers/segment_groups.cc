@@ -9,7 +9,7 @@ namespace shellspace {
 namespace internal {
 
 SegmentGroups::SegmentGroups(const ShapeGraph& graph, const std::vector<int>& segment_group,
-                             const std::vector<int>& block_offset, const Eigen::SparseMatrix<double>& pattern, int m,
+                             const std::vector<int>& block_offset, const SparsePattern& pattern, int m,
                              ProcessGroup processes)
     : processes_(std::move(processes)),
       rank_(processes_.all_gather ? processes_.rank : 0),
@@ -48,9 +48,9 @@ SegmentGroups::SegmentGroups(const ShapeGraph& graph, const std::vector<int>& se
   for (int b = 0; b < blocks; ++b)
     std::fill(unknown_block.begin() + block_offset[b], unknown_block.begin() + block_offset[b + 1], b);
   group_entries_.resize(groups);
-  for (int j = 0; j < pattern.outerSize(); ++j)
-    for (int k = pattern.outerIndexPtr()[j]; k < pattern.outerIndexPtr()[j + 1]; ++k) {
-      const int a = block_group[unknown_block[pattern.innerIndexPtr()[k]]], c = block_group[unknown_block[j]];
+  for (int j = 0; j < pattern.size; ++j)
+    for (int k = pattern.outer[j]; k < pattern.outer[j + 1]; ++k) {
+      const int a = block_group[unknown_block[pattern.inner[k]]], c = block_group[unknown_block[j]];
       if (a >= 0 && c >= 0 && a != c) throw Error("segment groups: a Hessian entry joins two groups");
       const int g = a >= 0 ? a : c;
       (g >= 0 ? group_entries_[g] : shared_entries_).push_back(k);

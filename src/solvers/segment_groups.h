@@ -24,6 +24,7 @@
 #include <Eigen/SparseCore>
 
 #include "shellspace/process_group.h"
+#include "derivatives/path_hessian_assembly.h"
 #include "model/shape_graph.h"
 
 namespace shellspace {
@@ -36,7 +37,7 @@ class SegmentGroups {
   // block_offset[b + 1]) (one more entry than blocks); `pattern` the Hessian's upper
   // triangle; `m` the vertices of a shape. Throws shellspace::Error on bad groups.
   SegmentGroups(const ShapeGraph& graph, const std::vector<int>& segment_group, const std::vector<int>& block_offset,
-                const Eigen::SparseMatrix<double>& pattern, int m, ProcessGroup processes);
+                const SparsePattern& pattern, int m, ProcessGroup processes);
 
   const ProcessGroup& processes() const { return processes_; }
   int num_groups() const { return static_cast<int>(segment_begin_.size()) - 1; }
