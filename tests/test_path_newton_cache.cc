@@ -198,10 +198,12 @@ TEST(NewtonSystem, BlocksOfOnePatternShareOneAnalysisAndSolveAsTheirOwn) {
       own.Backward(x.data());
       EXPECT_EQ((x - solved.segment(begin, size)).cwiseAbs().maxCoeff(), 0.0) << "block " << b;
     }
-    // Later factorizations keep the analyses.
+    // Later factorizations keep the analyses (and free the third block's values until
+    // its turn): the same factors.
     ASSERT_TRUE(system.Factorize(hessian, true, &shift));
     EXPECT_EQ(shift, 0.0);
     EXPECT_EQ(system.symbolic_analyses(), mixed ? 2 : 1);
+    EXPECT_EQ((system.SolveWithBlockFactors(gradient) - solved).cwiseAbs().maxCoeff(), 0.0);
   }
 }
 

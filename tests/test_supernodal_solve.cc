@@ -4,7 +4,8 @@
 // construction, and the library's rest Hessian; the same bits for any thread count.
 // The factorization layer around it (src/linalg/supernodal_cholesky.h,
 // fill_ordering.h): solves in halves, shifts, indefinite matrices, refactorizations on
-// a kept analysis, an analysis copied for another matrix of the pattern, and a matrix
+// a kept analysis, an analysis copied for another matrix of the pattern, a diagonal
+// block factorized in place from a larger matrix, and a matrix
 // put in a postordered fill-reducing order by the caller.
 #include "linalg/supernodal_solve.h"
 #include "linalg/supernodal_cholesky.h"
@@ -451,6 +452,42 @@ TEST(SupernodalCholesky, CopiedAnalysisFactorizesAsItsOwn) {
     SupernodalCholesky late({method});
     EXPECT_THROW(late.CopyAnalysis(analysed), Error);
     EXPECT_FALSE(late.analyzed());
+  }
+}
+
+// A diagonal block factorized from the whole upper triangle it sits in, without a copy
+// of the block: the factor of the block's own copy, bit for bit, shifted too, and again
+// after its values were freed.
+TEST(SupernodalCholesky, BlockOfALargerMatrixFactorizesAsItsCopy) {
+  const Sparse whole = Grid(18, 16, 71);
+  const Sparse upper = whole.triangularView<Eigen::Upper>();
+  const int begin = 3 * 50, size = 3 * 120;
+  const Sparse block = upper.block(begin, begin, size, size);
+  const cholmod_sparse view = SymmetricView(block, StoredTriangle::kUpper);
+  const Eigen::VectorXd rhs = RandomVector(size, 72);
+  for (const CholeskyOrdering method : {CholeskyOrdering::kCholmodDefault, CholeskyOrdering::kMetis}) {
+    for (const double shift : {0.0, 0.5}) {
+      SCOPED_TRACE(std::to_string(static_cast<int>(method)) + " shift " + std::to_string(shift));
+      SupernodalCholesky from_copy({method}), from_whole({method});
+      ASSERT_TRUE(from_copy.Analyze(view));
+      ASSERT_TRUE(from_whole.Analyze(view));
+      ASSERT_TRUE(from_copy.Factorize(view, shift));
+      ASSERT_TRUE(from_whole.FactorizeBlock(upper, begin, size, shift));
+      ExpectSameFactor(*from_whole.factor(), *from_copy.factor());
+      // Freed values are allocated again by the next factorization, to the same factor.
+      from_whole.ReleaseFactorValues();
+      EXPECT_EQ(from_whole.factor()->xtype, CHOLMOD_PATTERN);
+      ASSERT_TRUE(from_whole.FactorizeBlock(upper, begin, size, shift));
+      ExpectSameFactor(*from_whole.factor(), *from_copy.factor());
+      EXPECT_EQ(from_whole.factor()->ordering, from_copy.factor()->ordering);
+      Eigen::VectorXd x(size), y(size);
+      from_whole.Solve(rhs.data(), x.data());
+      from_copy.Solve(rhs.data(), y.data());
+      EXPECT_EQ((x - y).cwiseAbs().maxCoeff(), 0.0);
+      const Sparse shifted = Sparse(Sparse(whole.block(begin, begin, size, size)) +
+                                    shift * Sparse(Eigen::VectorXd::Ones(size).asDiagonal()));
+      EXPECT_LE((shifted * x - rhs).norm(), 1e-12 * rhs.norm());
+    }
   }
 }
 

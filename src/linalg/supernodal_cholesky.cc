@@ -1,6 +1,8 @@
 #include "linalg/supernodal_cholesky.h"
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "linalg/memory_budget.h"
 #include "shellspace/types.h"
@@ -104,12 +106,70 @@ bool SupernodalCholesky::FinishAnalysis() {
 
 bool SupernodalCholesky::Factorize(const cholmod_sparse& a, double shift) {
   CholmodContext::Serial serial(options_.num_threads);
+  return FactorizeView(a, shift);
+}
+
+bool SupernodalCholesky::FactorizeView(const cholmod_sparse& s, double shift) {
   double beta[2] = {shift, 0.0};
   const bool ok =
-      cholmod_factorize_p(const_cast<cholmod_sparse*>(&a), beta, nullptr, 0, factor_, context_.get()) != 0 &&
+      cholmod_factorize_p(const_cast<cholmod_sparse*>(&s), beta, nullptr, 0, factor_, context_.get()) != 0 &&
       context_->status == CHOLMOD_OK && factor_->minor == factor_->n;
   if (ok && options_.prepare_threaded_solve && solver_ == nullptr)
     solver_ = std::make_unique<SupernodalSolver>(factor_, options_.num_threads);
+  return ok;
+}
+
+void SupernodalCholesky::ReleaseFactorValues() {
+  if (factor_ == nullptr || factor_->xtype == CHOLMOD_PATTERN) return;
+  solver_.reset();  // (it reads the values)
+  if (!cholmod_change_factor(CHOLMOD_PATTERN, 1, 1, 1, 1, factor_, context_.get()))
+    throw Error("SupernodalCholesky: cannot free the numeric factor");
+}
+
+bool SupernodalCholesky::FactorizeBlock(const Eigen::SparseMatrix<double>& upper, int begin, int size,
+                                        double shift) {
+  CholmodContext::Serial serial(options_.num_threads);
+  if (!factor_->is_super || static_cast<int>(factor_->n) != size)
+    throw Error("SupernodalCholesky::FactorizeBlock needs a supernodal analysis of the block");
+  // Entry (r, c) of the block, r <= c, is entry (max, min) of P A P^T's lower triangle
+  // at the permuted places inverse[r], inverse[c]. Counted, placed, then each column's
+  // rows sorted: the matrix cholmod_ptranspose(A, Perm) would give, entry for entry.
+  const int* perm = static_cast<const int*>(factor_->Perm);
+  std::vector<int> inverse(size);
+  for (int k = 0; k < size; ++k) inverse[perm[k]] = k;
+  auto for_each_entry = [&](auto&& visit) {
+    for (int c = 0; c < size; ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(upper, begin + c); it; ++it) {
+        const int r = static_cast<int>(it.row()) - begin;
+        if (r < 0) continue;  // the coupling to earlier unknowns
+        const int pr = inverse[r], pc = inverse[c];
+        visit(std::min(pr, pc), std::max(pr, pc), it.value());
+      }
+  };
+  std::vector<int> start(size + 1, 0);
+  for_each_entry([&](int column, int, double) { ++start[column + 1]; });
+  for (int k = 0; k < size; ++k) start[k + 1] += start[k];
+  // (Left uninitialized: every entry is written below.)
+  const std::unique_ptr<int[]> rows(new int[start[size]]);
+  const std::unique_ptr<double[]> values(new double[start[size]]);
+  std::vector<int> next(start.begin(), start.end() - 1);
+  for_each_entry([&](int column, int row, double value) {
+    rows[next[column]] = row;
+    values[next[column]++] = value;
+  });
+  for (int k = 0; k < size; ++k)  // insertion sort: columns are short
+    for (int p = start[k] + 1; p < start[k + 1]; ++p)
+      for (int q = p; q > start[k] && rows[q - 1] > rows[q]; --q) {
+        std::swap(rows[q - 1], rows[q]);
+        std::swap(values[q - 1], values[q]);
+      }
+  const cholmod_sparse s = SymmetricView(size, start.data(), rows.get(), values.get(), StoredTriangle::kLower);
+  // In the factor's order already: CHOLMOD factorizes a lower triangle of the natural
+  // ordering as it stands. The permutation stays for the solves.
+  const int ordering = factor_->ordering;
+  factor_->ordering = CHOLMOD_NATURAL;
+  const bool ok = FactorizeView(s, shift);
+  factor_->ordering = ordering;
   return ok;
 }
 

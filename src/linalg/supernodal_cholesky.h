@@ -27,6 +27,7 @@
 
 #include <memory>
 
+#include <Eigen/SparseCore>
 #include <cholmod.h>
 
 #include "linalg/cholmod_context.h"
@@ -78,6 +79,17 @@ class SupernodalCholesky {
   // that is not positive definite (or CHOLMOD fails); the factor is then unusable
   // until a factorization succeeds.
   bool Factorize(const cholmod_sparse& a, double shift = 0.0);
+  // Factorize of the diagonal block [begin, begin + size) of `upper` (a compressed
+  // upper triangle; the block with the analyzed pattern), read from `upper` itself:
+  // the permuted lower triangle tril(P A P^T) that CHOLMOD factorizes is gathered into
+  // a workspace and factorized in the factor's order as it stands, instead of a copy of
+  // the block and CHOLMOD's own permuted copy of that copy (half the memory beside the
+  // factor). The same factor as Factorize of the block, bit for bit.
+  bool FactorizeBlock(const Eigen::SparseMatrix<double>& upper, int begin, int size, double shift = 0.0);
+
+  // Frees the numeric factor (the analysis stays): the next factorization allocates it
+  // anew. Until then the factor is unusable.
+  void ReleaseFactorValues();
 
   // x = A^{-1} b by cholmod_solve2 into the kept workspaces. x may be b. NaN if
   // CHOLMOD fails (out of memory).
@@ -103,6 +115,8 @@ class SupernodalCholesky {
   CholmodContext* context() { return &context_; }
 
  private:
+  // cholmod_factorize_p of s + shift I into factor_, the threaded solve prepared.
+  bool FactorizeView(const cholmod_sparse& s, double shift);
   // Frees the analysis and what was built on it.
   void Release();
   // After factor_ holds a new analysis: the memory check, the huge pages.

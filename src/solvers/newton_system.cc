@@ -36,23 +36,26 @@ class ShiftedCholesky {
     if (!llt_.CopyAnalysis(other.llt_))
       throw Error("Newton: copying the symbolic analysis of the Hessian failed (out of memory?)");
   }
-  double Factorize(const Eigen::SparseMatrix<double>& a) {
+  // A is the diagonal block [begin, begin + size) of `h`'s upper triangle, factorized
+  // from h itself (SupernodalCholesky::FactorizeBlock).
+  double Factorize(const Eigen::SparseMatrix<double>& h, int begin, int size) {
     double max_diagonal = 0.0;
-    for (int i = 0; i < a.outerSize(); ++i) max_diagonal = std::max(max_diagonal, std::abs(a.coeff(i, i)));
+    for (int i = begin; i < begin + size; ++i) max_diagonal = std::max(max_diagonal, std::abs(h.coeff(i, i)));
     const double min_shift = 1e-7 * max_diagonal;
     shift_ = shift_ >= 10 * min_shift ? shift_ / 10 : 0.0;
-    const cholmod_sparse view = SymmetricView(a, StoredTriangle::kUpper);
     for (int attempt = 0;; ++attempt) {
-      if (llt_.Factorize(view, shift_)) return shift_;
+      if (llt_.FactorizeBlock(h, begin, size, shift_)) return shift_;
       if (attempt > 40) throw Error("Newton: cannot factorize the Hessian even with a large shift");
       shift_ = std::max(10 * shift_, min_shift);
     }
   }
   // Forgets the shift of earlier calls (the analysis stays).
   void ResetShift() { shift_ = 0.0; }
+  // Frees the factor's values until the next factorization (the analysis stays).
+  void ReleaseFactor() { llt_.ReleaseFactorValues(); }
   // Factorizes A itself; false if it is not positive definite.
-  bool TryFactorize(const Eigen::SparseMatrix<double>& a) {
-    return llt_.Factorize(SymmetricView(a, StoredTriangle::kUpper));
+  bool TryFactorize(const Eigen::SparseMatrix<double>& h, int begin, int size) {
+    return llt_.FactorizeBlock(h, begin, size);
   }
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const {
     Eigen::VectorXd x = b;
@@ -138,8 +141,9 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
   have_factors_ = false;
   if (solver_ == NewtonLinearSolver::kCholesky) {
     full_->Analyze(hessian);
-    if (!allow_shift) return full_->TryFactorize(hessian);
-    *shift = full_->Factorize(hessian);
+    const int n = static_cast<int>(hessian.rows());
+    if (!allow_shift) return full_->TryFactorize(hessian, 0, n);
+    *shift = full_->Factorize(hessian, 0, n);
     return true;
   }
   // The blocks are factorized concurrently on the problem's threads (BLAS then runs
@@ -154,16 +158,22 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
   // processes agree on it below as on any other.)
   if (!mine.empty()) errors[0] = AnalyzeBlocks(hessian, mine);
   std::atomic<bool> definite(errors.empty() || !errors[0]);
+  // A refactorization overwrites every factor, each thread's first block while the
+  // other threads factorize theirs. The blocks a thread takes later give their old
+  // values up now and allocate new ones when their turn comes: at most the factors of
+  // the blocks started are allocated beside the threads' workspaces, as at the first
+  // factorization, not all of them (the same factors, ForEachOnThreads' round-robin).
+  const int threads = std::min<int>(problem_.num_threads(), static_cast<int>(mine.size()));
+  for (std::size_t i = std::max(threads, 0); i < mine.size(); ++i) blocks_[mine[i]]->ReleaseFactor();
   ForEachOnThreads(problem_.num_threads(), static_cast<int>(mine.size()), [&](int i) {
     if (!definite) return;
     const int b = mine[i];
     try {
       const int begin = problem_.block_offset(b), size = problem_.block_offset(b + 1) - begin;
-      const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
       if (!allow_shift) {
-        if (!blocks_[b]->TryFactorize(block)) definite = false;
+        if (!blocks_[b]->TryFactorize(hessian, begin, size)) definite = false;
       } else {
-        shifts[i] = blocks_[b]->Factorize(block);
+        shifts[i] = blocks_[b]->Factorize(hessian, begin, size);
       }
     } catch (...) {
       errors[i] = std::current_exception();
