@@ -410,12 +410,11 @@ void ChooseContinuation(const Topology& topology, const Positions& a, const Mate
 namespace internal {
 
 Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
-                 const Material& material, const InterpolationOptions& options_in, InterpolationReport* report,
+                 const Material& material, InterpolationOptions options, InterpolationReport* report,
                  PathNewtonCache* cache) {
   const Clock::time_point start = Clock::now();
   material.Validate();
-  CheckInput(topology, a, b, num_steps, options_in);
-  InterpolationOptions options = options_in;
+  CheckInput(topology, a, b, num_steps, options);
   const int levels =
       options.levels == InterpolationOptions::kAutomaticLevels ? AutomaticLevels(topology.num_vertices) : options.levels;
   // Every solve below (coarse to fine in K, continuation) is on this mesh alone.
@@ -450,7 +449,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
       if (shape.rows() != topology.num_vertices || !shape.allFinite())
         throw Error("interpolation: every shape of the initial guess needs " + std::to_string(topology.num_vertices) +
                     " finite vertices");
-    path = std::move(options.initial_guess);  // (options is this call's copy)
+    path = std::move(options.initial_guess);  // (options is this call's own)
     path.front() = a;
     path.back() = b;
   } else if (options.continuation_levels > 0 && material.bending_weight > 0.0) {

@@ -12,9 +12,10 @@ class PathNewtonCache;
 // shellspace::Interpolate, the K-step Newton solve (not the coarse levels, midpoints or
 // continuation levels before it) taking its problem and symbolic analyses from `cache`
 // (path_newton.h; null: built for this call) and leaving them there for the next call.
-// The result equals Interpolate's.
+// The result equals Interpolate's. (`options` by value: a caller may move a large
+// initial guess in instead of keeping a copy beside the solve.)
 Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
-                 const Material& material, const InterpolationOptions& options, InterpolationReport* report,
+                 const Material& material, InterpolationOptions options, InterpolationReport* report,
                  PathNewtonCache* cache);
 
 }  // namespace internal

@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "calculus/interpolation_cache.h"
 #include "core/parallel.h"
 
 namespace shellspace {
@@ -59,7 +60,7 @@ Path InterpolateOnHierarchy(MeshHierarchy hierarchy, int num_steps, const Materi
       options.progress(line);
     }
     InterpolationReport r;
-    path = Interpolate(level.topology, a, b, num_steps, material, local, &r);
+    path = Interpolate(level.topology, a, b, num_steps, material, std::move(local), &r, nullptr);
     InterpolationReport::Level& entry = levels[l];
     entry.vertices = level.topology.num_vertices;
     entry.iterations = r.iterations;

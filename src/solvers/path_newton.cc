@@ -561,6 +561,7 @@ void NewtonMinimizer::ComputeStep(NewtonStep* step) {
   if (pcg) cg_work_since_factorization_ += cg.iterations * system_->CgIterationWork(hessian_);
   if (reuse && !cg.reached && !cg.negative_curvature) {
     report_.seconds_factorization += SecondsSince(t_);
+    step->direction = Eigen::VectorXd();  // (solved again below: not kept beside the factorization)
     FactorizeHessian(step);
     t_ = Clock::now();
     step->direction = system_->Solve(hessian_, gradient_, step->forcing, unlimited, &cg);
