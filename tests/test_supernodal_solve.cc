@@ -474,6 +474,9 @@ TEST(SupernodalCholesky, BlockOfALargerMatrixFactorizesAsItsCopy) {
       ASSERT_TRUE(from_copy.Factorize(view, shift));
       ASSERT_TRUE(from_whole.FactorizeBlock(upper, begin, size, shift));
       ExpectSameFactor(*from_whole.factor(), *from_copy.factor());
+      // Only the upper triangle is read: the matrix with both triangles stored too.
+      ASSERT_TRUE(from_whole.FactorizeBlock(whole, begin, size, shift));
+      ExpectSameFactor(*from_whole.factor(), *from_copy.factor());
       // Freed values are allocated again by the next factorization, to the same factor.
       from_whole.ReleaseFactorValues();
       EXPECT_EQ(from_whole.factor()->xtype, CHOLMOD_PATTERN);

@@ -141,7 +141,7 @@ bool SupernodalCholesky::FactorizeBlock(const Eigen::SparseMatrix<double>& upper
     for (int c = 0; c < size; ++c)
       for (Eigen::SparseMatrix<double>::InnerIterator it(upper, begin + c); it; ++it) {
         const int r = static_cast<int>(it.row()) - begin;
-        if (r < 0) continue;  // the coupling to earlier unknowns
+        if (r < 0 || r > c) continue;  // the coupling to earlier unknowns; (as a kUpper view) the lower triangle
         const int pr = inverse[r], pc = inverse[c];
         visit(std::min(pr, pc), std::max(pr, pc), it.value());
       }

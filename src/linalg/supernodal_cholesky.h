@@ -79,8 +79,8 @@ class SupernodalCholesky {
   // that is not positive definite (or CHOLMOD fails); the factor is then unusable
   // until a factorization succeeds.
   bool Factorize(const cholmod_sparse& a, double shift = 0.0);
-  // Factorize of the diagonal block [begin, begin + size) of `upper` (a compressed
-  // upper triangle; the block with the analyzed pattern), read from `upper` itself:
+  // Factorize of the diagonal block [begin, begin + size) of `upper` (its upper
+  // triangle read, as a kUpper view's; the block with the analyzed pattern), from `upper` itself:
   // the permuted lower triangle tril(P A P^T) that CHOLMOD factorizes is gathered into
   // a workspace and factorized in the factor's order as it stands, instead of a copy of
   // the block and CHOLMOD's own permuted copy of that copy (half the memory beside the
