@@ -160,8 +160,10 @@ TEST(PathNewton, ChordStepsOfWarmStartsMeetTheTolerance) {
 // NewtonSystem's block factors: the blocks of one pattern share one symbolic analysis,
 // a block of another pattern (other gauge vertices, as a differently shaped inner
 // shape chooses; the same number of unknowns) gets its own, and every block's solve is
-// bitwise that of an analysis of its own block (BLAS on one thread throughout, as in
-// Newton's solves, so that the dense kernels' rounding is the same in both).
+// that of an analysis of its own block. (To rounding: the concurrent factorizations
+// and solves round differently between runs in their last bits, with or without
+// shared analyses; the factors of a copied analysis are compared bit for bit in
+// test_supernodal_solve.cc.)
 TEST(NewtonSystem, BlocksOfOnePatternShareOneAnalysisAndSolveAsTheirOwn) {
   const internal::SerialBlas serial_blas{internal::SerialBlas::Always()};
   const Plate s = MakeTestPlate();
@@ -196,14 +198,14 @@ TEST(NewtonSystem, BlocksOfOnePatternShareOneAnalysisAndSolveAsTheirOwn) {
       Eigen::VectorXd x = gradient.segment(begin, size);
       own.Forward(x.data());
       own.Backward(x.data());
-      EXPECT_EQ((x - solved.segment(begin, size)).cwiseAbs().maxCoeff(), 0.0) << "block " << b;
+      EXPECT_LE((x - solved.segment(begin, size)).norm(), 1e-12 * x.norm()) << "block " << b;
     }
     // Later factorizations keep the analyses (and free the third block's values until
     // its turn): the same factors.
     ASSERT_TRUE(system.Factorize(hessian, true, &shift));
     EXPECT_EQ(shift, 0.0);
     EXPECT_EQ(system.symbolic_analyses(), mixed ? 2 : 1);
-    EXPECT_EQ((system.SolveWithBlockFactors(gradient) - solved).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_LE((system.SolveWithBlockFactors(gradient) - solved).norm(), 1e-12 * solved.norm());
   }
 }
 
