@@ -442,12 +442,11 @@ void ChooseContinuation(const Topology& topology, const Positions& a, const Mate
 namespace internal {
 
 Path Interpolate(const Topology& topology, const Positions& a, const Positions& b, int num_steps,
-                 const Material& material, const InterpolationOptions& options_in, InterpolationReport* report,
+                 const Material& material, InterpolationOptions options, InterpolationReport* report,
                  PathNewtonCache* cache) {
   const Clock::time_point start = Clock::now();
   material.Validate();
-  CheckInput(topology, a, b, num_steps, options_in);
-  InterpolationOptions options = options_in;
+  CheckInput(topology, a, b, num_steps, options);
   const int levels =
       options.levels == InterpolationOptions::kAutomaticLevels ? AutomaticLevels(topology.num_vertices) : options.levels;
   // Every solve below (coarse to fine in K, continuation) is on this mesh alone.
@@ -455,7 +454,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
   if (levels > 1 && options.initial_guess.empty()) {
     HierarchyOptions hierarchy_options;
     hierarchy_options.num_levels = levels;
-    const MeshHierarchy hierarchy = BuildMeshHierarchy(topology, {a, b}, options.fixed, hierarchy_options);
+    MeshHierarchy hierarchy = BuildMeshHierarchy(topology, {a, b}, options.fixed, hierarchy_options);
     const double seconds_hierarchy = SecondsSince(start);
     if (options.progress) {
       char line[160];
@@ -463,7 +462,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
                     seconds_hierarchy);
       options.progress(line);
     }
-    const Path path = InterpolateOnHierarchy(hierarchy, num_steps, material, options, report);
+    const Path path = InterpolateOnHierarchy(std::move(hierarchy), num_steps, material, options, report);
     if (report) {
       report->seconds_hierarchy = seconds_hierarchy;
       report->seconds = SecondsSince(start);
@@ -482,7 +481,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
       if (shape.rows() != topology.num_vertices || !shape.allFinite())
         throw Error("interpolation: every shape of the initial guess needs " + std::to_string(topology.num_vertices) +
                     " finite vertices");
-    path = options.initial_guess;
+    path = std::move(options.initial_guess);  // (options is this call's own)
     path.front() = a;
     path.back() = b;
   } else if (options.continuation_levels > 0 && material.bending_weight > 0.0) {

@@ -6,6 +6,7 @@
 //   SupernodalCholesky cholesky({CholeskyOrdering::kMetis});
 //   const cholmod_sparse a = SymmetricView(matrix, StoredTriangle::kUpper);
 //   if (!cholesky.analyzed()) cholesky.Analyze(a);      // once per pattern
+//   other.CopyAnalysis(cholesky);                       // another matrix of a's pattern
 //   if (!cholesky.Factorize(a)) { ... not positive definite ... }
 //   cholesky.Solve(b, x);                               // x = A^{-1} b
 //   cholesky.Forward(v); cholesky.Backward(v);          // the same, in halves
@@ -26,6 +27,7 @@
 
 #include <memory>
 
+#include <Eigen/SparseCore>
 #include <cholmod.h>
 
 #include "linalg/cholmod_context.h"
@@ -64,11 +66,30 @@ class SupernodalCholesky {
   // fails; throws Error if the numeric factor would not fit in memory (memory_budget.h).
   bool Analyze(const cholmod_sparse& a);
   bool analyzed() const { return factor_ != nullptr; }
+  // The analysis of `other` (analyzed, not yet factorized, without advise_huge_pages),
+  // replacing an earlier one, for matrices of the pattern `other` analyzed: a copy of
+  // its symbolic factor, so the same permutation and supernodes as Analyze of that
+  // pattern gives (the factorizations and solves are the same bit for bit) at the cost
+  // of copying the symbolic factor instead of ordering. The options that shape an
+  // analysis (ordering, postorder) must be other's. False if CHOLMOD fails; throws
+  // Error as Analyze.
+  bool CopyAnalysis(const SupernodalCholesky& other);
 
   // The numeric factorization of a + shift I (a with the analyzed pattern). False if
   // that is not positive definite (or CHOLMOD fails); the factor is then unusable
   // until a factorization succeeds.
   bool Factorize(const cholmod_sparse& a, double shift = 0.0);
+  // Factorize of the diagonal block [begin, begin + size) of `upper` (its upper
+  // triangle read, as a kUpper view's; the block with the analyzed pattern), from `upper` itself:
+  // the permuted lower triangle tril(P A P^T) that CHOLMOD factorizes is gathered into
+  // a workspace and factorized in the factor's order as it stands, instead of a copy of
+  // the block and CHOLMOD's own permuted copy of that copy (half the memory beside the
+  // factor). The same factor as Factorize of the block, bit for bit.
+  bool FactorizeBlock(const Eigen::SparseMatrix<double>& upper, int begin, int size, double shift = 0.0);
+
+  // Frees the numeric factor (the analysis stays): the next factorization allocates it
+  // anew. Until then the factor is unusable.
+  void ReleaseFactorValues();
 
   // x = A^{-1} b by cholmod_solve2 into the kept workspaces. x may be b. NaN if
   // CHOLMOD fails (out of memory).
@@ -88,18 +109,25 @@ class SupernodalCholesky {
 
   int size() const { return factor_ != nullptr ? static_cast<int>(factor_->n) : 0; }
   // The analysis' counts: flops of one factorization, non-zeros of L.
-  double flops() const { return context_->fl; }
-  double factor_nonzeros() const { return context_->lnz; }
+  double flops() const { return flops_; }
+  double factor_nonzeros() const { return factor_nonzeros_; }
   const cholmod_factor* factor() const { return factor_; }
   CholmodContext* context() { return &context_; }
 
  private:
+  // cholmod_factorize_p of s + shift I into factor_, the threaded solve prepared.
+  bool FactorizeView(const cholmod_sparse& s, double shift);
+  // Frees the analysis and what was built on it.
+  void Release();
+  // After factor_ holds a new analysis: the memory check, the huge pages.
+  bool FinishAnalysis();
   // out <- the `system` (CHOLMOD_P, CHOLMOD_L, ...) solve of v, then copied into v.
   void Apply(int system, double* v, cholmod_dense** out) const;
 
   SupernodalCholeskyOptions options_;
   mutable CholmodContext context_;
   cholmod_factor* factor_ = nullptr;
+  double flops_ = 0.0, factor_nonzeros_ = 0.0;  // the analysis' counts
   std::unique_ptr<SupernodalSolver> solver_;  // for factor_'s analysis
   // cholmod_solve2's workspaces: results of the triangular and the permutation
   // systems, and its internal Y and E.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <utility>
 
 #include "shellspace/types.h"
 
@@ -28,23 +29,33 @@ class ShiftedCholesky {
     if (!llt_.Analyze(SymmetricView(a, StoredTriangle::kUpper)))
       throw Error("Newton: the symbolic analysis of the Hessian failed (out of memory?)");
   }
-  double Factorize(const Eigen::SparseMatrix<double>& a) {
+  bool analyzed() const { return llt_.analyzed(); }
+  // The analysis of `other` (analysed, not yet factorized) instead, for matrices of its
+  // pattern: the same ordering, without computing it again.
+  void CopyAnalysis(const ShiftedCholesky& other) {
+    if (!llt_.CopyAnalysis(other.llt_))
+      throw Error("Newton: copying the symbolic analysis of the Hessian failed (out of memory?)");
+  }
+  // A is the diagonal block [begin, begin + size) of `h`'s upper triangle, factorized
+  // from h itself (SupernodalCholesky::FactorizeBlock).
+  double Factorize(const Eigen::SparseMatrix<double>& h, int begin, int size) {
     double max_diagonal = 0.0;
-    for (int i = 0; i < a.outerSize(); ++i) max_diagonal = std::max(max_diagonal, std::abs(a.coeff(i, i)));
+    for (int i = begin; i < begin + size; ++i) max_diagonal = std::max(max_diagonal, std::abs(h.coeff(i, i)));
     const double min_shift = 1e-7 * max_diagonal;
     shift_ = shift_ >= 10 * min_shift ? shift_ / 10 : 0.0;
-    const cholmod_sparse view = SymmetricView(a, StoredTriangle::kUpper);
     for (int attempt = 0;; ++attempt) {
-      if (llt_.Factorize(view, shift_)) return shift_;
+      if (llt_.FactorizeBlock(h, begin, size, shift_)) return shift_;
       if (attempt > 40) throw Error("Newton: cannot factorize the Hessian even with a large shift");
       shift_ = std::max(10 * shift_, min_shift);
     }
   }
   // Forgets the shift of earlier calls (the analysis stays).
   void ResetShift() { shift_ = 0.0; }
+  // Frees the factor's values until the next factorization (the analysis stays).
+  void ReleaseFactor() { llt_.ReleaseFactorValues(); }
   // Factorizes A itself; false if it is not positive definite.
-  bool TryFactorize(const Eigen::SparseMatrix<double>& a) {
-    return llt_.Factorize(SymmetricView(a, StoredTriangle::kUpper));
+  bool TryFactorize(const Eigen::SparseMatrix<double>& h, int begin, int size) {
+    return llt_.FactorizeBlock(h, begin, size);
   }
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const {
     Eigen::VectorXd x = b;
@@ -89,6 +100,26 @@ std::vector<int> OwnBlocks(const PathNewtonProblem& problem) {
   return blocks;
 }
 
+// True if the diagonal blocks [a, a + size) and [b, b + size) of the column-major `m`
+// store the same pattern (the row indices of each column, relative to the block),
+// that is, if m.block(a, a, size, size) and m.block(b, b, size, size) have the same
+// outer and inner index arrays. Reads the two blocks' columns once, copying nothing.
+bool SameBlockPattern(const Eigen::SparseMatrix<double>& m, int a, int b, int size) {
+  using Entry = Eigen::SparseMatrix<double>::InnerIterator;
+  for (int j = 0; j < size; ++j) {
+    Entry p(m, a + j), q(m, b + j);
+    while (p && p.row() < a) ++p;
+    while (q && q.row() < b) ++q;
+    for (;; ++p, ++q) {
+      const bool in_a = p && p.row() < a + size, in_b = q && q.row() < b + size;
+      if (in_a != in_b) return false;
+      if (!in_a) break;
+      if (p.row() - a != q.row() - b) return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 // (K = 2: one block; kBlockPcg then differs from kCholesky only where H is indefinite:
@@ -110,8 +141,9 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
   have_factors_ = false;
   if (solver_ == NewtonLinearSolver::kCholesky) {
     full_->Analyze(hessian);
-    if (!allow_shift) return full_->TryFactorize(hessian);
-    *shift = full_->Factorize(hessian);
+    const int n = static_cast<int>(hessian.rows());
+    if (!allow_shift) return full_->TryFactorize(hessian, 0, n);
+    *shift = full_->Factorize(hessian, 0, n);
     return true;
   }
   // The blocks are factorized concurrently on the problem's threads (BLAS then runs
@@ -122,18 +154,26 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
   const std::vector<int> mine = OwnBlocks(problem_);
   std::vector<double> shifts(mine.size(), 0.0);
   std::vector<std::exception_ptr> errors(mine.size());
-  std::atomic<bool> definite(true);
+  // (An analysis that failed is reported as the first block's failure, so that the
+  // processes agree on it below as on any other.)
+  if (!mine.empty()) errors[0] = AnalyzeBlocks(hessian, mine);
+  std::atomic<bool> definite(errors.empty() || !errors[0]);
+  // A refactorization overwrites every factor, each thread's first block while the
+  // other threads factorize theirs. The blocks a thread takes later give their old
+  // values up now and allocate new ones when their turn comes: at most the factors of
+  // the blocks started are allocated beside the threads' workspaces, as at the first
+  // factorization, not all of them (the same factors, ForEachOnThreads' round-robin).
+  const int threads = std::min<int>(problem_.num_threads(), static_cast<int>(mine.size()));
+  for (std::size_t i = std::max(threads, 0); i < mine.size(); ++i) blocks_[mine[i]]->ReleaseFactor();
   ForEachOnThreads(problem_.num_threads(), static_cast<int>(mine.size()), [&](int i) {
     if (!definite) return;
     const int b = mine[i];
     try {
       const int begin = problem_.block_offset(b), size = problem_.block_offset(b + 1) - begin;
-      const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
-      blocks_[b]->Analyze(block);
       if (!allow_shift) {
-        if (!blocks_[b]->TryFactorize(block)) definite = false;
+        if (!blocks_[b]->TryFactorize(hessian, begin, size)) definite = false;
       } else {
-        shifts[i] = blocks_[b]->Factorize(block);
+        shifts[i] = blocks_[b]->Factorize(hessian, begin, size);
       }
     } catch (...) {
       errors[i] = std::current_exception();
@@ -157,6 +197,52 @@ bool NewtonSystem::Factorize(const Eigen::SparseMatrix<double>& hessian, bool al
   for (double s : shifts) *shift = std::max(*shift, s);
   have_factors_ = true;
   return true;
+}
+
+std::exception_ptr NewtonSystem::AnalyzeBlocks(const Eigen::SparseMatrix<double>& hessian,
+                                               const std::vector<int>& mine) {
+  // The blocks to analyse, one per distinct pattern, and the others with the block
+  // whose analysis they copy.
+  std::vector<int> analysed;
+  std::vector<std::pair<int, int>> copies;
+  for (int b : mine) {
+    if (blocks_[b]->analyzed()) continue;
+    const int begin = problem_.block_offset(b), size = problem_.block_offset(b + 1) - begin;
+    int source = -1;
+    for (int a : analysed) {
+      if (problem_.block_offset(a + 1) - problem_.block_offset(a) == size &&
+          SameBlockPattern(hessian, problem_.block_offset(a), begin, size)) {
+        source = a;
+        break;
+      }
+    }
+    if (source < 0)
+      analysed.push_back(b);
+    else
+      copies.emplace_back(b, source);
+  }
+  std::vector<std::exception_ptr> errors(analysed.size());
+  ForEachOnThreads(problem_.num_threads(), static_cast<int>(analysed.size()), [&](int i) {
+    const int b = analysed[i];
+    try {
+      const int begin = problem_.block_offset(b), size = problem_.block_offset(b + 1) - begin;
+      const Eigen::SparseMatrix<double> block = hessian.block(begin, begin, size, size);
+      blocks_[b]->Analyze(block);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  });
+  symbolic_analyses_ += static_cast<int>(analysed.size());
+  for (const std::exception_ptr& error : errors)
+    if (error) return error;
+  // (Before any factorization: a copy reads the analysed factor, which the
+  // factorization then turns numeric.)
+  try {
+    for (const auto& [b, source] : copies) blocks_[b]->CopyAnalysis(*blocks_[source]);
+  } catch (...) {
+    return std::current_exception();
+  }
+  return nullptr;
 }
 
 void NewtonSystem::Reset() {

@@ -147,8 +147,8 @@ double PathNewtonProblem::Evaluate(const Path& path, Eigen::VectorXd* gradient, 
   const std::vector<ShapeSegment>& segments = shapes_.segments();
   const bool want_hessian = hessian != nullptr;
   const ElementOrder order = want_hessian ? ElementOrder::kHessian : ElementOrder::kGradient;
-  const Eigen::SparseMatrix<double>& pattern = assembly_.pattern();
-  if (want_hessian && hessian->nonZeros() != pattern.nonZeros()) *hessian = pattern;
+  const SparsePattern& pattern = assembly_.pattern();
+  if (want_hessian && hessian->nonZeros() != pattern.nonZeros()) pattern.Apply(hessian);  // values zeroed below
   const Eigen::Index nnz = pattern.nonZeros();
   const int threads = partition_.num_threads();
   double* values = want_hessian ? hessian->valuePtr() : nullptr;
@@ -561,6 +561,7 @@ void NewtonMinimizer::ComputeStep(NewtonStep* step) {
   if (pcg) cg_work_since_factorization_ += cg.iterations * system_->CgIterationWork(hessian_);
   if (reuse && !cg.reached && !cg.negative_curvature) {
     report_.seconds_factorization += SecondsSince(t_);
+    step->direction = Eigen::VectorXd();  // (solved again below: not kept beside the factorization)
     FactorizeHessian(step);
     t_ = Clock::now();
     step->direction = system_->Solve(hessian_, gradient_, step->forcing, unlimited, &cg);
