@@ -215,7 +215,7 @@ TEST(Extremes, TwoPiTwistOfAStiffShellConverges) {
   ASSERT_TRUE(report.converged) << report.message;
   ExpectHealthyPath(s.topology, path, material, "2 pi twist, eta = 1");
   const double scale = PathEulerLagrangeResidual(s.topology, RigidBlendPath(s.topology, s.a, s.b, 2), material);
-  EXPECT_LE(report.tolerance, std::max(InterpolationOptions().relative_tolerance * scale, 1e-8));
+  EXPECT_LE(report.tolerance, InterpolationOptions().relative_tolerance * scale);
   EXPECT_LE(report.el_residual, report.tolerance);
   EXPECT_GT(report.iterations, 0);
   EXPECT_LE(report.iterations + report.coarse_iterations, 300) << report.message;

@@ -7,19 +7,21 @@
 //
 // Per triangle f, the linear map F_f taking A's edges and unit normal onto B's is
 // split into rotation and stretch, F_f = R_f S_f (polar decomposition, det R_f = 1).
-// At t, F_f(t) = exp(t w_f) ((1 - t) I + t S_f), with w_f a rotation vector of R_f;
-// the shape's vertices are the least-squares fit of its edges to F_f(t) applied to A's
-// edges (each edge weighted by 1 / |edge in A|^2). The rotation vectors are unwrapped
-// across the mesh: from the least rotated triangle of each component outwards, each
-// triangle takes, of its rotation's vectors w + 2 pi k w / |w|, the one closest to its
-// already placed neighbour's. Turns beyond pi (a cylinder twisted by 2 pi: pi
-// halfway) are thus carried as turns.
+// At t, F_f(t) = R_f(t) ((1 - t) I + t S_f), and the shape's vertices are the
+// least-squares fit of its edges to F_f(t) applied to A's edges (each edge weighted by
+// 1 / |edge in A|^2). The rotations R_f(t) come from the turns between neighbouring
+// triangles in their own frames, R_g(t) = R_f(t) exp(t log(R_f^T R_g)) for each hinge
+// (least squares over 3 x 3 matrices, each component anchored at its least rotated
+// triangle s by exp(t log R_s), then the nearest rotations; linear rotation-invariant
+// coordinates, Lipman et al. 2005). The turns add up along the mesh, so turns beyond
+// pi (a cylinder twisted by 2 pi: pi halfway) are carried as turns.
 // Fixed vertices (mask, may be empty) are placed on the linear blend of A and B and
 // the rest fitted around them; without any, each component's centroid moves linearly
 // from A's to B's. At t = 0 and t = 1 the result is A and B (to rounding).
 //
 // Units: those of A and B. Cost: one sparse Cholesky factorization of the mesh's edge
-// Laplacian for all t, then one solve of 3 columns per shape; O(faces) for the maps.
+// Laplacian for all t and a few solves of 3 columns per shape; per shape one sparse
+// Cholesky of the rotations' system (3 unknowns per face, the faces' adjacency).
 #ifndef SHELLSPACE_RIGID_BLEND_H_
 #define SHELLSPACE_RIGID_BLEND_H_
 

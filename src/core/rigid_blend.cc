@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -73,20 +72,22 @@ class FaceRotations {
     for (const Hinge& h : topology.hinges)
       turn_.push_back(RotationVector(rotation[h.face0].transpose() * rotation[h.face1]));
     // One anchor per component (components through hinges).
-    std::vector<int> component(num_faces, -1);
+    std::vector<bool> reached(num_faces, false);
     std::vector<std::vector<int>> neighbours(num_faces);
     for (const Hinge& h : topology.hinges) neighbours[h.face0].push_back(h.face1), neighbours[h.face1].push_back(h.face0);
+    std::vector<double> angle(num_faces);
+    for (int f = 0; f < num_faces; ++f) angle[f] = RotationVector(rotation[f]).norm();
     for (int f = 0; f < num_faces; ++f) {
-      if (component[f] >= 0) continue;
+      if (reached[f]) continue;
       int anchor = f;
       std::vector<int> stack = {f};
-      component[f] = f;
+      reached[f] = true;
       while (!stack.empty()) {
         const int g = stack.back();
         stack.pop_back();
-        if (RotationVector(rotation[g]).norm() < RotationVector(rotation[anchor]).norm()) anchor = g;
+        if (angle[g] < angle[anchor]) anchor = g;
         for (int e : neighbours[g])
-          if (component[e] < 0) component[e] = f, stack.push_back(e);
+          if (!reached[e]) reached[e] = true, stack.push_back(e);
       }
       anchors_.push_back(anchor);
     }
@@ -151,7 +152,7 @@ Path RigidBlendPath(const Topology& topology, const Positions& a, const Position
   if (!fixed.empty() && static_cast<int>(fixed.size()) != n)
     throw Error("rigid blend: the fixed-vertex mask needs one entry per vertex");
 
-  // Per face: A's frame, the rotation vector and stretch of the map onto B's.
+  // Per face: the rotation and stretch of the map from A's frame onto B's.
   std::vector<Eigen::Matrix3d> rotation(num_faces), stretch(num_faces);
   for (int f = 0; f < num_faces; ++f) {
     if (!(TriangleArea(a, topology, f) > 0.0) || !(TriangleArea(b, topology, f) > 0.0))
