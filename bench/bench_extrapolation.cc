@@ -10,9 +10,11 @@
 //
 //   build/bench/bench_extrapolation [--benchmark_filter=...]
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -166,12 +168,56 @@ void BM_ShootFourStepsQuasiNewton(benchmark::State& state) {
   state.counters["seconds_per_step"] = seconds / static_cast<double>(state.iterations()) / kSteps;
 }
 
-// A shot with a large initial step on a shipped shape: data/face.obj subdivided once
-// (1-to-4 midpoints, 1.8k vertices), s_1 = s_0 + fraction (face_smile - face) with
+// The counters and label of a shot: seconds per shot and, summed over the steps,
+// iterations, factorizations and Krylov iterations; per step its solve and, with
+// multiresolution, each coarse level's and where the input level's solve started.
+void ReportShot(benchmark::State& state, const Topology& topology, const ShootingReport& report, double seconds) {
+  int iterations = 0, factorizations = 0, krylov = 0;
+  std::string label;
+  for (const ShootingStep& step : report.steps) {
+    iterations += step.solve.iterations;
+    factorizations += step.solve.factorizations;
+    krylov += step.solve.krylov_iterations;
+    char line[400];
+    std::snprintf(line, sizeof(line), "[%d it %d fact %d gmres %.3f s (eval %.3f linear %.3f)%s",
+                  step.solve.iterations, step.solve.factorizations, step.solve.krylov_iterations, step.solve.seconds,
+                  step.solve.seconds_derivatives, step.solve.seconds_linear_solves,
+                  step.solve.fallback.empty() ? "" : (" " + step.solve.fallback).c_str());
+    label += line;
+    for (std::size_t l = 1; l < step.solve.levels.size(); ++l) {
+      std::snprintf(line, sizeof(line), "; level %zu: %d vertices %d it %.3f s", l, step.solve.levels[l].vertices,
+                    step.solve.levels[l].iterations, step.solve.levels[l].seconds);
+      label += line;
+    }
+    if (!step.solve.levels.empty()) {
+      std::snprintf(line, sizeof(line), "; start |F| %.2g, predictor's %.2g", step.solve.start_residual,
+                    step.solve.initial_residual);
+      label += line;
+      label += step.solve.prolonged_start ? " (prolonged)" : "; " + step.solve.start_fallback;
+    }
+    if (step.solve.seconds_hierarchy > 0.0) {
+      std::snprintf(line, sizeof(line), "; hierarchy %.3f s", step.solve.seconds_hierarchy);
+      label += line;
+    }
+    label += "] ";
+  }
+  state.counters["vertices"] = topology.num_vertices;
+  state.counters["converged"] = report.converged;
+  state.counters["shot_s"] = seconds / static_cast<double>(state.iterations());
+  state.counters["iterations"] = iterations;
+  state.counters["factorizations"] = factorizations;
+  state.counters["krylov_iterations"] = krylov;
+  state.SetLabel(label);
+}
+
+// A shot with a large initial step on a shipped shape: data/cylinder.obj subdivided
+// once (1-to-4 midpoints, 2112 vertices), s_1 = s_0 + fraction (twisted - s_0) with
 // fraction = range(0) / 100, 3 steps, eta = 1e-3. The steps grow along the shot; the
-// largest are beyond the quasi-Newton chord iteration's reach. Counters per shot:
-// seconds, and summed over the steps: iterations, factorizations, Krylov iterations.
-void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver, HessianSource jacobian_source) {
+// largest are beyond the quasi-Newton chord iteration's reach.
+// With `levels`, state.range(1) is ExtrapolationOptions::levels (the cylinder is a
+// midpoint subdivision: its second level is the exact coarse mesh); otherwise 1.
+void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver, HessianSource jacobian_source,
+                       bool levels = false) {
   static const auto shipped = [] {
     const Shape face = LoadShape(std::string(SHELLSPACE_DATA_DIR) + "/cylinder.obj");
     const Positions smile = LoadCompatiblePositions(std::string(SHELLSPACE_DATA_DIR) + "/cylinder_twisted.obj", face.topology);
@@ -183,6 +229,7 @@ void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver, Hess
   ExtrapolationOptions options;
   options.solver = solver;
   options.jacobian_source = jacobian_source;
+  options.levels = levels ? static_cast<int>(state.range(1)) : 1;
   const Material material{1.0, 1.0, 1e-3};
   ShootingReport report;
   double seconds = 0.0;
@@ -191,30 +238,44 @@ void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver, Hess
     benchmark::DoNotOptimize(path.back().data());
     seconds += report.seconds;
   }
-  int iterations = 0, factorizations = 0, krylov = 0;
-  std::string label;
-  for (const ShootingStep& step : report.steps) {
-    iterations += step.solve.iterations;
-    factorizations += step.solve.factorizations;
-    krylov += step.solve.krylov_iterations;
-    char line[400];
-    std::snprintf(line, sizeof(line), "[%d it %d fact %d gmres %.3f s (eval %.3f linear %.3f)%s] ",
-                  step.solve.iterations, step.solve.factorizations, step.solve.krylov_iterations, step.solve.seconds,
-                  step.solve.seconds_derivatives, step.solve.seconds_linear_solves,
-                  step.solve.fallback.empty() ? "" : (" " + step.solve.fallback).c_str());
-    label += line;
+  ReportShot(state, shipped.topology, report, seconds);
+}
+
+// Multiresolution on a large mesh: the faces subdivided once (28273 vertices; the
+// exact subdivision level of 7118 below), s_1 = s_0 + fraction (smile - neutral),
+// fraction = range(0) / 100, eta = 1e-3 / 3, boundary free, 3 steps, levels =
+// range(1). The rows alternate single level and multiresolution so that both see the
+// same load.
+void BM_ShootFacesSubdivided(benchmark::State& state) {
+  static const auto faces = []() -> std::unique_ptr<SubdividedShapes> {
+    const Scene& s = GetScene();
+    if (!s.present) return nullptr;
+    return std::make_unique<SubdividedShapes>(SubdivideMidpoint(s.topology, {s.s0, s.s0 + 10.0 * (s.s1 - s.s0)}, 1));
+  }();
+  if (!faces) {
+    state.SkipWithError("../shared/data/faces absent (neutral.ply, smile.ply): nothing to measure");
+    return;
   }
-  state.counters["vertices"] = shipped.topology.num_vertices;
-  state.counters["converged"] = report.converged;
-  state.counters["shot_s"] = seconds / static_cast<double>(state.iterations());
-  state.counters["iterations"] = iterations;
-  state.counters["factorizations"] = factorizations;
-  state.counters["krylov_iterations"] = krylov;
-  state.SetLabel(label);
+  const Positions& s0 = faces->shapes[0];
+  const Positions s1 = s0 + state.range(0) / 100.0 * (faces->shapes[1] - s0);
+  ExtrapolationOptions options;
+  options.levels = static_cast<int>(state.range(1));
+  ShootingReport report;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const Path path = Shoot(faces->topology, s0, s1, 3, GetScene().material, options, &report);
+    benchmark::DoNotOptimize(path.back().data());
+    seconds += report.seconds;
+  }
+  ReportShot(state, faces->topology, report, seconds);
 }
 
 BENCHMARK_CAPTURE(BM_ShootLargeStep, quasi_newton, ExtrapolationSolver::kQuasiNewton, HessianSource::kHandDerived)
     ->Arg(10)->Arg(25)->Arg(30)->Arg(35)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_ShootLargeStep, quasi_newton_levels, ExtrapolationSolver::kQuasiNewton,
+                  HessianSource::kHandDerived, true)
+    ->Args({10, 1})->Args({10, 2})->Args({30, 1})->Args({30, 2})->Args({35, 1})->Args({35, 2})
+    ->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_ShootLargeStep, quasi_newton_nested_jets, ExtrapolationSolver::kQuasiNewton,
                   HessianSource::kAutodiff)
     ->Arg(30)->Arg(35)->Unit(benchmark::kMillisecond)->Iterations(2);
@@ -222,6 +283,8 @@ BENCHMARK_CAPTURE(BM_ShootLargeStep, lu, ExtrapolationSolver::kNewtonLU, Hessian
     ->Arg(10)->Arg(25)->Arg(30)->Arg(35)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_ShootLargeStep, lu_nested_jets, ExtrapolationSolver::kNewtonLU, HessianSource::kAutodiff)
     ->Arg(30)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_ShootFacesSubdivided)
+    ->Args({10, 1})->Args({10, 2})->Args({20, 1})->Args({20, 2})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_StepQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_ShootFourStepsQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_StepNewtonLU)->Unit(benchmark::kMillisecond)->Iterations(5);

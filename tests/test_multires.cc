@@ -1,5 +1,6 @@
 // Prolongation between the levels of a mesh hierarchy and multiresolution
-// interpolation (src/multires/), on hierarchies made by midpoint subdivision.
+// interpolation and extrapolation (src/multires/, calculus/extrapolation.cc), on
+// hierarchies made by midpoint subdivision.
 #include <cmath>
 #include <random>
 
@@ -7,8 +8,10 @@
 
 #include "multires/multires_interpolation.h"
 #include "multires/prolongation.h"
+#include "shellspace/extrapolation.h"
 #include "shellspace/interpolation.h"
 #include "shellspace/procedural.h"
+#include "shellspace/shape.h"
 #include "shellspace/subdivision.h"
 #include "shellspace/vertex_selection.h"
 #include "test_util.h"
@@ -240,6 +243,124 @@ TEST(MultiresInterpolation, AutomaticLevels) {
   EXPECT_EQ(AutomaticLevels(InterpolationOptions::kMultiresolutionMinVertices - 1), 1);
   EXPECT_EQ(AutomaticLevels(InterpolationOptions::kMultiresolutionMinVertices), 2);
   EXPECT_EQ(AutomaticLevels(114000), 3);
+}
+
+
+// A multiresolution shot: every step's root satisfies the fine step's equation to the
+// fine stopping rule (|F|_inf at the returned shapes, evaluated afresh, below the
+// tolerance, which is the single-level shot's: 1e-12 |F(predictor)|_inf or the
+// rounding floor) and, the start moved onto the predictor's gauge, is the single-level
+// shot's shape (the roots differ by what the rule allows: |M^{-1}| times the
+// tolerance; the bound 1e-7 leaves |M^{-1}| up to ~1e4 here). Returns the
+// multiresolution shot's report.
+ShootingReport ExpectSameShot(const Topology& topology, const Positions& s0, const Positions& s1, int levels,
+                              const Material& material) {
+  ExtrapolationOptions options;
+  options.levels = 1;
+  ShootingReport single_report, multi_report;
+  const Path single = Shoot(topology, s0, s1, 3, material, options, &single_report);
+  options.levels = levels;
+  const Path multi = Shoot(topology, s0, s1, 3, material, options, &multi_report);
+  EXPECT_TRUE(single_report.converged) << single_report.message;
+  EXPECT_TRUE(multi_report.converged) << multi_report.message;
+  if (multi.size() != single.size() || !multi_report.converged) {
+    ADD_FAILURE() << "shots of different lengths";
+    return multi_report;
+  }
+  EXPECT_GT(multi_report.steps[0].solve.seconds_hierarchy, 0.0);
+  for (std::size_t k = 2; k < multi.size(); ++k) {
+    SCOPED_TRACE("s_" + std::to_string(k));
+    const ExtrapolationReport& step = multi_report.steps[k - 2].solve;
+    const ExtrapolationReport& alone = single_report.steps[k - 2].solve;
+    EXPECT_TRUE(alone.levels.empty());
+    EXPECT_EQ(static_cast<int>(step.levels.size()), levels);
+    if (static_cast<int>(step.levels.size()) != levels) continue;
+    for (int l = 1; l < levels; ++l) {
+      EXPECT_TRUE(step.levels[l].converged);
+      EXPECT_LT(step.levels[l].vertices, step.levels[l - 1].vertices);
+    }
+    EXPECT_EQ(step.levels[0].vertices, topology.num_vertices);
+    EXPECT_EQ(step.levels[0].iterations, step.iterations);
+    EXPECT_EQ(step.prolonged_start, step.start_fallback.empty());
+    EXPECT_EQ(step.prolonged_start, step.start_residual < step.initial_residual);
+    EXPECT_NEAR(step.initial_residual, alone.initial_residual, 1e-6 * alone.initial_residual);
+    const ExtrapolationSystem system =
+        EvaluateExtrapolationSystem(topology, multi[k - 2], multi[k - 1], multi[k], material, false);
+    EXPECT_LE(system.residual.lpNorm<Eigen::Infinity>(), step.tolerance);
+    EXPECT_LE(step.tolerance, std::max(1e-12 * alone.initial_residual, alone.rounding_floor) * 1.01);
+    EXPECT_LT(MaxDifference(multi[k], single[k]), 1e-7);
+  }
+  return multi_report;
+}
+
+// The shipped cylinder subdivided once (2112 vertices) and a tenth of its twist: the
+// exact subdivision level (544 vertices) below it; the prolonged start has a smaller
+// residual than the predictor, and the fine solve starts there.
+TEST(MultiresExtrapolation, ShotFromTheProlongedStartEqualsSingleLevel) {
+  const Shape cylinder = LoadShape(testing::DataPath("cylinder.obj"));
+  const Positions twisted = LoadCompatiblePositions(testing::DataPath("cylinder_twisted.obj"), cylinder.topology);
+  const SubdividedShapes fine = SubdivideMidpoint(cylinder.topology, {cylinder.positions, twisted}, 1);
+  const Positions s1 = fine.shapes[0] + 0.1 * (fine.shapes[1] - fine.shapes[0]);
+  const ShootingReport report = ExpectSameShot(fine.topology, fine.shapes[0], s1, 2, Material{1.0, 1.0, 1e-3});
+  for (const ShootingStep& step : report.steps) {
+    EXPECT_TRUE(step.solve.prolonged_start) << "s_" << step.shape << ": " << step.solve.start_fallback;
+    ASSERT_EQ(step.solve.levels.size(), 2u);
+    EXPECT_EQ(step.solve.levels[1].vertices, cylinder.topology.num_vertices);
+  }
+}
+
+// A plate subdivided twice, both shapes subdivided: the two exact subdivision levels.
+TEST(MultiresExtrapolation, ShotOnThreeSubdivisionLevelsEqualsSingleLevel) {
+  const TriangleMesh plate = MakePlate(10, 10);
+  const Topology coarse = Topology::FromFaces(plate.faces, plate.vertices.rows());
+  const SubdividedShapes fine = SubdivideMidpoint(coarse, {plate.vertices, BendPlate(plate.vertices, 0.3, 0.1)}, 2);
+  const ShootingReport report = ExpectSameShot(fine.topology, fine.shapes[0], fine.shapes[1], 3, Material{1.0, 1.0, 1e-2});
+  for (const ShootingStep& step : report.steps)
+    if (step.solve.levels.size() == 3u) EXPECT_EQ(step.solve.levels[2].vertices, coarse.num_vertices);
+}
+
+// A plate subdivided and then bent a little: decimated coarse level, whose prolonged
+// start has a larger residual than the predictor's (the extension adds membrane
+// strain the thin plate resists). Every step falls back to the predictor and says so,
+// and the shot is the single-level one bit for bit.
+TEST(MultiresExtrapolation, WorseProlongedStartFallsBackToThePredictor) {
+  const PlatePair pair = MakePlatePair(12, 1);
+  const Positions s1 = BendPlate(pair.a, 0.3, 0.1);
+  const Material material{1.0, 1.0, 1e-2};
+  const ShootingReport report = ExpectSameShot(pair.fine, pair.a, s1, 2, material);
+  for (const ShootingStep& step : report.steps) {
+    EXPECT_FALSE(step.solve.prolonged_start);
+    EXPECT_NE(step.solve.start_fallback.find("is not below the predictor's"), std::string::npos)
+        << step.solve.start_fallback;
+  }
+  ExtrapolationOptions options;
+  options.levels = 1;
+  const Path single = Shoot(pair.fine, pair.a, s1, 3, material, options);
+  options.levels = 2;
+  const Path multi = Shoot(pair.fine, pair.a, s1, 3, material, options);
+  ASSERT_EQ(multi.size(), single.size());
+  for (std::size_t k = 0; k < single.size(); ++k) EXPECT_TRUE(multi[k] == single[k]) << "s_" << k;
+}
+
+// levels = 1 is the single-level step, and so is automatic, bit for bit; a hierarchy
+// that cannot have a second level (too few vertices) is one too.
+TEST(MultiresExtrapolation, OneLevelIsTheSingleLevelStep) {
+  const PlatePair pair = MakePlatePair(6, 1);
+  const Positions s1 = BendPlate(pair.a, 0.3, 0.1);
+  ExtrapolationOptions options;
+  options.levels = 1;
+  ShootingReport one_report, other_report;
+  const Path one = Shoot(pair.fine, pair.a, s1, 2, Material(), options, &one_report);
+  for (const int levels : {InterpolationOptions::kAutomaticLevels, 2}) {
+    options.levels = levels;
+    const Path other = Shoot(pair.fine, pair.a, s1, 2, Material(), options, &other_report);
+    ASSERT_EQ(other.size(), one.size());
+    for (std::size_t k = 0; k < one.size(); ++k) EXPECT_TRUE(other[k] == one[k]) << "levels " << levels;
+    EXPECT_TRUE(other_report.steps[0].solve.levels.empty());
+  }
+  options.levels = 0;
+  EXPECT_NE(testing::ErrorOf([&] { Shoot(pair.fine, pair.a, s1, 2, Material(), options); }).find("levels"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -116,6 +116,25 @@ struct ExtrapolationOptions {
   // more than one, OpenBLAS is held at one thread during a step, as for interpolation
   // (InterpolationOptions).
   int num_threads = DefaultNumThreads();
+  // Multiresolution (docs/solvers.md): the number of mesh levels, as
+  // InterpolationOptions::levels (1: the input mesh alone). With L > 1 an Extrapolator
+  // builds the mesh hierarchy (BuildMeshHierarchy with L levels) of the pair of its
+  // first step (Shoot, Exponential: s_0 and s_1) and keeps it, with one coarse
+  // Extrapolator per level, for its later steps. Each step restricts s_{k-1} and s_k
+  // to every level (so the coarse problems are the fine one's, not an independent
+  // coarse path), solves the coarsest step from its predictor and each finer one from
+  // its own linear predictor 2 s_k - s_{k-1} plus the coarser level's correction of the
+  // coarser predictor, extended to it (multires/prolongation.h; the predictor carries
+  // the fine detail), coarse levels to a relative tolerance of 1e-6 (or the requested
+  // one where looser). The input level's step starts there, moved rigidly onto the
+  // predictor's gauge, if its |F|_inf is below the predictor's, else from the predictor
+  // (ExtrapolationReport::start_fallback says why); its stopping rule is the
+  // single-level one (relative to |F(predictor)|_inf), so the result is the fine step's
+  // root to the same tolerance. kAutomaticLevels is 1 on every mesh: a good start
+  // saves the chord iteration only a few of its iterations (each cuts the residual by
+  // a roughly constant factor, whatever the start), fewer than the coarse steps cost
+  // (docs/solvers.md has the measurements).
+  int levels = InterpolationOptions::kAutomaticLevels;
   // Shooting only: called once per extrapolation step with a one-line message
   // (nullptr: silent).
   std::function<void(const std::string&)> progress;
@@ -147,6 +166,26 @@ struct ExtrapolationReport {
   double seconds = 0.0;
   double seconds_derivatives = 0.0;
   double seconds_linear_solves = 0.0;
+  // Multiresolution: one entry per level, levels[0] the input mesh's step (the rest
+  // coarser, as in MeshHierarchy; a coarse level not reached, after a coarser one
+  // failed, has no iterations and converged false); a single-level step has none. The
+  // fields above are the input level's step.
+  struct Level {
+    int vertices = 0;
+    int iterations = 0;
+    double residual = 0.0;   // |F|_inf at the level's root
+    double tolerance = 0.0;
+    bool converged = false;
+    double seconds = 0.0;    // the level's restriction, prolongation and solve
+  };
+  std::vector<Level> levels;
+  // Multiresolution: whether the input level's step started from the prolonged coarse
+  // root, and if not why (a coarse step failed, or the prolonged start's |F|_inf was
+  // not below the predictor's).
+  bool prolonged_start = false;
+  std::string start_fallback;
+  double start_residual = 0.0;  // |F|_inf where the solve started
+  double seconds_hierarchy = 0.0;  // building the hierarchy (the first step only)
 };
 
 // s_{k+1} from s_{k-1} = `previous` and s_k = `current`. Throws shellspace::Error for

@@ -5,12 +5,14 @@
 #include "shellspace/extrapolation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 
 #include "calculus/extrapolation_ceres.h"
@@ -20,6 +22,8 @@
 #include "model/model_reduction.h"
 #include "model/system_evaluator.h"
 #include "model/system_structure.h"
+#include "multires/prolongation.h"
+#include "shellspace/mesh_hierarchy.h"
 #include "shellspace/gauge.h"
 #include "shellspace/metric.h"
 #include "solvers/anderson.h"
@@ -57,13 +61,54 @@ void CheckOptions(const Topology& topology, const ExtrapolationOptions& options)
     throw Error("extrapolation: tolerances must be finite and >= 0");
   if (options.max_iterations < 1) throw Error("extrapolation: max_iterations must be >= 1");
   if (options.max_quasi_newton_iterations < 0) throw Error("extrapolation: max_quasi_newton_iterations must be >= 0");
+  if (options.levels < 1 && options.levels != InterpolationOptions::kAutomaticLevels)
+    throw Error("extrapolation: levels must be >= 1 or automatic, got " + std::to_string(options.levels));
 }
 
-// One step with a prepared structure (shared by shooting).
+// `start` moved rigidly, per mesh component, onto the gauge `dofs` chose on the
+// predictor (A onto A, B onto the line AB, C into the plane ABC, as gauge.h's
+// construction), then every constrained vertex projected onto its subspace through
+// the predictor (which also places fixed vertices where the predictor has them), so
+// that the solve from it reaches the root the predictor's gauge selects.
+Positions OntoGauge(const Topology& topology, const VertexDofs& dofs, const Positions& predictor,
+                    const Positions& start) {
+  Positions out = start;
+  for (int component = 0; component < static_cast<int>(dofs.gauge_vertices.size()); ++component) {
+    const std::array<int, 3>& abc = dofs.gauge_vertices[component];
+    if (abc[0] < 0 || abc[1] < 0 || abc[2] < 0) continue;
+    const Eigen::Vector3d pa = predictor.row(abc[0]).transpose(), sa = start.row(abc[0]).transpose();
+    const Eigen::Vector3d pb = predictor.row(abc[1]).transpose() - pa, sb = start.row(abc[1]).transpose() - sa;
+    const Eigen::Vector3d pc = predictor.row(abc[2]).transpose() - pa, sc = start.row(abc[2]).transpose() - sa;
+    const Eigen::Matrix3d turn = Eigen::Quaterniond::FromTwoVectors(sb, pb).toRotationMatrix();
+    // About the line AB: the components of C across it onto each other.
+    const Eigen::Vector3d axis = pb.normalized();
+    const Eigen::Vector3d from = turn * sc - axis.dot(turn * sc) * axis, to = pc - axis.dot(pc) * axis;
+    const double angle = std::atan2(axis.dot(from.cross(to)), from.dot(to));
+    const Eigen::Matrix3d rotation = Eigen::AngleAxisd(angle, axis).toRotationMatrix() * turn;
+    if (!rotation.allFinite()) continue;
+    for (int v = 0; v < topology.num_vertices; ++v)
+      if (topology.vertex_component[v] == component)
+        out.row(v) = (pa + rotation * (start.row(v).transpose() - sa)).transpose();
+  }
+  for (int v = 0; v < topology.num_vertices; ++v)
+    if (dofs.dims[v] < 3) {
+      const Eigen::Vector3d y = predictor.row(v).transpose(), offset = out.row(v).transpose() - y;
+      Eigen::Vector3d x = y;
+      for (int i = 0; i < dofs.dims[v]; ++i) x += dofs.basis[v].col(i).dot(offset) * dofs.basis[v].col(i);
+      out.row(v) = x.transpose();
+    }
+  return out;
+}
+
+// One step with a prepared structure (shared by shooting), from the predictor or, if
+// `start` is given and its |F|_inf is below the predictor's, from `start` moved onto
+// the predictor's gauge (OntoGauge); `start_fallback` says why a given start was not
+// used where the caller already knows (a coarse level failed: start is null).
 Positions Step(const Topology& topology, const SystemStructure& structure, MetricFactorization* cholesky,
                const Positions& previous, const Positions& current, const Material& material,
-               const ExtrapolationOptions& options, ExtrapolationReport* report) {
-  const auto start = Clock::now();
+               const ExtrapolationOptions& options, ExtrapolationReport* report, const Positions* start = nullptr,
+               const std::string& start_fallback = "") {
+  const auto start_time = Clock::now();
   *report = ExtrapolationReport();
   SystemEvaluator evaluator(&structure, material, options.num_threads, options.jacobian_source);
   evaluator.SetStep(previous, current);
@@ -90,6 +135,27 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
   report->residual_history.push_back(report->residual);
   report->tolerance = std::max(options.relative_tolerance * report->initial_residual, options.absolute_tolerance);
   const VertexDofs dofs = ChooseVertexDofs(topology, y, options.fixed.mask);
+  report->start_fallback = start_fallback;
+  if (start) {
+    Positions aligned = OntoGauge(topology, dofs, y, *start);
+    const bool finite = aligned.allFinite() && evaluator.Evaluate(aligned.data(), false);
+    const double residual =
+        finite ? internal::ResidualNorm(evaluator.residual(), options.fixed.mask) : std::nan("");
+    if (finite && residual < report->residual) {
+      y = std::move(aligned);
+      report->residual = residual;
+      report->residual_history.push_back(residual);
+      report->prolonged_start = true;
+    } else {
+      char line[160];
+      std::snprintf(line, sizeof(line), "the prolonged start's |F|_inf %.3g is not below the predictor's %.3g",
+                    residual, report->residual);
+      report->start_fallback = line;
+      // The solvers take F as evaluated at their start.
+      evaluator.Evaluate(y.data(), false);
+    }
+  }
+  report->start_residual = report->residual;
   if (report->residual <= report->tolerance) {
     report->converged = true;
     report->termination = Termination::kConverged;
@@ -119,7 +185,7 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
       report->residual > std::max(options.relative_tolerance * report->initial_residual, options.absolute_tolerance))
     report->termination = Termination::kRoundingFloor;
   report->seconds_derivatives = evaluator.seconds();
-  report->seconds = SecondsSince(start);
+  report->seconds = SecondsSince(start_time);
   return y;
 }
 
@@ -144,14 +210,134 @@ struct Extrapolator::Impl {
         structure(topology, model),
         cholesky(internal::CholeskyOrderingOf(options.ordering == FillOrdering::kAutomatic ? FillOrdering::kMetis
                                                                                          : options.ordering),
-                 options.num_threads) {}
+                 options.num_threads),
+        levels(options.levels == InterpolationOptions::kAutomaticLevels ? 1 : options.levels) {}
+  ~Impl();
+  Positions Solve(const Positions& previous, const Positions& current, ExtrapolationReport* report,
+                  const Positions* start = nullptr, const std::string& start_fallback = "") {
+    return shellspace::Step(topology, structure, &cholesky, previous, current, material, options, report, start,
+                            start_fallback);
+  }
+  // The hierarchy of (previous, current) and the coarse levels' extrapolators.
+  void BuildHierarchy(const Positions& previous, const Positions& current);
+  Positions MultiresolutionStep(const Positions& previous, const Positions& current, ExtrapolationReport* report);
+  // The start on `level` from the next coarser level's root: the linear predictor
+  // 2 s_k - s_{k-1} plus the coarse root's correction of the coarse linear predictor,
+  // extended to this level (Prolongation::Extend). The predictor carries the fine
+  // detail, the coarse step corrects its smooth part.
+  Positions Corrected(int level, const Positions& previous, const Positions& current, const Positions& coarse_root,
+                      const Positions& coarse_previous, const Positions& coarse_current) const;
+
   const Topology& topology;
   Material material;
   ExtrapolationOptions options;
   internal::ActiveModel model;
   SystemStructure structure;
   MetricFactorization cholesky;
+  int levels;  // options.levels resolved
+  struct Multiresolution;
+  std::unique_ptr<Multiresolution> multiresolution;  // built at the first step
 };
+
+struct Extrapolator::Impl::Multiresolution {
+  // The levels' topologies, which the members below refer to (shapes dropped).
+  MeshHierarchy hierarchy;
+  // prolongations[l]: from level l + 1 to level l.
+  std::vector<std::unique_ptr<internal::Prolongation>> prolongations;
+  // coarse[l] for l >= 1 (coarse[0] empty: the input level is the Impl itself).
+  std::vector<std::unique_ptr<Impl>> coarse;
+  double seconds = 0.0;  // building all of it
+};
+
+Extrapolator::Impl::~Impl() = default;
+
+void Extrapolator::Impl::BuildHierarchy(const Positions& previous, const Positions& current) {
+  const auto start = Clock::now();
+  multiresolution = std::make_unique<Multiresolution>();
+  Multiresolution& m = *multiresolution;
+  HierarchyOptions hierarchy_options;
+  hierarchy_options.num_levels = levels;
+  m.hierarchy = BuildMeshHierarchy(topology, {previous, current}, options.fixed, hierarchy_options);
+  const int num_levels = static_cast<int>(m.hierarchy.levels.size());
+  m.coarse.resize(num_levels);
+  for (int l = 0; l + 1 < num_levels; ++l)
+    m.prolongations.push_back(std::make_unique<internal::Prolongation>(
+        m.hierarchy.levels[l].topology, m.hierarchy.levels[l + 1], m.hierarchy.levels[l].shapes[0]));
+  for (int l = 1; l < num_levels; ++l) {
+    ExtrapolationOptions coarse = options;
+    coarse.levels = 1;
+    coarse.fixed = m.hierarchy.levels[l].fixed;
+    coarse.relative_tolerance = std::max(options.relative_tolerance, internal::kCoarseLevelRelativeTolerance);
+    coarse.progress = nullptr;
+    m.coarse[l] = std::make_unique<Impl>(m.hierarchy.levels[l].topology, material, coarse);
+  }
+  for (MeshLevel& level : m.hierarchy.levels) std::vector<Positions>().swap(level.shapes);
+  m.seconds = SecondsSince(start);
+}
+
+Positions Extrapolator::Impl::Corrected(int level, const Positions& previous, const Positions& current,
+                                        const Positions& coarse_root, const Positions& coarse_previous,
+                                        const Positions& coarse_current) const {
+  const Positions coarse_correction = coarse_root - (2.0 * coarse_current - coarse_previous);
+  return 2.0 * current - previous + multiresolution->prolongations[level]->Extend(coarse_correction);
+}
+
+Positions Extrapolator::Impl::MultiresolutionStep(const Positions& previous, const Positions& current,
+                                                  ExtrapolationReport* report) {
+  const auto start = Clock::now();
+  Multiresolution& m = *multiresolution;
+  const int num_levels = static_cast<int>(m.hierarchy.levels.size());
+  std::vector<ExtrapolationReport::Level> entries(num_levels);
+  // s_{k-1} and s_k on every level: the restrictions of the fine ones.
+  std::vector<Positions> previous_on(num_levels), current_on(num_levels);
+  for (int l = 1; l < num_levels; ++l) {
+    previous_on[l] = m.prolongations[l - 1]->Restrict(l == 1 ? previous : previous_on[l - 1]);
+    current_on[l] = m.prolongations[l - 1]->Restrict(l == 1 ? current : current_on[l - 1]);
+  }
+  Positions root;
+  std::string failure;
+  for (int l = num_levels - 1; l >= 1 && failure.empty(); --l) {
+    const auto level_start = Clock::now();
+    ExtrapolationReport::Level& entry = entries[l];
+    entry.vertices = m.hierarchy.levels[l].topology.num_vertices;
+    const std::string where = "level " + std::to_string(num_levels - l) + " of " + std::to_string(num_levels) + " (" +
+                              std::to_string(entry.vertices) + " vertices)";
+    try {
+      Positions from;
+      if (root.size() > 0) from = Corrected(l, previous_on[l], current_on[l], root, previous_on[l + 1], current_on[l + 1]);
+      ExtrapolationReport r;
+      Positions next = m.coarse[l]->Solve(previous_on[l], current_on[l], &r, root.size() > 0 ? &from : nullptr);
+      entry.iterations = r.iterations;
+      entry.residual = r.residual;
+      entry.tolerance = r.tolerance;
+      entry.converged = r.converged;
+      if (r.converged)
+        root = std::move(next);
+      else
+        failure = where + " did not converge: " + r.message;
+    } catch (const Error& error) {
+      failure = where + ": " + error.what();
+    }
+    entry.seconds = SecondsSince(level_start);
+  }
+  const auto fine_start = Clock::now();
+  Positions next;
+  if (failure.empty()) {
+    const Positions from = Corrected(0, previous, current, root, previous_on[1], current_on[1]);
+    next = Solve(previous, current, report, &from);
+  } else {
+    next = Solve(previous, current, report, nullptr, failure);
+  }
+  entries[0].vertices = topology.num_vertices;
+  entries[0].iterations = report->iterations;
+  entries[0].residual = report->residual;
+  entries[0].tolerance = report->tolerance;
+  entries[0].converged = report->converged;
+  entries[0].seconds = SecondsSince(fine_start);
+  report->levels = std::move(entries);
+  report->seconds = SecondsSince(start);
+  return next;
+}
 
 Extrapolator::Extrapolator(const Topology& topology, const Material& material, const ExtrapolationOptions& options)
     : impl_(std::make_unique<Impl>(topology, material, options)) {}
@@ -176,9 +362,19 @@ Positions Extrapolator::Step(const Positions& previous, const Positions& current
   CheckShape(impl_->topology, previous, "s_{k-1}");
   CheckShape(impl_->topology, current, "s_k");
   ExtrapolationReport local;
+  ExtrapolationReport* out = report ? report : &local;
   internal::SerialBlas serial_blas(impl_->options.num_threads);
-  return shellspace::Step(impl_->topology, impl_->structure, &impl_->cholesky, previous, current, impl_->material,
-                          impl_->options, report ? report : &local);
+  double seconds_hierarchy = 0.0;
+  if (impl_->levels > 1 && !impl_->multiresolution) {
+    impl_->BuildHierarchy(previous, current);
+    seconds_hierarchy = impl_->multiresolution->seconds;
+  }
+  if (!impl_->multiresolution || impl_->multiresolution->hierarchy.levels.size() < 2)
+    return impl_->Solve(previous, current, out);
+  Positions next = impl_->MultiresolutionStep(previous, current, out);
+  out->seconds_hierarchy = seconds_hierarchy;
+  out->seconds += seconds_hierarchy;
+  return next;
 }
 
 Positions ExtrapolateStep(const Topology& topology, const Positions& previous, const Positions& current,

@@ -11,14 +11,6 @@
 
 namespace shellspace {
 namespace internal {
-namespace {
-
-// A coarse level's geodesic only seeds the next finer solve, which corrects the
-// prolonged path anyway: a tighter coarse solve costs more than it saves there.
-constexpr double kCoarseLevelRelativeTolerance = 1e-6;
-
-}  // namespace
-
 Path InterpolateOnHierarchy(MeshHierarchy hierarchy, int num_steps, const Material& material,
                             const InterpolationOptions& options, InterpolationReport* report,
                             DetailTransfer transfer) {

@@ -41,6 +41,11 @@ namespace internal {
 
 class SupernodalCholesky;
 
+// A coarse level's solution only seeds the next finer solve, which corrects the
+// prolonged start anyway: a tighter coarse solve costs more than it saves there
+// (multiresolution interpolation and extrapolation).
+constexpr double kCoarseLevelRelativeTolerance = 1e-6;
+
 // What Prolong adds to the base: nothing, the end shapes' details blended in global
 // coordinates, or blended in the local frames of the bases (the default).
 enum class DetailTransfer { kNone, kGlobal, kLocalFrames };
