@@ -209,5 +209,50 @@ TEST(Cli, InterpolateLevels) {
   EXPECT_NE(bad.err.find("levels"), std::string::npos) << bad.err;
 }
 
+
+TEST(Cli, ExtrapolateLevels) {
+  for (const char* bad : {"0", "13", "two", ""}) {
+    const ToolRun run = RunTool(std::string("extrapolate --steps 1 --levels '") + bad + "'");
+    EXPECT_NE(run.exit_code, 0) << bad;
+    EXPECT_EQ(CountLines(run.err), 1) << bad << ": " << run.err;
+    EXPECT_NE(run.err.find("--levels"), std::string::npos) << bad << ": " << run.err;
+    EXPECT_TRUE(run.out.empty()) << bad;
+  }
+  // The shipped plate (441 vertices) and a tenth of its bump, two levels (the second
+  // decimated): every step's root to the single-level tolerance, a report per level.
+  const std::string scene = testing::TempDir() + "/extrapolate_levels.json";
+  nlohmann::json written = {{"task", "extrapolate"},
+                            {"shapes", {testing::DataPath("plate.obj"), testing::DataPath("plate_bump.obj")}},
+                            {"first_step", 0.1},
+                            {"steps", 2},
+                            {"solver", {{"levels", 2}}}};
+  std::ofstream(scene) << written.dump();
+  const nlohmann::json two = testing::RunToolJson("run " + scene);
+  written["solver"]["levels"] = 1;
+  std::ofstream(scene) << written.dump();
+  const nlohmann::json one = testing::RunToolJson("run " + scene);
+  ASSERT_FALSE(one.empty() || two.empty());
+  EXPECT_TRUE(two.at("converged").get<bool>());
+  ASSERT_EQ(two.at("steps").size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const nlohmann::json& step = two.at("steps")[k];
+    EXPECT_FALSE(one.at("steps")[k].contains("levels"));
+    ASSERT_TRUE(step.contains("levels"));
+    ASSERT_EQ(step.at("levels").size(), 2u);
+    EXPECT_EQ(step.at("levels")[0].at("vertices").get<int>(), 441);
+    EXPECT_LT(step.at("levels")[1].at("vertices").get<int>(), 441);
+    EXPECT_LE(step.at("residual").get<double>(), step.at("tolerance").get<double>());
+    EXPECT_EQ(step.at("prolonged_start").get<bool>(), step.at("start_fallback").get<std::string>().empty());
+    EXPECT_NEAR(step.at("total").get<double>(), one.at("steps")[k].at("total").get<double>(),
+                1e-8 * one.at("steps")[k].at("total").get<double>());
+  }
+  written["solver"]["levels"] = "many";
+  std::ofstream(scene) << written.dump();
+  const ToolRun bad = RunTool("run " + scene);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_EQ(CountLines(bad.err), 1) << bad.err;
+  EXPECT_NE(bad.err.find("levels"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace shellspace

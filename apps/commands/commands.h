@@ -53,7 +53,8 @@ void AddToleranceFlags(CLI::App* command, SplineOptions* options);
 // --levels N|auto into *levels (InterpolationOptions::levels: kAutomaticLevels for
 // auto), a one-line Error for anything else; scenes: the solver's "levels" key
 // (ReadLevels in scene.h), written by LevelsJson (the integer or "auto").
-void AddLevelsFlag(CLI::App* command, int* levels);
+// `automatic` says what auto means where it is not interpolation's AutomaticLevels.
+void AddLevelsFlag(CLI::App* command, int* levels, const std::string& automatic = "");
 nlohmann::json LevelsJson(int levels);
 
 // --FLAG NAME for an option enum: one of Names<Enum>() (names.h) into *value, its

@@ -34,7 +34,8 @@ struct ExtrapolateSettings {
   OutputSettings output;
   std::string solver = "quasi-newton";
   std::string accuracy = "default";  // preset applied to `defaults` (accuracy.h)
-  // relative/absolute tolerance, max_iterations, num_threads, reuse_factorization.
+  // relative/absolute tolerance, max_iterations, num_threads, reuse_factorization,
+  // levels.
   ExtrapolationOptions defaults;
   std::string where = "extrapolate";
   std::string save_scene;
@@ -56,6 +57,7 @@ void ReadScene(SceneReader& scene, ExtrapolateSettings* s) {
   solver.Integer("max_iterations", &s->defaults.max_iterations, 0);
   solver.Integer("max_quasi_newton_iterations", &s->defaults.max_quasi_newton_iterations, 0);
   solver.Integer("threads", &s->defaults.num_threads, 1, 256);
+  ReadLevels(solver, &s->defaults.levels);
   solver.Finish();
   ReadOutput(scene, &s->output, true);
 }
@@ -75,7 +77,8 @@ nlohmann::json WriteScene(const ExtrapolateSettings& s) {
                      {"absolute_tolerance", s.defaults.absolute_tolerance},
                      {"max_iterations", s.defaults.max_iterations},
                      {"max_quasi_newton_iterations", s.defaults.max_quasi_newton_iterations},
-                     {"threads", s.defaults.num_threads}};
+                     {"threads", s.defaults.num_threads},
+                     {"levels", LevelsJson(s.defaults.levels)}};
   WriteOutput(s.output, &scene);
   return scene;
 }
@@ -120,9 +123,19 @@ int RunSettings(const ExtrapolateSettings& settings) {
     std::printf("%5s %18.12g %18.12g %6s %10s %8s\n", "s_1", report.initial_energy.membrane,
                 report.initial_energy.bending, "-", "-", "-");
     for (const ShootingStep& step : report.steps)
+    {
       std::printf("%5s %18.12g %18.12g %6d %10.3g %8.3f\n", ("s_" + std::to_string(step.shape)).c_str(),
                   step.energy.membrane, step.energy.bending, step.solve.iterations, step.solve.residual,
                   step.solve.seconds);
+      for (size_t l = step.solve.levels.size(); l-- > 1;) {
+        const ExtrapolationReport::Level& level = step.solve.levels[l];
+        std::printf("      level %zu: %d vertices, %d iterations, residual %.3g, %.3f s\n", l, level.vertices,
+                    level.iterations, level.residual, level.seconds);
+      }
+      if (!step.solve.levels.empty())
+        std::printf("      level 0 from %s\n",
+                    step.solve.prolonged_start ? "the prolonged coarse step" : ("the predictor: " + step.solve.start_fallback).c_str());
+    }
     std::printf("%s, %.2f s\n", report.message.c_str(), report.seconds);
     std::printf("model: %s\n", ModelSizeLine(report.modelled, report.full).c_str());
     if (!out.empty()) std::printf("wrote %zu shapes and summary.json to %s\n", files.size(), out.c_str());
@@ -179,6 +192,8 @@ void RegisterExtrapolateCommand(CLI::App* app) {
       ->capture_default_str();
   command->add_option("--threads", s->defaults.num_threads, "threads for the element evaluation and Ceres")
       ->capture_default_str();
+  AddLevelsFlag(command, &s->defaults.levels,
+                "1 (the coarse start measures slower than the predictor; ExtrapolationOptions::levels)");
   command->add_option("--save-scene", s->save_scene, "write these settings as a scene file (docs/scenes.md), then run");
   command->callback([s, pair]() {
     if ((*pair)[0].empty() != (*pair)[1].empty())

@@ -133,14 +133,16 @@ nlohmann::json LevelsJson(int levels) {
   return levels == InterpolationOptions::kAutomaticLevels ? nlohmann::json("auto") : nlohmann::json(levels);
 }
 
-void AddLevelsFlag(CLI::App* command, int* levels) {
+void AddLevelsFlag(CLI::App* command, int* levels, const std::string& automatic) {
   command
       ->add_option_function<std::string>(
           "--levels", [levels](const std::string& text) { *levels = ParseLevels(text, "--levels"); },
-          "mesh levels of a multiresolution solve (1: the input mesh alone); auto: 1 below " +
-              std::to_string(InterpolationOptions::kMultiresolutionMinVertices) +
-              " vertices, else one more per fourfold size (coarsest level >= " +
-              std::to_string(InterpolationOptions::kMultiresolutionMinVertices / 4) + " vertices)")
+          "mesh levels of a multiresolution solve (1: the input mesh alone); auto: " +
+              (automatic.empty() ? "1 below " + std::to_string(InterpolationOptions::kMultiresolutionMinVertices) +
+                                       " vertices, else one more per fourfold size (coarsest level >= " +
+                                       std::to_string(InterpolationOptions::kMultiresolutionMinVertices / 4) +
+                                       " vertices)"
+                                 : automatic))
       ->default_str(*levels == InterpolationOptions::kAutomaticLevels ? "auto" : std::to_string(*levels));
 }
 

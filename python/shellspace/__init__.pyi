@@ -63,14 +63,14 @@ def extrapolate(S0: Shape, S1: Shape, F: FacesLike, steps: int, *, mu: float = .
                 solver: ExtrapolationSolver = ..., reuse_factorization: bool = ...,
                 tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
                 max_iterations: Optional[int] = None, max_quasi_newton_iterations: Optional[int] = None,
-                threads: int = ..., progress: Progress = None) -> Tuple[List[Array], Report]: ...
+                threads: int = ..., levels: Levels = "auto", progress: Progress = None) -> Tuple[List[Array], Report]: ...
 def exp(S0: Shape, velocity: Shape, F: FacesLike, steps: int, *, mu: float = ..., lambda_: float = ...,
         bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
         fixed: Fixed = None, fixed_motion: FixedMotion = ..., accuracy: Accuracy = "default",
         solver: ExtrapolationSolver = ..., reuse_factorization: bool = ...,
         tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
         max_iterations: Optional[int] = None, max_quasi_newton_iterations: Optional[int] = None,
-        threads: int = ..., progress: Progress = None) -> Tuple[List[Array], Report]: ...
+        threads: int = ..., levels: Levels = "auto", progress: Progress = None) -> Tuple[List[Array], Report]: ...
 def transport(base: Shape, target: Shape, variation: Shape, F: FacesLike, rungs: int, *, mu: float = ...,
               lambda_: float = ..., bending_weight: Optional[float] = None, thickness: Optional[float] = None,
               terms: Terms = "both", steps: int = ..., epsilon: Optional[float] = None, fixed: Fixed = None,

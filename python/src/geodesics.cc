@@ -93,6 +93,7 @@ struct ExtrapolationArgs {
   std::optional<double> tolerance, absolute_tolerance;
   std::optional<int> max_iterations, max_quasi_newton_iterations;
   int threads;
+  py::object levels;
 };
 
 #define SHELLSPACE_EXTRAPOLATION_ARGS                                                                          \
@@ -101,7 +102,8 @@ struct ExtrapolationArgs {
       py::arg("reuse_factorization") = ExtrapolationOptions().reuse_factorization,                            \
       py::arg("tolerance") = py::none(), py::arg("absolute_tolerance") = py::none(),                          \
       py::arg("max_iterations") = py::none(), py::arg("max_quasi_newton_iterations") = py::none(),            \
-      py::arg("threads") = ExtrapolationOptions().num_threads, py::arg("progress") = py::none()
+      py::arg("threads") = ExtrapolationOptions().num_threads,                                                \
+      py::arg("levels") = LevelsValue(ExtrapolationOptions().levels), py::arg("progress") = py::none()
 
 std::string ExtrapolationDoc() {
   const ExtrapolationOptions d;
@@ -121,6 +123,8 @@ std::string ExtrapolationDoc() {
          "    max_quasi_newton_iterations: before handing over to Newton (default: the preset's; " +
          std::to_string(d.max_quasi_newton_iterations) + ").\n"
          "    threads: solver threads (default: the hardware threads, " + std::to_string(d.num_threads) + ").\n"
+         "    levels: mesh levels of a multiresolution step, an integer in [1, " + std::to_string(kMaxLevels) +
+         "] or 'auto'\n        (1; default 'auto'; shellspace/extrapolation.h).\n"
          "    progress: a callable receiving one line per step (default None).\n";
 }
 
@@ -137,6 +141,7 @@ ExtrapolationOptions ToExtrapolationOptions(const ExtrapolationArgs& a, std::vec
   if (a.max_quasi_newton_iterations) options.max_quasi_newton_iterations = *a.max_quasi_newton_iterations;
   if (a.threads < 1) throw Error("threads: expected >= 1, got " + std::to_string(a.threads));
   options.num_threads = a.threads;
+  options.levels = ToLevels(a.levels);
   return options;
 }
 
@@ -204,13 +209,14 @@ auto ShootingFunction(const char* second, ShootingSolve shoot) {
                           const std::string& accuracy, const std::string& solver, bool reuse_factorization,
                           std::optional<double> tolerance, std::optional<double> absolute_tolerance,
                           std::optional<int> max_iterations, std::optional<int> max_quasi_newton_iterations,
-                          int threads, const py::object& progress) {
+                          int threads, const py::object& levels, const py::object& progress) {
     CheckSteps(steps);
     GeodesicCall<ExtrapolationOptions> call;
     PrepareShapes(&call, S0, "S0", S1, second, F);
     call.material = ToMaterial(mu, lambda, bending_weight, thickness, terms, false);
     call.options = ToExtrapolationOptions({fixed_motion, accuracy, solver, reuse_factorization, tolerance,
-                                           absolute_tolerance, max_iterations, max_quasi_newton_iterations, threads},
+                                           absolute_tolerance, max_iterations, max_quasi_newton_iterations, threads,
+                                           levels},
                                           ToFixedMask(fixed, call.topology.num_vertices));
     call.options.progress = ProgressHook(progress);
     call.terms = terms;

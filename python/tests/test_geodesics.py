@@ -134,3 +134,25 @@ def test_bad_levels_raise_the_tools_message(levels, message):
     A, F = mesh("collection/flat.obj")
     with pytest.raises(ValueError, match=re.escape(message)):
         ss.interpolate(A, A, F, 2, levels=levels)
+    with pytest.raises(ValueError, match=re.escape(message)):
+        ss.extrapolate(A, A, F, 1, levels=levels)
+
+
+def test_extrapolation_levels_give_the_single_level_shot():
+    A, F = mesh("plate.obj")
+    B, _ = mesh("plate_bump.obj")
+    S1 = A + 0.1 * (B - A)
+    path, report = ss.extrapolate(A, S1, F, 2, levels=2)
+    single, single_report = ss.extrapolate(A, S1, F, 2, levels=1)
+    assert report["converged"] and single_report["converged"]
+    for step, alone in zip(report["steps"], single_report["steps"]):
+        assert "levels" not in alone
+        assert [level["vertices"] for level in step["levels"]][0] == A.shape[0]
+        assert len(step["levels"]) == 2 and step["levels"][1]["vertices"] < A.shape[0]
+        assert step["residual"] <= step["tolerance"]
+    # The fine step's stopping rule is the single-level one (tests/test_multires.cc).
+    assert max(np.abs(p - q).max() for p, q in zip(path, single)) < 1e-7
+    # 'auto' is one level.
+    auto, auto_report = ss.extrapolate(A, S1, F, 2)
+    assert "levels" not in auto_report["steps"][0]
+    assert all((p == q).all() for p, q in zip(auto, single))

@@ -131,6 +131,24 @@ nlohmann::json ShootingSummaryJson(const ShootingReport& report, const Extrapola
                      {"seconds_split",
                       {{"evaluation", step.solve.seconds_derivatives},
                        {"linear_solver", step.solve.seconds_linear_solves}}}});
+    // Multiresolution only (a single-level step's entry is unchanged): levels[0] the
+    // input mesh's step, and where it started.
+    if (!step.solve.levels.empty()) {
+      nlohmann::json levels = nlohmann::json::array();
+      for (const ExtrapolationReport::Level& level : step.solve.levels)
+        levels.push_back({{"vertices", level.vertices},
+                          {"iterations", level.iterations},
+                          {"residual", level.residual},
+                          {"tolerance", level.tolerance},
+                          {"converged", level.converged},
+                          {"seconds", level.seconds}});
+      nlohmann::json& entry = steps.back();
+      entry["levels"] = levels;
+      entry["prolonged_start"] = step.solve.prolonged_start;
+      entry["start_fallback"] = step.solve.start_fallback;
+      entry["start_residual"] = step.solve.start_residual;
+      entry["seconds_hierarchy"] = step.solve.seconds_hierarchy;
+    }
   }
   nlohmann::json summary = {
           {"steps", steps},
