@@ -82,6 +82,16 @@ shot_row() {
 }
 shot_row quasi_newton "3 extrapolation steps with a large first step, cylinder subdivided (2112 vertices), quasi-Newton (default)"
 shot_row lu "the same, Newton with LU"
+# Multiresolution shots (ExtrapolationOptions::levels): single level and two levels
+# alternating, the cylinder's exact coarse level (544 vertices) below it.
+# levels_row ID WHAT FILTER (a benchmark name without BM_, up to its arguments)
+levels_row() {
+  row "shot_$1" "$2" "$build/bench/bench_extrapolation" "--benchmark_filter=^BM_$3/" --benchmark_format=json
+}
+levels_row levels30_single "the cylinder shot, s_1 = 0.3 twist, single level" ShootLargeStep/quasi_newton_levels/30/1
+levels_row levels30 "the same, 2 levels" ShootLargeStep/quasi_newton_levels/30/2
+levels_row levels35_single "the cylinder shot, s_1 = 0.35 twist, single level" ShootLargeStep/quasi_newton_levels/35/1
+levels_row levels35 "the same, 2 levels" ShootLargeStep/quasi_newton_levels/35/2
 
 # Peak memory of reading a mesh (bench_read_memory: each file read in a process of its
 # own; its peak MB column is the writing parent's, the result has the readers').
@@ -164,6 +174,9 @@ if [ $faces = 1 ]; then
   step_row StepNewtonLUReuse "faces extrapolation step, Newton keeping its LU"
   step_row StepQuasiNewtonLinearBoundary "faces extrapolation step, quasi-Newton, boundary fixed and moving linearly"
   step_row StepCeres "faces extrapolation step, Ceres least squares"
+  levels_row faces28k_single "faces subdivided once (28273 vertices), 3 extrapolation steps, s_1 a tenth of the way \
+to the smile, single level" ShootFacesSubdivided/10/1
+  levels_row faces28k "the same, 2 levels (the exact level of 7118 vertices)" ShootFacesSubdivided/10/2
   # The means of the four faces (bench_mean): each next to what its speed target compares it with.
   mean_row() {
     row "facesmean_$1" "$2" "$build/bench/bench_mean" "--benchmark_filter=^BM_$1/" --benchmark_format=json

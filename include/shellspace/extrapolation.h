@@ -133,7 +133,7 @@ struct ExtrapolationOptions {
   // root to the same tolerance. kAutomaticLevels is 1 on every mesh: a good start
   // saves the chord iteration only a few of its iterations (each cuts the residual by
   // a roughly constant factor, whatever the start), fewer than the coarse steps cost
-  // (docs/solvers.md has the measurements).
+  // (docs/solvers.md, "Multiresolution steps").
   int levels = InterpolationOptions::kAutomaticLevels;
   // Shooting only: called once per extrapolation step with a one-line message
   // (nullptr: silent).
