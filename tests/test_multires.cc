@@ -254,8 +254,9 @@ TEST(MultiresInterpolation, AutomaticLevels) {
 // tolerance; the bound 1e-7 leaves |M^{-1}| up to ~1e4 here). Returns the
 // multiresolution shot's report.
 ShootingReport ExpectSameShot(const Topology& topology, const Positions& s0, const Positions& s1, int levels,
-                              const Material& material) {
+                              const Material& material, const FixedVertices& fixed = {}) {
   ExtrapolationOptions options;
+  options.fixed = fixed;
   options.levels = 1;
   ShootingReport single_report, multi_report;
   const Path single = Shoot(topology, s0, s1, 3, material, options, &single_report);
@@ -286,7 +287,12 @@ ShootingReport ExpectSameShot(const Topology& topology, const Positions& s0, con
     EXPECT_NEAR(step.initial_residual, alone.initial_residual, 1e-6 * alone.initial_residual);
     const ExtrapolationSystem system =
         EvaluateExtrapolationSystem(topology, multi[k - 2], multi[k - 1], multi[k], material, false);
-    EXPECT_LE(system.residual.lpNorm<Eigen::Infinity>(), step.tolerance);
+    double residual = 0.0;  // over the free vertices' equations (fixed ones have reactions)
+    for (int v = 0; v < topology.num_vertices; ++v)
+      if (!fixed.IsFixed(v)) residual = std::max(residual, system.residual.segment<3>(3 * v).lpNorm<Eigen::Infinity>());
+    EXPECT_LE(residual, step.tolerance);
+    for (int v = 0; v < topology.num_vertices; ++v)
+      if (fixed.IsFixed(v)) EXPECT_TRUE(multi[k].row(v) == single[k].row(v)) << "fixed vertex " << v;
     EXPECT_LE(step.tolerance, std::max(1e-12 * alone.initial_residual, alone.rounding_floor) * 1.01);
     EXPECT_LT(MaxDifference(multi[k], single[k]), 1e-7);
   }
@@ -317,6 +323,12 @@ TEST(MultiresExtrapolation, ShotOnThreeSubdivisionLevelsEqualsSingleLevel) {
   const ShootingReport report = ExpectSameShot(fine.topology, fine.shapes[0], fine.shapes[1], 3, Material{1.0, 1.0, 1e-2});
   for (const ShootingStep& step : report.steps)
     if (step.solve.levels.size() == 3u) EXPECT_EQ(step.solve.levels[2].vertices, coarse.num_vertices);
+  // The boundary fixed, moving linearly: every level moves its surviving part so, the
+  // fine start puts the fixed vertices where the predictor has them.
+  SCOPED_TRACE("boundary fixed");
+  const FixedVertices linear{VertexMask(BoundaryVertices(fine.topology, 0), fine.topology.num_vertices),
+                             FixedMotion::kLinear};
+  ExpectSameShot(fine.topology, fine.shapes[0], fine.shapes[1], 3, Material{1.0, 1.0, 1e-2}, linear);
 }
 
 // A plate subdivided and then bent a little: decimated coarse level, whose prolonged

@@ -180,8 +180,9 @@ struct ExtrapolationReport {
   };
   std::vector<Level> levels;
   // Multiresolution: whether the input level's step started from the prolonged coarse
-  // root, and if not why (a coarse step failed, or the prolonged start's |F|_inf was
-  // not below the predictor's).
+  // root, and if not why (a coarse step failed or threw, the prolonged start's |F|_inf
+  // was not below the predictor's, or BuildMeshHierarchy threw: then every step is a
+  // single-level one and says so here).
   bool prolonged_start = false;
   std::string start_fallback;
   double start_residual = 0.0;  // |F|_inf where the solve started

@@ -247,6 +247,7 @@ struct Extrapolator::Impl::Multiresolution {
   // coarse[l] for l >= 1 (coarse[0] empty: the input level is the Impl itself).
   std::vector<std::unique_ptr<Impl>> coarse;
   double seconds = 0.0;  // building all of it
+  std::string failure;   // why there is no hierarchy (BuildMeshHierarchy threw)
 };
 
 Extrapolator::Impl::~Impl() = default;
@@ -366,11 +367,18 @@ Positions Extrapolator::Step(const Positions& previous, const Positions& current
   internal::SerialBlas serial_blas(impl_->options.num_threads);
   double seconds_hierarchy = 0.0;
   if (impl_->levels > 1 && !impl_->multiresolution) {
-    impl_->BuildHierarchy(previous, current);
-    seconds_hierarchy = impl_->multiresolution->seconds;
+    try {
+      impl_->BuildHierarchy(previous, current);
+      seconds_hierarchy = impl_->multiresolution->seconds;
+    } catch (const Error& error) {
+      // Steps without a hierarchy are single-level steps, and say why.
+      impl_->multiresolution = std::make_unique<Impl::Multiresolution>();
+      impl_->multiresolution->failure = std::string("no mesh hierarchy: ") + error.what();
+    }
   }
   if (!impl_->multiresolution || impl_->multiresolution->hierarchy.levels.size() < 2)
-    return impl_->Solve(previous, current, out);
+    return impl_->Solve(previous, current, out, nullptr,
+                        impl_->multiresolution ? impl_->multiresolution->failure : std::string());
   Positions next = impl_->MultiresolutionStep(previous, current, out);
   out->seconds_hierarchy = seconds_hierarchy;
   out->seconds += seconds_hierarchy;
