@@ -284,7 +284,7 @@ BENCHMARK_CAPTURE(BM_ShootLargeStep, lu, ExtrapolationSolver::kNewtonLU, Hessian
 BENCHMARK_CAPTURE(BM_ShootLargeStep, lu_nested_jets, ExtrapolationSolver::kNewtonLU, HessianSource::kAutodiff)
     ->Arg(30)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_ShootFacesSubdivided)
-    ->Args({10, 1})->Args({10, 2})->Args({20, 1})->Args({20, 2})->Unit(benchmark::kMillisecond)->Iterations(1);
+    ->Args({5, 1})->Args({5, 2})->Args({10, 1})->Args({10, 2})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_StepQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_ShootFourStepsQuasiNewton)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_StepNewtonLU)->Unit(benchmark::kMillisecond)->Iterations(5);

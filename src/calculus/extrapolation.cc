@@ -148,8 +148,11 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
       report->prolonged_start = true;
     } else {
       char line[160];
-      std::snprintf(line, sizeof(line), "the prolonged start's |F|_inf %.3g is not below the predictor's %.3g",
-                    residual, report->residual);
+      if (finite)
+        std::snprintf(line, sizeof(line), "the prolonged start's |F|_inf %.3g is not below the predictor's %.3g",
+                      residual, report->residual);
+      else
+        std::snprintf(line, sizeof(line), "F is not finite at the prolonged start (a degenerate triangle)");
       report->start_fallback = line;
       // The solvers take F as evaluated at their start.
       evaluator.Evaluate(y.data(), false);
