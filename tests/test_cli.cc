@@ -155,6 +155,24 @@ TEST(Cli, ExtrapolateExampleAndExitCodes) {
   EXPECT_EQ(RunTool("extrapolate " + s01 + " --steps 0").exit_code, 1);
 }
 
+TEST(Cli, InterpolateTimeLimit) {
+  // A spent limit: not converged (exit 3), termination time_limit in the summary, and
+  // the scene keeps the setting.
+  const std::string scene = testing::TempDir() + "/time_limit_scene.json";
+  const ToolRun run = RunTool("interpolate --steps 2 --json --keep-unconverged --time-limit 1e-9 --out " +
+                              testing::TempDir() + "/time_limit --save-scene " + scene);
+  EXPECT_EQ(run.exit_code, 3) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  EXPECT_FALSE(j.at("converged").get<bool>());
+  EXPECT_EQ(j.at("termination"), "time_limit");
+  EXPECT_NE(j.at("message").get<std::string>().find("time limit"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(testing::ReadFile(scene)).at("solver").at("time_limit").get<double>(), 1e-9);
+  const ToolRun negative = RunTool("interpolate --steps 2 --time-limit -1");
+  EXPECT_EQ(negative.exit_code, 2) << negative.err;  // a usage error
+  EXPECT_EQ(CountLines(negative.err), 1) << negative.err;
+  EXPECT_NE(negative.err.find("--time-limit"), std::string::npos) << negative.err;
+}
+
 TEST(Cli, ShippedDataIsWhatTheGeneratorWrites) {
   const std::string dir = testing::TempDir();
   ASSERT_EQ(std::system((std::string(SHELLSPACE_MAKE_DATA) + " --out " + dir + " > /dev/null").c_str()), 0);

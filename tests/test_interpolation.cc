@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -352,6 +353,46 @@ TEST(Interpolation, OneStepAndBadInput) {
   InterpolationOptions held;
   held.fixed.motion = FixedMotion::kHold;
   EXPECT_THROW(Interpolate(s.topology, s.a, s.b, 2, s.material, held), Error);
+}
+
+TEST(Interpolation, TimeLimitStopsEverySolveAndSaysSo) {
+  const Scene s = RolledPlate();
+  InterpolationReport free_report, generous_report, spent_report;
+  const Path free = Interpolate(s.topology, s.a, s.b, 4, s.material, Quiet(), &free_report);
+  ASSERT_TRUE(free_report.converged) << free_report.message;
+  ASSERT_GT(free_report.coarse_iterations, 0);  // coarse to fine: K = 2 and midpoints first
+  // A limit the solve stays within changes nothing, bit for bit.
+  InterpolationOptions generous;
+  generous.time_limit_seconds = 1e6;
+  const Path same = Interpolate(s.topology, s.a, s.b, 4, s.material, generous, &generous_report);
+  EXPECT_TRUE(generous_report.converged);
+  EXPECT_EQ(generous_report.iterations, free_report.iterations);
+  for (int k = 0; k <= 4; ++k) EXPECT_EQ(MaxVertexDistance(same[k], free[k]), 0.0) << k;
+  // A spent limit stops the coarse solve, the midpoints and the last solve before
+  // their first step: nothing converged, and the report says why.
+  InterpolationOptions spent;
+  spent.time_limit_seconds = 1e-9;
+  const Path stopped = Interpolate(s.topology, s.a, s.b, 4, s.material, spent, &spent_report);
+  EXPECT_FALSE(spent_report.converged);
+  EXPECT_EQ(spent_report.termination, Termination::kTimeLimit);
+  EXPECT_EQ(spent_report.iterations, 0);
+  EXPECT_EQ(spent_report.coarse_iterations, 0);
+  EXPECT_NE(spent_report.message.find("time limit"), std::string::npos) << spent_report.message;
+  ASSERT_EQ(stopped.size(), 5u);
+  EXPECT_EQ(MaxVertexDistance(stopped.front(), s.a), 0.0);
+  EXPECT_EQ(MaxVertexDistance(stopped.back(), s.b), 0.0);
+  EXPECT_GT(spent_report.el_residual, free_report.el_residual);
+  // Ceres stops on it too.
+  spent.solver = InterpolationSolver::kCeresTrustRegion;
+  spent.coarse_to_fine = false;
+  Interpolate(s.topology, s.a, s.b, 2, s.material, spent, &spent_report);
+  EXPECT_FALSE(spent_report.converged);
+  EXPECT_EQ(spent_report.termination, Termination::kTimeLimit) << spent_report.message;
+  for (const double bad : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    InterpolationOptions wrong;
+    wrong.time_limit_seconds = bad;
+    EXPECT_THROW(Interpolate(s.topology, s.a, s.b, 2, s.material, wrong), Error) << bad;
+  }
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ TEST(Names, EveryTableIsComplete) {
   ExpectCompleteTable<FixedMotion>(2);
   ExpectCompleteTable<CombineMethod>(3);
   ExpectCompleteTable<Accuracy>(3);
-  ExpectCompleteTable<Termination>(10);
+  ExpectCompleteTable<Termination>(11);
 }
 
 TEST(Names, TheSpellingsOfTheCommandLine) {

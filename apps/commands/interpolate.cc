@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -54,6 +55,7 @@ void ReadScene(SceneReader& scene, InterpolateSettings* s) {
   solver.Integer("continuation", &s->defaults.continuation_levels, -1, 12);
   ReadLevels(solver, &s->defaults.levels);
   ReadTolerances(solver, &s->defaults);
+  solver.Number("time_limit", &s->defaults.time_limit_seconds, 0.0);
   solver.Integer("threads", &s->defaults.num_threads, 1, 256);
   solver.Bool("reduce_model", &s->defaults.reduce_model);
   solver.Finish();
@@ -78,6 +80,7 @@ nlohmann::json WriteScene(const InterpolateSettings& s) {
                      {"tolerance", s.defaults.relative_tolerance},
                      {"absolute_tolerance", s.defaults.absolute_tolerance},
                      {"max_iterations", s.defaults.max_iterations},
+                     {"time_limit", s.defaults.time_limit_seconds},
                      {"threads", s.defaults.num_threads},
                      {"reduce_model", s.defaults.reduce_model}};
   WriteOutput(s.output, &scene);
@@ -182,6 +185,15 @@ void RegisterInterpolateCommand(CLI::App* app) {
       ->capture_default_str();
   AddLevelsFlag(command, &s->defaults.levels);
   AddToleranceFlags(command, &s->defaults);
+  command->add_option("--time-limit", s->defaults.time_limit_seconds,
+                      "seconds for the whole solve (0: none); where they run out it stops unconverged and says why")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            const double seconds = std::strtod(text.c_str(), nullptr);
+            return std::isfinite(seconds) && seconds >= 0 ? std::string() : "expected a finite number of seconds >= 0";
+          },
+          "SECONDS"))
+      ->capture_default_str();
   command->add_option("--threads", s->defaults.num_threads, "threads for derivatives and Ceres")
       ->capture_default_str();
   command->add_flag_callback("--full-model", [s]() { s->defaults.reduce_model = false; },

@@ -191,6 +191,14 @@ struct InterpolationOptions {
   // Gauss-Newton while H is indefinite, with a count that depends on the last bits of
   // the platform's libm; 300 leaves a margin.
   int max_iterations = 300;
+  // Wall-clock seconds for the whole call (0: no limit): its continuation levels,
+  // coarse levels, midpoints and last solve share them. Where the time runs out, the
+  // solve in progress stops at its current iterate, each later solve stops before its
+  // first step, and the call returns the last solve's path unconverged with
+  // Termination::kTimeLimit and the same diagnosis as at the iteration limit. It is
+  // checked between iterations, so an iteration in progress ends first. The initial
+  // elastic averages (InitialPath::kElasticAverages) are not limited.
+  double time_limit_seconds = 0.0;
   // Threads of the Newton solver (element evaluation, the block factorizations, CG) and
   // of Ceres; by default the machine's hardware threads (DefaultNumThreads, types.h).
   // With more than one, OpenBLAS (if it is the process's BLAS) is held at one

@@ -26,6 +26,8 @@ enum class Termination {
   kStalled,
   // The iteration limit was reached.
   kMaxIterations,
+  // The time limit of the call was reached (InterpolationOptions::time_limit_seconds).
+  kTimeLimit,
   // No step along the search direction decreases the merit function.
   kLineSearchFailed,
   // The residual reached its rounding floor, but the energy still decreased along

@@ -47,16 +47,16 @@ def interpolate(A: Shape, B: Shape, F: FacesLike, steps: int, *, mu: float = ...
                 hessian: HessianSource = ..., linear_solver: NewtonLinearSolver = ..., ordering: FillOrdering = ...,
                 init: InitialPath = ..., coarse_to_fine: bool = ..., continuation: int = ..., levels: Levels = "auto",
                 tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
-                max_iterations: Optional[int] = None, threads: int = ..., reduce_model: bool = ...,
-                progress: Progress = None) -> Tuple[List[Array], Report]: ...
+                max_iterations: Optional[int] = None, time_limit: float = 0.0, threads: int = ...,
+                reduce_model: bool = ..., progress: Progress = None) -> Tuple[List[Array], Report]: ...
 def log(A: Shape, B: Shape, F: FacesLike, steps: int, *, mu: float = ..., lambda_: float = ...,
         bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
         fixed: Fixed = None, accuracy: Accuracy = "default", solver: InterpolationSolver = ...,
         hessian: HessianSource = ..., linear_solver: NewtonLinearSolver = ..., ordering: FillOrdering = ...,
         init: InitialPath = ..., coarse_to_fine: bool = ..., continuation: int = ..., levels: Levels = "auto",
         tolerance: Optional[float] = None, absolute_tolerance: Optional[float] = None,
-        max_iterations: Optional[int] = None, threads: int = ..., reduce_model: bool = ...,
-        progress: Progress = None) -> Tuple[Array, List[Array], Report]: ...
+        max_iterations: Optional[int] = None, time_limit: float = 0.0, threads: int = ...,
+        reduce_model: bool = ..., progress: Progress = None) -> Tuple[Array, List[Array], Report]: ...
 def extrapolate(S0: Shape, S1: Shape, F: FacesLike, steps: int, *, mu: float = ..., lambda_: float = ...,
                 bending_weight: Optional[float] = None, thickness: Optional[float] = None, terms: Terms = "both",
                 fixed: Fixed = None, fixed_motion: FixedMotion = ..., accuracy: Accuracy = "default",

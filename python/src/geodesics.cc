@@ -19,6 +19,7 @@ struct InterpolationArgs {
   py::object levels;
   std::optional<double> tolerance, absolute_tolerance;
   std::optional<int> max_iterations;
+  double time_limit;
   int threads;
   bool reduce_model;
 };
@@ -33,6 +34,7 @@ struct InterpolationArgs {
       py::arg("continuation") = InterpolationOptions().continuation_levels,                                        \
       py::arg("levels") = LevelsValue(InterpolationOptions().levels), py::arg("tolerance") = py::none(),           \
       py::arg("absolute_tolerance") = py::none(), py::arg("max_iterations") = py::none(),                          \
+      py::arg("time_limit") = InterpolationOptions().time_limit_seconds,                                           \
       py::arg("threads") = InterpolationOptions().num_threads, py::arg("reduce_model") = InterpolationOptions().reduce_model, \
       py::arg("progress") = py::none()
 
@@ -55,6 +57,9 @@ std::string InterpolationDoc() {
          NumberDoc(d.absolute_tolerance) + ").\n"
          "    max_iterations: Newton iterations per solve (default: the preset's; " +
          std::to_string(d.max_iterations) + ").\n"
+         "    time_limit: seconds for the whole call, 0 for none (default " + NumberDoc(d.time_limit_seconds) +
+         "); where they run out\n"
+         "        it returns its current path unconverged, termination 'time_limit'.\n"
          "    threads: solver threads (default: the hardware threads, " + std::to_string(d.num_threads) + ").\n"
          "    reduce_model: model only what the fixed vertices leave variable (default " +
          (d.reduce_model ? "True" : "False") + ").\n"
@@ -79,6 +84,7 @@ InterpolationOptions ToInterpolationOptions(const InterpolationArgs& a, std::vec
   // An explicit tolerance wins over the reference preset's continuation (as the CLI's).
   if (a.tolerance || a.absolute_tolerance) options.continue_to_rounding_floor = false;
   if (a.max_iterations) options.max_iterations = *a.max_iterations;
+  options.time_limit_seconds = a.time_limit;
   if (a.threads < 1) throw Error("threads: expected >= 1, got " + std::to_string(a.threads));
   options.num_threads = a.threads;
   options.reduce_model = a.reduce_model;
@@ -174,15 +180,15 @@ auto InterpolationFunction(Finish finish) {
                   const std::string& hessian, const std::string& linear_solver, const std::string& ordering,
                   const std::string& init, bool coarse_to_fine, int continuation, const py::object& levels,
                   std::optional<double> tolerance,
-                  std::optional<double> absolute_tolerance, std::optional<int> max_iterations, int threads,
-                  bool reduce_model, const py::object& progress) {
+                  std::optional<double> absolute_tolerance, std::optional<int> max_iterations, double time_limit,
+                  int threads, bool reduce_model, const py::object& progress) {
     CheckSteps(steps);
     GeodesicCall<InterpolationOptions> call;
     PrepareShapes(&call, A, "A", B, "B", F);
     call.material = ToMaterial(mu, lambda, bending_weight, thickness, terms, false);
     call.options = ToInterpolationOptions({accuracy, solver, hessian, linear_solver, ordering, init, coarse_to_fine,
-                                           continuation, levels, tolerance, absolute_tolerance, max_iterations, threads,
-                                           reduce_model},
+                                           continuation, levels, tolerance, absolute_tolerance, max_iterations,
+                                           time_limit, threads, reduce_model},
                                           ToFixedMask(fixed, call.topology.num_vertices));
     call.options.progress = ProgressHook(progress);
     call.terms = terms;

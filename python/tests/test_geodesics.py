@@ -134,3 +134,15 @@ def test_bad_levels_raise_the_tools_message(levels, message):
     A, F = mesh("collection/flat.obj")
     with pytest.raises(ValueError, match=re.escape(message)):
         ss.interpolate(A, A, F, 2, levels=levels)
+
+
+def test_time_limit_stops_the_solve_and_says_so():
+    A, F = mesh("plate.obj")
+    B, _ = mesh("plate_bent.obj")
+    path, report = ss.interpolate(A, B, F, 2, time_limit=1e-9)
+    assert not report["converged"] and report["termination"] == "time_limit" and report["iterations"] == 0
+    np.testing.assert_array_equal(path[0], A)
+    _, generous = ss.interpolate(A, B, F, 2, time_limit=1e6)
+    assert generous["converged"]
+    with pytest.raises(ValueError, match="time limit"):
+        ss.interpolate(A, B, F, 2, time_limit=-1.0)

@@ -44,6 +44,8 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
   if (!(options.relative_tolerance >= 0) || !(options.absolute_tolerance >= 0))
     throw Error("interpolation: tolerances must be >= 0");
   if (options.max_iterations < 0) throw Error("interpolation: max_iterations must be >= 0");
+  if (!(options.time_limit_seconds >= 0) || !std::isfinite(options.time_limit_seconds))
+    throw Error("interpolation: the time limit must be a finite number of seconds >= 0 (0: none)");
   if (options.levels < 1 && options.levels != InterpolationOptions::kAutomaticLevels)
     throw Error("interpolation: levels must be >= 1 or automatic, got " + std::to_string(options.levels));
 }
@@ -186,6 +188,7 @@ SolveResult SolvePathNewton(const Topology& topology, const Material& material, 
   newton.linear_solver = options.linear_solver;
   newton.ordering = internal::CholeskyOrderingOf(options.ordering);
   newton.max_iterations = options.max_iterations;
+  newton.time_limit_seconds = options.time_limit_seconds;
   newton.num_threads = options.num_threads;
   newton.progress = options.progress;
   const internal::NewtonReport r =
@@ -259,6 +262,7 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   // Ceres' default initial radius (1e4) costs about twice the iterations here.
   solver.initial_trust_region_radius = 1e10;
   solver.max_num_iterations = options.max_iterations;
+  if (options.time_limit_seconds > 0.0) solver.max_solver_time_in_seconds = options.time_limit_seconds;
   solver.num_threads = options.num_threads;
   // The Euler-Lagrange criterion decides; Ceres' own tests only stop true stagnation.
   solver.function_tolerance = 1e-16;
@@ -276,6 +280,8 @@ SolveResult SolvePathCeres(const Topology& topology, const Material& material, c
   result.iterations = static_cast<int>(summary.iterations.size()) - 1;
   result.converged = result.el <= tolerance;
   result.termination = result.converged ? Termination::kConverged : internal::CeresTermination(summary);
+  if (result.termination == Termination::kMaxIterations && result.iterations < options.max_iterations)
+    result.termination = Termination::kTimeLimit;  // Ceres' NO_CONVERGENCE covers both limits
   result.tolerance = tolerance;
   result.modelled = blocks.modelled;
   result.full = blocks.full;
@@ -399,6 +405,7 @@ Path RefineByMidpoints(const Topology& topology, const Material& material, const
                        const Path& coarse, InterpolationReport* work, internal::PathNewtonCache* cache) {
   const int coarse_steps = static_cast<int>(coarse.size()) - 1;
   Path path(2 * coarse_steps + 1);
+  const Clock::time_point start = Clock::now();
   InterpolationOptions local = options;
   local.progress = nullptr;
   local.coarse_to_fine = false;
@@ -408,6 +415,7 @@ Path RefineByMidpoints(const Topology& topology, const Material& material, const
   for (int j = 0; j <= coarse_steps; ++j) path[2 * j] = coarse[j];
   for (int j = 0; j < coarse_steps; ++j) {
     Path triple = BlendedPath(topology, coarse[j], coarse[j + 1], 2, local);
+    local.time_limit_seconds = internal::TimeLeft(options, start);
     const SolveResult r = SolvePath(topology, material, local, &triple, cache);
     work->coarse_iterations += r.iterations;
     work->seconds_derivatives += r.seconds_derivatives;
@@ -462,6 +470,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
                     seconds_hierarchy);
       options.progress(line);
     }
+    options.time_limit_seconds = TimeLeft(options, start);
     const Path path = InterpolateOnHierarchy(std::move(hierarchy), num_steps, material, options, report);
     if (report) {
       report->seconds_hierarchy = seconds_hierarchy;
@@ -490,6 +499,7 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     stiffer.bending_weight *= options.continuation_factor;
     InterpolationOptions stiffer_options = options;
     stiffer_options.continuation_levels = options.continuation_levels - 1;
+    stiffer_options.time_limit_seconds = TimeLeft(options, start);
     stiffer_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
     stiffer_options.continue_to_rounding_floor = false;
     if (options.progress) {
@@ -504,12 +514,15 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
     InterpolationOptions coarse_options = options;
     coarse_options.relative_tolerance = std::max(options.relative_tolerance, kCoarseRelativeTolerance);
     coarse_options.continue_to_rounding_floor = false;
+    coarse_options.time_limit_seconds = TimeLeft(options, start);
     // For K = 4 the coarse solve and the midpoints all have one inner shape: one
     // Newton structure serves them.
     PathNewtonCache coarse_cache;
     const Path coarse = Interpolate(topology, a, b, num_steps / 2, material, coarse_options, &work, &coarse_cache);
     add_work();
-    path = RefineByMidpoints(topology, material, options, coarse, &work, &coarse_cache);
+    InterpolationOptions midpoint_options = options;
+    midpoint_options.time_limit_seconds = TimeLeft(options, start);
+    path = RefineByMidpoints(topology, material, midpoint_options, coarse, &work, &coarse_cache);
     if (options.progress) options.progress("coarse to fine: midpoints inserted, solving with K = " + std::to_string(num_steps));
   } else {
     bool rigid = false;
@@ -519,7 +532,11 @@ Path Interpolate(const Topology& topology, const Positions& a, const Positions& 
       ElasticAverages(topology, material, options, rigid, &path, &work);
   }
   PlaceFixedVertices(options.fixed.mask, &path);
-  const SolveResult result = SolvePath(topology, material, options, &path, cache);
+  options.time_limit_seconds = TimeLeft(options, start);
+  SolveResult result = SolvePath(topology, material, options, &path, cache);
+  if (result.termination == Termination::kTimeLimit && result.iterations == 0 && work.coarse_iterations > 0)
+    result.message += "; the time went to the " + std::to_string(work.coarse_iterations) +
+                      " iterations of continuation, coarse levels and midpoints before the last solve";
   if (report) {
     const PathEnergySummary summary = EvaluatePathEnergy(topology, path, material, options.num_threads);
     report->converged = result.converged;

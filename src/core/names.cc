@@ -34,6 +34,7 @@ SHELLSPACE_NAME_TABLE(Accuracy, {Accuracy::kPreview, "preview"}, {Accuracy::kDef
 SHELLSPACE_NAME_TABLE(Termination, {Termination::kConverged, "converged"},
                       {Termination::kRoundingFloor, "rounding_floor"}, {Termination::kStalled, "stalled"},
                       {Termination::kMaxIterations, "max_iterations"},
+                      {Termination::kTimeLimit, "time_limit"},
                       {Termination::kLineSearchFailed, "line_search_failed"},
                       {Termination::kRoundingFloorUnverified, "rounding_floor_unverified"},
                       {Termination::kSingular, "singular"}, {Termination::kDegenerate, "degenerate"},

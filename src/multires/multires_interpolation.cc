@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
 #include "core/parallel.h"
 
@@ -41,6 +42,7 @@ Path InterpolateOnHierarchy(MeshHierarchy hierarchy, int num_steps, const Materi
     InterpolationOptions local = options;
     local.levels = 1;
     local.fixed = level.fixed;
+    local.time_limit_seconds = TimeLeft(options, start);
     if (l > 0) {
       local.relative_tolerance = std::max(options.relative_tolerance, kCoarseLevelRelativeTolerance);
       local.continue_to_rounding_floor = false;

@@ -811,6 +811,13 @@ NewtonReport NewtonMinimizer::Run() {
     const bool chord_now = chord_step_;  // this iteration steps on the previous iterate's H
     report_.el_history.push_back(el_);
     if (Stopped()) break;
+    if (options_.time_limit_seconds > 0.0 && SecondsSince(start_) >= options_.time_limit_seconds) {
+      report_.termination = Termination::kTimeLimit;
+      char buffer[120];
+      std::snprintf(buffer, sizeof(buffer), "reached the time limit after %d iterations", report_.iterations);
+      report_.message = buffer + FloorNote() + IndefiniteNote();
+      break;
+    }
     step = NewtonStep();
     ComputeStep(&step);
     const double slope = gradient_.dot(step.direction);

@@ -57,6 +57,9 @@ struct NewtonOptions {
   std::function<double(const Path&)> continued_residual;
   CholeskyOrdering ordering = CholeskyOrdering::kCholmodDefault;  // of every factorization
   int max_iterations = 200;
+  // Wall-clock seconds from the start of the solve after which it stops, unconverged
+  // at its current iterate, with Termination::kTimeLimit; 0: no limit.
+  double time_limit_seconds = 0.0;
   int num_threads = 2;
   std::function<void(const std::string&)> progress;
 };
