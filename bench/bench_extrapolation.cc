@@ -166,16 +166,17 @@ void BM_ShootFourStepsQuasiNewton(benchmark::State& state) {
   state.counters["seconds_per_step"] = seconds / static_cast<double>(state.iterations()) / kSteps;
 }
 
-// A shot with a large initial step on a shipped shape: data/face.obj subdivided once
-// (1-to-4 midpoints, 1.8k vertices), s_1 = s_0 + fraction (face_smile - face) with
-// fraction = range(0) / 100, 3 steps, eta = 1e-3. The steps grow along the shot; the
+// A shot with a large initial step on a shipped shape: data/cylinder.obj subdivided once
+// (1-to-4 midpoints, 2.1k vertices), s_1 = s_0 + fraction (cylinder_twisted - cylinder)
+// with fraction = range(0) / 100, 3 steps, eta = 1e-3. The steps grow along the shot; the
 // largest are beyond the quasi-Newton chord iteration's reach. Counters per shot:
 // seconds, and summed over the steps: iterations, factorizations, Krylov iterations.
 void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver, HessianSource jacobian_source) {
   static const auto shipped = [] {
-    const Shape face = LoadShape(std::string(SHELLSPACE_DATA_DIR) + "/cylinder.obj");
-    const Positions smile = LoadCompatiblePositions(std::string(SHELLSPACE_DATA_DIR) + "/cylinder_twisted.obj", face.topology);
-    return SubdivideMidpoint(face.topology, {face.positions, smile}, 1);
+    const Shape cylinder = LoadShape(std::string(SHELLSPACE_DATA_DIR) + "/cylinder.obj");
+    const Positions twisted =
+        LoadCompatiblePositions(std::string(SHELLSPACE_DATA_DIR) + "/cylinder_twisted.obj", cylinder.topology);
+    return SubdivideMidpoint(cylinder.topology, {cylinder.positions, twisted}, 1);
   }();
   const double fraction = state.range(0) / 100.0;
   const Positions& s0 = shipped.shapes[0];

@@ -15,6 +15,7 @@
 #include "calculus/geodesic_options.h"
 #include "calculus/interpolation_cache.h"
 #include "core/parallel.h"
+#include "core/triangle_geometry.h"
 #include "linalg/fill_ordering.h"
 #include "linalg/serial_threads.h"
 #include "multires/multires_interpolation.h"
@@ -50,11 +51,7 @@ void CheckInput(const Topology& topology, const Positions& a, const Positions& b
     throw Error("interpolation: levels must be >= 1 or automatic, got " + std::to_string(options.levels));
 }
 
-double TriangleArea(const Topology& topology, const Positions& x, int f) {
-  const Eigen::Vector3d p0 = x.row(topology.faces(f, 0)), p1 = x.row(topology.faces(f, 1)),
-                        p2 = x.row(topology.faces(f, 2));
-  return 0.5 * (p1 - p0).cross(p2 - p0).norm();
-}
+using internal::TriangleArea;
 
 // Why a solve that did not converge may be out of Newton's reach, said in its message:
 // a triangle whose area changes between A and B by more than this factor (a sliver

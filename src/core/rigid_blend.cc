@@ -8,6 +8,7 @@
 #include <Eigen/SVD>
 #include <Eigen/SparseCore>
 
+#include "core/triangle_geometry.h"
 #include "linalg/cholmod_views.h"
 #include "linalg/supernodal_cholesky.h"
 
@@ -18,12 +19,6 @@ namespace {
 // edges leaves it free) without visibly changing the fit.
 constexpr double kTranslationWeight = 1e-8;
 constexpr int kTranslationSolves = 3;
-
-double TriangleArea(const Positions& x, const Topology& topology, int f) {
-  const Eigen::Vector3d p0 = x.row(topology.faces(f, 0)), p1 = x.row(topology.faces(f, 1)),
-                        p2 = x.row(topology.faces(f, 2));
-  return 0.5 * (p1 - p0).cross(p2 - p0).norm();
-}
 
 // The frame of triangle f: its two edges from vertex 0 and its unit normal.
 Eigen::Matrix3d TriangleFrame(const Positions& x, const Topology& topology, int f) {
@@ -155,7 +150,7 @@ Path RigidBlendPath(const Topology& topology, const Positions& a, const Position
   // Per face: the rotation and stretch of the map from A's frame onto B's.
   std::vector<Eigen::Matrix3d> rotation(num_faces), stretch(num_faces);
   for (int f = 0; f < num_faces; ++f) {
-    if (!(TriangleArea(a, topology, f) > 0.0) || !(TriangleArea(b, topology, f) > 0.0))
+    if (!(internal::TriangleArea(topology, a, f) > 0.0) || !(internal::TriangleArea(topology, b, f) > 0.0))
       throw Error("rigid blend: triangle " + std::to_string(f) + " has no area in A or B");
     const Eigen::Matrix3d map = TriangleFrame(b, topology, f) * TriangleFrame(a, topology, f).inverse();
     rotation[f] = NearestRotation(map);
@@ -261,11 +256,11 @@ double LinearBlendAreaRatio(const Topology& topology, const Positions& a, const 
   double ratio = 1.0;
   std::vector<double> smaller(topology.num_faces());
   for (int f = 0; f < topology.num_faces(); ++f)
-    smaller[f] = std::min(TriangleArea(a, topology, f), TriangleArea(b, topology, f));
+    smaller[f] = std::min(internal::TriangleArea(topology, a, f), internal::TriangleArea(topology, b, f));
   for (int k = 1; k < num_steps; ++k) {
     const Positions blend = Blend(a, b, double(k) / num_steps);
     for (int f = 0; f < topology.num_faces(); ++f)
-      if (smaller[f] > 0.0) ratio = std::min(ratio, TriangleArea(blend, topology, f) / smaller[f]);
+      if (smaller[f] > 0.0) ratio = std::min(ratio, internal::TriangleArea(topology, blend, f) / smaller[f]);
   }
   return ratio;
 }
