@@ -211,17 +211,19 @@ void ReportShot(benchmark::State& state, const Topology& topology, const Shootin
 }
 
 // A shot with a large initial step on a shipped shape: data/cylinder.obj subdivided
-// once (1-to-4 midpoints, 2112 vertices), s_1 = s_0 + fraction (twisted - s_0) with
-// fraction = range(0) / 100, 3 steps, eta = 1e-3. The steps grow along the shot; the
-// largest are beyond the quasi-Newton chord iteration's reach.
-// With `levels`, state.range(1) is ExtrapolationOptions::levels (the cylinder is a
-// midpoint subdivision: its second level is the exact coarse mesh); otherwise 1.
+// once (1-to-4 midpoints, 2112 vertices), s_1 = s_0 + fraction (cylinder_twisted -
+// cylinder) with fraction = range(0) / 100, 3 steps, eta = 1e-3. The steps grow along
+// the shot; the largest are beyond the quasi-Newton chord iteration's reach. Counters:
+// ReportShot. With `levels`, state.range(1) is ExtrapolationOptions::levels (the
+// cylinder is a midpoint subdivision: its second level is the exact coarse mesh);
+// otherwise 1.
 void BM_ShootLargeStep(benchmark::State& state, ExtrapolationSolver solver, HessianSource jacobian_source,
                        bool levels = false) {
   static const auto shipped = [] {
-    const Shape face = LoadShape(std::string(SHELLSPACE_DATA_DIR) + "/cylinder.obj");
-    const Positions smile = LoadCompatiblePositions(std::string(SHELLSPACE_DATA_DIR) + "/cylinder_twisted.obj", face.topology);
-    return SubdivideMidpoint(face.topology, {face.positions, smile}, 1);
+    const Shape cylinder = LoadShape(std::string(SHELLSPACE_DATA_DIR) + "/cylinder.obj");
+    const Positions twisted =
+        LoadCompatiblePositions(std::string(SHELLSPACE_DATA_DIR) + "/cylinder_twisted.obj", cylinder.topology);
+    return SubdivideMidpoint(cylinder.topology, {cylinder.positions, twisted}, 1);
   }();
   const double fraction = state.range(0) / 100.0;
   const Positions& s0 = shipped.shapes[0];

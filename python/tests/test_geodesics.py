@@ -156,3 +156,15 @@ def test_extrapolation_levels_give_the_single_level_shot():
     auto, auto_report = ss.extrapolate(A, S1, F, 2)
     assert "levels" not in auto_report["steps"][0]
     assert all((p == q).all() for p, q in zip(auto, single))
+
+
+def test_time_limit_stops_the_solve_and_says_so():
+    A, F = mesh("plate.obj")
+    B, _ = mesh("plate_bent.obj")
+    path, report = ss.interpolate(A, B, F, 2, time_limit=1e-9)
+    assert not report["converged"] and report["termination"] == "time_limit" and report["iterations"] == 0
+    np.testing.assert_array_equal(path[0], A)
+    _, generous = ss.interpolate(A, B, F, 2, time_limit=1e6)
+    assert generous["converged"]
+    with pytest.raises(ValueError, match="time limit"):
+        ss.interpolate(A, B, F, 2, time_limit=-1.0)
