@@ -524,6 +524,48 @@ TEST(Extrapolation, BarrierShortensThePredictor) {
   }
 }
 
+// A step that fails says which solvers it went through and where each ended, and
+// whether its last iterate shrinks a triangle below a tenth of its area in s_k.
+TEST(Extrapolation, AFailedStepNamesItsSolversAndACollapsingTriangle) {
+  const Hexagon hex;
+  Positions s1 = hex.Toward(0.1);
+  s1.col(0) *= 0.5;
+  ExtrapolationOptions options;
+  options.max_iterations = 1;
+  options.max_quasi_newton_iterations = 1;
+  ExtrapolationReport report;
+  const Positions early = ExtrapolateStep(hex.topology(), hex.s0(), s1, Material(), options, &report);
+  ASSERT_FALSE(report.converged);
+  EXPECT_EQ(report.message.rfind("Newton with LU reached the iteration limit (1) at residual ", 0), 0u)
+      << report.message;
+  EXPECT_NE(report.message.find(", after quasi-Newton"), std::string::npos) << report.message;
+  double smallest = 1.0;
+  for (int f = 0; f < hex.topology().num_faces(); ++f) {
+    const auto area = [&](const Positions& x) {
+      const Eigen::Vector3d p0 = x.row(hex.topology().faces(f, 0)), p1 = x.row(hex.topology().faces(f, 1)),
+                            p2 = x.row(hex.topology().faces(f, 2));
+      return 0.5 * (p1 - p0).cross(p2 - p0).norm();
+    };
+    smallest = std::min(smallest, area(early) / area(s1));
+  }
+  EXPECT_EQ(report.message.find("shrinks triangle") != std::string::npos, smallest < 0.1)
+      << smallest << ": " << report.message;
+  // The plate shot with a fifth of the way to the bent plate as its first step, eta = 1
+  // (the robustness table's): its third step squeezes a triangle towards a degenerate
+  // one, and no solver reaches a root.
+  const Shape plate = LoadShape(testing::DataPath("plate.obj"));
+  const Positions bent = LoadCompatiblePositions(testing::DataPath("plate_bent.obj"), plate.topology);
+  ShootingReport shot;
+  Shoot(plate.topology, plate.positions, plate.positions + 0.2 * (bent - plate.positions), 10,
+        Material{1.0, 1.0, 1.0}, ExtrapolationOptions(), &shot);
+  ASSERT_FALSE(shot.converged);
+  const std::size_t note = shot.message.find("shrinks triangle ");
+  ASSERT_NE(note, std::string::npos) << shot.message;
+  const std::size_t to = shot.message.find(" to ", note);
+  ASSERT_NE(to, std::string::npos) << shot.message;
+  EXPECT_LT(std::stod(shot.message.substr(to + 4)), 0.1) << shot.message;
+}
+
 // With fixed vertices moving linearly (FixedMotion::kLinear, how interpolation moves
 // them), shooting from the first two shapes of a masked discrete geodesic reproduces
 // it: a plate bent with its whole boundary prescribed. No alignment is needed (the

@@ -16,6 +16,7 @@
 #include <Eigen/SparseCore>
 
 #include "calculus/extrapolation_ceres.h"
+#include "core/triangle_geometry.h"
 #include "core/parallel.h"
 #include "linalg/fill_ordering.h"
 #include "linalg/serial_threads.h"
@@ -100,6 +101,22 @@ Positions OntoGauge(const Topology& topology, const VertexDofs& dofs, const Posi
   return out;
 }
 
+// Why a step that did not converge may have no root within reach, for its message:
+// the returned iterate shrinks a triangle far below its area in s_k (the log-det
+// barrier stiffens as a triangle degenerates, and Newton's steps shorten), or "".
+std::string CompressionNote(const Topology& topology, const Positions& current, const Positions& y) {
+  constexpr double kCompressed = 0.1;
+  double worst = kCompressed;
+  int worst_face = -1;
+  for (int f = 0; f < topology.num_faces(); ++f) {
+    const double ratio = internal::TriangleArea(topology, y, f) / internal::TriangleArea(topology, current, f);
+    if (ratio < worst) worst = ratio, worst_face = f;
+  }
+  if (worst_face < 0) return "";
+  return "; its last iterate shrinks triangle " + std::to_string(worst_face) + " to " + internal::Format("%.2g", worst) +
+         " of its area in s_k, towards a degenerate shape";
+}
+
 // One step with a prepared structure (shared by shooting), from the predictor or, if
 // `start` is given and its |F|_inf is below the predictor's, from `start` moved onto
 // the predictor's gauge (OntoGauge); `start_fallback` says why a given start was not
@@ -176,6 +193,7 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
         if (factorized) report->fallback += "; Newton-Krylov: " + report->message;
         report->message.clear();
         internal::SolveNewtonLu(topology, current, options.fixed.mask, dofs, options, &evaluator, &y, report);
+        if (!report->converged) report->message = "Newton with LU " + report->message + ", after " + report->fallback;
       }
     }
   } else if (options.solver == ExtrapolationSolver::kNewtonLU) {
@@ -183,6 +201,7 @@ Positions Step(const Topology& topology, const SystemStructure& structure, Metri
   } else {
     internal::SolveStepCeres(options.fixed.mask, dofs, options, &evaluator, &y, report);
   }
+  if (!report->converged) report->message += CompressionNote(topology, current, y);
   // Converged above the requested tolerance: within the rounding floor that raised it.
   if (report->converged &&
       report->residual > std::max(options.relative_tolerance * report->initial_residual, options.absolute_tolerance))

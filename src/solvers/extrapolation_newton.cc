@@ -325,7 +325,8 @@ bool SolveNewton(const Topology& topology, const Positions& current, const std::
               RefreshFactorization(previous_residual, report->residual, report->tolerance, alpha);
   }
   report->termination = Termination::kMaxIterations;
-  report->message = "reached max_iterations";
+  report->message = "reached the iteration limit (" + std::to_string(options.max_iterations) + ") at residual " +
+                    Format("%.3g", report->residual) + " (tolerance " + Format("%.3g", report->tolerance) + ")";
   return false;
 }
 
