@@ -30,14 +30,31 @@ int main(int argc, char** argv) {
     std::printf("skipped: the faces are not in %s\n", dir.c_str());
     return 0;
   }
-  const int num_rungs = argc > 1 ? std::atoi(argv[1]) : 4;
+  int num_rungs = 4;
+  double epsilon = 1.0;
   TransportOptions options;
   options.num_steps = 4;
-  options.epsilon = argc > 2 ? std::atof(argv[2]) : 1.0;
+  options.epsilon = 1.0;
+  // Positional N and epsilon, then the flags; anything else (a Google Benchmark flag
+  // among them: this is a plain program) is a usage error.
+  int positional = 0;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--no-warm-start") == 0) options.warm_start = false;
-    if (std::strcmp(argv[i], "--preview") == 0) ApplyAccuracy(Accuracy::kPreview, &options);
-    if (std::strcmp(argv[i], "--reference") == 0) ApplyAccuracy(Accuracy::kReference, &options);
+    char* end = nullptr;
+    if (std::strcmp(argv[i], "--no-warm-start") == 0) {
+      options.warm_start = false;
+    } else if (std::strcmp(argv[i], "--preview") == 0) {
+      ApplyAccuracy(Accuracy::kPreview, &options);
+    } else if (std::strcmp(argv[i], "--reference") == 0) {
+      ApplyAccuracy(Accuracy::kReference, &options);
+    } else if (positional == 0 && (num_rungs = static_cast<int>(std::strtol(argv[i], &end, 10))) >= 1 && *end == 0) {
+      ++positional;
+    } else if (positional == 1 && (epsilon = std::strtod(argv[i], &end)) > 0 && *end == 0) {
+      options.epsilon = epsilon;
+      ++positional;
+    } else {
+      std::fprintf(stderr, "usage: bench_transport [N >= 1] [epsilon > 0] [--no-warm-start] [--preview | --reference]\n");
+      return 2;
+    }
   }
   const auto start = std::chrono::steady_clock::now();
   const Shape neutral = LoadShape(dir + "neutral.ply");
@@ -71,7 +88,7 @@ int main(int argc, char** argv) {
   const EnergySplit transported = ElasticEnergy(neutral.topology, smile, r.shape, material);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  std::printf("K = 4, eta = 1/3, eps = %g, N = %d, %d vertices (%zu fixed), warm start %s\n", options.epsilon,
+  std::printf("K = 4, eta = 1/3, eps = %g, N = %d, %d vertices (%zu fixed), warm start %s\n", r.epsilon,
               num_rungs, neutral.topology.num_vertices, BoundaryVertices(neutral.topology, 6137).size(),
               options.warm_start ? "on" : "off");
   std::printf("transport %.2f s (%.2f s per parallelogram), total with the base geodesic %.2f s (loading %.2f s more)\n",
