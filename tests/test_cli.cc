@@ -28,6 +28,18 @@ using testing::ToolRun;
 
 int CountLines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
+// `scene` with solver.levels "many", written to `path` and run: a one-line error that
+// names the key.
+void ExpectBadLevelsInSceneRefused(nlohmann::json scene, const std::string& path) {
+  scene["solver"]["levels"] = "many";
+  std::ofstream(path) << scene.dump();
+  const ToolRun bad = RunTool("run " + path);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_EQ(CountLines(bad.err), 1) << bad.err;
+  EXPECT_NE(bad.err.find("levels"), std::string::npos) << bad.err;
+}
+
+
 TEST(Cli, EnergyJsonMatchesLibrary) {
   const std::string a = testing::DataPath("plate.obj"), b = testing::DataPath("plate_rolled.obj");
   const ToolRun run = RunTool("energy " + a + " " + b + " --bending-weight 0.01 --json");
@@ -219,12 +231,7 @@ TEST(Cli, InterpolateLevels) {
   const nlohmann::json replayed = testing::RunToolJson("run " + scene);
   ASSERT_FALSE(replayed.empty());
   EXPECT_EQ(replayed.at("path_energy"), two.at("path_energy"));
-  saved["solver"]["levels"] = "many";
-  std::ofstream(scene) << saved.dump();
-  const ToolRun bad = RunTool("run " + scene);
-  EXPECT_NE(bad.exit_code, 0);
-  EXPECT_EQ(CountLines(bad.err), 1) << bad.err;
-  EXPECT_NE(bad.err.find("levels"), std::string::npos) << bad.err;
+  ExpectBadLevelsInSceneRefused(saved, scene);
 }
 
 
@@ -264,12 +271,7 @@ TEST(Cli, ExtrapolateLevels) {
     EXPECT_NEAR(step.at("total").get<double>(), one.at("steps")[k].at("total").get<double>(),
                 1e-8 * one.at("steps")[k].at("total").get<double>());
   }
-  written["solver"]["levels"] = "many";
-  std::ofstream(scene) << written.dump();
-  const ToolRun bad = RunTool("run " + scene);
-  EXPECT_NE(bad.exit_code, 0);
-  EXPECT_EQ(CountLines(bad.err), 1) << bad.err;
-  EXPECT_NE(bad.err.find("levels"), std::string::npos) << bad.err;
+  ExpectBadLevelsInSceneRefused(written, scene);
 }
 
 }  // namespace
